@@ -1,0 +1,237 @@
+/* dynsim_model.h -- models (immutable) and simulations (mutable), included by dynsim.h.
+ *
+ * Coordinates: one generalized coordinate per SIMM gencoord that is the identity DOF of a
+ * joint, in joint-file order of first use; q in rad (rotational) or m, u = dq/dt.
+ * Muscles: file order of the .msl (defaultmuscle excluded).
+ * Arrays go through caller buffers with explicit lengths; shapes are written (nq), (nmuscle x nq)
+ * (row-major). A wrong length returns DYN_ERR_BAD_ARG.
+ */
+#ifndef DYNSIM_MODEL_H
+#define DYNSIM_MODEL_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ======================================================================================== */
+/* model                                                                                     */
+
+typedef struct dyn_model dyn_model;
+
+/* CONSTRUCTOR. Load a SIMM joint file and (Nullable) muscle file and assemble the model.
+ * Returns NULL on failure with err (Nullable) filled: file, line, message.
+ * Destroy with dyn_model_destroy after every sim of it is destroyed. */
+dyn_model *dyn_model_load(const char *jnt_path, const char *msl_path, dyn_error *err);
+/* DESTRUCTOR. NULL is a no-op. */
+void dyn_model_destroy(dyn_model *m);
+
+/* METHODS: sizes and names. Names are owned by the model. */
+int dyn_model_nq(const dyn_model *m);
+int dyn_model_nsegment(const dyn_model *m);
+int dyn_model_njoint(const dyn_model *m);
+int dyn_model_nmuscle(const dyn_model *m);
+const char *dyn_model_q_name(const dyn_model *m, int iq);          /* NULL if out of range */
+const char *dyn_model_segment_name(const dyn_model *m, int iseg);
+const char *dyn_model_joint_name(const dyn_model *m, int ijoint);
+const char *dyn_model_muscle_name(const dyn_model *m, int imuscle);
+int dyn_model_find_q(const dyn_model *m, const char *name);        /* -1 if absent */
+int dyn_model_find_segment(const dyn_model *m, const char *name);
+int dyn_model_find_muscle(const dyn_model *m, const char *name);
+
+/* Gencoord facts. Nullable out-pointers. */
+typedef struct dyn_q_info {
+  int rotational;        /* 1: rad, 0: m */
+  double user_per_si;    /* file unit per SI unit (180/pi or 1, signed) */
+  double range[2];       /* SI */
+  double default_value;  /* SI */
+  int locked, clamped;
+  int joint;             /* joint whose mobilizer owns it */
+} dyn_q_info;
+dyn_status dyn_model_get_q_info(const dyn_model *m, int iq, dyn_q_info *info);
+
+/* Segment inertial properties (patella mass handling: see models/README.md). */
+typedef struct dyn_segment_info {
+  double mass_kg;
+  double com_m[3];      /* in the segment frame */
+  double inertia[9];    /* kg m^2 about the COM, segment axes, row-major */
+  int parent_joint;     /* joint whose child it is, -1 for ground */
+  int kinematic;        /* 1 if its pose is a function of another joint's gencoord only
+                           (e.g. the patella): no mobilizer of its own */
+} dyn_segment_info;
+dyn_status dyn_model_get_segment_info(const dyn_model *m, int iseg, dyn_segment_info *info);
+
+typedef enum dyn_joint_kind {
+  DYN_JOINT_WELD = 0, DYN_JOINT_PIN, DYN_JOINT_SLIDER, DYN_JOINT_CUSTOM, DYN_JOINT_KINEMATIC
+} dyn_joint_kind;
+typedef struct dyn_joint_info {
+  dyn_joint_kind kind;  /* mobilizer used */
+  int parent, child;    /* segments */
+  int nmobility;        /* coordinates owned */
+  int first_q;          /* index of its first coordinate, -1 if none */
+} dyn_joint_info;
+dyn_status dyn_model_get_joint_info(const dyn_model *m, int ijoint, dyn_joint_info *info);
+/* Human-readable joint kind: "weld", "pin", "slider", "custom", "kinematic". */
+const char *dyn_joint_kind_name(dyn_joint_kind kind);
+
+typedef enum dyn_muscle_law {
+  DYN_MUSCLE_SIMM4 = 0,   /* SIMM/Pipeline model 4 (and the lab's model 8), spec §4.4 */
+  DYN_MUSCLE_THELEN2003 = 1 /* Thelen 2003, leg-model.md §6.3 */
+} dyn_muscle_law;
+typedef struct dyn_muscle_info {
+  double max_force_N, opt_fiber_length_m, tendon_slack_length_m, pennation_rad;
+  double max_contraction_velocity;   /* L0/s */
+  double timescale_s, activation1, activation2, damping;
+  int model;                         /* file muscle_model */
+  dyn_muscle_law law;
+  int has_pulse; double onset_s, offset_s, level;  /* onset/offset/level excitation */
+  int npoint;
+} dyn_muscle_info;
+dyn_status dyn_model_get_muscle_info(const dyn_model *m, int imuscle, dyn_muscle_info *info);
+
+/* Gravity vector in ground, m/s^2 (3). */
+dyn_status dyn_model_get_gravity(const dyn_model *m, double g[3]);
+
+/* METHOD. Muscle-tendon lengths (nmuscle, m) and moment arms r = -dL/dq (nmuscle x nq, m or
+ * dimensionless for translational q) at pose q (nq). Nullable: r. Thread-safe. */
+dyn_status dyn_model_calc_muscle_geometry(const dyn_model *m, const double *q, int nq,
+                                          double *lmt, int nmuscle, double *r, dyn_error *err);
+
+/* METHOD. Pose of every segment in ground at q (nq): pos (nsegment x 3, m) of the segment
+ * origin, rot (nsegment x 9, row-major R_ground_segment). Thread-safe. */
+dyn_status dyn_model_calc_segment_poses(const dyn_model *m, const double *q, int nq,
+                                        double *pos, double *rot, int nsegment, dyn_error *err);
+
+/* METHOD. Active path points of muscle im at q, in ground (max_points x 3, m); *npoint gets
+ * the count. DYN_ERR_BAD_ARG if max_points is too small. */
+dyn_status dyn_model_calc_muscle_path(const dyn_model *m, const double *q, int nq, int im,
+                                      double *pts, int max_points, int *npoint, dyn_error *err);
+
+/* ---------------------------------------------------------------------------------------- */
+/* inverse dynamics on arrays (no files)                                                     */
+
+typedef struct dyn_inverse_def {
+  int include_gravity;       /* default 1 */
+  int include_restraints;    /* gencoord restraint torques, default 1 */
+  const double *muscle_force_N; /* Nullable (nframe x nmuscle): muscle tensions applied as
+                                   point forces along their paths; NULL = muscles off */
+  int internal_magic;
+} dyn_inverse_def;
+dyn_inverse_def dyn_inverse_def_default(void);
+
+/* METHOD. tau (nframe x nq) = M(q) udot + C(q,u) - applied generalized forces: the joint
+ * torques (N m, N) that reproduce the motion q, u, udot (each nframe x nq, SI). Nullable: def
+ * (defaults). Thread-safe (builds its own System). */
+dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse_def *def,
+                                           int nframe, const double *q, const double *u,
+                                           const double *udot, int nq, double *tau,
+                                           dyn_error *err);
+
+/* ======================================================================================== */
+/* simulation                                                                                */
+
+typedef struct dyn_sim dyn_sim;
+
+/* Excitation callback (A10): fill e (nmuscle, 0..1) at time t_s; return 0 on success. */
+typedef int (*dyn_excitation_fn)(double t_s, int nmuscle, double *e, void *user_data);
+/* Applied generalized force callback: tau (nq, N m or N) at t_s, q, u; return 0 on success. */
+typedef int (*dyn_torque_fn)(double t_s, int nq, const double *q, const double *u, double *tau,
+                             void *user_data);
+
+typedef enum dyn_integrator {
+  DYN_INTEGRATOR_CVODE = 0,     /* SUNDIALS CVODE, BDF + Newton + dense (default) */
+  DYN_INTEGRATOR_RK_MERSON = 1, /* Simbody explicit Runge-Kutta-Merson */
+  DYN_INTEGRATOR_CPODES = 2     /* Simbody's CPodes, BDF */
+} dyn_integrator;
+/* "cvode", "rk_merson", "cpodes"; NULL for an unknown value. */
+const char *dyn_integrator_name(dyn_integrator integ);
+/* Parse a name as above; returns -1 if unknown. */
+int dyn_integrator_from_name(const char *name);
+
+typedef struct dyn_sim_def {
+  dyn_integrator integrator;     /* default CVODE */
+  double accuracy;               /* relative tolerance, default 1e-6 */
+  double max_step_s;             /* internal step cap, s; 0 = none */
+  int muscles;                   /* 1 = muscles active (default), 0 = ignore them */
+  dyn_excitation_fn excitation;  /* Nullable: NULL = the muscle file's excitations */
+  dyn_torque_fn torque;          /* Nullable: extra applied generalized forces */
+  void *user_data;               /* passed to both callbacks */
+  const double *q0, *u0;         /* Nullable (nq): initial state, SI; NULL = defaults / 0 */
+  const double *a0;              /* Nullable (nmuscle): initial activations; NULL = 0 or the
+                                    excitation at t0 (model 4 rule: a = 0) */
+  double t0_s;                   /* start time, default 0 */
+  int enforce_ranges;            /* stop with DYN_ERR_STEP when a q leaves its range with no
+                                    restraint on that side (spec §3.4); default 1 */
+  int internal_magic;
+} dyn_sim_def;
+dyn_sim_def dyn_sim_def_default(void);
+
+/* CONSTRUCTOR. Build a simulation (own Simbody System and State) of model m. Initial fiber
+ * lengths come from static equilibrium. NULL on failure, err filled. The model must outlive
+ * the sim. */
+dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *err);
+/* DESTRUCTOR. NULL is a no-op. */
+void dyn_sim_destroy(dyn_sim *s);
+
+/* METHOD. Advance by dt_s (> 0). On failure the sim stays at its last good time and
+ * dyn_sim_error(s) tells the time and state that failed. */
+dyn_status dyn_sim_step(dyn_sim *s, double dt_s);
+/* Error detail of the last failing call on s; valid until the next call on s. */
+const dyn_error *dyn_sim_error(const dyn_sim *s);
+/* Number of warnings of one kind since creation. */
+long dyn_sim_warning_count(const dyn_sim *s, dyn_warning w);
+
+double dyn_sim_time_s(const dyn_sim *s);
+dyn_status dyn_sim_get_q(const dyn_sim *s, double *q, int nq);    /* (nq) */
+dyn_status dyn_sim_get_u(const dyn_sim *s, double *u, int nq);    /* (nq) */
+dyn_status dyn_sim_get_udot(dyn_sim *s, double *udot, int nq);    /* (nq) realizes accel. */
+/* Set state; invalidates derived quantities; fiber lengths are NOT re-equilibrated unless
+ * dyn_sim_equilibrate_muscles is called. */
+dyn_status dyn_sim_set_q(dyn_sim *s, const double *q, int nq);
+dyn_status dyn_sim_set_u(dyn_sim *s, const double *u, int nq);
+dyn_status dyn_sim_set_activation(dyn_sim *s, const double *a, int nmuscle);
+dyn_status dyn_sim_set_fiber_length(dyn_sim *s, const double *lm, int nmuscle);
+dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s);
+
+/* Per-muscle outputs at the current state, each (nmuscle). */
+typedef struct dyn_muscle_state {
+  double e;      /* excitation */
+  double a;      /* activation */
+  double lm;     /* fiber length, m */
+  double vm;     /* fiber velocity, m/s */
+  double lmt;    /* musculotendon length, m */
+  double F;      /* tendon force, N */
+} dyn_muscle_state;
+dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int nmuscle);
+/* Moment arms at the current state (nmuscle x nq). */
+dyn_status dyn_sim_get_moment_arms(dyn_sim *s, double *r, int nmuscle, int nq);
+
+/* Number of right-hand-side evaluations so far (benchmarks). */
+long dyn_sim_rhs_count(const dyn_sim *s);
+
+/* ---------------------------------------------------------------------------------------- */
+/* joint reaction loads                                                                      */
+
+/* Reaction load of one joint at the current state: the load on the child segment from the
+ * parent, at the child's joint origin, expressed in the PARENT segment frame (for the hip:
+ * pelvis x horizontal, y vertical). Includes the joint's own mobility forces (SD/FAST
+ * convention, spec §9). contact = with muscles applied as forces at their attachments
+ * (bone-on-bone load); resultant = muscles lumped as joint torques (what an inverse-dynamics
+ * only tool reports). Decomposition (contact = sum of parts, to round-off): per muscle
+ * crossing the joint, gravity, and the remainder (motion/inertial + other applied loads). */
+typedef struct dyn_reaction {
+  double contact_force_N[3];
+  double contact_moment_Nm[3];
+  double resultant_force_N[3];
+  double gravity_part_N[3];
+  double inertial_part_N[3];     /* contact - gravity_part - sum(muscle parts) */
+} dyn_reaction;
+/* muscle_part_N: Nullable (nmuscle x 3) force contribution of each muscle (zero for muscles
+ * not crossing the joint). */
+dyn_status dyn_sim_calc_reaction(dyn_sim *s, int ijoint, dyn_reaction *out, double *muscle_part_N,
+                                 int nmuscle);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* DYNSIM_MODEL_H */

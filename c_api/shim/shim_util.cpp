@@ -1,0 +1,2 @@
+// shim_util.cpp -- small helpers shared by the shim (exception -> status).
+#include "dynsim.h"

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Install the Debian packages dynsim needs (build, tests, plots, animation). Idempotent: skips
+# apt when everything is already installed. See README "Dependencies" for why each is here.
+set -euo pipefail
+PKGS="cmake make gcc g++ clang pkg-config libsimbody-dev libsundials-dev libnlopt-dev
+      gnuplot-nox libcairo2-dev libgif-dev xvfb xauth imagemagick python3"
+missing=""
+for p in $PKGS; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+if [ -n "$missing" ]; then
+  echo "deps: installing:$missing"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends $missing
+fi

@@ -1,0 +1,31 @@
+/* cli.h -- the dynsim command-line tool: one file per subcommand (src/cli/cmd_*.c).
+ * The CLI only parses argv, calls the library, writes outputs and maps statuses to exit codes
+ * (STYLE C1/C2). It includes only the public headers c_api/dynsim*.h. */
+#ifndef DYN_CLI_H
+#define DYN_CLI_H
+
+#include "dynsim.h"
+#include "dynsim_io.h"
+
+/* exit codes (C2) */
+enum { EXIT_OK = 0, EXIT_USAGE = 1, EXIT_INPUT = 2, EXIT_SIM = 3, EXIT_INTERNAL = 4 };
+
+/* Map a library status to the documented exit code. */
+int cli_exit_code(dyn_status st);
+/* Print "dynsim: file:line: message" (or without file/line) to stderr. */
+void cli_print_error(const dyn_error *err);
+/* Print "dynsim: <fmt>" to stderr. */
+void cli_errorf(const char *fmt, ...);
+
+/* subcommands: argv[0] is the subcommand name */
+int cmd_run(int argc, char **argv);
+int cmd_check(int argc, char **argv);
+int cmd_describe(int argc, char **argv);
+int cmd_geometry(int argc, char **argv);
+int cmd_optimize(int argc, char **argv);
+int cmd_sensitivity(int argc, char **argv);
+int cmd_plot(int argc, char **argv);
+int cmd_animate(int argc, char **argv);
+int cmd_view(int argc, char **argv);
+
+#endif
