@@ -16,6 +16,7 @@ extern "C" {
 /* ======================================================================================== */
 /* model                                                                                     */
 
+struct dyn_function; /* dynsim_io.h */
 typedef struct dyn_model dyn_model;
 
 /* CONSTRUCTOR. Load a SIMM joint file and (Nullable) muscle file and assemble the model.
@@ -125,6 +126,20 @@ dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse
                                            int nframe, const double *q, const double *u,
                                            const double *udot, int nq, double *tau,
                                            dyn_error *err);
+
+/* ---------------------------------------------------------------------------------------- */
+/* GCV smoothing splines (Woltring's GCVSPL as ported in Simbody's SplineFitter; spec §8)     */
+
+/* The smoothing parameter of a quintic (M = 3) GCVSPL spline that acts as a -3 dB low-pass at
+ * cutoff_hz for samples dt_s apart: p = (sqrt(2) - 1) / (dt_s (2 pi cutoff_hz)^6); 0 (an
+ * interpolating spline) when cutoff_hz <= 0. */
+double dyn_gcv_smoothing_parameter(double cutoff_hz, double dt_s);
+
+/* METHOD. Fit the quintic smoothing spline to f->x, f->y (n >= 6, x strictly increasing) with
+ * the cut-off of spec §8 (dt = x[1] - x[0]); fills f->coef (n x 6 Taylor coefficients), sets
+ * f->kind = DYN_FUNC_GCV and f->cutoff_hz. dyn_function_eval then evaluates it (linear
+ * extrapolation outside the knots). */
+dyn_status dyn_function_fit_gcv(struct dyn_function *f, double cutoff_hz, dyn_error *err);
 
 /* ======================================================================================== */
 /* simulation                                                                                */

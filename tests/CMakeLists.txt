@@ -4,13 +4,19 @@
 # keeps one rule.
 set(DYN_TEST_GROUPS unit io analytic regression)
 foreach(group ${DYN_TEST_GROUPS})
-  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${group}/*_test.c)
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${group}/*_test.c
+                                     ${CMAKE_CURRENT_SOURCE_DIR}/${group}/*_test.cpp)
   foreach(src ${tests})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${group}_${name} ${src})
     set_target_properties(${group}_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
     target_include_directories(${group}_${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/c_api)
     target_link_libraries(${group}_${name} PRIVATE dynsim dynsim_core Threads::Threads m)
+    if(src MATCHES "\\.cpp$")
+      # white-box shim tests (the FunctionBased oracle) see the shim internals and Simbody
+      target_include_directories(${group}_${name} PRIVATE ${CMAKE_SOURCE_DIR}/c_api/shim)
+      target_link_libraries(${group}_${name} PRIVATE SimTKsimbody)
+    endif()
     add_test(NAME ${group}/${name} COMMAND ${group}_${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
     set_tests_properties(${group}/${name} PROPERTIES ENVIRONMENT "DYN_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 600)
   endforeach()

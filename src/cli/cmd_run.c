@@ -1,9 +1,109 @@
-/* cmd_run.c -- 'dynsim run' (not implemented yet: exits 4 and says so). */
+/* cmd_run.c -- 'dynsim run PARAMS': the Pipeline's simulation.exe (inverse or forward dynamics
+ * as the params file says). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
 #include "cli.h"
+#include "dynsim_tools.h"
+
+static void help(FILE *out) {
+  fprintf(out,
+          "usage: dynsim run PARAMS [--model FILE.jnt] [--muscles FILE.msl]\n"
+          "                  [--integrator cvode|rk_merson|cpodes] [--tolerance X]\n"
+          "                  [--lowpass gcv|butterworth] [--out-dir DIR] [--quiet]\n\n"
+          "Runs the simulation a Dynamics Pipeline params file describes (spec §7):\n"
+          "  inverse dynamics when the kinetics_file prescribes every gencoord (e.g. the lab's\n"
+          "  inverse.ktx with _gcv_10 columns: GCV smoothing spline, 10 Hz cut-off), writing\n"
+          "  time, <q>, <q>_vel, <q>_acc (deg, deg/s, deg/s^2) and <q>_torque (N m);\n"
+          "  otherwise a forward simulation from the '<gencoord> <deg> <deg/s>' lines, driven\n"
+          "  by the muscle file's excitations and any <q>_torque kinetics columns.\n"
+          "Outputs: output_motion_file (.mot, spec §5.4) and output_kinetics_file (.ktx, §6.4),\n"
+          "relative to the params file (or --out-dir); they are written atomically and never\n"
+          "replace an input file.\n\n"
+          "  --model FILE.jnt     joint file (overrides the params' joint_file, spec §7.5)\n"
+          "  --muscles FILE.msl   muscle file (overrides muscle_file)\n"
+          "  --integrator NAME    forward integrator (default: params 'integrator', else cvode)\n"
+          "  --tolerance X        integrator relative accuracy (default: params, else 1e-6)\n"
+          "  --lowpass KIND       _gcv_N columns: gcv (default, spec §8) or butterworth (zero-lag\n"
+          "                       3rd order at N Hz, then an interpolating spline; as OpenSim)\n"
+          "  --out-dir DIR        write the outputs into DIR instead\n"
+          "  --quiet              no summary line on stdout\n");
+}
 
 int cmd_run(int argc, char **argv) {
-  (void)argc;
-  (void)argv;
-  cli_errorf("'run' is not implemented yet");
-  return EXIT_INTERNAL;
+  dyn_run_def def = dyn_run_def_default();
+  const char *params = NULL;
+  int quiet = 0;
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+      help(stdout);
+      return EXIT_OK;
+    } else if (!strcmp(a, "--model") && v) {
+      def.model_jnt = v;
+      i++;
+    } else if (!strcmp(a, "--muscles") && v) {
+      def.muscle_file = v;
+      i++;
+    } else if (!strcmp(a, "--out-dir") && v) {
+      def.output_dir = v;
+      i++;
+    } else if (!strcmp(a, "--integrator") && v) {
+      def.integrator = dyn_integrator_from_name(v);
+      if (def.integrator < 0) {
+        cli_errorf("unknown integrator '%s' (cvode, rk_merson, cpodes)", v);
+        return EXIT_USAGE;
+      }
+      i++;
+    } else if (!strcmp(a, "--tolerance") && v) {
+      char *end;
+      def.tolerance = strtod(v, &end);
+      if (*end || !(def.tolerance > 0 && def.tolerance < 1)) {
+        cli_errorf("--tolerance expects a number in (0, 1), found '%s'", v);
+        return EXIT_USAGE;
+      }
+      i++;
+    } else if (!strcmp(a, "--lowpass") && v) {
+      if (!strcmp(v, "gcv")) def.lowpass = 0;
+      else if (!strcmp(v, "butterworth")) def.lowpass = 1;
+      else {
+        cli_errorf("--lowpass expects gcv or butterworth, found '%s'", v);
+        return EXIT_USAGE;
+      }
+      i++;
+    } else if (!strcmp(a, "--quiet")) {
+      quiet = 1;
+    } else if (a[0] == '-') {
+      cli_errorf("run: unknown or incomplete option '%s' (see dynsim run --help)", a);
+      return EXIT_USAGE;
+    } else if (!params) {
+      params = a;
+    } else {
+      cli_errorf("run: one params file expected, found also '%s'", a);
+      return EXIT_USAGE;
+    }
+  }
+  if (!params) {
+    help(stderr);
+    return EXIT_USAGE;
+  }
+  dyn_error err;
+  dyn_run_result res;
+  dyn_status st = dyn_run_params(params, &def, &res, &err);
+  if (st != DYN_OK) {
+    cli_print_error(&err);
+    return cli_exit_code(st);
+  }
+  if (!quiet) {
+    printf("dynsim run: %s dynamics, %d rows, %.3f s", res.inverse ? "inverse" : "forward", res.nrow,
+           res.wall_s);
+    if (!res.inverse) printf(", %ld right-hand-side evaluations", res.rhs_evaluations);
+    printf("\n");
+    if (res.output_motion[0]) printf("  wrote %s\n", res.output_motion);
+    if (res.output_kinetics[0]) printf("  wrote %s\n", res.output_kinetics);
+  }
+  dyn_run_result_free(&res);
+  return EXIT_OK;
 }

@@ -1,0 +1,52 @@
+/* dynsim_tools.h -- whole runs as library calls: the Pipeline's simulation.exe (`dynsim run`),
+ * so that lab code and the CLI do exactly the same thing. C99; uses dynsim.h and dynsim_io.h. */
+#ifndef DYNSIM_TOOLS_H
+#define DYNSIM_TOOLS_H
+
+#include "dynsim.h"
+#include "dynsim_io.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct dyn_run_def {
+  const char *model_jnt;      /* Nullable: joint file overriding the params' joint_file */
+  const char *muscle_file;    /* Nullable: muscle file overriding the params' muscle_file */
+  const char *output_dir;     /* Nullable: directory for outputs named relatively; default:
+                                 the params file's directory */
+  int integrator;             /* -1 = params/default; else a dyn_integrator */
+  double tolerance;           /* <= 0 = params/default */
+  int lowpass;                /* inverse: 0 = spec §8 GCV spline (default); 1 = zero-lag
+                                 3rd-order Butterworth at the cut-off, then an interpolating
+                                 spline (OpenSim's inverse-dynamics filter) */
+  dyn_excitation_fn excitation; /* Nullable: excitations from code (forward runs) */
+  void *user_data;
+  int internal_magic;
+} dyn_run_def;
+dyn_run_def dyn_run_def_default(void);
+
+typedef struct dyn_run_result {
+  int inverse;                /* 1 inverse-dynamics run, 0 forward */
+  int nrow;                   /* rows written */
+  char output_motion[4096];   /* path written, or "" */
+  char output_kinetics[4096]; /* path written, or "" */
+  long rhs_evaluations;       /* forward runs */
+  double wall_s;              /* wall-clock time of the simulation part */
+  dyn_motion motion;          /* the output motion, SI-free file units (deg), owned by the
+                                 result: free with dyn_run_result_free */
+} dyn_run_result;
+void dyn_run_result_free(dyn_run_result *r);
+
+/* Run a params file: inverse dynamics when every coordinate is prescribed by the kinetics
+ * file (spec §6.3), else a forward simulation (muscle-driven and/or torque-driven by
+ * `<q>_torque` kinetics columns). Writes the output files the params name (atomically; never
+ * over one of the inputs). Nullable: def (defaults), result. */
+dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_run_result *result,
+                          dyn_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

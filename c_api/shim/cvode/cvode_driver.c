@@ -1,0 +1,130 @@
+/* cvode_driver.c -- see cvode_driver.h. */
+#include "cvode_driver.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+struct dyn_cv {
+  SUNContext ctx;
+  void *mem;
+  N_Vector y, atol;
+  SUNMatrix A;
+  SUNLinearSolver LS;
+  int n;
+  dyn_cv_rhs rhs;
+  void *user_data;
+  long nrhs_extra;
+  char msg[512]; /* last message from CVODE's error handler */
+};
+
+static int rhs_adapter(realtype t, N_Vector y, N_Vector ydot, void *ud) {
+  dyn_cv *cv = (dyn_cv *)ud;
+  return cv->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), cv->user_data);
+}
+
+/* CVODE reports through this handler; the library never prints (STYLE A11) */
+static void err_handler(int code, const char *module, const char *function, char *msg,
+                        void *ud) {
+  dyn_cv *cv = (dyn_cv *)ud;
+  snprintf(cv->msg, sizeof cv->msg, "%s/%s (%d): %s", module, function, code, msg);
+}
+
+void dyn_cv_destroy(dyn_cv *cv) {
+  if (!cv) return;
+  if (cv->mem) CVodeFree(&cv->mem);
+  if (cv->LS) SUNLinSolFree(cv->LS);
+  if (cv->A) SUNMatDestroy(cv->A);
+  if (cv->y) N_VDestroy(cv->y);
+  if (cv->atol) N_VDestroy(cv->atol);
+  if (cv->ctx) SUNContext_Free(&cv->ctx);
+  free(cv);
+}
+
+dyn_cv *dyn_cv_create(int n, double t0, const double *y0, double rtol, const double *atol,
+                      double max_step, dyn_cv_rhs rhs, void *user_data, char *errbuf,
+                      size_t errlen) {
+  dyn_cv *cv = calloc(1, sizeof *cv);
+  if (!cv) {
+    snprintf(errbuf, errlen, "out of memory");
+    return NULL;
+  }
+  cv->n = n;
+  cv->rhs = rhs;
+  cv->user_data = user_data;
+  const char *what = "SUNContext_Create";
+  if (SUNContext_Create(NULL, &cv->ctx) != 0) goto fail;
+  what = "N_VNew_Serial";
+  cv->y = N_VNew_Serial(n, cv->ctx);
+  cv->atol = N_VNew_Serial(n, cv->ctx);
+  if (!cv->y || !cv->atol) goto fail;
+  memcpy(N_VGetArrayPointer(cv->y), y0, sizeof(double) * (size_t)n);
+  memcpy(N_VGetArrayPointer(cv->atol), atol, sizeof(double) * (size_t)n);
+  what = "CVodeCreate";
+  cv->mem = CVodeCreate(CV_BDF, cv->ctx);
+  if (!cv->mem) goto fail;
+  CVodeSetErrHandlerFn(cv->mem, err_handler, cv);
+  what = "CVodeInit";
+  if (CVodeInit(cv->mem, rhs_adapter, t0, cv->y) != CV_SUCCESS) goto fail;
+  what = "CVodeSVtolerances";
+  if (CVodeSVtolerances(cv->mem, rtol, cv->atol) != CV_SUCCESS) goto fail;
+  CVodeSetUserData(cv->mem, cv);
+  what = "SUNDenseMatrix/SUNLinSol_Dense";
+  cv->A = SUNDenseMatrix(n, n, cv->ctx);
+  cv->LS = cv->A ? SUNLinSol_Dense(cv->y, cv->A, cv->ctx) : NULL;
+  if (!cv->A || !cv->LS) goto fail;
+  what = "CVodeSetLinearSolver";
+  if (CVodeSetLinearSolver(cv->mem, cv->LS, cv->A) != CV_SUCCESS) goto fail;
+  CVodeSetMaxNumSteps(cv->mem, 200000);
+  CVodeSetMaxErrTestFails(cv->mem, 20);
+  CVodeSetMaxConvFails(cv->mem, 50);
+  if (max_step > 0) CVodeSetMaxStep(cv->mem, max_step);
+  return cv;
+fail:
+  snprintf(errbuf, errlen, "CVODE set-up failed in %s%s%s", what, cv->msg[0] ? ": " : "",
+           cv->msg);
+  dyn_cv_destroy(cv);
+  return NULL;
+}
+
+int dyn_cv_advance(dyn_cv *cv, double tout, double *t_reached, double *y, char *errbuf,
+                   size_t errlen) {
+  realtype t = 0;
+  cv->msg[0] = '\0';
+  CVodeSetStopTime(cv->mem, tout);
+  int flag = CVode(cv->mem, tout, cv->y, &t, CV_NORMAL);
+  *t_reached = t;
+  memcpy(y, N_VGetArrayPointer(cv->y), sizeof(double) * (size_t)cv->n);
+  if (flag < 0) {
+    snprintf(errbuf, errlen, "CVODE failed at t = %.9g s: %s", (double)t,
+             cv->msg[0] ? cv->msg : CVodeGetReturnFlagName(flag));
+    return flag;
+  }
+  return 0;
+}
+
+int dyn_cv_reinit(dyn_cv *cv, double t0, const double *y0) {
+  memcpy(N_VGetArrayPointer(cv->y), y0, sizeof(double) * (size_t)cv->n);
+  long nfe = 0;
+  CVodeGetNumRhsEvals(cv->mem, &nfe);
+  cv->nrhs_extra += nfe;
+  return CVodeReInit(cv->mem, t0, cv->y) == CV_SUCCESS ? 0 : -1;
+}
+
+long dyn_cv_nrhs(const dyn_cv *cv) {
+  long nfe = 0, nfels = 0;
+  CVodeGetNumRhsEvals(cv->mem, &nfe);
+  CVodeGetNumLinRhsEvals(cv->mem, &nfels);
+  return cv->nrhs_extra + nfe + nfels;
+}
+
+long dyn_cv_nsteps(const dyn_cv *cv) {
+  long ns = 0;
+  CVodeGetNumSteps(cv->mem, &ns);
+  return ns;
+}

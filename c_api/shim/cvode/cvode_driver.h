@@ -1,0 +1,45 @@
+/* cvode_driver.h -- a small CVODE (SUNDIALS 6) driver in its own shared library.
+ *
+ * Why a separate library: libSimTKmath exports an old private copy of SUNDIALS symbols; linked
+ * into one object with CVODE 6 they clash (simbody-notes.md, Build 4). This library links the
+ * SUNDIALS static archives with hidden visibility and --exclude-libs, exporting only dyn_cv_*.
+ * BDF, Newton iteration, dense direct linear solver with difference-quotient Jacobian. */
+#ifndef DYN_CVODE_DRIVER_H
+#define DYN_CVODE_DRIVER_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define DYN_CV_EXPORT __attribute__((visibility("default")))
+
+/* Right-hand side: ydot = f(t, y). Return 0 on success, > 0 for a recoverable failure (CVODE
+ * retries with a smaller step), < 0 for an unrecoverable one. */
+typedef int (*dyn_cv_rhs)(double t, const double *y, double *ydot, void *user_data);
+
+typedef struct dyn_cv dyn_cv;
+
+/* CONSTRUCTOR. n states, initial time and state, relative tolerance, absolute tolerances (n).
+ * max_step <= 0: no limit. NULL on failure with a message in errbuf. */
+DYN_CV_EXPORT dyn_cv *dyn_cv_create(int n, double t0, const double *y0, double rtol,
+                                    const double *atol, double max_step, dyn_cv_rhs rhs,
+                                    void *user_data, char *errbuf, size_t errlen);
+/* Integrate to tout exactly (stop time); y gets the state there. 0 on success, else the CVODE
+ * flag (< 0) with a message (time of failure included) in errbuf; *t_reached is the last
+ * time reached. */
+DYN_CV_EXPORT int dyn_cv_advance(dyn_cv *cv, double tout, double *t_reached, double *y,
+                                 char *errbuf, size_t errlen);
+/* Restart from a new state (after the caller changed it). */
+DYN_CV_EXPORT int dyn_cv_reinit(dyn_cv *cv, double t0, const double *y0);
+DYN_CV_EXPORT long dyn_cv_nrhs(const dyn_cv *cv);
+DYN_CV_EXPORT long dyn_cv_nsteps(const dyn_cv *cv);
+/* DESTRUCTOR. NULL is a no-op. */
+DYN_CV_EXPORT void dyn_cv_destroy(dyn_cv *cv);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

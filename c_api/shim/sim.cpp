@@ -1,0 +1,618 @@
+// sim.cpp -- dyn_sim: one Simbody system per simulation with a muscle force element per muscle
+// (states a and lm as Simbody z variables), excitations, applied-torque callbacks, and three
+// integrators (CVODE in its own library, Simbody's RK-Merson and CPodes).
+#include <cmath>
+#include <cstring>
+
+#include "cvode_driver.h"
+#include "internal.hpp"
+
+extern "C" {
+#include "muscle/muscle.h"
+}
+
+using namespace SimTK;
+
+struct dyn_sim;
+
+namespace {
+
+constexpr int kMagic = 0x51de;
+
+struct CallbackFailure : std::runtime_error {
+  CallbackFailure() : std::runtime_error("user callback returned non-zero") {}
+};
+
+// per-muscle outputs of the last force evaluation (a Stage::Dynamics cache entry)
+struct MuscleCache {
+  double e = 0, adot = 0, lmdot = 0, lmt = 0, F = 0;
+  dyn_muscle_out out{};
+};
+
+}  // namespace
+
+struct dyn_sim {
+  const dyn_model *m = nullptr;
+  dyn_sim_def def{};
+  std::unique_ptr<dyn::System> S;
+  std::vector<dyn_muscle_params> params;
+  std::vector<ZIndex> zix;                  // per muscle: first of (a, lm)
+  std::vector<CacheEntryIndex> cacheix;     // per muscle
+  std::vector<Force::Custom> muscle_forces;
+  std::unique_ptr<Integrator> integ;
+  std::unique_ptr<TimeStepper> ts;
+  dyn_cv *cv = nullptr;
+  std::vector<double> y, atol;
+  dyn_error err{};
+  long warnings[DYN_WARN_COUNT] = {0};
+  long rhs_simbody = 0;
+  // excitation memo (a sim is used by one thread at a time)
+  double exc_t = NAN;
+  std::vector<double> exc;
+  bool callback_failed = false;
+  ~dyn_sim() { dyn_cv_destroy(cv); }
+};
+
+namespace {
+
+// excitation of every muscle at time t (and q for gencoord abscissas), clamped to [0, 1]
+const double *excitations(dyn_sim *s, double t, const double *q) {
+  const dyn_model *m = s->m;
+  const int nm = (int)m->muscles.size();
+  if (s->def.excitation) {
+    if (t == s->exc_t) return s->exc.data();
+    if (s->def.excitation(t, nm, s->exc.data(), s->def.user_data) != 0) {
+      s->callback_failed = true;
+      throw CallbackFailure();
+    }
+    s->exc_t = t;
+  } else {
+    for (int i = 0; i < nm; i++) {
+      const dyn::ModelMuscle &M = m->muscles[i];
+      double e = 0;
+      if (M.info.has_pulse) {
+        // spec §4.7: level for onset <= t < offset, else 0
+        e = (t >= M.info.onset_s && t < M.info.offset_s) ? M.info.level : 0.0;
+      } else if (M.excitation) {
+        double x = M.excitation_iq < 0 ? t : q[M.excitation_iq] * m->qs[M.excitation_iq].user_per_si;
+        e = dyn_function_eval(M.excitation, x, nullptr, nullptr);
+        if (M.excitation->kind == DYN_FUNC_STEP && x < M.excitation->x[0]) e = 0;  // spec §4.6
+      }
+      s->exc[i] = e;
+    }
+  }
+  for (int i = 0; i < nm; i++) {
+    double &e = s->exc[i];
+    if (!(e >= 0.0) || e > 1.0) {
+      s->warnings[DYN_WARN_EXCITATION_CLAMP]++;
+      e = e > 1.0 ? 1.0 : 0.0;
+    }
+  }
+  return s->exc.data();
+}
+
+class MuscleForce : public Force::Custom::Implementation {
+ public:
+  MuscleForce(dyn_sim *s, int im) : s_(s), im_(im) {}
+  void realizeTopology(State &st) const override {
+    Vector z0(2);
+    z0[0] = 0;
+    z0[1] = s_->params[im_].L0_m;
+    s_->zix[im_] = s_->S->forces.allocateZ(st, z0);
+    s_->cacheix[im_] =
+        s_->S->forces.allocateCacheEntry(st, Stage::Dynamics, new Value<MuscleCache>());
+  }
+  void calcForce(const State &st, Vector_<SpatialVec> &bodyForces, Vector_<Vec3> &,
+                 Vector &mobilityForces) const override {
+    const dyn::System &S = *s_->S;
+    const dyn_model *m = s_->m;
+    const int nq = (int)m->qs.size();
+    double q[64], u[64], r[64];
+    for (int i = 0; i < nq; i++) {
+      q[i] = st.getQ()[S.q_uindex[i]];
+      u[i] = st.getU()[S.q_uindex[i]];
+    }
+    const dyn::ModelMuscle &M = m->muscles[im_];
+    dyn::PathEval pe;
+    eval_path_at(st, M, q, pe);
+    path_arms_at(st, M, q, pe, r);
+    double vmt = 0;  // lengthening velocity dL/dt = -sum r_j u_j
+    for (int j = 0; j < nq; j++) vmt -= r[j] * u[j];
+    const Vector &z = S.forces.getZ(st);
+    MuscleCache &c = Value<MuscleCache>::updDowncast(S.forces.updCacheEntry(st, s_->cacheix[im_]));
+    c.e = excitations(s_, st.getTime(), q)[im_];
+    c.lmt = pe.length;
+    double a = z[s_->zix[im_]], lm = z[s_->zix[im_] + 1];
+    c.F = dyn_muscle_derivs(&s_->params[im_], c.e, a, lm, pe.length, vmt, &c.adot, &c.lmdot, &c.out);
+    if (!std::isfinite(c.F) || !std::isfinite(c.adot) || !std::isfinite(c.lmdot)) {
+      throw std::runtime_error("muscle " + M.name + ": non-finite force or state derivative");
+    }
+    apply_at(st, M, q, pe, c.F, bodyForces, mobilityForces);
+  }
+  void realizeAcceleration(const State &st) const override {
+    const MuscleCache &c =
+        Value<MuscleCache>::downcast(s_->S->forces.getCacheEntry(st, s_->cacheix[im_]));
+    Vector &zdot = s_->S->forces.updZDot(st);
+    zdot[s_->zix[im_]] = c.adot;
+    zdot[s_->zix[im_] + 1] = c.lmdot;
+  }
+  Real calcPotentialEnergy(const State &) const override { return 0; }
+
+ private:
+  // the path helpers read S.state; evaluate them on the state being realized instead
+  void eval_path_at(const State &st, const dyn::ModelMuscle &M, const double *q,
+                    dyn::PathEval &pe) const {
+    with_state(st, [&](const dyn::System &S) { dyn::eval_path(S, M, q, pe); });
+  }
+  void path_arms_at(const State &st, const dyn::ModelMuscle &M, const double *q,
+                    const dyn::PathEval &pe, double *r) const {
+    with_state(st, [&](const dyn::System &S) { dyn::path_moment_arms(S, M, q, pe, r); });
+  }
+  void apply_at(const State &st, const dyn::ModelMuscle &M, const double *q, const dyn::PathEval &pe,
+                double F, Vector_<SpatialVec> &bf, Vector &mf) const {
+    with_state(st, [&](const dyn::System &S) { dyn::apply_path_force(S, M, q, pe, nullptr, F, bf, mf); });
+  }
+  template <class Fn>
+  void with_state(const State &st, Fn fn) const {
+    // dyn::System functions take the state from S.state; integrators realize their own
+    // State objects, so point a shallow view at `st` (same System, read-only use).
+    dyn::System &S = *s_->S;
+    if (&st == &S.state) {
+      fn(S);
+      return;
+    }
+    StateView v(S, st);
+    fn(S);
+  }
+  struct StateView {
+    // temporarily swap the system's state reference (the System is owned by this sim only)
+    StateView(dyn::System &S, const State &st) : S_(S) { S_.view = &st; }
+    ~StateView() { S_.view = nullptr; }
+    dyn::System &S_;
+  };
+  dyn_sim *s_;
+  int im_;
+};
+
+class TorqueForce : public Force::Custom::Implementation {
+ public:
+  explicit TorqueForce(dyn_sim *s) : s_(s) {}
+  void calcForce(const State &st, Vector_<SpatialVec> &, Vector_<Vec3> &,
+                 Vector &mobilityForces) const override {
+    const dyn::System &S = *s_->S;
+    const int nq = (int)s_->m->qs.size();
+    double q[64], u[64], tau[64];
+    for (int i = 0; i < nq; i++) {
+      q[i] = st.getQ()[S.q_uindex[i]];
+      u[i] = st.getU()[S.q_uindex[i]];
+      tau[i] = 0;
+    }
+    if (s_->def.torque(st.getTime(), nq, q, u, tau, s_->def.user_data) != 0) {
+      s_->callback_failed = true;
+      throw CallbackFailure();
+    }
+    for (int i = 0; i < nq; i++) mobilityForces[S.q_uindex[i]] += tau[i];
+  }
+  Real calcPotentialEnergy(const State &) const override { return 0; }
+
+ private:
+  dyn_sim *s_;
+};
+
+dyn_muscle_params muscle_params(const dyn::ModelMuscle &M) {
+  dyn_muscle_params p = dyn_muscle_params_default(M.info.law);
+  p.F0_N = M.info.max_force_N;
+  p.L0_m = M.info.opt_fiber_length_m;
+  p.Ls_m = M.info.tendon_slack_length_m;
+  p.alpha0_rad = M.info.pennation_rad;
+  p.vmax_L0_per_s = M.info.max_contraction_velocity;
+  p.timescale_s = M.info.timescale_s;
+  p.c1 = M.info.activation1;
+  p.c2 = M.info.activation2;
+  p.damping = M.info.damping;
+  p.tendon = M.tendon;
+  p.active = M.active;
+  p.passive = M.passive;
+  p.fv = M.fv;
+  return p;
+}
+
+int cvode_rhs(double t, const double *y, double *ydot, void *ud) {
+  dyn_sim *s = (dyn_sim *)ud;
+  State &st = s->S->state;
+  try {
+    st.setTime(t);
+    Vector &Y = st.updY();
+    for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
+    s->S->sys.realize(st, Stage::Acceleration);
+    const Vector &YD = st.getYDot();
+    for (int i = 0; i < YD.size(); i++) {
+      ydot[i] = YD[i];
+      if (!std::isfinite(ydot[i])) return 1;  // recoverable: CVODE cuts the step
+    }
+    return 0;
+  } catch (const CallbackFailure &) {
+    return -1;
+  } catch (...) {
+    return 1;  // trial Newton states can be wild (simbody-notes.md)
+  }
+}
+
+dyn_status sim_fail(dyn_sim *s, dyn_status code, const char *fmt, ...) DYN_PRINTF(3, 4);
+dyn_status sim_fail(dyn_sim *s, dyn_status code, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  dyn_error_vset(&s->err, code, nullptr, 0, fmt, ap);
+  va_end(ap);
+  return code;
+}
+
+void describe_state(dyn_sim *s, char *buf, size_t n) {
+  const dyn_model *m = s->m;
+  size_t k = 0;
+  double q[64], u[64];
+  dyn::get_state_q(*s->S, q);
+  dyn::get_state_u(*s->S, u);
+  for (size_t i = 0; i < m->qs.size() && k < n; i++) {
+    double c = m->qs[i].user_per_si;
+    k += snprintf(buf + k, n - k, "%s%s = %.6g (rate %.6g)", i ? ", " : "", m->qs[i].name.c_str(),
+                  q[i] * c, u[i] * c);
+  }
+}
+
+// (re)start the chosen integrator from S->state
+dyn_status start_integrator(dyn_sim *s) {
+  dyn::System &S = *s->S;
+  s->ts.reset();
+  s->integ.reset();
+  if (s->def.integrator == DYN_INTEGRATOR_CVODE) {
+    const Vector &Y = S.state.getY();
+    int n = Y.size();
+    s->y.assign(n, 0);
+    s->atol.assign(n, s->def.accuracy);
+    for (int i = 0; i < n; i++) s->y[i] = Y[i];
+    // fiber lengths (~0.1 m) get a tighter absolute tolerance than angles (~1 rad)
+    for (size_t im = 0; im < s->zix.size(); im++) {
+      int zi = S.state.getZStart() + S.forces.getZStart(S.state) + s->zix[im];
+      s->atol[zi + 1] = 0.1 * s->def.accuracy;
+    }
+    char buf[512];
+    if (s->cv) {
+      if (dyn_cv_reinit(s->cv, S.state.getTime(), s->y.data()) != 0) {
+        return sim_fail(s, DYN_ERR_STEP, "CVODE re-initialisation failed");
+      }
+      return DYN_OK;
+    }
+    s->cv = dyn_cv_create(n, S.state.getTime(), s->y.data(), s->def.accuracy, s->atol.data(),
+                          s->def.max_step_s, cvode_rhs, s, buf, sizeof buf);
+    if (!s->cv) return sim_fail(s, DYN_ERR_STEP, "%s", buf);
+    return DYN_OK;
+  }
+  if (s->def.integrator == DYN_INTEGRATOR_RK_MERSON) {
+    s->integ = std::make_unique<RungeKuttaMersonIntegrator>(S.sys);
+  } else {
+    auto *cp = new CPodesIntegrator(S.sys, CPodes::BDF, CPodes::Newton);
+    s->integ.reset(cp);
+  }
+  s->integ->setAccuracy(s->def.accuracy);
+  s->integ->setInternalStepLimit(1000000);
+  if (s->def.max_step_s > 0) s->integ->setMaximumStepSize(s->def.max_step_s);
+  s->ts = std::make_unique<TimeStepper>(S.sys, *s->integ);
+  s->ts->initialize(S.state);
+  return DYN_OK;
+}
+
+// spec §3.4: leaving the range on a side without a restraint stops the run
+dyn_status check_ranges(dyn_sim *s) {
+  const dyn_model *m = s->m;
+  double q[64];
+  dyn::get_state_q(*s->S, q);
+  for (size_t i = 0; i < m->qs.size(); i++) {
+    const dyn::ModelQ &c = m->qs[i];
+    if (!std::isfinite(q[i])) {
+      return sim_fail(s, DYN_ERR_STEP, "t = %.6g s: %s is not finite", s->S->state.getTime(),
+                      c.name.c_str());
+    }
+    double tol = 1e-9 * (1 + std::fabs(c.range[1] - c.range[0]));
+    bool low = q[i] < c.range[0] - tol && !c.min_restraint && !c.restraint;
+    bool high = q[i] > c.range[1] + tol && !c.max_restraint && !c.restraint;
+    if (low || high) {
+      double k = c.user_per_si;
+      return sim_fail(s, DYN_ERR_STEP,
+                      "t = %.6g s: %s = %.6g left its range [%g, %g] (%s) and has no %s "
+                      "restraint",
+                      s->S->state.getTime(), c.name.c_str(), q[i] * k, c.range[0] * k,
+                      c.range[1] * k, c.rotational ? "deg" : "m", low ? "minimum" : "maximum");
+    }
+  }
+  return DYN_OK;
+}
+
+}  // namespace
+
+extern "C" {
+
+const char *dyn_integrator_name(dyn_integrator integ) {
+  switch (integ) {
+    case DYN_INTEGRATOR_CVODE: return "cvode";
+    case DYN_INTEGRATOR_RK_MERSON: return "rk_merson";
+    case DYN_INTEGRATOR_CPODES: return "cpodes";
+  }
+  return nullptr;
+}
+
+int dyn_integrator_from_name(const char *name) {
+  if (!name) return -1;
+  for (int i = 0; i < 3; i++) {
+    if (!strcmp(name, dyn_integrator_name((dyn_integrator)i))) return i;
+  }
+  return -1;
+}
+
+dyn_sim_def dyn_sim_def_default(void) {
+  dyn_sim_def d;
+  memset(&d, 0, sizeof d);
+  d.integrator = DYN_INTEGRATOR_CVODE;
+  d.accuracy = 1e-6;
+  d.max_step_s = 0;
+  d.muscles = 1;
+  d.enforce_ranges = 1;
+  d.internal_magic = kMagic;
+  return d;
+}
+
+dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *err) {
+  dyn_error_clear(err);
+  dyn_sim_def d = def ? *def : dyn_sim_def_default();
+  if (!m) {
+    dyn_error_set(err, DYN_ERR_BAD_ARG, nullptr, 0, "dyn_sim_create: model is NULL");
+    return nullptr;
+  }
+  if (d.internal_magic != kMagic) {
+    dyn_error_set(err, DYN_ERR_BAD_ARG, nullptr, 0,
+                  "dyn_sim_def not initialised with dyn_sim_def_default()");
+    return nullptr;
+  }
+  if (!dyn_integrator_name(d.integrator) || !(d.accuracy > 0 && d.accuracy < 1)) {
+    dyn_error_set(err, DYN_ERR_BAD_ARG, nullptr, 0, "bad integrator (%d) or accuracy (%g)",
+                  (int)d.integrator, d.accuracy);
+    return nullptr;
+  }
+  dyn_sim *s = nullptr;
+  try {
+    s = new dyn_sim();
+    s->m = m;
+    s->def = d;
+    s->S = dyn::build_system(m, true);
+    const int nm = (int)m->muscles.size();
+    const int nq = (int)m->qs.size();
+    s->exc.assign(nm, 0);
+    if (d.muscles) {
+      s->zix.resize(nm);
+      s->cacheix.resize(nm);
+      for (int im = 0; im < nm; im++) {
+        s->params.push_back(muscle_params(m->muscles[im]));
+        dyn_status st = dyn_muscle_params_check(&s->params[im], m->muscles[im].name.c_str(), err);
+        if (st != DYN_OK) {
+          delete s;
+          return nullptr;
+        }
+        s->muscle_forces.push_back(Force::Custom(s->S->forces, new MuscleForce(s, im)));
+      }
+    }
+    if (d.torque) Force::Custom(s->S->forces, new TorqueForce(s));
+    dyn::finish_system(*s->S);
+    State &st = s->S->state;
+    st.setTime(d.t0_s);
+    std::vector<double> q(nq), u(nq, 0.0);
+    for (int i = 0; i < nq; i++) q[i] = d.q0 ? d.q0[i] : m->qs[i].default_value;
+    if (d.u0) {
+      for (int i = 0; i < nq; i++) u[i] = d.u0[i];
+    }
+    dyn::set_state_q(*s->S, q.data());
+    dyn::set_state_u(*s->S, u.data());
+    if (d.muscles && nm > 0) {
+      Vector &z = s->S->forces.updZ(st);
+      for (int im = 0; im < nm; im++) z[s->zix[im]] = d.a0 ? d.a0[im] : 0.0;
+      if (dyn_sim_equilibrate_muscles(s) != DYN_OK) {
+        *err = s->err;
+        delete s;
+        return nullptr;
+      }
+    }
+    if (start_integrator(s) != DYN_OK) {
+      *err = s->err;
+      delete s;
+      return nullptr;
+    }
+    return s;
+  } catch (const std::exception &e) {
+    dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "cannot create the simulation: %s", e.what());
+  } catch (...) {
+    dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "unknown exception creating the simulation");
+  }
+  delete s;
+  return nullptr;
+}
+
+void dyn_sim_destroy(dyn_sim *s) { delete s; }
+
+const dyn_error *dyn_sim_error(const dyn_sim *s) { return s ? &s->err : nullptr; }
+
+long dyn_sim_warning_count(const dyn_sim *s, dyn_warning w) {
+  if (!s || w < 0 || w >= DYN_WARN_COUNT) return 0;
+  return s->warnings[w];
+}
+
+double dyn_sim_time_s(const dyn_sim *s) { return s ? s->S->state.getTime() : NAN; }
+
+long dyn_sim_rhs_count(const dyn_sim *s) {
+  if (!s) return 0;
+  if (s->cv) return dyn_cv_nrhs(s->cv);
+  return s->rhs_simbody + (s->integ ? s->integ->getNumRealizations() : 0);
+}
+
+dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
+  if (!s) return DYN_ERR_BAD_ARG;
+  dyn_error_clear(&s->err);
+  if (!(dt_s > 0) || !std::isfinite(dt_s)) return sim_fail(s, DYN_ERR_BAD_ARG, "dt must be > 0");
+  dyn::System &S = *s->S;
+  const double t0 = S.state.getTime(), tout = t0 + dt_s;
+  State saved = S.state;
+  s->callback_failed = false;
+  char buf[1024];
+  try {
+    if (s->cv) {
+      double treached = t0;
+      std::vector<double> y(s->y.size());
+      int flag = dyn_cv_advance(s->cv, tout, &treached, y.data(), buf, sizeof buf);
+      if (flag != 0) {
+        S.state = saved;
+        start_integrator(s);
+        char st[512];
+        describe_state(s, st, sizeof st);
+        return sim_fail(s, s->callback_failed ? DYN_ERR_CALLBACK : DYN_ERR_STEP,
+                        "%s; last good state t = %.9g s: %s (deg, deg/s)", buf, t0, st);
+      }
+      S.state.setTime(tout);
+      Vector &Y = S.state.updY();
+      for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
+      s->y = y;
+    } else {
+      Integrator::SuccessfulStepStatus st = s->ts->stepTo(tout);
+      (void)st;
+      S.state = s->integ->getState();
+      if (std::fabs(S.state.getTime() - tout) > 1e-12 * (1 + std::fabs(tout))) {
+        throw std::runtime_error("integrator stopped early");
+      }
+    }
+    S.sys.realize(S.state, Stage::Acceleration);
+  } catch (const std::exception &e) {
+    bool cb = s->callback_failed;
+    S.state = saved;
+    start_integrator(s);
+    char st[512];
+    describe_state(s, st, sizeof st);
+    return sim_fail(s, cb ? DYN_ERR_CALLBACK : DYN_ERR_STEP,
+                    "integration from t = %.9g s failed: %s; state: %s (deg, deg/s)", t0, e.what(),
+                    st);
+  }
+  if (s->def.enforce_ranges) {
+    dyn_status st = check_ranges(s);
+    if (st != DYN_OK) return st;
+  }
+  return DYN_OK;
+}
+
+dyn_status dyn_sim_get_q(const dyn_sim *s, double *q, int nq) {
+  if (!s || !q || nq != (int)s->m->qs.size()) return DYN_ERR_BAD_ARG;
+  dyn::get_state_q(*s->S, q);
+  return DYN_OK;
+}
+
+dyn_status dyn_sim_get_u(const dyn_sim *s, double *u, int nq) {
+  if (!s || !u || nq != (int)s->m->qs.size()) return DYN_ERR_BAD_ARG;
+  dyn::get_state_u(*s->S, u);
+  return DYN_OK;
+}
+
+dyn_status dyn_sim_get_udot(dyn_sim *s, double *udot, int nq) {
+  if (!s || !udot || nq != (int)s->m->qs.size()) return DYN_ERR_BAD_ARG;
+  DYN_SHIM_TRY
+  s->S->sys.realize(s->S->state, Stage::Acceleration);
+  const Vector &ud = s->S->state.getUDot();
+  for (int i = 0; i < nq; i++) udot[i] = ud[s->S->q_uindex[i]];
+  return DYN_OK;
+  DYN_SHIM_CATCH(&s->err)
+}
+
+dyn_status dyn_sim_set_q(dyn_sim *s, const double *q, int nq) {
+  if (!s || !q || nq != (int)s->m->qs.size()) return DYN_ERR_BAD_ARG;
+  dyn::set_state_q(*s->S, q);
+  return start_integrator(s);
+}
+
+dyn_status dyn_sim_set_u(dyn_sim *s, const double *u, int nq) {
+  if (!s || !u || nq != (int)s->m->qs.size()) return DYN_ERR_BAD_ARG;
+  dyn::set_state_u(*s->S, u);
+  return start_integrator(s);
+}
+
+static dyn_status set_z(dyn_sim *s, const double *v, int n, int off) {
+  if (!s || !v || n != (int)s->m->muscles.size() || s->zix.empty()) return DYN_ERR_BAD_ARG;
+  Vector &z = s->S->forces.updZ(s->S->state);
+  for (int im = 0; im < n; im++) z[s->zix[im] + off] = v[im];
+  return start_integrator(s);
+}
+
+dyn_status dyn_sim_set_activation(dyn_sim *s, const double *a, int n) { return set_z(s, a, n, 0); }
+dyn_status dyn_sim_set_fiber_length(dyn_sim *s, const double *lm, int n) {
+  return set_z(s, lm, n, 1);
+}
+
+dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s) {
+  if (!s) return DYN_ERR_BAD_ARG;
+  if (s->zix.empty()) return DYN_OK;
+  DYN_SHIM_TRY
+  dyn::System &S = *s->S;
+  S.sys.realize(S.state, Stage::Position);
+  double q[64];
+  dyn::get_state_q(S, q);
+  Vector &z = S.forces.updZ(S.state);
+  dyn::PathEval pe;
+  for (size_t im = 0; im < s->zix.size(); im++) {
+    dyn::eval_path(S, s->m->muscles[im], q, pe);
+    double lm = 0;
+    dyn_muscle_eq_info info;
+    dyn_status st = dyn_muscle_calc_equilibrium(&s->params[im], pe.length, z[s->zix[im]], &lm,
+                                                &info, &s->err);
+    if (st != DYN_OK) return st;
+    z[s->zix[im] + 1] = lm;
+  }
+  S.sys.realize(S.state, Stage::Position);
+  return s->ts || s->cv ? start_integrator(s) : DYN_OK;
+  DYN_SHIM_CATCH(&s->err)
+}
+
+dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int n) {
+  if (!s || !ms || n != (int)s->m->muscles.size()) return DYN_ERR_BAD_ARG;
+  if (s->zix.empty()) {
+    memset(ms, 0, sizeof *ms * (size_t)n);
+    return DYN_OK;
+  }
+  DYN_SHIM_TRY
+  dyn::System &S = *s->S;
+  S.sys.realize(S.state, Stage::Acceleration);
+  const Vector &z = S.forces.getZ(S.state);
+  for (int im = 0; im < n; im++) {
+    const MuscleCache &c = Value<MuscleCache>::downcast(S.forces.getCacheEntry(S.state, s->cacheix[im]));
+    ms[im].e = c.e;
+    ms[im].a = z[s->zix[im]];
+    ms[im].lm = z[s->zix[im] + 1];
+    ms[im].vm = c.lmdot;
+    ms[im].lmt = c.lmt;
+    ms[im].F = c.F;
+  }
+  return DYN_OK;
+  DYN_SHIM_CATCH(&s->err)
+}
+
+dyn_status dyn_sim_get_moment_arms(dyn_sim *s, double *r, int nmuscle, int nq) {
+  if (!s || !r || nmuscle != (int)s->m->muscles.size() || nq != (int)s->m->qs.size()) {
+    return DYN_ERR_BAD_ARG;
+  }
+  DYN_SHIM_TRY
+  dyn::System &S = *s->S;
+  S.sys.realize(S.state, Stage::Position);
+  double q[64];
+  dyn::get_state_q(S, q);
+  dyn::PathEval pe;
+  for (int im = 0; im < nmuscle; im++) {
+    dyn::eval_path(S, s->m->muscles[im], q, pe);
+    dyn::path_moment_arms(S, s->m->muscles[im], q, pe, r + (size_t)im * nq);
+  }
+  return DYN_OK;
+  DYN_SHIM_CATCH(&s->err)
+}
+
+}  // extern "C"

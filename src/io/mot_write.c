@@ -1,0 +1,128 @@
+/* mot_write.c -- writer of the Pipeline output motion file (spec §5.4).
+ *
+ * Layout, header byte-identical to the 2005 Pipeline so SIMM-era tools read it:
+ *   name <mot->name, or sd_motion when NULL/empty>
+ *   datacolumns <ncol>
+ *   datarows <nrow>
+ *   range <first %lf> <last %lf>     time column if present and nrow > 0, else mot->range
+ *                                    (has_range), else 0 and 0
+ *   cursor 1.0 1.0 0.0
+ *   keys m_key
+ *   wrap
+ *   enforce_loops no
+ *   enforce_constraints no
+ *   calc_derivatives <step_s %lf>
+ *   endheader
+ *   (blank line)
+ *   <name>\t<name>\t...              every name followed by a TAB
+ *   <value>\t<value>\t...            one row per line, every value followed by a TAB
+ * dynsim deviation (spec §5.4 PROP, STYLE F5): values are written with the shortest of
+ * "%.15g" / "%.17g" that reads back to the identical double (so 0.01 stays "0.01", and
+ * write -> read is exact, which also keeps a strictly increasing time column strictly
+ * increasing), instead of the Pipeline's %12.7lf. Numbers are formatted in the C locale
+ * (see fmt_double). Non-finite values are refused (DYN_ERR_VALUE) since no reader takes them.
+ * Written through dyn_atomic_open/commit: the target is replaced only on success.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/dyn_internal.h"
+#include "dynsim_io.h"
+
+/* printf honours LC_NUMERIC; the library never sets a locale but a host may. Replace a ','
+ * decimal separator by '.' so the output is always C-locale. */
+static void fmt_double(char *buf, size_t cap, const char *fmt, double v) {
+  snprintf(buf, cap, fmt, v);
+  for (char *c = buf; *c; c++) {
+    if (*c == ',') *c = '.';
+  }
+}
+
+/* shortest of %.15g / %.17g that reads back to exactly v (lossless, F5) */
+static void fmt_exact(char *buf, size_t cap, double v) {
+  fmt_double(buf, cap, "%.15g", v);
+  if (dyn_strtod(buf, NULL) != v) fmt_double(buf, cap, "%.17g", v);
+}
+
+int dyn_motion_find_column(const dyn_motion *mot, const char *name) {
+  if (!mot || !name) return -1;
+  for (int i = 0; i < mot->ncol; i++) {
+    if (mot->colnames && mot->colnames[i] && !strcmp(mot->colnames[i], name)) return i;
+  }
+  return -1;
+}
+
+dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step_s,
+                            dyn_error *err) {
+  dyn_error_clear(err);
+  if (!path || !mot) return dyn_error_set(err, DYN_ERR_BAD_ARG, path, 0, "path or motion is NULL");
+  if (mot->ncol < 0 || mot->nrow < 0 || (mot->ncol > 0 && !mot->colnames) ||
+      (mot->ncol > 0 && mot->nrow > 0 && !mot->data)) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, path, 0, "motion has inconsistent sizes");
+  }
+  if (mot->name && strpbrk(mot->name, "\r\n")) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, path, 0, "motion name contains a line break");
+  }
+  for (int c = 0; c < mot->ncol; c++) {
+    if (!mot->colnames[c] || !mot->colnames[c][0] || strpbrk(mot->colnames[c], " \t\r\n")) {
+      return dyn_error_set(err, DYN_ERR_BAD_ARG, path, 0,
+                           "column %d: expected a non-empty name without white space", c + 1);
+    }
+  }
+  for (long k = 0; k < (long)mot->nrow * mot->ncol; k++) {
+    if (!isfinite(mot->data[k])) {
+      return dyn_error_set(err, DYN_ERR_VALUE, path, 0,
+                           "row %ld, column \"%s\": expected a finite value, found %g",
+                           k / mot->ncol + 1, mot->colnames[k % mot->ncol], mot->data[k]);
+    }
+  }
+  if (!isfinite(step_s)) return dyn_error_set(err, DYN_ERR_BAD_ARG, path, 0, "step_s is not finite");
+
+  /* range: first and last time if there is a time column, else the struct's */
+  double r0 = 0, r1 = 0;
+  int tc = dyn_motion_find_column(mot, "time");
+  if (tc >= 0 && mot->nrow > 0) {
+    r0 = mot->data[tc];
+    r1 = mot->data[(long)(mot->nrow - 1) * mot->ncol + tc];
+  } else if (mot->has_range) {
+    r0 = mot->range[0];
+    r1 = mot->range[1];
+  }
+
+  dyn_atomic_file af;
+  dyn_status st = dyn_atomic_open(&af, path, err);
+  if (st != DYN_OK) return st;
+  FILE *fp = af.fp;
+  char a[64], b[64];
+  fprintf(fp, "name %s\n", mot->name && mot->name[0] ? mot->name : "sd_motion");
+  fprintf(fp, "datacolumns %d\ndatarows %d\n", mot->ncol, mot->nrow);
+  fmt_double(a, sizeof a, "%lf", r0);
+  fmt_double(b, sizeof b, "%lf", r1);
+  fprintf(fp, "range %s %s\n", a, b);
+  fputs("cursor 1.0 1.0 0.0\nkeys m_key\nwrap\nenforce_loops no\nenforce_constraints no\n", fp);
+  fmt_double(a, sizeof a, "%lf", step_s);
+  fprintf(fp, "calc_derivatives %s\nendheader\n\n", a);
+  for (int c = 0; c < mot->ncol; c++) fprintf(fp, "%s\t", mot->colnames[c]);
+  fputc('\n', fp);
+  for (int r = 0; r < mot->nrow; r++) {
+    for (int c = 0; c < mot->ncol; c++) {
+      fmt_exact(a, sizeof a, mot->data[(long)r * mot->ncol + c]);
+      fputs(a, fp);
+      fputc('\t', fp);
+    }
+    fputc('\n', fp);
+  }
+  return dyn_atomic_commit(&af, err);
+}
+
+void dyn_motion_free(dyn_motion *mot) {
+  if (!mot) return;
+  free(mot->name);
+  if (mot->colnames) {
+    for (int i = 0; i < mot->ncol; i++) free(mot->colnames[i]);
+  }
+  free(mot->colnames);
+  free(mot->data);
+  memset(mot, 0, sizeof *mot);
+}

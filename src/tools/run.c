@@ -1,0 +1,428 @@
+/* run.c -- dyn_run_params: the Dynamics Pipeline's simulation.exe over the public API.
+ *
+ * Flow (spec §6.3, §7): read params -> load the model (joint_file, §7.5) -> read the kinetics
+ * file -> if every coordinate has position data the run is inverse dynamics (torques that
+ * reproduce the smoothed motion), else a forward simulation from the gencoord initialisation
+ * lines, driven by the muscle excitations and any `<q>_torque` kinetics columns -> write the
+ * output motion (spec §5.4) and output kinetics file (§6.4).
+ * Units: files in degrees (rotational gencoords), API in radians; conversion with the model's
+ * user_per_si factor, here and nowhere else in the run.
+ */
+#define _DEFAULT_SOURCE
+#define _POSIX_C_SOURCE 200809L
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "common/dyn_internal.h"
+#include "dynsim_tools.h"
+#include "tools/tools_internal.h"
+
+#define RUN_MAGIC 0x7a11
+
+dyn_run_def dyn_run_def_default(void) {
+  dyn_run_def d;
+  memset(&d, 0, sizeof d);
+  d.integrator = -1;
+  d.tolerance = 0;
+  d.internal_magic = RUN_MAGIC;
+  return d;
+}
+
+void dyn_run_result_free(dyn_run_result *r) {
+  if (!r) return;
+  dyn_motion_free(&r->motion);
+  memset(r, 0, sizeof *r);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* output table                                                                                */
+
+dyn_status dyn_table_add_column(dyn_table *t, const char *fmt, ...) {
+  if (t->ncol == t->capcol) {
+    int cap = t->capcol ? 2 * t->capcol : 16;
+    char **n = realloc(t->names, sizeof(char *) * (size_t)cap);
+    if (!n) return DYN_ERR_NOMEM;
+    t->names = n;
+    t->capcol = cap;
+  }
+  char buf[256];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  t->names[t->ncol] = dyn_strdup(buf);
+  if (!t->names[t->ncol]) return DYN_ERR_NOMEM;
+  t->ncol++;
+  return DYN_OK;
+}
+
+double *dyn_table_new_row(dyn_table *t) {
+  if (t->nrow == t->caprow) {
+    int cap = t->caprow ? 2 * t->caprow : 128;
+    double *d = realloc(t->data, sizeof(double) * (size_t)cap * (size_t)t->ncol);
+    if (!d) return NULL;
+    t->data = d;
+    t->caprow = cap;
+  }
+  double *row = t->data + (size_t)t->nrow * (size_t)t->ncol;
+  for (int i = 0; i < t->ncol; i++) row[i] = 0;
+  t->nrow++;
+  return row;
+}
+
+void dyn_table_to_motion(dyn_table *t, dyn_motion *mot) {
+  memset(mot, 0, sizeof *mot);
+  mot->name = dyn_strdup("sd_motion");
+  mot->ncol = t->ncol;
+  mot->nrow = t->nrow;
+  mot->colnames = t->names;
+  mot->data = t->data;
+  mot->in_degrees = 1;
+  mot->otherdata = -1;
+  if (t->nrow > 0) {
+    mot->has_range = 1;
+    mot->range[0] = t->data[0];
+    mot->range[1] = t->data[(size_t)(t->nrow - 1) * (size_t)t->ncol];
+  }
+  memset(t, 0, sizeof *t);
+}
+
+void dyn_table_free(dyn_table *t) {
+  for (int i = 0; i < t->ncol; i++) free(t->names[i]);
+  free(t->names);
+  free(t->data);
+  memset(t, 0, sizeof *t);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* kinetics input -> per-coordinate functions                                                  */
+
+void dyn_kin_free(dyn_kin *k) {
+  if (!k->pos) return;
+  for (int i = 0; i < k->nq; i++) {
+    dyn_function_free(&k->pos[i]);
+    dyn_function_free(&k->vel[i]);
+    dyn_function_free(&k->acc[i]);
+    dyn_function_free(&k->torque[i]);
+  }
+  free(k->pos);
+  free(k->vel);
+  free(k->acc);
+  free(k->torque);
+  memset(k, 0, sizeof *k);
+}
+
+static const char *suffix(const char *path) {
+  const char *dot = strrchr(path, '.');
+  return dot ? dot : "";
+}
+
+static dyn_function_kind tag_kind(dyn_ktx_tag tag) {
+  switch (tag) {
+    case DYN_TAG_LIN: return DYN_FUNC_LINEAR;
+    case DYN_TAG_SPL: return DYN_FUNC_NATURAL_CUBIC;
+    case DYN_TAG_GCV: return DYN_FUNC_GCV;
+    default: return DYN_FUNC_STEP;
+  }
+}
+
+/* make f from (x, y) samples per the column's tag (spec §6.2) */
+static dyn_status make_function(dyn_function *f, const double *x, const double *y, int n,
+                                dyn_ktx_element el, int lowpass, const char *file,
+                                const char *col, dyn_error *err) {
+  memset(f, 0, sizeof *f);
+  f->id = -1;
+  f->n = n;
+  f->x = malloc(sizeof(double) * (size_t)n);
+  f->y = malloc(sizeof(double) * (size_t)n);
+  if (!f->x || !f->y) {
+    dyn_function_free(f);
+    return dyn_error_set(err, DYN_ERR_NOMEM, file, 0, "out of memory");
+  }
+  memcpy(f->x, x, sizeof(double) * (size_t)n);
+  memcpy(f->y, y, sizeof(double) * (size_t)n);
+  dyn_status st;
+  if (el.tag == DYN_TAG_GCV && lowpass) {
+    /* OpenSim's route: zero-lag Butterworth at the cut-off, then an interpolating spline */
+    if (el.cutoff_hz > 0) {
+      st = dyn_lowpass_butter3(f->y, n, x[1] - x[0], el.cutoff_hz, err);
+      if (st) {
+        dyn_function_free(f);
+        return st;
+      }
+    }
+    f->kind = DYN_FUNC_NATURAL_CUBIC;
+    st = dyn_function_prepare(f);
+  } else if (el.tag == DYN_TAG_GCV) {
+    st = dyn_function_fit_gcv(f, el.cutoff_hz, err);
+  } else {
+    f->kind = tag_kind(el.tag);
+    st = dyn_function_prepare(f);
+  }
+  if (st != DYN_OK) {
+    if (err && err->code == DYN_OK) dyn_error_set(err, st, file, 0, "cannot fit column");
+    char msg[sizeof err->message + 300];
+    if (err) {
+      snprintf(msg, sizeof msg, "column \"%s\": %s", col, err->message);
+      dyn_error_set(err, st, file, 0, "%s", msg);
+    }
+    dyn_function_free(f);
+  }
+  return st;
+}
+
+dyn_status dyn_kin_load(dyn_kin *k, const char *path, const dyn_model *m, double start,
+                        double end, int lowpass, dyn_error *err) {
+  memset(k, 0, sizeof *k);
+  const int nq = dyn_model_nq(m), nseg = dyn_model_nsegment(m);
+  const char *qn[64], *sn[256];
+  if (nq > 64 || nseg > 256) return dyn_error_set(err, DYN_ERR_LIMIT, path, 0, "model too large");
+  for (int i = 0; i < nq; i++) qn[i] = dyn_model_q_name(m, i);
+  for (int i = 0; i < nseg; i++) sn[i] = dyn_model_segment_name(m, i);
+
+  /* read either format into names + rows (spec §6.1: the suffix decides) */
+  int nrow = 0, ncolumns = 0, first_line = 0, in_degrees = 1;
+  char **names = NULL;
+  const double *data = NULL;
+  int *offset = NULL, *width = NULL;
+  dyn_ktx ktx;
+  dyn_motion mot;
+  memset(&ktx, 0, sizeof ktx);
+  memset(&mot, 0, sizeof mot);
+  int is_mot = !strcmp(suffix(path), ".mot") || !strcmp(suffix(path), ".sto");
+  dyn_status st;
+  int nel = 0, rowlen = 0;
+  if (is_mot) {
+    st = dyn_motion_read(path, &mot, err);
+    if (st) return st;
+    names = mot.colnames;
+    nel = mot.ncol;
+    rowlen = mot.ncol;
+    nrow = mot.nrow;
+    data = mot.data;
+    in_degrees = mot.in_degrees;
+    first_line = mot.line_of_first_row;
+  } else {
+    st = dyn_ktx_read(path, sn, nseg, &ktx, err);
+    if (st) return st;
+    names = ktx.names;
+    nel = ktx.nelements;
+    rowlen = ktx.ncol;
+    nrow = ktx.nframes;
+    data = ktx.data;
+    offset = ktx.offset;
+    width = ktx.width;
+    first_line = ktx.line_of_first_row;
+  }
+  (void)ncolumns;
+  k->nq = nq;
+  k->pos = calloc((size_t)nq, sizeof(dyn_function));
+  k->vel = calloc((size_t)nq, sizeof(dyn_function));
+  k->acc = calloc((size_t)nq, sizeof(dyn_function));
+  k->torque = calloc((size_t)nq, sizeof(dyn_function));
+  double *x = malloc(sizeof(double) * (size_t)(nrow > 0 ? nrow : 1));
+  double *y = malloc(sizeof(double) * (size_t)(nrow > 0 ? nrow : 1));
+  if (!k->pos || !k->vel || !k->acc || !k->torque || !x || !y) {
+    st = dyn_error_set(err, DYN_ERR_NOMEM, path, 0, "out of memory");
+    goto done;
+  }
+  if (nrow < 2) {
+    st = dyn_error_set(err, DYN_ERR_DATA, path, first_line,
+                       "kinetics data need at least 2 frames, found %d", nrow);
+    goto done;
+  }
+  /* abscissa: a time column, else frames spread over [start, end] (spec §6.2) */
+  int tcol = -1;
+  for (int e = 0; e < nel; e++) {
+    dyn_ktx_element el = dyn_ktx_classify(names[e], qn, nq, sn, nseg);
+    if (el.quantity == DYN_KTX_TIME) tcol = offset ? offset[e] : e;
+  }
+  for (int r = 0; r < nrow; r++) {
+    x[r] = tcol >= 0 ? data[(size_t)r * rowlen + tcol]
+                     : (end > start ? start + (end - start) * r / (nrow - 1) : (double)r);
+    if (r > 0 && !(x[r] > x[r - 1])) {
+      st = dyn_error_set(err, DYN_ERR_DATA, path, first_line + r,
+                         "time must increase: %.9g follows %.9g", x[r], x[r - 1]);
+      goto done;
+    }
+  }
+  k->t0 = x[0];
+  k->t1 = x[nrow - 1];
+  k->nframe = nrow;
+  for (int e = 0; e < nel; e++) {
+    dyn_ktx_element el = dyn_ktx_classify(names[e], qn, nq, sn, nseg);
+    dyn_function *dst = NULL;
+    switch (el.quantity) {
+      case DYN_KTX_POS: dst = &k->pos[el.index]; break;
+      case DYN_KTX_VEL: dst = &k->vel[el.index]; break;
+      case DYN_KTX_ACC: dst = &k->acc[el.index]; break;
+      case DYN_KTX_Q_TORQUE: dst = &k->torque[el.index]; break;
+      case DYN_KTX_SEG_FORCE:
+      case DYN_KTX_SEG_TORQUE:
+        st = dyn_error_set(err, DYN_ERR_UNSUPPORTED, path, 0,
+                           "element \"%s\": external segment forces and torques are not "
+                           "supported yet", names[e]);
+        goto done;
+      default: k->nother++; continue;
+    }
+    if (dst->x) {
+      st = dyn_error_set(err, DYN_ERR_DUPLICATE, path, 0, "element \"%s\" duplicates an earlier "
+                         "column for the same quantity", names[e]);
+      goto done;
+    }
+    int col = offset ? offset[e] : e;
+    (void)width;
+    dyn_q_info qi;
+    dyn_model_get_q_info(m, el.index, &qi);
+    /* torques are N m whatever the gencoord; angles: degrees unless the .mot says radians */
+    double scale = el.quantity == DYN_KTX_Q_TORQUE ? 1.0 : (in_degrees ? 1.0 : qi.user_per_si);
+    for (int r = 0; r < nrow; r++) {
+      y[r] = data[(size_t)r * rowlen + col] * scale;
+      if (!isfinite(y[r])) {
+        st = dyn_error_set(err, DYN_ERR_DATA, path, first_line + r,
+                           "element \"%s\": value is not finite", names[e]);
+        goto done;
+      }
+    }
+    st = make_function(dst, x, y, nrow, el, lowpass, path, names[e], err);
+    if (st) goto done;
+    if (el.quantity == DYN_KTX_POS) k->npos++;
+    if (el.quantity == DYN_KTX_Q_TORQUE) k->ntorque++;
+  }
+  st = DYN_OK;
+done:
+  free(x);
+  free(y);
+  dyn_ktx_free(&ktx);
+  dyn_motion_free(&mot);
+  if (st) dyn_kin_free(k);
+  return st;
+}
+
+/* q, u, udot (SI) of coordinate i at t from the kinetics functions (spec §6.3 priority:
+ * explicit column, else derivative of the splined lower-order column; step data give 0) */
+void dyn_kin_eval(const dyn_kin *k, const dyn_model *m, int i, double t, double *q, double *u,
+                  double *udot) {
+  dyn_q_info qi;
+  dyn_model_get_q_info(m, i, &qi);
+  double d1 = 0, d2 = 0;
+  double v = dyn_function_eval(&k->pos[i], t, &d1, &d2);
+  if (k->pos[i].kind == DYN_FUNC_STEP) d1 = d2 = 0;
+  if (k->vel[i].x) {
+    double a = 0;
+    d1 = dyn_function_eval(&k->vel[i], t, &a, NULL);
+    d2 = k->vel[i].kind == DYN_FUNC_STEP ? 0 : a;
+  }
+  if (k->acc[i].x) d2 = dyn_function_eval(&k->acc[i], t, NULL, NULL);
+  *q = v / qi.user_per_si;
+  *u = d1 / qi.user_per_si;
+  *udot = d2 / qi.user_per_si;
+}
+
+int dyn_kin_prescribes(const dyn_kin *k, int i) {
+  if (!k->pos || !k->pos[i].x) return 0;
+  int vel = k->vel[i].x || k->pos[i].kind != DYN_FUNC_STEP;
+  int acc = k->acc[i].x || (k->vel[i].x && k->vel[i].kind != DYN_FUNC_STEP) ||
+            k->pos[i].kind != DYN_FUNC_STEP;
+  return vel && acc;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+
+int dyn_run_row_count(double start, double end, double step) {
+  /* spec §5.4: one row at start, one per step, plus a final partial step */
+  return (int)floor((end - start) / step + 1.99999);
+}
+
+double dyn_run_row_time(double start, double end, double step, int i, int n) {
+  return i == n - 1 ? end : start + i * step;
+}
+
+/* an output must never replace one of the inputs */
+dyn_status dyn_check_not_input(const char *out, const char *const *inputs, int n, dyn_error *err) {
+  char a[PATH_MAX], b[PATH_MAX];
+  if (!realpath(out, a)) return DYN_OK; /* does not exist yet */
+  for (int i = 0; i < n; i++) {
+    if (inputs[i] && realpath(inputs[i], b) && !strcmp(a, b)) {
+      return dyn_error_set(err, DYN_ERR_BAD_ARG, out, 0,
+                           "refusing to overwrite an input file with an output");
+    }
+  }
+  return DYN_OK;
+}
+
+double dyn_now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_run_result *result,
+                          dyn_error *err) {
+  dyn_error_clear(err);
+  dyn_run_def d = def ? *def : dyn_run_def_default();
+  if (d.internal_magic != RUN_MAGIC) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0,
+                         "dyn_run_def not initialised with dyn_run_def_default()");
+  }
+  dyn_run_result local;
+  dyn_run_result *res = result ? result : &local;
+  memset(res, 0, sizeof *res);
+  dyn_params p;
+  dyn_status st = dyn_params_read(params_path, &p, err);
+  if (st) return st;
+  dyn_run_ctx ctx;
+  memset(&ctx, 0, sizeof ctx);
+  ctx.p = &p;
+  ctx.def = &d;
+  ctx.params_path = params_path;
+  const char *jnt = d.model_jnt ? d.model_jnt : p.joint_file;
+  const char *msl = d.muscle_file ? d.muscle_file : p.muscle_file;
+  if (!jnt) {
+    st = dyn_error_set(err, DYN_ERR_MISSING, params_path, 0,
+                       "the params file names no joint_file (spec §7.5) and no model was given "
+                       "(dynsim run --model FILE.jnt)");
+    goto done;
+  }
+  ctx.m = dyn_model_load(jnt, msl, err);
+  if (!ctx.m) {
+    st = err ? err->code : DYN_ERR_MODEL;
+    goto done;
+  }
+  if (p.kinetics_file) {
+    st = dyn_kin_load(&ctx.kin, p.kinetics_file, ctx.m, p.start_time_s, p.end_time_s, d.lowpass,
+                      err);
+    if (st) goto done;
+  }
+  int nq = dyn_model_nq(ctx.m), nprescribed = 0;
+  for (int i = 0; i < nq; i++) nprescribed += ctx.kin.pos ? dyn_kin_prescribes(&ctx.kin, i) : 0;
+  if (nprescribed > 0 && nprescribed < nq) {
+    st = dyn_error_set(err, DYN_ERR_UNSUPPORTED, p.kinetics_file, 0,
+                       "the kinetics file prescribes %d of the model's %d coordinates; mixed "
+                       "prescribed/free runs are not supported (prescribe all for inverse "
+                       "dynamics, none for a forward run)", nprescribed, nq);
+    goto done;
+  }
+  {
+    const char *inputs[] = {params_path, jnt, msl, p.kinetics_file};
+    const char *outs[] = {p.output_motion_file, p.output_kinetics_file};
+    for (int i = 0; i < 2; i++) {
+      if (outs[i] && (st = dyn_check_not_input(outs[i], inputs, 4, err)) != DYN_OK) goto done;
+    }
+  }
+  double t0 = dyn_now_s();
+  res->inverse = nprescribed == nq && nq > 0;
+  st = res->inverse ? dyn_run_inverse(&ctx, res, err) : dyn_run_forward(&ctx, res, err);
+  res->wall_s = dyn_now_s() - t0;
+done:
+  dyn_kin_free(&ctx.kin);
+  dyn_model_destroy(ctx.m);
+  dyn_params_free(&p);
+  if (!result) dyn_run_result_free(&local);
+  return st;
+}

@@ -1,0 +1,226 @@
+/* run_forward.c -- the forward half of dyn_run_params: initial state from the params'
+ * gencoord lines (spec §7.4), muscles from the muscle file, optional applied joint torques from
+ * `<q>_torque` kinetics columns; output rows at start + i*step (spec §5.4). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/dyn_internal.h"
+#include "tools/tools_internal.h"
+
+typedef struct torque_src {
+  const dyn_kin *kin;
+} torque_src;
+
+static int kin_torque(double t, int nq, const double *q, const double *u, double *tau, void *ud) {
+  const dyn_kin *k = ((torque_src *)ud)->kin;
+  for (int i = 0; i < nq; i++) {
+    tau[i] = k->torque[i].x ? dyn_function_eval(&k->torque[i], t, NULL, NULL) : 0.0;
+  }
+  return 0;
+}
+
+typedef struct both_src {
+  torque_src ts;
+  dyn_excitation_fn exc;
+  void *exc_ud;
+} both_src;
+
+static int user_exc(double t, int n, double *e, void *ud) {
+  both_src *b = ud;
+  return b->exc(t, n, e, b->exc_ud);
+}
+
+/* params' `<name> <numbers>` lines -> initial q, u (SI) and muscle states */
+static dyn_status apply_inits(dyn_run_ctx *c, double *q, double *u, double *a0, int *has_a0,
+                              double *lm0, int *has_lm0, dyn_error *err) {
+  const dyn_model *m = c->m;
+  for (int k = 0; k < c->p->ninit; k++) {
+    const dyn_params_init *in = &c->p->inits[k];
+    int iq = dyn_model_find_q(m, in->name);
+    int im = dyn_model_find_muscle(m, in->name);
+    int is = dyn_model_find_segment(m, in->name);
+    if (is >= 0 && (in->kind == 1 || in->kind == 2)) {
+      return dyn_error_set(err, DYN_ERR_UNSUPPORTED, c->params_path, in->line,
+                           "\"%s %s\": overriding segment inertial properties from params is not "
+                           "supported; edit the joint file", in->name,
+                           in->kind == 1 ? "mass" : "inertia");
+    }
+    if (iq >= 0) {
+      if (in->nv != 2) {
+        return dyn_error_set(err, DYN_ERR_VALUE, c->params_path, in->line,
+                             "gencoord \"%s\": expected \"<value> <velocity>\", found %d "
+                             "number(s)", in->name, in->nv);
+      }
+      dyn_q_info qi;
+      dyn_model_get_q_info(m, iq, &qi);
+      q[iq] = in->v[0] / qi.user_per_si;
+      u[iq] = in->v[1] / qi.user_per_si;
+    } else if (im >= 0) {
+      /* model 4 states in model order: activation, then fiber length (spec §7.4) */
+      if (in->nv >= 1) {
+        a0[im] = in->v[0];
+        *has_a0 = 1;
+      }
+      if (in->nv >= 2) {
+        lm0[im] = in->v[1];
+        *has_lm0 = 1;
+      }
+    } else {
+      return dyn_error_set(err, DYN_ERR_UNDEFINED, c->params_path, in->line,
+                           "Unknown string (%s) found in params file: not a keyword, segment, "
+                           "gencoord or muscle of the model", in->name);
+    }
+  }
+  return DYN_OK;
+}
+
+dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) {
+  const dyn_model *m = c->m;
+  const dyn_params *p = c->p;
+  const int nq = dyn_model_nq(m), nm = dyn_model_nmuscle(m);
+  double q[64], u[64], qd[64];
+  double *a0 = calloc((size_t)nm + 1, sizeof(double)), *lm0 = calloc((size_t)nm + 1, sizeof(double));
+  dyn_muscle_state *ms = calloc((size_t)nm + 1, sizeof *ms);
+  double *r = calloc((size_t)nm * nq + 1, sizeof(double));
+  dyn_table t;
+  memset(&t, 0, sizeof t);
+  dyn_sim *s = NULL;
+  dyn_status st = DYN_OK;
+  if (!a0 || !lm0 || !ms || !r) {
+    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    goto done;
+  }
+  for (int i = 0; i < nq; i++) {
+    dyn_q_info qi;
+    dyn_model_get_q_info(m, i, &qi);
+    q[i] = qi.default_value;
+    u[i] = 0;
+  }
+  int has_a0 = 0, has_lm0 = 0;
+  st = apply_inits(c, q, u, a0, &has_a0, lm0, &has_lm0, err);
+  if (st) goto done;
+
+  dyn_sim_def sd = dyn_sim_def_default();
+  int integ = c->def->integrator >= 0 ? c->def->integrator
+                                      : (p->integrator ? dyn_integrator_from_name(p->integrator) : 0);
+  sd.integrator = integ < 0 ? DYN_INTEGRATOR_CVODE : (dyn_integrator)integ;
+  sd.accuracy = c->def->tolerance > 0 ? c->def->tolerance : (p->tolerance > 0 ? p->tolerance : 1e-6);
+  /* the reporting interval bounds the internal step so no excitation pulse is stepped over */
+  sd.max_step_s = p->step_size_s;
+  sd.q0 = q;
+  sd.u0 = u;
+  sd.a0 = has_a0 ? a0 : NULL;
+  sd.t0_s = p->start_time_s;
+  sd.muscles = nm > 0;
+  both_src src = {{&c->kin}, c->def->excitation, c->def->user_data};
+  if (c->kin.ntorque > 0) sd.torque = kin_torque;
+  if (c->def->excitation) sd.excitation = user_exc;
+  sd.user_data = &src;
+  s = dyn_sim_create(m, &sd, err);
+  if (!s) {
+    st = err ? err->code : DYN_ERR_STEP;
+    goto done;
+  }
+  if (has_lm0 && (st = dyn_sim_set_fiber_length(s, lm0, nm)) != DYN_OK) goto done;
+
+  /* columns (spec §5.4 order) */
+  dyn_table_add_column(&t, "time");
+  if (p->output_gencoord_values) {
+    for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s", dyn_model_q_name(m, i));
+    for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_vel", dyn_model_q_name(m, i));
+    for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_acc", dyn_model_q_name(m, i));
+  }
+  const char *mname[256];
+  for (int im = 0; im < nm && im < 256; im++) mname[im] = dyn_model_muscle_name(m, im);
+  if (p->output_muscle_activations) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s", mname[im]);
+  if (p->output_muscle_lengths) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_len", mname[im]);
+  if (p->output_muscle_fiber_lengths) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_fib_len", mname[im]);
+  if (p->output_muscle_fiber_velocities) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_fib_vel", mname[im]);
+  if (p->output_muscle_forces) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_frc", mname[im]);
+  if (c->kin.ntorque > 0 || p->output_joint_torques) {
+    for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_torque", dyn_model_q_name(m, i));
+  }
+  if (p->output_muscle_moment_arms) {
+    for (int im = 0; im < nm; im++)
+      for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_ma_%s", mname[im], dyn_model_q_name(m, i));
+  }
+  if (p->output_muscle_joint_torques) {
+    for (int im = 0; im < nm; im++)
+      for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_torque_%s", mname[im], dyn_model_q_name(m, i));
+  }
+  if (p->output_total_muscle_joint_torques) {
+    for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_musc_torque", dyn_model_q_name(m, i));
+  }
+
+  const double start = p->start_time_s, end = p->end_time_s, step = p->step_size_s;
+  const int n = dyn_run_row_count(start, end, step);
+  for (int row = 0; row < n; row++) {
+    double tr = dyn_run_row_time(start, end, step, row, n);
+    if (row > 0) {
+      st = dyn_sim_step(s, tr - dyn_sim_time_s(s));
+      if (st) {
+        *err = *dyn_sim_error(s);
+        goto done;
+      }
+    }
+    double *out = dyn_table_new_row(&t);
+    if (!out) {
+      st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+      goto done;
+    }
+    dyn_sim_get_q(s, q, nq);
+    dyn_sim_get_u(s, u, nq);
+    if ((st = dyn_sim_get_udot(s, qd, nq)) != DYN_OK) {
+      *err = *dyn_sim_error(s);
+      goto done;
+    }
+    if (nm > 0) {
+      dyn_sim_get_muscle_states(s, ms, nm);
+      dyn_sim_get_moment_arms(s, r, nm, nq);
+    }
+    int k = 0;
+    out[k++] = tr;
+    if (p->output_gencoord_values) {
+      for (int j = 0; j < 3; j++) {
+        const double *v = j == 0 ? q : j == 1 ? u : qd;
+        for (int i = 0; i < nq; i++) {
+          dyn_q_info qi;
+          dyn_model_get_q_info(m, i, &qi);
+          out[k++] = v[i] * qi.user_per_si;
+        }
+      }
+    }
+    if (p->output_muscle_activations) for (int im = 0; im < nm; im++) out[k++] = ms[im].a;
+    if (p->output_muscle_lengths) for (int im = 0; im < nm; im++) out[k++] = ms[im].lmt;
+    if (p->output_muscle_fiber_lengths) for (int im = 0; im < nm; im++) out[k++] = ms[im].lm;
+    if (p->output_muscle_fiber_velocities) for (int im = 0; im < nm; im++) out[k++] = ms[im].vm;
+    if (p->output_muscle_forces) for (int im = 0; im < nm; im++) out[k++] = ms[im].F;
+    if (c->kin.ntorque > 0 || p->output_joint_torques) {
+      double tau[64];
+      kin_torque(tr, nq, q, u, tau, &src.ts);
+      for (int i = 0; i < nq; i++) out[k++] = c->kin.ntorque > 0 ? tau[i] : 0.0;
+    }
+    if (p->output_muscle_moment_arms) for (int j = 0; j < nm * nq; j++) out[k++] = r[j];
+    if (p->output_muscle_joint_torques) for (int j = 0; j < nm * nq; j++) out[k++] = r[j] * ms[j / nq].F;
+    if (p->output_total_muscle_joint_torques) {
+      for (int i = 0; i < nq; i++) {
+        double sum = 0;
+        for (int im = 0; im < nm; im++) sum += r[im * nq + i] * ms[im].F;
+        out[k++] = sum;
+      }
+    }
+  }
+  res->rhs_evaluations = dyn_sim_rhs_count(s);
+  dyn_table_to_motion(&t, &res->motion);
+  res->nrow = n;
+  st = dyn_run_write_outputs(c, res, step, err);
+done:
+  dyn_sim_destroy(s);
+  dyn_table_free(&t);
+  free(a0);
+  free(lm0);
+  free(ms);
+  free(r);
+  return st;
+}

@@ -1,0 +1,73 @@
+/* run_inverse.c -- the inverse-dynamics half of dyn_run_params (spec §6.3): every coordinate
+ * prescribed by the smoothed kinetics data; the joint torques tau = M(q) q'' + C(q, q') -
+ * (gravity + restraints) come from Simbody's residual-force computation. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/dyn_internal.h"
+#include "tools/tools_internal.h"
+
+dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) {
+  const dyn_model *m = c->m;
+  const int nq = dyn_model_nq(m);
+  if (c->p->muscle_file && dyn_model_nmuscle(m) > 0) {
+    return dyn_error_set(err, DYN_ERR_UNSUPPORTED, c->params_path, 0,
+                         "inverse dynamics with a muscle file: muscle forces along a prescribed "
+                         "motion are not supported yet; remove muscle_file for the lab's "
+                         "inverse-dynamics run (the torques are then the net joint moments)");
+  }
+  /* spec §6.3: start, end and step come from the data */
+  const double start = c->kin.t0, end = c->kin.t1;
+  const double step = (end - start) / (c->kin.nframe - 1);
+  const int n = dyn_run_row_count(start, end, step);
+  double *q = malloc(sizeof(double) * (size_t)n * nq), *u = malloc(sizeof(double) * (size_t)n * nq);
+  double *a = malloc(sizeof(double) * (size_t)n * nq), *tau = malloc(sizeof(double) * (size_t)n * nq);
+  dyn_table t;
+  memset(&t, 0, sizeof t);
+  dyn_status st = DYN_OK;
+  if (!q || !u || !a || !tau) {
+    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    goto done;
+  }
+  for (int r = 0; r < n; r++) {
+    double tr = dyn_run_row_time(start, end, step, r, n);
+    for (int i = 0; i < nq; i++) {
+      dyn_kin_eval(&c->kin, m, i, tr, &q[r * nq + i], &u[r * nq + i], &a[r * nq + i]);
+    }
+  }
+  dyn_inverse_def idef = dyn_inverse_def_default();
+  st = dyn_model_calc_inverse_dynamics(m, &idef, n, q, u, a, nq, tau, err);
+  if (st) goto done;
+  /* columns: time, q (deg), q_vel, q_acc (the smoothed kinematics), q_torque (N m) */
+  dyn_table_add_column(&t, "time");
+  for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s", dyn_model_q_name(m, i));
+  for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_vel", dyn_model_q_name(m, i));
+  for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_acc", dyn_model_q_name(m, i));
+  for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_torque", dyn_model_q_name(m, i));
+  for (int r = 0; r < n; r++) {
+    double *row = dyn_table_new_row(&t);
+    if (!row) {
+      st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+      goto done;
+    }
+    row[0] = dyn_run_row_time(start, end, step, r, n);
+    for (int i = 0; i < nq; i++) {
+      dyn_q_info qi;
+      dyn_model_get_q_info(m, i, &qi);
+      row[1 + i] = q[r * nq + i] * qi.user_per_si;
+      row[1 + nq + i] = u[r * nq + i] * qi.user_per_si;
+      row[1 + 2 * nq + i] = a[r * nq + i] * qi.user_per_si;
+      row[1 + 3 * nq + i] = tau[r * nq + i];
+    }
+  }
+  dyn_table_to_motion(&t, &res->motion);
+  res->nrow = n;
+  st = dyn_run_write_outputs(c, res, step, err);
+done:
+  dyn_table_free(&t);
+  free(q);
+  free(u);
+  free(a);
+  free(tau);
+  return st;
+}

@@ -1,0 +1,77 @@
+/* run_output.c -- write a run's output motion (spec §5.4) and output kinetics (§6.4) files. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/dyn_internal.h"
+#include "tools/tools_internal.h"
+
+static const char *out_path(dyn_run_ctx *c, const char *name, char *buf, size_t n) {
+  if (!name || !c->def->output_dir) return name;
+  const char *base = strrchr(name, '/');
+  snprintf(buf, n, "%s/%s", c->def->output_dir, base ? base + 1 : name);
+  return buf;
+}
+
+dyn_status dyn_run_write_outputs(dyn_run_ctx *c, dyn_run_result *res, double step,
+                                 dyn_error *err) {
+  char buf[4096];
+  const char *motion = out_path(c, c->p->output_motion_file, buf, sizeof buf);
+  if (motion) {
+    dyn_status st = dyn_motion_write(motion, &res->motion, step, err);
+    if (st) return st;
+    snprintf(res->output_motion, sizeof res->output_motion, "%s", motion);
+  }
+  const char *kin = out_path(c, c->p->output_kinetics_file, buf, sizeof buf);
+  if (!kin) return DYN_OK;
+  /* spec §6.4: time and q, q_vel, q_acc per coordinate, user units */
+  const dyn_model *m = c->m;
+  const int nq = dyn_model_nq(m);
+  dyn_ktx k;
+  memset(&k, 0, sizeof k);
+  k.nframes = res->motion.nrow;
+  k.nelements = 3 * nq + 1;
+  k.enforce_constraints = 1;
+  k.names = calloc((size_t)k.nelements, sizeof(char *));
+  k.width = calloc((size_t)k.nelements, sizeof(int));
+  k.offset = calloc((size_t)k.nelements, sizeof(int));
+  k.ncol = k.nelements;
+  k.data = calloc((size_t)k.nframes * (size_t)k.ncol + 1, sizeof(double));
+  dyn_status st = DYN_OK;
+  if (!k.names || !k.width || !k.offset || !k.data) {
+    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    goto done;
+  }
+  int src[1 + 3 * 64];
+  k.names[0] = dyn_strdup("time");
+  src[0] = dyn_motion_find_column(&res->motion, "time");
+  for (int i = 0; i < nq; i++) {
+    const char *qn = dyn_model_q_name(m, i);
+    char name[256];
+    const char *suf[3] = {"", "_vel", "_acc"};
+    for (int j = 0; j < 3; j++) {
+      snprintf(name, sizeof name, "%s%s", qn, suf[j]);
+      k.names[1 + 3 * i + j] = dyn_strdup(name);
+      src[1 + 3 * i + j] = dyn_motion_find_column(&res->motion, name);
+    }
+  }
+  for (int e = 0; e < k.nelements; e++) {
+    k.width[e] = 1;
+    k.offset[e] = e;
+    if (!k.names[e]) {
+      st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+      goto done;
+    }
+  }
+  for (int r = 0; r < k.nframes; r++) {
+    for (int e = 0; e < k.nelements; e++) {
+      k.data[(size_t)r * k.ncol + e] =
+          src[e] >= 0 ? res->motion.data[(size_t)r * res->motion.ncol + src[e]] : 0.0;
+    }
+  }
+  st = dyn_ktx_write(kin, &k, err);
+  if (st == DYN_OK) snprintf(res->output_kinetics, sizeof res->output_kinetics, "%s", kin);
+done:
+  dyn_ktx_free(&k);
+  return st;
+}

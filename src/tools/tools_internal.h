@@ -1,0 +1,54 @@
+/* tools_internal.h -- shared internals of the run tools (src/tools), never installed. */
+#ifndef DYN_TOOLS_INTERNAL_H
+#define DYN_TOOLS_INTERNAL_H
+
+#include "dynsim_tools.h"
+
+/* a growing output table (column names + rows), turned into a dyn_motion at the end */
+typedef struct dyn_table {
+  char **names;
+  int ncol, capcol;
+  double *data;
+  int nrow, caprow;
+} dyn_table;
+dyn_status dyn_table_add_column(dyn_table *t, const char *fmt, ...);
+double *dyn_table_new_row(dyn_table *t); /* zeroed row of ncol, NULL if out of memory */
+void dyn_table_to_motion(dyn_table *t, dyn_motion *mot); /* moves the storage */
+void dyn_table_free(dyn_table *t);
+
+/* kinetics input as functions of time, per coordinate (file units) */
+typedef struct dyn_kin {
+  int nq, nframe, npos, ntorque, nother;
+  double t0, t1;       /* first and last abscissa */
+  dyn_function *pos, *vel, *acc, *torque; /* (nq) each; x == NULL where absent */
+} dyn_kin;
+dyn_status dyn_kin_load(dyn_kin *k, const char *path, const dyn_model *m, double start,
+                        double end, int lowpass, dyn_error *err);
+void dyn_kin_eval(const dyn_kin *k, const dyn_model *m, int i, double t, double *q, double *u,
+                  double *udot);
+int dyn_kin_prescribes(const dyn_kin *k, int i);
+void dyn_kin_free(dyn_kin *k);
+
+typedef struct dyn_run_ctx {
+  const dyn_params *p;
+  const dyn_run_def *def;
+  const char *params_path;
+  dyn_model *m;
+  dyn_kin kin;
+} dyn_run_ctx;
+
+dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err);
+dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err);
+/* write res->motion to the params' output_motion_file (if any) and the §6.4 kinetics file */
+dyn_status dyn_run_write_outputs(dyn_run_ctx *c, dyn_run_result *res, double step,
+                                 dyn_error *err);
+
+int dyn_run_row_count(double start, double end, double step);
+double dyn_run_row_time(double start, double end, double step, int i, int n);
+dyn_status dyn_check_not_input(const char *out, const char *const *inputs, int n, dyn_error *err);
+double dyn_now_s(void);
+
+/* zero-lag (forward-backward) 3rd-order Butterworth low-pass, in place, samples dt_s apart */
+dyn_status dyn_lowpass_butter3(double *y, int n, double dt_s, double cutoff_hz, dyn_error *err);
+
+#endif

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# check.sh -- CLI test of 'dynsim check' (STYLE T9): exit codes 0 / 1 / 2, the exact stdout
+# summary lines and the exact stderr error lines. Usage: bash tests/cli/check.sh path/to/dynsim
+# (run from the repo root, as ctest does).
+set -u
+cli="$1"
+fails=0
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+
+# expect CODE "STDOUT" "STDERR" ARGS...: run, compare exit code and both streams exactly
+expect() {
+  local code="$1" out="$2" err="$3"
+  shift 3
+  "$cli" check "$@" >"$tmp/out" 2>"$tmp/err"
+  local rc=$?
+  if [ "$rc" != "$code" ]; then
+    echo "FAIL: check $*: exit $rc, expected $code"; fails=$((fails + 1))
+  fi
+  if [ "$(cat "$tmp/out")" != "$out" ]; then
+    echo "FAIL: check $*: stdout"; echo "  got:      $(cat "$tmp/out")"; echo "  expected: $out"
+    fails=$((fails + 1))
+  fi
+  if [ "$(cat "$tmp/err")" != "$err" ]; then
+    echo "FAIL: check $*: stderr"; echo "  got:      $(cat "$tmp/err")"; echo "  expected: $err"
+    fails=$((fails + 1))
+  fi
+}
+
+g=tests/io/good
+b=tests/io/bad
+
+# usage
+"$cli" check --help >"$tmp/out" 2>&1 || { echo "FAIL: --help exit"; fails=$((fails + 1)); }
+grep -q '^usage: dynsim check \[--model JNT\] FILE...$' "$tmp/out" || { echo "FAIL: --help text"; fails=$((fails + 1)); }
+grep -q 'exit codes: 0 every file parsed, 1 usage error, 2 a file did not parse' "$tmp/out" || { echo "FAIL: --help exit codes"; fails=$((fails + 1)); }
+expect 1 "" "dynsim: check: expected at least one FILE (see dynsim check --help)"
+expect 1 "" "dynsim: check: unknown option '--bogus' (see dynsim check --help)" --bogus $g/mot_simm.mot
+expect 1 "" "dynsim: check: --model needs a joint file (see dynsim check --help)" --model
+
+# one summary line per good file
+expect 0 "$g/mot_simm.mot: motion: 3 rows, 4 columns (time hip_flexion knee_flexion rect_fem_frc)" "" \
+  $g/mot_simm.mot
+expect 0 "$g/mot_opensim.mot: motion: 2 rows, 3 columns (time hip_flexion knee_flexion), radians" "" \
+  $g/mot_opensim.mot
+expect 0 "$g/ktx_order.ktx: kinetics: 2 frames, 2 elements, otherdata 0
+$g/params_crlf.txt: params: 0 to 2.5 s, step 0.01 s, joint_file none, muscle_file $g/a.msl, kinetics_file none, 1 initial values" "" \
+  $g/ktx_order.ktx $g/params_crlf.txt
+expect 0 "$g/params_full.txt: params: 0 to 1 s, step 0.005 s, joint_file $g/kick.jnt, muscle_file $g/kick muscles.msl, kinetics_file /abs/path/inverse.ktx, 5 initial values, 1 warning" "" \
+  $g/params_full.txt
+
+# errors: file:line: message on stderr, exit 2, good files still reported
+expect 2 "" "dynsim: $b/mot_text.mot:6: row 2, column \"q\": expected a finite number, found \"abc\"" \
+  $b/mot_text.mot
+expect 2 "$g/mot_pipeline2000.mot: motion: 2 rows, 2 columns (hip_flexion knee_flexion)" \
+  "dynsim: $b/ktx_long.ktx:6: frame 2: expected 2 numbers on the line, found more (\"3\")
+dynsim: $b/params_obsolete.txt:3: obsolete keyword \"output_muscles\": use output_muscle_activations, output_muscle_lengths, output_muscle_forces, ... instead" \
+  $b/ktx_long.ktx $g/mot_pipeline2000.mot $b/params_obsolete.txt
+expect 2 "" "dynsim: $b/nope.mot: cannot open file: No such file or directory" $b/nope.mot
+
+# format sniffing when the suffix says nothing
+cp $g/ktx_order.ktx "$tmp/kinetics.dat"
+cp $g/mot_pipeline2000.mot "$tmp/motion.dat"
+printf 'hello world\n' >"$tmp/what.dat"
+expect 0 "$tmp/kinetics.dat: kinetics: 2 frames, 2 elements, otherdata 0
+$tmp/motion.dat: motion: 2 rows, 2 columns (hip_flexion knee_flexion)" "" "$tmp/kinetics.dat" "$tmp/motion.dat"
+expect 2 "" "dynsim: $tmp/what.dat: cannot tell the format: expected a .jnt, .msl, .mot, .ktx or params file" \
+  "$tmp/what.dat"
+
+# --model: foot_force takes 6 numbers only when the segment foot is known
+expect 2 "" "dynsim: $g/ktx_forces.ktx:5: frame 1: expected 3 numbers on the line, found more (\"0\")" \
+  $g/ktx_forces.ktx
+expect 0 "$g/ktx_forces.ktx: kinetics: 2 frames, 3 elements, otherdata 0" "" --model $g/ktx_model.jnt \
+  $g/ktx_forces.ktx
+expect 0 "$g/ktx_model.jnt: joint file: 2 segments, 1 joints, 1 gencoords, 1 functions" "" \
+  $g/ktx_model.jnt
+
+if [ "$fails" != 0 ]; then
+  echo "check.sh: $fails failures"
+  exit 1
+fi
+echo "check.sh: all passed"
