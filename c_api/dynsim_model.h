@@ -115,10 +115,14 @@ typedef struct dyn_inverse_def {
   int include_restraints;    /* gencoord restraint torques, default 1 */
   const double *muscle_force_N; /* Nullable (nframe x nmuscle): muscle tensions applied as
                                    point forces along their paths; NULL = muscles off */
+  int reaction_joint;           /* joint whose reaction load to compute, -1 = none (default) */
+  struct dyn_reaction *reactions; /* Nullable (nframe): reaction of reaction_joint per frame,
+                                   with the torques tau applied as mobility forces */
   int internal_magic;
 } dyn_inverse_def;
 dyn_inverse_def dyn_inverse_def_default(void);
 
+struct dyn_reaction; /* below */
 /* METHOD. tau (nframe x nq) = M(q) udot + C(q,u) - applied generalized forces: the joint
  * torques (N m, N) that reproduce the motion q, u, udot (each nframe x nq, SI). Nullable: def
  * (defaults). Thread-safe (builds its own System). */
@@ -237,9 +241,14 @@ typedef struct dyn_reaction {
   double contact_force_N[3];
   double contact_moment_Nm[3];
   double resultant_force_N[3];
-  double gravity_part_N[3];
-  double inertial_part_N[3];     /* contact - gravity_part - sum(muscle parts) */
+  double gravity_part_N[3];      /* -(sum of distal weights): the weight the joint carries */
+  double inertial_part_N[3];     /* sum of m a_com over the distal bodies (the motion part);
+                                    contact = inertial + gravity + sum of muscle parts, by
+                                    Newton's law (tests/analytic/reaction_test.c checks it) */
 } dyn_reaction;
+/* 1 if muscle im has path points on both sides of joint ij (it can load the joint), else 0. */
+int dyn_model_muscle_crosses(const dyn_model *m, int im, int ij);
+
 /* muscle_part_N: Nullable (nmuscle x 3) force contribution of each muscle (zero for muscles
  * not crossing the joint). */
 dyn_status dyn_sim_calc_reaction(dyn_sim *s, int ijoint, dyn_reaction *out, double *muscle_part_N,

@@ -107,6 +107,8 @@ dyn_inverse_def dyn_inverse_def_default(void) {
   d.include_gravity = 1;
   d.include_restraints = 1;
   d.muscle_force_N = nullptr;
+  d.reaction_joint = -1;
+  d.reactions = nullptr;
   d.internal_magic = 0x1d5e;
   return d;
 }
@@ -127,8 +129,15 @@ dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse
     return dyn::fail(err, DYN_ERR_BAD_ARG, "nq is %d, the model has %d coordinates", nq,
                      (int)m->qs.size());
   }
+  const bool want_reaction = d.reactions && d.reaction_joint >= 0;
+  if (want_reaction && d.reaction_joint >= (int)m->joints.size()) {
+    return dyn::fail(err, DYN_ERR_BAD_ARG, "reaction_joint %d out of range", d.reaction_joint);
+  }
   DYN_SHIM_TRY
   auto S = dyn::build_system(m, d.include_gravity != 0);
+  // the reaction needs the torques applied as mobility forces (simbody-notes.md)
+  Force::DiscreteForces *discrete = nullptr;
+  if (want_reaction) discrete = new Force::DiscreteForces(S->forces, S->matter);
   dyn::finish_system(*S);
   const int nu = S->state.getNU();
   const int nmus = (int)m->muscles.size();
@@ -166,6 +175,27 @@ dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse
     for (int i = 0; i < nq; i++) ud[S->q_uindex[i]] = af[i];
     S->matter.calcResidualForceIgnoringConstraints(S->state, mob, bodies, ud, res);
     for (int i = 0; i < nq; i++) tau[(size_t)f * nq + i] = res[S->q_uindex[i]];
+    if (want_reaction) {
+      // applied: the joint torques plus what the residual already accounted for (restraints,
+      // muscle corrections); body forces (gravity, muscles) stay applied by their elements
+      Vector all = res + mob;
+      discrete->setAllMobilityForces(S->state, all);
+      if (d.muscle_force_N) {
+        Vector_<SpatialVec> mus(S->matter.getNumBodies(), SpatialVec(Vec3(0), Vec3(0)));
+        Vector dummy(nu, 0.0);
+        for (int im = 0; im < nmus; im++) {
+          double F = d.muscle_force_N[(size_t)f * nmus + im];
+          if (F == 0) continue;
+          dyn::eval_path(*S, m->muscles[im], qf, pe);
+          dyn::apply_path_force(*S, m->muscles[im], qf, pe, nullptr, F, mus, dummy);
+        }
+        discrete->setAllBodyForces(S->state, mus);
+      }
+      S->sys.realize(S->state, Stage::Acceleration);
+      dyn::joint_reaction(*S, d.reaction_joint, qf,
+                          d.muscle_force_N ? d.muscle_force_N + (size_t)f * nmus : nullptr,
+                          &d.reactions[f], nullptr);
+    }
   }
   return DYN_OK;
   DYN_SHIM_CATCH(err)

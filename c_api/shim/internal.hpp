@@ -182,6 +182,12 @@ void apply_path_force(const System &S, const ModelMuscle &mm, const double *q, c
                       const double *r, double F, SimTK::Vector_<SimTK::SpatialVec> &bodyForces,
                       SimTK::Vector &mobilityForces);
 
+// joint reaction of model joint ij at the Acceleration-realized state (reaction.cpp);
+// tension (nmuscle, N) Nullable = no muscle forces; muscle_part Nullable (nmuscle x 3)
+void joint_reaction(const System &S, int ij, const double *q, const double *tension,
+                    dyn_reaction *out, double *muscle_part);
+std::vector<char> distal_segments(const dyn_model *m, int ij);
+
 // restraint generalized forces (nq) at q, u
 void restraint_forces(const dyn_model *m, const double *q, double *tau);
 

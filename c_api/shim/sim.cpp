@@ -564,9 +564,10 @@ dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s) {
     dyn::eval_path(S, s->m->muscles[im], q, pe);
     double lm = 0;
     dyn_muscle_eq_info info;
-    dyn_status st = dyn_muscle_calc_equilibrium(&s->params[im], pe.length, z[s->zix[im]], &lm,
-                                                &info, &s->err);
+    double a = std::min(1.0, std::max(0.0, (double)z[s->zix[im]]));
+    dyn_status st = dyn_muscle_calc_equilibrium(&s->params[im], pe.length, a, &lm, &info, &s->err);
     if (st != DYN_OK) return st;
+    if (info.kind != DYN_EQ_TAUT) s->warnings[DYN_WARN_FIBER_CLAMP]++;
     z[s->zix[im] + 1] = lm;
   }
   S.sys.realize(S.state, Stage::Position);
@@ -593,6 +594,26 @@ dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int n) {
     ms[im].lmt = c.lmt;
     ms[im].F = c.F;
   }
+  return DYN_OK;
+  DYN_SHIM_CATCH(&s->err)
+}
+
+dyn_status dyn_sim_calc_reaction(dyn_sim *s, int ij, dyn_reaction *out, double *muscle_part,
+                                 int nmuscle) {
+  if (!s || !out || ij < 0 || ij >= (int)s->m->joints.size() ||
+      (muscle_part && nmuscle != (int)s->m->muscles.size())) {
+    return DYN_ERR_BAD_ARG;
+  }
+  DYN_SHIM_TRY
+  dyn::System &S = *s->S;
+  S.sys.realize(S.state, Stage::Acceleration);
+  double q[64];
+  dyn::get_state_q(S, q);
+  std::vector<double> F(s->m->muscles.size(), 0.0);
+  for (size_t im = 0; im < s->cacheix.size(); im++) {
+    F[im] = Value<MuscleCache>::downcast(S.forces.getCacheEntry(S.state, s->cacheix[im])).get().F;
+  }
+  dyn::joint_reaction(S, ij, q, F.empty() ? nullptr : F.data(), out, muscle_part);
   return DYN_OK;
   DYN_SHIM_CATCH(&s->err)
 }

@@ -112,7 +112,9 @@ dyn_status dyn_lex_open_string(dyn_lexer *lx, const char *name, const char *text
 void dyn_lex_close(dyn_lexer *lx);
 
 /* The next token, or NULL at end of input. Tokens starting with '#' skip the rest of their
- * line (unless DYN_LEX_NO_HASH_COMMENTS). The pointer is valid until the next read. */
+ * line (unless DYN_LEX_NO_HASH_COMMENTS). The pointer is valid until the next read.
+ * Out of memory while copying a token also returns NULL (readers then report "found end of
+ * file"; acceptable because tokens are at most one line long). */
 const char *dyn_lex_next(dyn_lexer *lx);
 /* The token dyn_lex_next would return, without consuming it; NULL at end. *line (Nullable)
  * gets its original line. The pointer is valid until the next read or peek. */

@@ -102,6 +102,22 @@ static dyn_status skip_block(reader *r, const char *begin_tok) {
                        "expected '%s' to close '%s', found end of file", end, begin);
 }
 
+/* a top-level block keyword inside another block: the block was not closed */
+static dyn_status check_nested(reader *r, const char *t, const char *end_kw, const char *what,
+                               const char *name, int line) {
+  static const char *const top[] = {"beginsegment", "beginjoint", "begingencoord",
+                                    "beginwrapobject", "beginfunction", "beginnaturalcubicspline",
+                                    "beginlinearfunction", "beginstepfunction", "begingcvspline"};
+  for (size_t i = 0; i < sizeof top / sizeof top[0]; i++) {
+    if (!strcmp(t, top[i])) {
+      return dyn_lex_error(&r->lx, r->err, DYN_ERR_PARSE,
+                           "expected '%s' to close %s '%s' (line %d), found '%s'", end_kw, what,
+                           name, line, t);
+    }
+  }
+  return DYN_OK;
+}
+
 static void unknown_keyword(reader *r) { r->j->warnings[DYN_WARN_UNKNOWN_KEYWORD]++; }
 
 /* a yes/no after a flag keyword is optional: `clamped` alone means yes */
@@ -235,6 +251,8 @@ static dyn_status read_segment(reader *r) {
       rc = read_numbers(r, "masscenter", s->com_m, 3);
     } else if (!strcmp(t, "inertia")) {
       rc = read_numbers(r, "inertia", s->inertia, 9);
+    } else if ((rc = check_nested(r, t, "endsegment", "segment", s->name, line)) != DYN_OK) {
+      /* error set */
     } else if (starts_with(t, "begin")) {
       rc = skip_block(r, t);
     } else if (is_display_kw(t)) {
@@ -372,6 +390,8 @@ static dyn_status read_joint(reader *r) {
       rc = read_numbers(r, "pretransform", m, 16);
     } else if (!strcmp(t, "loopjoint")) {
       /* nothing */
+    } else if ((rc = check_nested(r, t, "endjoint", "joint", jt->name, line)) != DYN_OK) {
+      /* error set */
     } else if (starts_with(t, "begin")) {
       rc = skip_block(r, t);
     } else if (is_display_kw(t)) {
@@ -501,6 +521,8 @@ static dyn_status read_gencoord(reader *r) {
       rc = read_restraint(r, p, 2, "maxrestraint");
     } else if (!strcmp(t, "pd_stiffness")) {
       rc = dyn_lex_read_double(&r->lx, "pd_stiffness", &g->pd_stiffness, r->err);
+    } else if ((rc = check_nested(r, t, "endgencoord", "gencoord", g->name, line)) != DYN_OK) {
+      /* error set */
     } else if (starts_with(t, "begin")) {
       rc = skip_block(r, t);
     } else if (is_display_kw(t)) {
@@ -583,6 +605,8 @@ static dyn_status read_wrap(reader *r) {
     } else if (!strcmp(t, "quadrant") || !strcmp(t, "wrapmethod") || !strcmp(t, "active") ||
                !strcmp(t, "visible") || !strcmp(t, "show_wrap_pts")) {
       dyn_lex_skip_line(&r->lx);
+    } else if ((rc = check_nested(r, t, "endwrapobject", "wrap object", w->name, line)) != DYN_OK) {
+      /* error set */
     } else {
       unknown_keyword(r);
     }

@@ -77,7 +77,9 @@ dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step
                            k / mot->ncol + 1, mot->colnames[k % mot->ncol], mot->data[k]);
     }
   }
-  if (!isfinite(step_s)) return dyn_error_set(err, DYN_ERR_BAD_ARG, path, 0, "step_s is not finite");
+  if (!isfinite(step_s)) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, path, 0, "step_s is not finite");
+  }
 
   /* range: first and last time if there is a time column, else the struct's */
   double r0 = 0, r1 = 0;

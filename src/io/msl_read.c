@@ -290,6 +290,15 @@ static dyn_status read_points(reader *r, dyn_msl_muscle *mu, mpend *mp) {
                            "file", mu->name);
     }
     if (!strcmp(t, "endpoints")) return DYN_OK;
+    int fid;
+    char fb[64];
+    snprintf(fb, sizeof fb, "%.*s", (int)strcspn(t, "("), t);
+    if (!strchr("0123456789.+-", t[0]) && !dyn_parse_function_name(fb, &fid)) {
+      char qb[72];
+      return dyn_lex_error(&r->lx, r->err, DYN_ERR_PARSE,
+                           "muscle %s: expected a point line or 'endpoints' (beginpoints at line "
+                           "%d), found %s", mu->name, line, quote(t, qb, sizeof qb));
+    }
     char tb[128];
     snprintf(tb, sizeof tb, "%s", t);
     dyn_status rc = read_point(r, mu, mp, tb);
@@ -395,6 +404,11 @@ static dyn_status read_muscle(reader *r) {
                            "expected 'endmuscle' to close muscle %s, found end of file", mu->name);
     }
     if (!strcmp(t, "endmuscle")) return DYN_OK;
+    if (!strcmp(t, "beginmuscle") || !strcmp(t, "begindynamicparameters")) {
+      return dyn_lex_error(&r->lx, r->err, DYN_ERR_PARSE,
+                           "expected 'endmuscle' to close muscle %s (line %d), found '%s'",
+                           mu->name, line, t);
+    }
     char kw[64];
     snprintf(kw, sizeof kw, "%s", t);
     int c = -1;
@@ -810,6 +824,13 @@ static dyn_status finish_muscle(reader *r, dyn_msl_muscle *mu, mpend *mp) {
                            "level; missing %s", mu->name,
                            isnan(on) ? "onset" : isnan(off) ? "offset" : "level");
     }
+  }
+  /* declared model-4 constants hold their effective (possibly inherited or built-in) value */
+  const double eff[4] = {mu->timescale_s, mu->activation1, mu->activation2, mu->damping};
+  static const char *const eff_names[4] = {"timescale", "activation1", "activation2", "damping"};
+  for (int i = 0; i < 4; i++) {
+    int k = find_dynamic(m, eff_names[i]);
+    if (k >= 0) mu->dyn_params[k] = eff[i];
   }
   mu->pennation_rad /= DEG_PER_RAD;
   return DYN_OK;

@@ -86,6 +86,8 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   dyn_table t;
   memset(&t, 0, sizeof t);
   dyn_sim *s = NULL;
+  dyn_reaction *reac = NULL;
+  double *mpart = NULL;
   dyn_status st = DYN_OK;
   if (!a0 || !lm0 || !ms || !r) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
@@ -153,6 +155,14 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_musc_torque", dyn_model_q_name(m, i));
   }
 
+  if (p->output_joint_reaction_forces) dyn_reaction_columns(&t, m);
+  const int nj = dyn_model_njoint(m);
+  reac = calloc((size_t)nj + 1, sizeof *reac);
+  mpart = calloc((size_t)nj * nm * 3 + 1, sizeof(double));
+  if (!reac || !mpart) {
+    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    goto done;
+  }
   const double start = p->start_time_s, end = p->end_time_s, step = p->step_size_s;
   const int n = dyn_run_row_count(start, end, step);
   for (int row = 0; row < n; row++) {
@@ -210,12 +220,23 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
         out[k++] = sum;
       }
     }
+    if (p->output_joint_reaction_forces) {
+      for (int ij = 0; ij < nj; ij++) {
+        if ((st = dyn_sim_calc_reaction(s, ij, &reac[ij], nm ? mpart + (size_t)ij * nm * 3 : NULL, nm)) != DYN_OK) {
+          *err = *dyn_sim_error(s);
+          goto done;
+        }
+      }
+      k += dyn_reaction_fill(out + k, m, reac, nm ? mpart : NULL);
+    }
   }
   res->rhs_evaluations = dyn_sim_rhs_count(s);
   dyn_table_to_motion(&t, &res->motion);
   res->nrow = n;
   st = dyn_run_write_outputs(c, res, step, err);
 done:
+  free(reac);
+  free(mpart);
   dyn_sim_destroy(s);
   dyn_table_free(&t);
   free(a0);

@@ -24,6 +24,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   double *a = malloc(sizeof(double) * (size_t)n * nq), *tau = malloc(sizeof(double) * (size_t)n * nq);
   dyn_table t;
   memset(&t, 0, sizeof t);
+  dyn_reaction *reac = NULL, *rj = NULL;
   dyn_status st = DYN_OK;
   if (!q || !u || !a || !tau) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
@@ -39,11 +40,37 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   st = dyn_model_calc_inverse_dynamics(m, &idef, n, q, u, a, nq, tau, err);
   if (st) goto done;
   /* columns: time, q (deg), q_vel, q_acc (the smoothed kinematics), q_torque (N m) */
+  const int nj = dyn_model_njoint(m);
+  const int want_reac = c->p->output_joint_reaction_forces;
+  if (want_reac) {
+    reac = calloc((size_t)n * nj + 1, sizeof *reac);
+    rj = calloc((size_t)nj + 1, sizeof *rj);
+    if (!reac || !rj) {
+      st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+      goto done;
+    }
+    /* the inverse-dynamics torques applied as mobility forces (spec §9) */
+    for (int ij = 0; ij < nj; ij++) {
+      dyn_joint_info ji;
+      dyn_model_get_joint_info(m, ij, &ji);
+      if (ji.nmobility == 0) continue;
+      dyn_inverse_def rdef = dyn_inverse_def_default();
+      rdef.reaction_joint = ij;
+      rdef.reactions = rj;
+      for (int r = 0; r < n; r++) {
+        st = dyn_model_calc_inverse_dynamics(m, &rdef, 1, q + r * nq, u + r * nq, a + r * nq, nq,
+                                             tau + r * nq, err);
+        if (st) goto done;
+        reac[(size_t)r * nj + ij] = rj[0];
+      }
+    }
+  }
   dyn_table_add_column(&t, "time");
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s", dyn_model_q_name(m, i));
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_vel", dyn_model_q_name(m, i));
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_acc", dyn_model_q_name(m, i));
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_torque", dyn_model_q_name(m, i));
+  if (want_reac) dyn_reaction_columns(&t, m);
   for (int r = 0; r < n; r++) {
     double *row = dyn_table_new_row(&t);
     if (!row) {
@@ -59,11 +86,14 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
       row[1 + 2 * nq + i] = a[r * nq + i] * qi.user_per_si;
       row[1 + 3 * nq + i] = tau[r * nq + i];
     }
+    if (want_reac) dyn_reaction_fill(row + 1 + 4 * nq, m, reac + (size_t)r * nj, NULL);
   }
   dyn_table_to_motion(&t, &res->motion);
   res->nrow = n;
   st = dyn_run_write_outputs(c, res, step, err);
 done:
+  free(reac);
+  free(rj);
   dyn_table_free(&t);
   free(q);
   free(u);

@@ -1,4 +1,5 @@
 /* run_output.c -- write a run's output motion (spec §5.4) and output kinetics (§6.4) files. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -74,4 +75,71 @@ dyn_status dyn_run_write_outputs(dyn_run_ctx *c, dyn_run_result *res, double ste
 done:
   dyn_ktx_free(&k);
   return st;
+}
+
+static int has_coordinates(const dyn_model *m, int ij) {
+  dyn_joint_info ji;
+  return dyn_model_get_joint_info(m, ij, &ji) == DYN_OK && ji.nmobility > 0;
+}
+
+/* per joint J (parent-frame components, N): J_reaction_x/y/z/net = contact (bone-on-bone)
+ * load on the child from the parent; J_resultant_x/y/net = muscles lumped as joint torques;
+ * decomposition of the contact load: J_reaction_gravity_x/y, J_reaction_inertial_x/y,
+ * J_reaction_muscles_x/y (sum) and J_reaction_<muscle>_x/y per crossing muscle. */
+dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m) {
+  for (int ij = 0; ij < dyn_model_njoint(m); ij++) {
+    if (!has_coordinates(m, ij)) continue;
+    const char *j = dyn_model_joint_name(m, ij);
+    const char *c3[] = {"x", "y", "z", "net"};
+    for (int i = 0; i < 4; i++) dyn_table_add_column(t, "%s_reaction_%s", j, c3[i]);
+    dyn_table_add_column(t, "%s_resultant_x", j);
+    dyn_table_add_column(t, "%s_resultant_y", j);
+    dyn_table_add_column(t, "%s_resultant_net", j);
+    const char *parts[] = {"gravity", "inertial", "muscles"};
+    for (int p = 0; p < 3; p++) {
+      dyn_table_add_column(t, "%s_reaction_%s_x", j, parts[p]);
+      dyn_table_add_column(t, "%s_reaction_%s_y", j, parts[p]);
+    }
+    for (int im = 0; im < dyn_model_nmuscle(m); im++) {
+      if (!dyn_model_muscle_crosses(m, im, ij)) continue;
+      dyn_table_add_column(t, "%s_reaction_%s_x", j, dyn_model_muscle_name(m, im));
+      dyn_table_add_column(t, "%s_reaction_%s_y", j, dyn_model_muscle_name(m, im));
+    }
+  }
+  return DYN_OK;
+}
+
+int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,
+                      const double *muscle_part) {
+  int k = 0;
+  const int nm = dyn_model_nmuscle(m);
+  for (int ij = 0; ij < dyn_model_njoint(m); ij++) {
+    if (!has_coordinates(m, ij)) continue;
+    const dyn_reaction *x = &r[ij];
+    const double *c = x->contact_force_N, *res = x->resultant_force_N;
+    row[k++] = c[0];
+    row[k++] = c[1];
+    row[k++] = c[2];
+    row[k++] = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    row[k++] = res[0];
+    row[k++] = res[1];
+    row[k++] = sqrt(res[0] * res[0] + res[1] * res[1] + res[2] * res[2]);
+    double mus[2] = {0, 0};
+    for (int im = 0; im < nm && muscle_part; im++) {
+      mus[0] += muscle_part[((size_t)ij * nm + im) * 3 + 0];
+      mus[1] += muscle_part[((size_t)ij * nm + im) * 3 + 1];
+    }
+    row[k++] = x->gravity_part_N[0];
+    row[k++] = x->gravity_part_N[1];
+    row[k++] = x->inertial_part_N[0];
+    row[k++] = x->inertial_part_N[1];
+    row[k++] = mus[0];
+    row[k++] = mus[1];
+    for (int im = 0; im < nm; im++) {
+      if (!dyn_model_muscle_crosses(m, im, ij)) continue;
+      row[k++] = muscle_part ? muscle_part[((size_t)ij * nm + im) * 3 + 0] : 0;
+      row[k++] = muscle_part ? muscle_part[((size_t)ij * nm + im) * 3 + 1] : 0;
+    }
+  }
+  return k;
 }

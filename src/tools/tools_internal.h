@@ -43,6 +43,12 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err);
 dyn_status dyn_run_write_outputs(dyn_run_ctx *c, dyn_run_result *res, double step,
                                  dyn_error *err);
 
+/* reaction-load columns (spec §9, README "Outputs") for every joint with coordinates */
+dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m);
+/* fill them from per-joint reactions (njoint) and muscle parts (njoint x nmuscle x 3) */
+int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,
+                      const double *muscle_part);
+
 int dyn_run_row_count(double start, double end, double step);
 double dyn_run_row_time(double start, double end, double step, int i, int n);
 dyn_status dyn_check_not_input(const char *out, const char *const *inputs, int n, dyn_error *err);

@@ -119,7 +119,9 @@ static void test_bad(void) {
     dyn_status st = dyn_params_read(path, &p, &e);
     CHECK_STATUS(st, bad[i].code);
     CHECK(e.code == bad[i].code);
-    if (e.line != bad[i].line) fprintf(stderr, "%s: line %d, expected %d\n", path, e.line, bad[i].line);
+    if (e.line != bad[i].line) {
+      fprintf(stderr, "%s: line %d, expected %d\n", path, e.line, bad[i].line);
+    }
     CHECK(e.line == bad[i].line);
     CHECK(!strcmp(e.file, path));
     CHECK_STR_CONTAINS(e.message, bad[i].msg);

@@ -1,3 +1,6 @@
+# gen_jnt_bad.py -- generates tests/io/bad/jnt_*.jnt from one valid base (run from this folder);
+# prints the table rows pasted into tests/io/jnt_test.c. Line numbers are found by searching the
+# generated text, so they are not copied from the reader output.
 import sys
 base = """beginsegment ground
 endsegment
