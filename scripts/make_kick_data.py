@@ -1,24 +1,22 @@
 #!/usr/bin/env python3
 """make_kick_data.py -- regenerate data/kick.mot and data/inverse.ktx byte for byte.
 
-Python 3 standard library only.  Usage (from anywhere):
+Python 3 standard library only; needs a built dynsim (README command 1 or 2 builds it).
 
     python3 scripts/make_kick_data.py            # rewrite data/kick.mot, data/inverse.ktx
     python3 scripts/make_kick_data.py --check    # exit 1 if the files differ from a rebuild
     python3 scripts/make_kick_data.py OUTDIR     # write the two files into OUTDIR instead
+    DYNSIM=path/to/dynsim python3 ...            # another binary (default build/bin/dynsim)
 
-The nominal kick is a kinematic DESIGN, not a measurement (no public kick time history was
-found, leg-model.md section 8): each joint angle is a constant plus a sum of minimum-jerk
-steps
+The nominal kick is a muscle-driven FORWARD SIMULATION of the kick model, so the model can
+actually perform it (no public kick time history exists, leg-model.md section 8; an earlier
+minimum-jerk design asked for more hip-flexion moment than the model's muscles have):
+data/params_nominal.txt starts from the wind-up posture (hip -25 deg, knee 100 deg, at rest)
+and data/kick_nominal.msl excites only the three lab muscles with rectangular pulses
+(rect_fem 0-0.30 s at 1.0, med_gas 0.20-0.40 s at 0.8, glut_max2 0.30-0.60 s at 1.0; CVODE,
+tolerance 1e-8, reported every 0.01 s). kick.mot keeps time, hip_flexion and knee_flexion.
 
-    q(t) = q0 + sum_i dq_i * s((t - t_i) / T_i),   s(x) = 10 x^3 - 15 x^4 + 6 x^5 on [0, 1],
-                                                   s = 0 below, 1 above,
-
-(Flash & Hogan 1985 minimum-jerk profile).  s has zero first and second derivatives at both
-ends, so q, dq/dt and d2q/dt2 are continuous (C2) everywhere, also where steps overlap.
-Peak speed of one step = 1.875 dq / T; peak acceleration = 5.7735 dq / T^2.
-
-inverse.ktx = the kick sampled at 100 Hz (t = 0.00 .. 0.99 s) plus Gaussian noise
+inverse.ktx = the kick at 100 Hz (t = 0.00 .. 0.99 s) plus Gaussian noise
 (sigma = 0.5 deg, seed 2003, Box-Muller on random.Random(seed).random(); per frame the hip
 sample is drawn first, then the knee), plus four deliberately unusable "_bogus" columns.
 See data/README.md.
@@ -26,21 +24,10 @@ See data/README.md.
 import math
 import os
 import random
+import shutil
+import subprocess
 import sys
-
-# ---------------------------------------------------------------------------------------
-# kick design (degrees, seconds); see data/README.md for the rationale of each phase
-HIP0 = -5.0
-HIP_STEPS = [  # (start t_i s, duration T_i s, change dq_i deg)
-    (0.00, 0.30, -15.0),   # wind-up: hip extends from -5 to -20 deg
-    (0.25, 0.60, +90.0),   # swing: hip flexion to +70 deg at 0.85 s (peak 281 deg/s)
-]
-KNEE0 = 40.0
-KNEE_STEPS = [
-    (0.00, 0.50, +55.0),   # wind-up: knee flexes from 40 to 95 deg at 0.50 s
-    (0.50, 0.24, -88.0),   # knee extension to 7 deg at 0.74 s (peak 687.5 deg/s at 0.62 s)
-    (0.74, 0.26, +15.0),   # follow-through: knee flexes to 22 deg at 1.0 s
-]
+import tempfile
 
 SIGMA_DEG = 0.5
 SEED = 2003
@@ -48,28 +35,34 @@ MOT_STEP_S = 0.01
 MOT_ROWS = 101         # 0 .. 1 s
 KTX_FRAMES = 100       # 0 .. 0.99 s at 100 Hz
 
-
-def s_minjerk(x):
-    if x <= 0.0:
-        return 0.0
-    if x >= 1.0:
-        return 1.0
-    return x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.join(HERE, "..")
 
 
-def angle(q0, steps, t):
-    return q0 + sum(dq * s_minjerk((t - t0) / T) for (t0, T, dq) in steps)
+def simulate():
+    """Run data/params_nominal.txt with dynsim; return rows (t, hip, knee) in degrees."""
+    dynsim = os.environ.get("DYNSIM", os.path.join(ROOT, "build", "bin", "dynsim"))
+    tmp = tempfile.mkdtemp(prefix="kickdata")
+    try:
+        subprocess.run([dynsim, "run", os.path.join(ROOT, "data", "params_nominal.txt"),
+                        "--out-dir", tmp, "--quiet"], check=True)
+        with open(os.path.join(tmp, "kick_nominal_out.mot")) as f:
+            lines = f.read().split("\n")
+    finally:
+        shutil.rmtree(tmp)
+    i = lines.index("endheader") + 2
+    names = lines[i].split()
+    cols = [names.index(c) for c in ("time", "hip_flexion", "knee_flexion")]
+    rows = []
+    for line in lines[i + 1:]:
+        v = line.split()
+        if v:
+            rows.append(tuple(float(v[c]) for c in cols))
+    assert len(rows) == MOT_ROWS, "expected %d rows, got %d" % (MOT_ROWS, len(rows))
+    return rows
 
 
-def hip(t):
-    return angle(HIP0, HIP_STEPS, t)
-
-
-def knee(t):
-    return angle(KNEE0, KNEE_STEPS, t)
-
-
-def kick_mot():
+def kick_mot(rows):
     """data/kick.mot: Pipeline motion header of spec 5.4, %12.7lf + TAB per value."""
     out = ["name sd_motion",
            "datacolumns 3",
@@ -84,9 +77,8 @@ def kick_mot():
            "endheader",
            "",
            "time\thip_flexion\tknee_flexion\t"]
-    for i in range(MOT_ROWS):
-        t = i * MOT_STEP_S
-        out.append("".join("%12.7f\t" % v for v in (t, hip(t), knee(t))))
+    for r in rows:
+        out.append("".join("%12.7f\t" % v for v in r))
     return "\n".join(out) + "\n"
 
 
@@ -103,13 +95,13 @@ def noise_pairs(n):
     return pairs
 
 
-def inverse_ktx():
+def inverse_ktx(rows):
     """data/inverse.ktx: spec 6.1 kinetics layout, noisy angles + bogus columns."""
     n = KTX_FRAMES
     t = [i * 0.01 for i in range(n)]
     eps = noise_pairs(n)
-    h = [hip(t[i]) + eps[i][0] for i in range(n)]
-    k = [knee(t[i]) + eps[i][1] for i in range(n)]
+    h = [rows[i][1] + eps[i][0] for i in range(n)]
+    k = [rows[i][2] + eps[i][1] for i in range(n)]
 
     # bogus "velocity": forward difference in deg per FRAME (never divided by dt, so 100x too
     # small), last frame repeated; bogus "acceleration": second difference in deg per frame^2
@@ -134,8 +126,7 @@ def inverse_ktx():
 
 
 def main(argv):
-    here = os.path.dirname(os.path.abspath(__file__))
-    outdir = os.path.join(here, "..", "data")
+    outdir = os.path.join(ROOT, "data")
     check = False
     for a in argv[1:]:
         if a == "--check":
@@ -145,7 +136,8 @@ def main(argv):
             return 1
         else:
             outdir = a
-    files = {"kick.mot": kick_mot(), "inverse.ktx": inverse_ktx()}
+    rows = simulate()
+    files = {"kick.mot": kick_mot(rows), "inverse.ktx": inverse_ktx(rows)}
     status = 0
     for name, text in files.items():
         path = os.path.join(outdir, name)

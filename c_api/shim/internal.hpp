@@ -128,6 +128,7 @@ struct dyn_model {
   SimTK::Vec3 gravity{0, -9.80665, 0};
   int ground = 0;
   bool use_function_based = false;  // test oracle: FunctionBased instead of Custom mobilizers
+  std::vector<std::vector<char>> distal;  // per joint: segments distal to it (incl. its child)
 };
 
 namespace dyn {
@@ -170,12 +171,22 @@ struct PathEval {
   std::vector<int> host;              // their host segments
   std::vector<SimTK::Vec3> pts_host;  // in host frame
   std::vector<int> index;             // index into muscle.points
+  std::vector<SimTK::Vec3> dlocal;    // (npts x nq) motion of each point relative to its host
+                                      // body per unit dq_j, in ground (moving points, patella)
   double length = 0;
 };
+
+// Partial velocities of the model coordinates as ground-frame twists at the ground origin:
+// a point P fixed on a body distal to coordinate j moves dP/dq_j = w_j x P + v_j.
+struct Twists {
+  std::vector<SimTK::Vec3> w, v;  // (nq)
+  bool use_jacobian = false;      // FunctionBased oracle: fall back to station Jacobians
+};
+void coordinate_twists(const System &S, const double *q, Twists &tw);
 void eval_path(const System &S, const ModelMuscle &mm, const double *q, PathEval &pe);
-// moment arms r = -dL/dq (nq), needs Position stage
+// moment arms r = -dL/dq (nq), needs Position stage; tw Nullable (computed here)
 void path_moment_arms(const System &S, const ModelMuscle &mm, const double *q, const PathEval &pe,
-                      double *r);
+                      double *r, const Twists *tw = nullptr);
 // Apply tension F along the path as point forces on host bodies, plus the mobility-force
 // correction for moving/kinematic points so the generalized force equals F*r exactly.
 void apply_path_force(const System &S, const ModelMuscle &mm, const double *q, const PathEval &pe,

@@ -369,6 +369,9 @@ dyn_model *dyn_model_load(const char *jnt_path, const char *msl_path, dyn_error 
     if (st == DYN_OK && m->has_msl) st = resolve_muscles(m, gc2q, err);
     if (st == DYN_OK) {
       lump_kinematic_masses(m);
+      for (size_t ij = 0; ij < m->joints.size(); ij++) {
+        m->distal.push_back(dyn::distal_segments(m, (int)ij));
+      }
       m->gravity = Vec3(m->jnt.gravity[0], m->jnt.gravity[1], m->jnt.gravity[2]);
       // assemble once to catch Simbody-level problems at load time
       auto S = dyn::build_system(m, true);

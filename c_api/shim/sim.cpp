@@ -67,6 +67,10 @@ const double *excitations(dyn_sim *s, double t, const double *q) {
     }
     s->exc_t = t;
   } else {
+    bool time_only = true;
+    for (int i = 0; i < nm; i++) time_only = time_only && m->muscles[i].excitation_iq < 0;
+    if (time_only && t == s->exc_t) return s->exc.data();
+    s->exc_t = time_only ? t : NAN;
     for (int i = 0; i < nm; i++) {
       const dyn::ModelMuscle &M = m->muscles[i];
       double e = 0;

@@ -14,9 +14,9 @@ namespace {
 // The SIMM joint as MobilizedBody::Custom (see joint.cpp for the formulas).
 class SimmMobilizer : public MobilizedBody::Custom::Implementation {
  public:
-  SimmMobilizer(SimbodyMatterSubsystem &matter, const dyn_model *m, int ij)
-      : Implementation(matter, (int)m->joints[ij].qs.size(), (int)m->joints[ij].qs.size(), 0),
-        m_(m), ij_(ij) {}
+  SimmMobilizer(SimbodyMatterSubsystem &matter, const System *S, int ij)
+      : Implementation(matter, (int)S->m->joints[ij].qs.size(), (int)S->m->joints[ij].qs.size(), 0),
+        m_(S->m), S_(S), ij_(ij) {}
   Implementation *clone() const override { return new SimmMobilizer(*this); }
 
   Transform calcMobilizerTransformFromQ(const State &, int nq, const Real *q) const override {
@@ -71,19 +71,23 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
     const std::vector<int> &qs = J().qs;
     for (size_t i = 0; i < qs.size(); i++) qf[qs[i]] = q[i];
   }
+  // this joint's q and u straight from the state (no Vector copies: this is the hot path)
+  void gather(const Vector &x, double *xf) const {
+    for (size_t i = 0; i < m_->qs.size(); i++) xf[i] = 0;
+    for (int iq : J().qs) xf[iq] = x[S_->q_uindex[iq]];
+  }
   void columns(const State &s, double *qf, SpatialVec *cols) const {
-    Vector q = getQ(s);
-    full(&q[0], qf);
+    gather(s.getQ(), qf);
     J().chain.jacobian(qf, J().qs.data(), (int)J().qs.size(), cols);
   }
   void hdot(const State &s, SpatialVec *cols) const {
-    Vector q = getQ(s), u = getU(s);
     double qf[64], uf[64];
-    full(&q[0], qf);
-    full(&u[0], uf);
+    gather(s.getQ(), qf);
+    gather(s.getU(), uf);
     J().chain.hdot_columns(qf, uf, J().qs.data(), (int)J().qs.size(), cols);
   }
   const dyn_model *m_;
+  const System *S_;
   int ij_;
 };
 
@@ -196,7 +200,7 @@ std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity) {
     } else if (m->use_function_based) {
       mb = function_based(parent, body, m, J);
     } else {
-      mb = MobilizedBody::Custom(parent, new SimmMobilizer(S->matter, m, (int)ij), body);
+      mb = MobilizedBody::Custom(parent, new SimmMobilizer(S->matter, S.get(), (int)ij), body);
     }
     S->mobod[J.child] = mb.getMobilizedBodyIndex();
     S->joint_mobod[ij] = mb.getMobilizedBodyIndex();
@@ -296,47 +300,83 @@ void eval_path(const System &S, const ModelMuscle &mm, const double *q, PathEval
     pe.pts_host.push_back(p);
     pe.index.push_back((int)i);
   }
-}
-
-namespace {
-
-// d(point in host frame)/dq_iq from moving coordinates and kinematic segments, in ground
-Vec3 local_motion(const System &S, const ModelMuscle &mm, int k, const PathEval &pe,
-                  const double *q, int iq) {
-  const dyn_model *m = S.m;
-  const PathPoint &P = mm.points[pe.index[k]];
-  Vec3 dp;
-  Vec3 p = point_local(m, P, q, iq, &dp);
-  const ModelSegment &g = m->segs[P.segment];
-  if (g.kinematic) {
-    const JointChain &c = m->joints[g.parent_joint].chain;
-    dp = c.transform(q).R() * dp + c.point_derivative(q, iq, p);
+  const int nq = (int)m->qs.size();
+  pe.dlocal.assign(pe.pts_G.size() * nq, Vec3(0));
+  for (size_t k = 0; k < pe.pts_G.size(); k++) {
+    const PathPoint &P = mm.points[pe.index[k]];
+    const ModelSegment &g = m->segs[P.segment];
+    bool moving = P.moving[0] || P.moving[1] || P.moving[2];
+    if (!moving && !g.kinematic) continue;
+    const Rotation &R = S.matter.getMobilizedBody(S.mobod[P.host]).getBodyRotation(S.cur());
+    for (int j = 0; j < nq; j++) {
+      Vec3 dp;
+      Vec3 p = point_local(m, P, q, j, &dp);
+      if (g.kinematic) {
+        const JointChain &c = m->joints[g.parent_joint].chain;
+        if (!c.depends_on(j) && dp == Vec3(0)) continue;
+        dp = c.transform(q).R() * dp + c.point_derivative(q, j, p);
+      }
+      pe.dlocal[k * nq + j] = R * dp;
+    }
   }
-  const MobilizedBody &mb = S.matter.getMobilizedBody(S.mobod[P.host]);
-  return mb.getBodyRotation(S.cur()) * dp;
 }
 
-}  // namespace
+void coordinate_twists(const System &S, const double *q, Twists &tw) {
+  const dyn_model *m = S.m;
+  const int nq = (int)m->qs.size();
+  tw.w.assign(nq, Vec3(0));
+  tw.v.assign(nq, Vec3(0));
+  tw.use_jacobian = m->use_function_based;
+  if (tw.use_jacobian) return;
+  for (int j = 0; j < nq; j++) {
+    const ModelJoint &J = m->joints[m->qs[j].joint];
+    const Transform X_GP = S.matter.getMobilizedBody(S.mobod[J.parent]).getBodyTransform(S.cur());
+    const Vec3 pM = S.matter.getMobilizedBody(S.mobod[J.child]).getBodyOriginLocation(S.cur());
+    Vec3 w, vM;
+    if (J.kind == DYN_JOINT_PIN) {
+      w = X_GP.R() * J.pin_axis;  // H column of a pin: rotation about its axis at M
+      vM = Vec3(0);
+    } else {
+      SpatialVec col;
+      J.chain.jacobian(q, &j, 1, &col);  // in F = parent frame, at M origin
+      w = X_GP.R() * col[0];
+      vM = X_GP.R() * col[1];
+    }
+    tw.w[j] = w;
+    tw.v[j] = vM - w % pM;
+  }
+}
+
 
 void path_moment_arms(const System &S, const ModelMuscle &mm, const double *q, const PathEval &pe,
-                      double *r) {
+                      double *r, const Twists *twp) {
   const dyn_model *m = S.m;
   const int nq = (int)m->qs.size();
   const int np = (int)pe.pts_G.size();
+  Twists local;
+  if (!twp) {
+    coordinate_twists(S, q, local);
+    twp = &local;
+  }
+  const Twists &tw = *twp;
   for (int j = 0; j < nq; j++) r[j] = 0;
-  // dL/dq_j = sum_i e_i . (dP_{i+1}/dq_j - dP_i/dq_j), e_i unit vector P_i -> P_{i+1};
-  // dP/dq = body station Jacobian + local motion of the point in its body
+  // dL/dq_j = sum_k g_k . dP_k/dq_j with g_k = dL/dP_k = e_{k-1} - e_k (unit vectors along
+  // the path); dP/dq = motion of the host body (twist) + motion within it (moving points)
   for (int k = 0; k < np; k++) {
-    Vec3 g(0);  // dL/dP_k
+    Vec3 g(0);
     if (k > 0) g += (pe.pts_G[k] - pe.pts_G[k - 1]).normalize();
     if (k + 1 < np) g -= (pe.pts_G[k + 1] - pe.pts_G[k]).normalize();
     RowVector_<Vec3> JS;
-    if (S.mobod[pe.host[k]] != GroundIndex) {
+    if (tw.use_jacobian && S.mobod[pe.host[k]] != GroundIndex) {
       S.matter.calcStationJacobian(S.cur(), S.mobod[pe.host[k]], pe.pts_host[k], JS);
     }
     for (int j = 0; j < nq; j++) {
-      Vec3 dP = local_motion(S, mm, k, pe, q, j);
-      if (JS.size() > 0) dP += JS[S.q_uindex[j]];
+      Vec3 dP = pe.dlocal[(size_t)k * nq + j];
+      if (tw.use_jacobian) {
+        if (JS.size() > 0) dP += JS[S.q_uindex[j]];
+      } else if (m->distal[m->qs[j].joint][pe.host[k]]) {
+        dP += tw.w[j] % pe.pts_G[k] + tw.v[j];
+      }
       r[j] -= ~g * dP;
     }
   }
@@ -369,7 +409,7 @@ void apply_path_force(const System &S, const ModelMuscle &mm, const double *q, c
       Vec3 g(0);
       if (k > 0) g += (pe.pts_G[k] - pe.pts_G[k - 1]).normalize();
       if (k + 1 < np) g -= (pe.pts_G[k + 1] - pe.pts_G[k]).normalize();
-      corr -= F * (~g * local_motion(S, mm, k, pe, q, j));
+      corr -= F * (~g * pe.dlocal[(size_t)k * nq + j]);
     }
     mobilityForces[S.q_uindex[j]] += corr;
   }

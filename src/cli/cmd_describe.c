@@ -1,9 +1,299 @@
-/* cmd_describe.c -- 'dynsim describe' (not implemented yet: exits 4 and says so). */
+/* cmd_describe.c -- 'dynsim describe JNT [MSL] [--json]': model summary (issue 3).
+ *
+ * Segments with mass, COM and inertia (SI, segment frame), joints with the mobilizer the model
+ * uses for them, gencoords with ranges and defaults (degrees for rotational gencoords, m for
+ * translational ones: file units, said in the output), muscles with their parameters (SI;
+ * pennation in degrees). Text by default; --json prints one JSON object (same content, field
+ * names carry the unit). Exit codes: 0 ok, 1 usage, 2 the model did not load. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
 #include "cli.h"
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+static void help(FILE *out) {
+  fprintf(out,
+          "usage: dynsim describe JNT [MSL] [--json]\n\n"
+          "Load a SIMM joint file (and muscle file) and print a summary of the model:\n"
+          "  segments: mass (kg), centre of mass (m, segment frame), inertia about the COM\n"
+          "            (kg m^2, segment axes), the joint they hang from;\n"
+          "  joints:   parent and child segment, mobilizer kind (weld, pin, slider, custom,\n"
+          "            kinematic) and the gencoords it owns;\n"
+          "  gencoords: range and default value in degrees (rotational) or m (translational),\n"
+          "            as in the joint file; locked / clamped flags;\n"
+          "  muscles:  max force (N), optimal fiber length (m), tendon slack length (m),\n"
+          "            pennation (deg), max contraction velocity (L0/s), muscle model,\n"
+          "            path points, excitation pulse (onset/offset s, level).\n\n"
+          "  --json       print one JSON object instead of text\n"
+          "  -h, --help   this text\n\n"
+          "exit codes: 0 ok, 1 usage error, 2 the model did not load (file:line on stderr).\n");
+}
+
+/* a JSON string literal (names in SIMM files are plain tokens, but escape anyway) */
+static void json_str(const char *s) {
+  putchar('"');
+  for (; s && *s; s++) {
+    unsigned char c = (unsigned char)*s;
+    if (c == '"' || c == '\\') printf("\\%c", c);
+    else if (c < 0x20) printf("\\u%04x", c);
+    else putchar(c);
+  }
+  putchar('"');
+}
+
+/* a JSON number; non-finite values become null (JSON has no NaN) */
+static void json_num(double v) {
+  if (isfinite(v)) printf("%.10g", v);
+  else printf("null");
+}
+
+static void json_vec(const double *v, int n) {
+  putchar('[');
+  for (int i = 0; i < n; i++) {
+    if (i) printf(", ");
+    json_num(v[i]);
+  }
+  putchar(']');
+}
+
+/* range and default in file units (deg or m); user_per_si may be negative: keep low <= high */
+static void q_user(const dyn_q_info *qi, double *lo, double *hi, double *def) {
+  double a = qi->range[0] * qi->user_per_si, b = qi->range[1] * qi->user_per_si;
+  *lo = a < b ? a : b;
+  *hi = a < b ? b : a;
+  *def = qi->default_value * qi->user_per_si;
+}
+
+static const char *law_name(dyn_muscle_law law) {
+  return law == DYN_MUSCLE_THELEN2003 ? "thelen2003" : "simm4";
+}
+
+static void print_json(const dyn_model *m, const char *jnt, const char *msl) {
+  double g[3] = {0, 0, 0};
+  dyn_model_get_gravity(m, g);
+  printf("{\n  \"joint_file\": ");
+  json_str(jnt);
+  printf(",\n  \"muscle_file\": ");
+  if (msl) json_str(msl);
+  else printf("null");
+  printf(",\n  \"units\": {\"angles\": \"deg\", \"lengths\": \"m\", \"mass\": \"kg\", "
+         "\"inertia\": \"kg m^2\", \"force\": \"N\"},\n");
+  printf("  \"gravity_m_s2\": ");
+  json_vec(g, 3);
+  printf(",\n  \"segments\": [");
+  for (int is = 0; is < dyn_model_nsegment(m); is++) {
+    dyn_segment_info si;
+    dyn_model_get_segment_info(m, is, &si);
+    printf("%s\n    {\"name\": ", is ? "," : "");
+    json_str(dyn_model_segment_name(m, is));
+    printf(", \"mass_kg\": ");
+    json_num(si.mass_kg);
+    printf(", \"com_m\": ");
+    json_vec(si.com_m, 3);
+    printf(", \"inertia_kg_m2\": ");
+    json_vec(si.inertia, 9);
+    printf(", \"parent_joint\": ");
+    if (si.parent_joint >= 0) json_str(dyn_model_joint_name(m, si.parent_joint));
+    else printf("null");
+    printf(", \"kinematic\": %s}", si.kinematic ? "true" : "false");
+  }
+  printf("\n  ],\n  \"joints\": [");
+  for (int ij = 0; ij < dyn_model_njoint(m); ij++) {
+    dyn_joint_info ji;
+    dyn_model_get_joint_info(m, ij, &ji);
+    printf("%s\n    {\"name\": ", ij ? "," : "");
+    json_str(dyn_model_joint_name(m, ij));
+    printf(", \"parent\": ");
+    json_str(dyn_model_segment_name(m, ji.parent));
+    printf(", \"child\": ");
+    json_str(dyn_model_segment_name(m, ji.child));
+    printf(", \"mobilizer\": ");
+    json_str(dyn_joint_kind_name(ji.kind));
+    printf(", \"gencoords\": [");
+    int k = 0;
+    for (int iq = 0; iq < dyn_model_nq(m); iq++) {
+      dyn_q_info qi;
+      dyn_model_get_q_info(m, iq, &qi);
+      if (qi.joint != ij) continue;
+      printf("%s", k++ ? ", " : "");
+      json_str(dyn_model_q_name(m, iq));
+    }
+    printf("]}");
+  }
+  printf("\n  ],\n  \"gencoords\": [");
+  for (int iq = 0; iq < dyn_model_nq(m); iq++) {
+    dyn_q_info qi;
+    dyn_model_get_q_info(m, iq, &qi);
+    double lo, hi, def;
+    q_user(&qi, &lo, &hi, &def);
+    const char *u = qi.rotational ? "deg" : "m";
+    printf("%s\n    {\"name\": ", iq ? "," : "");
+    json_str(dyn_model_q_name(m, iq));
+    printf(", \"rotational\": %s, \"range_%s\": ", qi.rotational ? "true" : "false", u);
+    double r[2] = {lo, hi};
+    json_vec(r, 2);
+    printf(", \"default_%s\": ", u);
+    json_num(def);
+    printf(", \"joint\": ");
+    json_str(dyn_model_joint_name(m, qi.joint));
+    printf(", \"locked\": %s, \"clamped\": %s}", qi.locked ? "true" : "false",
+           qi.clamped ? "true" : "false");
+  }
+  printf("\n  ],\n  \"muscles\": [");
+  for (int im = 0; im < dyn_model_nmuscle(m); im++) {
+    dyn_muscle_info mi;
+    dyn_model_get_muscle_info(m, im, &mi);
+    printf("%s\n    {\"name\": ", im ? "," : "");
+    json_str(dyn_model_muscle_name(m, im));
+    printf(", \"max_force_N\": ");
+    json_num(mi.max_force_N);
+    printf(", \"opt_fiber_length_m\": ");
+    json_num(mi.opt_fiber_length_m);
+    printf(", \"tendon_slack_length_m\": ");
+    json_num(mi.tendon_slack_length_m);
+    printf(", \"pennation_deg\": ");
+    json_num(mi.pennation_rad * 180.0 / M_PI);
+    printf(", \"max_contraction_velocity_L0_per_s\": ");
+    json_num(mi.max_contraction_velocity);
+    printf(", \"muscle_model\": %d, \"law\": ", mi.model);
+    json_str(law_name(mi.law));
+    printf(", \"timescale_s\": ");
+    json_num(mi.timescale_s);
+    printf(", \"activation1\": ");
+    json_num(mi.activation1);
+    printf(", \"activation2\": ");
+    json_num(mi.activation2);
+    printf(", \"damping\": ");
+    json_num(mi.damping);
+    printf(", \"path_points\": %d, \"excitation\": ", mi.npoint);
+    if (mi.has_pulse) {
+      printf("{\"onset_s\": ");
+      json_num(mi.onset_s);
+      printf(", \"offset_s\": ");
+      json_num(mi.offset_s);
+      printf(", \"level\": ");
+      json_num(mi.level);
+      printf("}");
+    } else {
+      printf("null");
+    }
+    printf("}");
+  }
+  printf("\n  ]\n}\n");
+}
+
+static void print_text(const dyn_model *m, const char *jnt, const char *msl) {
+  double g[3] = {0, 0, 0};
+  dyn_model_get_gravity(m, g);
+  printf("model: %s%s%s\n", jnt, msl ? " + " : "", msl ? msl : "");
+  printf("gravity: %g %g %g m/s^2\n", g[0], g[1], g[2]);
+
+  printf("\nsegments (%d): mass kg, COM m (segment frame), inertia about COM kg m^2\n",
+         dyn_model_nsegment(m));
+  printf("  %-12s %10s  %-32s %-44s %s\n", "name", "mass", "com x y z", "Ixx Iyy Izz Ixy Ixz Iyz",
+         "joint");
+  for (int is = 0; is < dyn_model_nsegment(m); is++) {
+    dyn_segment_info si;
+    dyn_model_get_segment_info(m, is, &si);
+    const double *I = si.inertia;
+    char com[64], in[96];
+    snprintf(com, sizeof com, "%.6g %.6g %.6g", si.com_m[0], si.com_m[1], si.com_m[2]);
+    snprintf(in, sizeof in, "%.6g %.6g %.6g %.3g %.3g %.3g", I[0], I[4], I[8], I[1], I[2], I[5]);
+    printf("  %-12s %10.6g  %-32s %-44s %s%s\n", dyn_model_segment_name(m, is), si.mass_kg, com,
+           in, si.parent_joint >= 0 ? dyn_model_joint_name(m, si.parent_joint) : "-",
+           si.kinematic ? " (kinematic)" : "");
+  }
+
+  printf("\njoints (%d):\n", dyn_model_njoint(m));
+  printf("  %-14s %-12s %-12s %-10s %s\n", "name", "parent", "child", "mobilizer", "gencoords");
+  for (int ij = 0; ij < dyn_model_njoint(m); ij++) {
+    dyn_joint_info ji;
+    dyn_model_get_joint_info(m, ij, &ji);
+    char qs[512] = "-";
+    size_t len = 0;
+    for (int iq = 0; iq < dyn_model_nq(m); iq++) {
+      dyn_q_info qi;
+      dyn_model_get_q_info(m, iq, &qi);
+      if (qi.joint != ij || len >= sizeof qs - 1) continue;
+      len += (size_t)snprintf(qs + len, sizeof qs - len, "%s%s", len ? " " : "",
+                              dyn_model_q_name(m, iq));
+    }
+    printf("  %-14s %-12s %-12s %-10s %s\n", dyn_model_joint_name(m, ij),
+           dyn_model_segment_name(m, ji.parent), dyn_model_segment_name(m, ji.child),
+           dyn_joint_kind_name(ji.kind), qs);
+  }
+
+  printf("\ngencoords (%d): range and default in degrees (rotational) or m (translational)\n",
+         dyn_model_nq(m));
+  printf("  %-14s %-5s %-22s %10s  %-14s %s\n", "name", "unit", "range", "default", "joint",
+         "flags");
+  for (int iq = 0; iq < dyn_model_nq(m); iq++) {
+    dyn_q_info qi;
+    dyn_model_get_q_info(m, iq, &qi);
+    double lo, hi, def;
+    q_user(&qi, &lo, &hi, &def);
+    char range[64];
+    snprintf(range, sizeof range, "%.6g .. %.6g", lo, hi);
+    printf("  %-14s %-5s %-22s %10.6g  %-14s %s%s\n", dyn_model_q_name(m, iq),
+           qi.rotational ? "deg" : "m", range, def, dyn_model_joint_name(m, qi.joint),
+           qi.locked ? "locked " : "", qi.clamped ? "clamped" : "");
+  }
+
+  if (!msl) return;
+  printf("\nmuscles (%d): F0 N, L0 m (optimal fiber), Ls m (tendon slack), pennation deg,"
+         " vmax L0/s\n", dyn_model_nmuscle(m));
+  printf("  %-12s %9s %9s %9s %9s %6s  %-5s %-10s %6s  %s\n", "name", "F0", "L0", "Ls",
+         "pennation", "vmax", "model", "law", "points", "excitation (onset s, offset s, level)");
+  for (int im = 0; im < dyn_model_nmuscle(m); im++) {
+    dyn_muscle_info mi;
+    dyn_model_get_muscle_info(m, im, &mi);
+    char exc[96] = "file function";
+    if (mi.has_pulse) {
+      snprintf(exc, sizeof exc, "pulse %g %g %g", mi.onset_s, mi.offset_s, mi.level);
+    }
+    printf("  %-12s %9.6g %9.6g %9.6g %9.4g %6.4g  %-5d %-10s %6d  %s\n",
+           dyn_model_muscle_name(m, im), mi.max_force_N, mi.opt_fiber_length_m,
+           mi.tendon_slack_length_m, mi.pennation_rad * 180.0 / M_PI, mi.max_contraction_velocity,
+           mi.model, law_name(mi.law), mi.npoint, exc);
+  }
+}
+
 int cmd_describe(int argc, char **argv) {
-  (void)argc;
-  (void)argv;
-  cli_errorf("'describe' is not implemented yet");
-  return EXIT_INTERNAL;
+  const char *files[2] = {NULL, NULL};
+  int nfile = 0, json = 0;
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+      help(stdout);
+      return EXIT_OK;
+    } else if (!strcmp(a, "--json")) {
+      json = 1;
+    } else if (a[0] == '-' && a[1]) {
+      cli_errorf("describe: unknown option '%s' (see dynsim describe --help)", a);
+      return EXIT_USAGE;
+    } else if (nfile < 2) {
+      files[nfile++] = a;
+    } else {
+      cli_errorf("describe: expected JNT [MSL], found also '%s' (see dynsim describe --help)", a);
+      return EXIT_USAGE;
+    }
+  }
+  if (nfile == 0) {
+    cli_errorf("describe: expected a joint file (see dynsim describe --help)");
+    return EXIT_USAGE;
+  }
+  dyn_error err;
+  dyn_model *m = dyn_model_load(files[0], files[1], &err);
+  if (!m) {
+    cli_print_error(&err);
+    return cli_exit_code(err.code ? err.code : DYN_ERR_MODEL);
+  }
+  if (json) print_json(m, files[0], files[1]);
+  else print_text(m, files[0], files[1]);
+  dyn_model_destroy(m);
+  return EXIT_OK;
 }
