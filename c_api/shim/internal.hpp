@@ -135,6 +135,20 @@ namespace dyn {
 
 struct MuscleForceImpl;
 
+// Positions of everything at one q, computed once and shared by all muscles of one force
+// evaluation (the path code would otherwise query Simbody's cache hundreds of times).
+struct KinCache {
+  bool valid = false;
+  std::vector<double> q;
+  std::vector<SimTK::Transform> X_G;   // per segment: segment frame in ground
+  std::vector<SimTK::Transform> X_GH;  // per segment: its host body frame in ground
+  std::vector<SimTK::Transform> X_HS;  // per kinematic segment: segment in host (else identity)
+  // per kinematic segment and coordinate j: twist of the segment relative to its host, in the
+  // host frame at the host origin: d(p_host)/dq_j = w x p_host + v for a point fixed in it
+  std::vector<SimTK::Vec3> kw, kv;     // (nseg x nq)
+  std::vector<SimTK::Vec3> tw_w, tw_v; // coordinate twists in ground (see Twists)
+};
+
 // A Simbody system built from a model: one per sim / per calc call (STYLE S3).
 struct System {
   SimTK::MultibodySystem sys;
@@ -147,6 +161,9 @@ struct System {
   SimTK::State state;
   const SimTK::State *view = nullptr;  // state being realized by an integrator, if not `state`
   const SimTK::State &cur() const { return view ? *view : state; }
+  mutable KinCache kc;
+  // the kinematics cache for q at the current (Position-realized) state
+  const KinCache &kin(const double *q) const;
   const dyn_model *m;
   explicit System(const dyn_model *model);
 };

@@ -248,11 +248,7 @@ void get_state_u(const System &S, double *u) {
 }
 
 Transform segment_pose(const System &S, int seg, const double *q) {
-  const ModelSegment &g = S.m->segs[seg];
-  const MobilizedBody &mb = S.matter.getMobilizedBody(S.mobod[g.host]);
-  Transform X = mb.getBodyTransform(S.cur());
-  if (g.kinematic) X = X * S.m->joints[g.parent_joint].chain.transform(q);
-  return X;
+  return S.kin(q).X_G[seg];
 }
 
 namespace {
@@ -264,101 +260,125 @@ bool point_active(const PathPoint &P, const double *q) {
   return true;
 }
 
-// point in its own segment frame and its derivative wrt coordinate iq (segment frame)
-Vec3 point_local(const dyn_model *m, const PathPoint &P, const double *q, int iq, Vec3 *d) {
-  Vec3 p = P.p;
-  if (d) *d = Vec3(0);
-  for (int c = 0; c < 3; c++) {
-    if (!P.moving[c]) continue;
-    double s = m->qs[P.moving_iq[c]].user_per_si, d1 = 0;
-    p[c] = dyn_function_eval(P.moving[c], q[P.moving_iq[c]] * s, &d1, nullptr);
-    if (d && P.moving_iq[c] == iq) (*d)[c] = d1 * s;
-  }
-  return p;
-}
-
 }  // namespace
+
+const KinCache &System::kin(const double *q) const {
+  const int nq = (int)m->qs.size(), ns = (int)m->segs.size();
+  const State &st = cur();
+  // positions are a pure function of q for a given System, whichever State holds them
+  bool same = kc.valid && (int)kc.q.size() == nq;
+  for (int i = 0; same && i < nq; i++) same = kc.q[i] == q[i];
+  if (same) return kc;
+  kc.q.assign(q, q + nq);
+  kc.X_G.resize(ns);
+  kc.X_GH.resize(ns);
+  kc.X_HS.assign(ns, Transform());
+  kc.kw.assign((size_t)ns * nq, Vec3(0));
+  kc.kv.assign((size_t)ns * nq, Vec3(0));
+  for (int s = 0; s < ns; s++) {
+    const ModelSegment &g = m->segs[s];
+    if (g.host != s) continue;
+    kc.X_GH[s] = matter.getMobilizedBody(mobod[s]).getBodyTransform(st);
+    kc.X_G[s] = kc.X_GH[s];
+  }
+  for (int s = 0; s < ns; s++) {
+    const ModelSegment &g = m->segs[s];
+    if (!g.kinematic) continue;
+    const JointChain &c = m->joints[g.parent_joint].chain;
+    kc.X_GH[s] = kc.X_GH[g.host];
+    kc.X_HS[s] = c.transform(q);
+    kc.X_G[s] = kc.X_GH[s] * kc.X_HS[s];
+    for (int j = 0; j < nq; j++) {
+      if (!c.depends_on(j)) continue;
+      SpatialVec col;
+      c.jacobian(q, &j, 1, &col);  // in the host frame at the segment origin
+      kc.kw[(size_t)s * nq + j] = col[0];
+      kc.kv[(size_t)s * nq + j] = col[1] - col[0] % kc.X_HS[s].p();
+    }
+  }
+  kc.tw_w.assign(nq, Vec3(0));
+  kc.tw_v.assign(nq, Vec3(0));
+  if (!m->use_function_based) {
+    for (int j = 0; j < nq; j++) {
+      const ModelJoint &J = m->joints[m->qs[j].joint];
+      const Transform &X_GP = kc.X_G[J.parent];
+      const Vec3 pM = kc.X_G[J.child].p();
+      Vec3 w, vM;
+      if (J.kind == DYN_JOINT_PIN) {
+        w = X_GP.R() * J.pin_axis;  // H column of a pin: rotation about its axis at M
+        vM = Vec3(0);
+      } else {
+        SpatialVec col;
+        J.chain.jacobian(q, &j, 1, &col);  // in F = parent frame, at M origin
+        w = X_GP.R() * col[0];
+        vM = X_GP.R() * col[1];
+      }
+      kc.tw_w[j] = w;
+      kc.tw_v[j] = vM - w % pM;
+    }
+  }
+  kc.valid = true;
+  return kc;
+}
 
 void eval_path(const System &S, const ModelMuscle &mm, const double *q, PathEval &pe) {
   const dyn_model *m = S.m;
+  const KinCache &K = S.kin(q);
+  const int nq = (int)m->qs.size();
   pe.pts_G.clear();
   pe.host.clear();
   pe.pts_host.clear();
   pe.index.clear();
+  pe.dlocal.clear();
   pe.length = 0;
   for (size_t i = 0; i < mm.points.size(); i++) {
     const PathPoint &P = mm.points[i];
     if (!point_active(P, q)) continue;
-    Vec3 p = point_local(m, P, q, -1, nullptr);
     const ModelSegment &g = m->segs[P.segment];
-    if (g.kinematic) p = m->joints[g.parent_joint].chain.transform(q) * p;
-    const MobilizedBody &mb = S.matter.getMobilizedBody(S.mobod[P.host]);
-    Vec3 pG = mb.getBodyTransform(S.cur()) * p;
+    Vec3 p = P.p, dp[64];
+    const bool moving = P.moving[0] || P.moving[1] || P.moving[2];
+    for (int j = 0; moving && j < nq; j++) dp[j] = Vec3(0);
+    for (int c = 0; c < 3; c++) {
+      if (!P.moving[c]) continue;
+      const int iq = P.moving_iq[c];
+      double sc = m->qs[iq].user_per_si, d1 = 0;
+      p[c] = dyn_function_eval(P.moving[c], q[iq] * sc, &d1, nullptr);
+      dp[iq][c] = d1 * sc;
+    }
+    Vec3 ph = g.kinematic ? K.X_HS[P.segment] * p : p;  // in the host body frame
+    Vec3 pG = K.X_GH[P.segment] * ph;
     if (!pe.pts_G.empty()) pe.length += (pG - pe.pts_G.back()).norm();
     pe.pts_G.push_back(pG);
     pe.host.push_back(P.host);
-    pe.pts_host.push_back(p);
+    pe.pts_host.push_back(ph);
     pe.index.push_back((int)i);
-  }
-  const int nq = (int)m->qs.size();
-  pe.dlocal.assign(pe.pts_G.size() * nq, Vec3(0));
-  for (size_t k = 0; k < pe.pts_G.size(); k++) {
-    const PathPoint &P = mm.points[pe.index[k]];
-    const ModelSegment &g = m->segs[P.segment];
-    bool moving = P.moving[0] || P.moving[1] || P.moving[2];
-    if (!moving && !g.kinematic) continue;
-    const Rotation &R = S.matter.getMobilizedBody(S.mobod[P.host]).getBodyRotation(S.cur());
+    // motion of the point relative to its host body per unit dq_j, in ground
     for (int j = 0; j < nq; j++) {
-      Vec3 dp;
-      Vec3 p = point_local(m, P, q, j, &dp);
+      Vec3 d = moving ? dp[j] : Vec3(0);
       if (g.kinematic) {
-        const JointChain &c = m->joints[g.parent_joint].chain;
-        if (!c.depends_on(j) && dp == Vec3(0)) continue;
-        dp = c.transform(q).R() * dp + c.point_derivative(q, j, p);
+        d = K.X_HS[P.segment].R() * d + K.kw[(size_t)P.segment * nq + j] % ph +
+            K.kv[(size_t)P.segment * nq + j];
       }
-      pe.dlocal[k * nq + j] = R * dp;
+      pe.dlocal.push_back(K.X_GH[P.segment].R() * d);
     }
   }
 }
 
 void coordinate_twists(const System &S, const double *q, Twists &tw) {
-  const dyn_model *m = S.m;
-  const int nq = (int)m->qs.size();
-  tw.w.assign(nq, Vec3(0));
-  tw.v.assign(nq, Vec3(0));
-  tw.use_jacobian = m->use_function_based;
-  if (tw.use_jacobian) return;
-  for (int j = 0; j < nq; j++) {
-    const ModelJoint &J = m->joints[m->qs[j].joint];
-    const Transform X_GP = S.matter.getMobilizedBody(S.mobod[J.parent]).getBodyTransform(S.cur());
-    const Vec3 pM = S.matter.getMobilizedBody(S.mobod[J.child]).getBodyOriginLocation(S.cur());
-    Vec3 w, vM;
-    if (J.kind == DYN_JOINT_PIN) {
-      w = X_GP.R() * J.pin_axis;  // H column of a pin: rotation about its axis at M
-      vM = Vec3(0);
-    } else {
-      SpatialVec col;
-      J.chain.jacobian(q, &j, 1, &col);  // in F = parent frame, at M origin
-      w = X_GP.R() * col[0];
-      vM = X_GP.R() * col[1];
-    }
-    tw.w[j] = w;
-    tw.v[j] = vM - w % pM;
-  }
+  const KinCache &K = S.kin(q);
+  tw.w = K.tw_w;
+  tw.v = K.tw_v;
+  tw.use_jacobian = S.m->use_function_based;
 }
-
 
 void path_moment_arms(const System &S, const ModelMuscle &mm, const double *q, const PathEval &pe,
                       double *r, const Twists *twp) {
   const dyn_model *m = S.m;
   const int nq = (int)m->qs.size();
   const int np = (int)pe.pts_G.size();
-  Twists local;
-  if (!twp) {
-    coordinate_twists(S, q, local);
-    twp = &local;
-  }
-  const Twists &tw = *twp;
+  const KinCache &K = S.kin(q);
+  const bool use_jacobian = m->use_function_based;
+  (void)twp;
   for (int j = 0; j < nq; j++) r[j] = 0;
   // dL/dq_j = sum_k g_k . dP_k/dq_j with g_k = dL/dP_k = e_{k-1} - e_k (unit vectors along
   // the path); dP/dq = motion of the host body (twist) + motion within it (moving points)
@@ -366,17 +386,21 @@ void path_moment_arms(const System &S, const ModelMuscle &mm, const double *q, c
     Vec3 g(0);
     if (k > 0) g += (pe.pts_G[k] - pe.pts_G[k - 1]).normalize();
     if (k + 1 < np) g -= (pe.pts_G[k + 1] - pe.pts_G[k]).normalize();
-    RowVector_<Vec3> JS;
-    if (tw.use_jacobian && S.mobod[pe.host[k]] != GroundIndex) {
-      S.matter.calcStationJacobian(S.cur(), S.mobod[pe.host[k]], pe.pts_host[k], JS);
+    if (use_jacobian) {  // FunctionBased oracle: Simbody's station Jacobian
+      RowVector_<Vec3> JS;
+      if (S.mobod[pe.host[k]] != GroundIndex) {
+        S.matter.calcStationJacobian(S.cur(), S.mobod[pe.host[k]], pe.pts_host[k], JS);
+      }
+      for (int j = 0; j < nq; j++) {
+        Vec3 dP = pe.dlocal[(size_t)k * nq + j];
+        if (JS.size() > 0) dP += JS[S.q_uindex[j]];
+        r[j] -= ~g * dP;
+      }
+      continue;
     }
     for (int j = 0; j < nq; j++) {
       Vec3 dP = pe.dlocal[(size_t)k * nq + j];
-      if (tw.use_jacobian) {
-        if (JS.size() > 0) dP += JS[S.q_uindex[j]];
-      } else if (m->distal[m->qs[j].joint][pe.host[k]]) {
-        dP += tw.w[j] % pe.pts_G[k] + tw.v[j];
-      }
+      if (m->distal[m->qs[j].joint][pe.host[k]]) dP += K.tw_w[j] % pe.pts_G[k] + K.tw_v[j];
       r[j] -= ~g * dP;
     }
   }
@@ -392,13 +416,14 @@ void apply_path_force(const System &S, const ModelMuscle &mm, const double *q, c
   for (int k = 0; k + 1 < np; k++) {
     if (pe.host[k] == pe.host[k + 1]) continue;  // same body: no net force (spec §4.3)
     Vec3 e = (pe.pts_G[k + 1] - pe.pts_G[k]).normalize();
-    if (S.mobod[pe.host[k]] != GroundIndex) {
-      S.matter.getMobilizedBody(S.mobod[pe.host[k]])
-          .applyForceToBodyPoint(S.cur(), pe.pts_host[k], F * e, bodyForces);
-    }
-    if (S.mobod[pe.host[k + 1]] != GroundIndex) {
-      S.matter.getMobilizedBody(S.mobod[pe.host[k + 1]])
-          .applyForceToBodyPoint(S.cur(), pe.pts_host[k + 1], -F * e, bodyForces);
+    // a force f at point P on body B: body force (moment about B's origin, f) in ground
+    for (int side = 0; side < 2; side++) {
+      const int kk = k + side;
+      const MobilizedBodyIndex b = S.mobod[pe.host[kk]];
+      if (b == GroundIndex) continue;
+      const Vec3 f = side ? -F * e : F * e;
+      const Vec3 arm = pe.pts_G[kk] - S.kin(q).X_GH[pe.host[kk]].p();
+      bodyForces[b] += SpatialVec(arm % f, f);
     }
   }
   // virtual-work correction for points that move relative to their body (moving points,
