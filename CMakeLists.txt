@@ -83,6 +83,9 @@ set_target_properties(dynsim_cli PROPERTIES OUTPUT_NAME dynsim
                       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_include_directories(dynsim_cli PRIVATE c_api)
 target_link_libraries(dynsim_cli PRIVATE dynsim PkgConfig::CAIRO Threads::Threads m)
+# giflib (Debian libgif-dev) encodes 'dynsim animate -o kick.gif' (src/cli/anim_gif.c)
+find_library(GIF_LIB gif REQUIRED)
+target_link_libraries(dynsim_cli PRIVATE ${GIF_LIB})
 
 # ---- tests -----------------------------------------------------------------------------------
 enable_testing()

@@ -4,5 +4,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bdir="${1:-build}"; shift || true
-cmake -S . -B "$bdir" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@" > "$bdir.cmake.log" 2>&1 || { cat "$bdir.cmake.log"; exit 1; }
-cmake --build "$bdir" -j "$(nproc)"
+# arguments: cmake -D options, then optionally --target NAME (build only that target)
+cfg=(); tgt=()
+while [ $# -gt 0 ]; do
+  if [ "$1" = "--target" ]; then tgt=(--target "$2"); shift 2; else cfg+=("$1"); shift; fi
+done
+cmake -S . -B "$bdir" -DCMAKE_BUILD_TYPE=RelWithDebInfo "${cfg[@]}" > "$bdir.cmake.log" 2>&1 || { cat "$bdir.cmake.log"; exit 1; }
+cmake --build "$bdir" -j "$(nproc)" "${tgt[@]}"

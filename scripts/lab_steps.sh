@@ -1,9 +1,39 @@
 #!/usr/bin/env bash
-# The kick lab's steps with an already-built dynsim: scripts/lab_steps.sh DYNSIM OUTDIR.
+# The kicking lab, step by step, with an already-built dynsim:
+#   bash scripts/lab_steps.sh DYNSIM OUTDIR
+# (README command 1, scripts/kick_lab.sh, builds dynsim and calls this.) Every result lands in
+# OUTDIR; the inputs in models/ and data/ are only read.
 set -euo pipefail
 dynsim="$(realpath "$1")"; out="$2"
 cd "$(dirname "$0")/.."
 mkdir -p "$out"
-echo "== 1. the model"
-"$dynsim" check models/kick/kick.jnt models/kick/kick.msl
+out="$(realpath "$out")"
+step() { echo; echo "== $*"; }
+
+step "1. the model: models/kick/kick.jnt + kick.msl"
+"$dynsim" check models/kick/kick.jnt models/kick/kick.msl data/kick.mot data/inverse.ktx \
+  data/params_inverse.txt data/params_forward.txt
+"$dynsim" describe models/kick/kick.jnt models/kick/kick.msl > "$out/model.txt"
+"$dynsim" geometry models/kick/kick.jnt models/kick/kick.msl --at hip_flexion=0,knee_flexion=60 \
+  > "$out/geometry_hip0_knee60.txt"
+echo "model summary in $out/model.txt, moment arms at hip 0 / knee 60 deg in $out/geometry_hip0_knee60.txt"
+
+step "2. inverse dynamics of the measured kick (inverse.ktx, GCV spline at 10 Hz)"
+"$dynsim" run data/params_inverse.txt --out-dir "$out"
+
+step "3. sensitivity of the joint moments to the kinematics"
+"$dynsim" sensitivity data/params_inverse.txt --csv "$out/sensitivity.csv" | tee "$out/sensitivity.txt"
+
+step "4. forward dynamics with the first-guess excitations (data/kick_guess.msl)"
+"$dynsim" run data/params_forward.txt --out-dir "$out"
+
+step "5. find the excitations of rect_fem, glut_max2, med_gas that reproduce the nominal kick"
+"$dynsim" optimize data/params_forward.txt --target data/kick.mot \
+  --muscles rect_fem,glut_max2,med_gas -o "$out/optimized.msl"
+
+step "6. plots and animation"
+bash scripts/lab_plots.sh "$dynsim" "$out"
+
+echo
 echo "lab: done; results in $out/"
+ls -1 "$out"

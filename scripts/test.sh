@@ -2,6 +2,7 @@
 # README command 2: install dependencies, build, run the whole test suite (ctest).
 #   bash scripts/test.sh              normal build in build/
 #   bash scripts/test.sh --sanitize   ASan + UBSan build in build-asan/ (CI runs both)
+#   bash scripts/test.sh --tsan       ThreadSanitizer build in build-tsan/, thread test only
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/deps.sh
@@ -10,6 +11,11 @@ if [ "${1:-}" = "--sanitize" ]; then
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   ctest --test-dir build-asan --output-on-failure -j 2 -E "${DYN_SANITIZE_EXCLUDE:-^$}"
+elif [ "${1:-}" = "--tsan" ]; then
+  # only the concurrency test (STYLE T10); Simbody itself is not instrumented
+  bash scripts/build.sh build-tsan -DDYN_TSAN=ON -DDYN_BENCHMARKS=OFF --target unit_thread_test
+  export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+  ctest --test-dir build-tsan --output-on-failure -R '^unit/thread_test$'
 else
   bash scripts/build.sh build
   ctest --test-dir build --output-on-failure -j 2

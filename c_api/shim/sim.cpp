@@ -50,7 +50,15 @@ struct dyn_sim {
   double exc_t = NAN;
   std::vector<double> exc;
   bool callback_failed = false;
-  ~dyn_sim() { dyn_cv_destroy(cv); }
+  ~dyn_sim() {
+    if (cv && getenv("DYN_CV_STATS")) {
+      long st[6];
+      dyn_cv_stats(cv, st);
+      fprintf(stderr, "cvode: steps %ld rhs %ld jac-rhs %ld jacs %ld convfails %ld errfails %ld\n",
+              st[0], st[1], st[2], st[3], st[4], st[5]);
+    }
+    dyn_cv_destroy(cv);
+  }
 };
 
 namespace {

@@ -25,38 +25,63 @@ dyn_status dyn_run_write_outputs(dyn_run_ctx *c, dyn_run_result *res, double ste
   }
   const char *kin = out_path(c, c->p->output_kinetics_file, buf, sizeof buf);
   if (!kin) return DYN_OK;
-  /* spec §6.4: time and q, q_vel, q_acc per coordinate, user units */
+  /* spec §6.4: time and q, q_vel, q_acc per coordinate, user units; dynsim appends the
+   * muscle columns the output flags asked for (activations, <m>_len, <m>_fib_len, <m>_fib_vel,
+   * <m>_frc), so a forward run's muscle states are in the kinetics file too (README). */
   const dyn_model *m = c->m;
-  const int nq = dyn_model_nq(m);
+  const int nq = dyn_model_nq(m), nm = dyn_model_nmuscle(m);
+  int *src = calloc((size_t)res->motion.ncol + 1 + 3 * (size_t)nq, sizeof(int));
   dyn_ktx k;
   memset(&k, 0, sizeof k);
+  if (!src) return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  int ne = 0;
+  const char **names = calloc((size_t)res->motion.ncol + 1 + 3 * (size_t)nq, sizeof(char *));
+  char(*buf3)[256] = calloc(3 * (size_t)nq + 1, sizeof *buf3);
+  dyn_status st = DYN_OK;
+  if (!names || !buf3) {
+    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    goto done;
+  }
+  names[ne] = "time";
+  src[ne++] = dyn_motion_find_column(&res->motion, "time");
+  for (int i = 0; i < nq; i++) {
+    const char *suf[3] = {"", "_vel", "_acc"};
+    for (int j = 0; j < 3; j++) {
+      snprintf(buf3[3 * i + j], sizeof buf3[0], "%s%s", dyn_model_q_name(m, i), suf[j]);
+      names[ne] = buf3[3 * i + j];
+      src[ne++] = dyn_motion_find_column(&res->motion, buf3[3 * i + j]);
+    }
+  }
+  for (int col = 0; col < res->motion.ncol; col++) {
+    const char *cn = res->motion.colnames[col];
+    for (int im = 0; im < nm; im++) {
+      const char *mn = dyn_model_muscle_name(m, im);
+      size_t L = strlen(mn);
+      if (strncmp(cn, mn, L) != 0) continue;
+      const char *rest = cn + L;
+      if (!*rest || !strcmp(rest, "_len") || !strcmp(rest, "_fib_len") ||
+          !strcmp(rest, "_fib_vel") || !strcmp(rest, "_frc")) {
+        names[ne] = cn;
+        src[ne++] = col;
+        break;
+      }
+    }
+  }
   k.nframes = res->motion.nrow;
-  k.nelements = 3 * nq + 1;
+  k.nelements = ne;
+  k.otherdata = ne - (3 * nq + 1);
   k.enforce_constraints = 1;
   k.names = calloc((size_t)k.nelements, sizeof(char *));
   k.width = calloc((size_t)k.nelements, sizeof(int));
   k.offset = calloc((size_t)k.nelements, sizeof(int));
   k.ncol = k.nelements;
   k.data = calloc((size_t)k.nframes * (size_t)k.ncol + 1, sizeof(double));
-  dyn_status st = DYN_OK;
   if (!k.names || !k.width || !k.offset || !k.data) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
     goto done;
   }
-  int src[1 + 3 * 64];
-  k.names[0] = dyn_strdup("time");
-  src[0] = dyn_motion_find_column(&res->motion, "time");
-  for (int i = 0; i < nq; i++) {
-    const char *qn = dyn_model_q_name(m, i);
-    char name[256];
-    const char *suf[3] = {"", "_vel", "_acc"};
-    for (int j = 0; j < 3; j++) {
-      snprintf(name, sizeof name, "%s%s", qn, suf[j]);
-      k.names[1 + 3 * i + j] = dyn_strdup(name);
-      src[1 + 3 * i + j] = dyn_motion_find_column(&res->motion, name);
-    }
-  }
   for (int e = 0; e < k.nelements; e++) {
+    k.names[e] = dyn_strdup(names[e]);
     k.width[e] = 1;
     k.offset[e] = e;
     if (!k.names[e]) {
@@ -74,6 +99,9 @@ dyn_status dyn_run_write_outputs(dyn_run_ctx *c, dyn_run_result *res, double ste
   if (st == DYN_OK) snprintf(res->output_kinetics, sizeof res->output_kinetics, "%s", kin);
 done:
   dyn_ktx_free(&k);
+  free(src);
+  free(names);
+  free(buf3);
   return st;
 }
 

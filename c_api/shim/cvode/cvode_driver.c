@@ -128,3 +128,13 @@ long dyn_cv_nsteps(const dyn_cv *cv) {
   CVodeGetNumSteps(cv->mem, &ns);
   return ns;
 }
+
+void dyn_cv_stats(const dyn_cv *cv, long out[6]) {
+  for (int i = 0; i < 6; i++) out[i] = 0;
+  CVodeGetNumSteps(cv->mem, &out[0]);
+  CVodeGetNumRhsEvals(cv->mem, &out[1]);
+  CVodeGetNumLinRhsEvals(cv->mem, &out[2]);
+  CVodeGetNumJacEvals(cv->mem, &out[3]);
+  CVodeGetNumNonlinSolvConvFails(cv->mem, &out[4]);
+  CVodeGetNumErrTestFails(cv->mem, &out[5]);
+}

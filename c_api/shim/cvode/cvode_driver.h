@@ -35,6 +35,9 @@ DYN_CV_EXPORT int dyn_cv_advance(dyn_cv *cv, double tout, double *t_reached, dou
 DYN_CV_EXPORT int dyn_cv_reinit(dyn_cv *cv, double t0, const double *y0);
 DYN_CV_EXPORT long dyn_cv_nrhs(const dyn_cv *cv);
 DYN_CV_EXPORT long dyn_cv_nsteps(const dyn_cv *cv);
+/* Counters: steps, rhs calls by the integrator, rhs calls for difference-quotient Jacobians,
+ * Jacobian evaluations, nonlinear convergence failures, error test failures. */
+DYN_CV_EXPORT void dyn_cv_stats(const dyn_cv *cv, long out[6]);
 /* DESTRUCTOR. NULL is a no-op. */
 DYN_CV_EXPORT void dyn_cv_destroy(dyn_cv *cv);
 

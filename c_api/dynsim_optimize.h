@@ -1,0 +1,187 @@
+/* dynsim_optimize.h -- find muscle excitations that make a forward simulation reproduce a
+ * target motion (`dynsim optimize`), and the objective on its own for lab code that drives its
+ * own optimizer (the lab's Matlab route). C99; uses dynsim.h and dynsim_io.h.
+ *
+ * What is optimized: one rectangular excitation pulse per chosen muscle (muscle model 8,
+ * spec §4.7: e = level for onset <= t < offset, else 0), three numbers per muscle. Muscles not
+ * chosen keep the excitation of the muscle file. Node-based curves and several pulses per
+ * muscle are not supported.
+ *
+ * The simulation is the forward run of a params file (spec §7): model = joint_file +
+ * muscle_file, initial state from the `<gencoord> <deg> <deg/s>` lines (and `<muscle> <a>
+ * [<lm>]` lines), start_time, the internal step capped at step_size, as `dynsim run` does. It
+ * runs from start_time to the last target time and is compared at the target's rows.
+ *
+ * Objective (deg): f = rms_q + weight_vel * rms_u + effort * E, where
+ *   rms_q = sqrt(mean over compared rows and coordinates of (q_sim - q_target)^2), degrees,
+ *   rms_u = the same for velocities, deg/s (target velocities from `<q>_vel` columns if the
+ *           target has them, else central differences of the target angles),
+ *   E     = sum over optimized muscles of level^2 (offset - onset) / (t_end - t_start),
+ *           dimensionless (0 .. nmuscle).
+ * A simulation that fails (integrator failure, range violation) scores failure_penalty_deg
+ * times (2 - fraction of the time span reached): large and finite, never an error.
+ *
+ * Thread safety: a dyn_optimizer is immutable after dyn_optimizer_create; dyn_optimizer_evaluate
+ * may be called from any number of threads at once on one optimizer (each call builds its own
+ * dyn_sim). dyn_optimizer_run is one call at a time per optimizer; it runs its own threads.
+ */
+#ifndef DYNSIM_OPTIMIZE_H
+#define DYNSIM_OPTIMIZE_H
+
+#include "dynsim.h"
+#include "dynsim_io.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define DYN_OPTIMIZE_MAX_MUSCLES 16 /* optimized muscles per run */
+#define DYN_OPTIMIZE_MAX_COORDS 8   /* compared coordinates */
+
+/* Progress report passed to the progress callback of dyn_optimizer_run. */
+typedef struct dyn_optimize_progress {
+  int phase;              /* 1 = global sampling, 2 = local refinement, 3 = final run */
+  long evaluations;       /* objective evaluations so far */
+  long max_evaluations;   /* the budget (max_evals) */
+  long failures;          /* failed simulations so far */
+  double best_objective;  /* best objective so far, deg (HUGE_VAL before the first) */
+  double best_rms_deg;    /* combined RMS of that point, deg */
+  double elapsed_s;       /* wall time since the start of dyn_optimizer_run, s */
+} dyn_optimize_progress;
+
+/* Progress callback: called from the thread that called dyn_optimizer_run (never from a
+ * worker), about every progress_interval_s and once at the end of each phase. Return 0 to go
+ * on; any other value stops the run with DYN_ERR_CALLBACK. */
+typedef int (*dyn_optimize_progress_fn)(const dyn_optimize_progress *p, void *user_data);
+
+typedef enum dyn_optimize_local {
+  DYN_OPT_LOCAL_BOBYQA = 0, /* NLopt LN_BOBYQA (quadratic models, bound constraints), default */
+  DYN_OPT_LOCAL_SBPLX = 1,  /* NLopt LN_SBPLX (Subplex: Nelder-Mead on subspaces) */
+  DYN_OPT_LOCAL_NONE = 2    /* global sampling only */
+} dyn_optimize_local;
+
+/* Options; initialise with dyn_optimize_def_default() and override what you need. */
+typedef struct dyn_optimize_def {
+  const char *const *muscles;  /* Nullable (nmuscle): names of the optimized muscles; NULL =
+                                  rect_fem, glut_max2, med_gas (the lab's three) */
+  int nmuscle;                 /* 1 .. DYN_OPTIMIZE_MAX_MUSCLES when muscles is given */
+  const char *const *coords;   /* Nullable (ncoord): compared gencoords (target columns of the
+                                  same names); NULL = hip_flexion, knee_flexion */
+  int ncoord;
+  double weight_vel;           /* weight of rms_u, deg per deg/s; default 0 */
+  double effort;               /* weight of E, deg; default 0 */
+  double failure_penalty_deg;  /* objective scale of a failed simulation, default 1e4 deg */
+  int integrator;              /* -1 = params/default (cvode); else a dyn_integrator */
+  double tolerance;            /* integrator accuracy during the search; <= 0 = the params'
+                                  tolerance (default 1e-6). The final run always uses the
+                                  params' tolerance. */
+  /* dyn_optimizer_run only */
+  int threads;                 /* worker threads; 0 = all online cores (default) */
+  unsigned long seed;          /* seed of the global sample; default 1 */
+  long max_evals;              /* evaluation budget of the search, default 600 */
+  double global_fraction;      /* share of max_evals for global sampling, default 0.4 */
+  int starts;                  /* local runs (multi-start from the best distinct global
+                                  points), default 4. Must not depend on threads: the result
+                                  depends on it. */
+  dyn_optimize_local local;    /* local method, default BOBYQA */
+  double local_step;           /* initial local step, fraction of each variable's range,
+                                  default 0.1 */
+  double ftol_abs_deg;         /* local stop: objective change below this, deg; default 1e-4 */
+  dyn_optimize_progress_fn progress; /* Nullable */
+  void *user_data;             /* passed to progress */
+  double progress_interval_s;  /* default 0.25 s */
+  int internal_magic;
+} dyn_optimize_def;
+
+/* The defaults listed in the field comments. */
+dyn_optimize_def dyn_optimize_def_default(void);
+
+/* Everything one evaluation tells. */
+typedef struct dyn_optimize_eval {
+  double objective;                          /* f above, deg */
+  double rms_deg;                            /* rms_q over all compared coordinates, deg */
+  double rms_coord_deg[DYN_OPTIMIZE_MAX_COORDS]; /* (ncoord) per coordinate, deg */
+  double peak_deg;                           /* largest |q_sim - q_target|, deg */
+  double peak_time_s;                        /* time of that error, s */
+  int peak_coord;                            /* index of its coordinate */
+  double rms_vel_deg_s;                      /* rms_u, deg/s */
+  double effort;                             /* E, dimensionless */
+  int failed;                                /* 1 if the simulation failed (then objective =
+                                                the penalty and the other fields cover the
+                                                rows reached) */
+  double t_reached_s;                        /* last time simulated, s */
+} dyn_optimize_eval;
+
+typedef struct dyn_optimizer dyn_optimizer;
+
+/* CONSTRUCTOR. Prepare the objective: read the params file (a forward run: no kinetics file
+ * that prescribes the motion), load its model, read the target motion (needs a `time` column
+ * and one column per compared gencoord, spec §5; rows before start_time are ignored) and
+ * check the muscle names. Nullable: def (defaults), err. Returns NULL on failure with err
+ * filled (file, line, message). Destroy with dyn_optimizer_destroy. */
+dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_mot,
+                                    const dyn_optimize_def *def, dyn_error *err);
+/* DESTRUCTOR. NULL is a no-op. */
+void dyn_optimizer_destroy(dyn_optimizer *o);
+
+/* METHOD. Number of design variables, 3 * number of optimized muscles. */
+int dyn_optimizer_nx(const dyn_optimizer *o);
+/* METHOD. Name of optimized muscle i (owned by the optimizer), NULL if out of range. */
+const char *dyn_optimizer_muscle_name(const dyn_optimizer *o, int i);
+/* METHOD. Number and names of the compared coordinates. */
+int dyn_optimizer_ncoord(const dyn_optimizer *o);
+const char *dyn_optimizer_coord_name(const dyn_optimizer *o, int i);
+/* METHOD. Time span of the comparison [t_start, t_end], s (params start_time .. last target
+ * row): the bounds of onset and offset. */
+void dyn_optimizer_get_span(const dyn_optimizer *o, double *t_start_s, double *t_end_s);
+/* METHOD. The pulses the muscle file gives the optimized muscles, as x (nx): (onset_s,
+ * offset_s, level) per muscle; zeros for a muscle without a pulse. */
+dyn_status dyn_optimizer_get_initial_x(const dyn_optimizer *o, double *x, int nx);
+
+/* METHOD. Evaluate the objective at x (nx): (onset_s, offset_s, level) per optimized muscle,
+ * in the order of dyn_optimizer_muscle_name. Any finite x is accepted: onset and offset are
+ * clipped to the span, level to [0, 1], and offset <= onset means no pulse (e = 0), so an
+ * unconstrained optimizer (fminsearch) can drive it. A failed simulation is not an error:
+ * out->failed = 1 and out->objective = the penalty. Returns DYN_ERR_BAD_ARG (nx wrong, x not
+ * finite, NULL pointers) or DYN_ERR_NOMEM with err (Nullable) filled. Thread-safe.
+ * accuracy_final: 0 = the search tolerance (def.tolerance), 1 = the params' tolerance. */
+dyn_status dyn_optimizer_evaluate(const dyn_optimizer *o, const double *x, int nx,
+                                  int accuracy_final, dyn_optimize_eval *out, dyn_error *err);
+
+/* Result of dyn_optimizer_run. Plain data, nothing to free. */
+typedef struct dyn_optimize_result {
+  int nmuscle;                                   /* optimized muscles */
+  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES];        /* (3 nmuscle) best (onset_s, offset_s, level),
+                                                    offset clipped to the span, onset <= offset */
+  dyn_optimize_eval best;                        /* its evaluation at the params' tolerance */
+  dyn_optimize_eval best_search;                 /* the same point at the search tolerance */
+  long evaluations;                              /* objective evaluations (search + final) */
+  long global_evaluations, local_evaluations;
+  long failures;                                 /* failed simulations among them */
+  int threads;                                   /* worker threads used */
+  int starts;                                    /* local runs done */
+  int best_start;                                /* local run that gave the best point, -1 =
+                                                    a global sample */
+  double wall_s;                                 /* wall time of dyn_optimizer_run, s */
+} dyn_optimize_result;
+
+/* METHOD. Search for the best x: (1) global phase: a seeded Latin-hypercube sample of
+ * global_fraction * max_evals points in the unit cube of (onset, duration, level) per muscle,
+ * plus the muscle file's pulses as point 0, evaluated in parallel; (2) local phase: `starts`
+ * NLopt runs (BOBYQA or SBPLX) from the best distinct sample points, run concurrently, one per
+ * thread, each with its own simulations, sharing the rest of the budget equally; (3) the best
+ * point (lowest objective, ties to the lower start index) re-evaluated at the params'
+ * tolerance. Variables inside the search: onset = t0 + u1 T, offset = min(onset + u2 T, t1),
+ * level = u3, u in [0, 1]^3, T = t1 - t0, so onset <= offset always holds.
+ * Deterministic: for one seed, the result (x and every number in best) is bit-identical for any
+ * thread count. Nullable: def (the create def's run fields; NULL = those of create), out must
+ * not be NULL. Returns DYN_OK, DYN_ERR_CALLBACK (progress asked to stop; out holds the best so
+ * far), DYN_ERR_NOMEM or DYN_ERR_INTERNAL (thread or NLopt failure) with err filled. */
+dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
+                             dyn_optimize_result *out, dyn_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* DYNSIM_OPTIMIZE_H */

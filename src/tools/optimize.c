@@ -1,0 +1,508 @@
+/* optimize.c -- the objective of the excitation optimizer (dynsim_optimize.h): a params file's
+ * forward run with rectangular pulses for the optimized muscles, compared with a target motion
+ * at the target's rows. The search itself is in optimize_run.c.
+ *
+ * Units: the API takes onset/offset in s and level dimensionless; errors are reported in file
+ * units (degrees, deg/s), converted with the model's user_per_si factor, as in run_forward.c.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/dyn_internal.h"
+#include "tools/optimize_internal.h"
+
+#define OPT_MAGIC 0x0b7e
+
+static const char *const default_muscles[] = {"rect_fem", "glut_max2", "med_gas"};
+static const char *const default_coords[] = {"hip_flexion", "knee_flexion"};
+
+dyn_optimize_def dyn_optimize_def_default(void) {
+  dyn_optimize_def d;
+  memset(&d, 0, sizeof d);
+  d.weight_vel = 0;
+  d.effort = 0;
+  d.failure_penalty_deg = 1e4;
+  d.integrator = -1;
+  d.tolerance = 0;
+  d.threads = 0;
+  d.seed = 1;
+  d.max_evals = 600;
+  d.global_fraction = 0.4;
+  d.starts = 4;
+  d.local = DYN_OPT_LOCAL_BOBYQA;
+  d.local_step = 0.1;
+  d.ftol_abs_deg = 1e-4;
+  d.progress_interval_s = 0.25;
+  d.internal_magic = OPT_MAGIC;
+  return d;
+}
+
+void dyn_optimizer_destroy(dyn_optimizer *o) {
+  if (!o) return;
+  free(o->params_path);
+  free(o->target_path);
+  free(o->jnt_path);
+  free(o->msl_path);
+  dyn_model_destroy(o->m);
+  for (int i = 0; i < o->nopt; i++) free(o->mname[i]);
+  for (int i = 0; i < o->ncoord; i++) free(o->cname[i]);
+  if (o->base) {
+    for (int i = 0; i < o->nm; i++) dyn_function_free(&o->base[i].f);
+  }
+  free(o->base);
+  free(o->user_per_si);
+  free(o->q0);
+  free(o->u0);
+  free(o->a0);
+  free(o->lm0);
+  free(o->t);
+  free(o->qt);
+  free(o->ut);
+  free(o);
+}
+
+/* check the def's fields (shared with dyn_optimizer_run) */
+dyn_status dyn_opt_check_def(const dyn_optimize_def *d, dyn_error *err) {
+  if (d->internal_magic != OPT_MAGIC) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0,
+                         "dyn_optimize_def not initialised with dyn_optimize_def_default()");
+  }
+  if (d->muscles && (d->nmuscle < 1 || d->nmuscle > DYN_OPTIMIZE_MAX_MUSCLES)) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "nmuscle must be 1 .. %d, found %d",
+                         DYN_OPTIMIZE_MAX_MUSCLES, d->nmuscle);
+  }
+  if (d->coords && (d->ncoord < 1 || d->ncoord > DYN_OPTIMIZE_MAX_COORDS)) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "ncoord must be 1 .. %d, found %d",
+                         DYN_OPTIMIZE_MAX_COORDS, d->ncoord);
+  }
+  if (!(d->weight_vel >= 0) || !(d->effort >= 0) || !(d->failure_penalty_deg > 0) ||
+      !isfinite(d->weight_vel) || !isfinite(d->effort) || !isfinite(d->failure_penalty_deg)) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0,
+                         "weight_vel and effort must be finite and >= 0, failure_penalty_deg > 0");
+  }
+  if (d->threads < 0 || d->max_evals < 1 || !(d->global_fraction > 0 && d->global_fraction <= 1) ||
+      d->starts < 0 || !(d->local_step > 0 && d->local_step <= 1) || !(d->ftol_abs_deg >= 0) ||
+      (int)d->local < 0 || d->local > DYN_OPT_LOCAL_NONE) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0,
+                         "run options out of range: threads >= 0, max_evals >= 1, global_fraction "
+                         "in (0, 1], starts >= 0, local_step in (0, 1], ftol_abs_deg >= 0");
+  }
+  return DYN_OK;
+}
+
+/* params' `<name> <numbers>` lines -> initial q, u (SI), activations and fiber lengths
+ * (the rule of run_forward.c apply_inits, spec §7.4) */
+static dyn_status read_inits(dyn_optimizer *o, const dyn_params *p, dyn_error *err) {
+  for (int k = 0; k < p->ninit; k++) {
+    const dyn_params_init *in = &p->inits[k];
+    int iq = dyn_model_find_q(o->m, in->name);
+    int im = dyn_model_find_muscle(o->m, in->name);
+    if (iq >= 0) {
+      if (in->nv != 2) {
+        return dyn_error_set(err, DYN_ERR_VALUE, o->params_path, in->line,
+                             "gencoord \"%s\": expected \"<value> <velocity>\", found %d "
+                             "number(s)", in->name, in->nv);
+      }
+      o->q0[iq] = in->v[0] / o->user_per_si[iq];
+      o->u0[iq] = in->v[1] / o->user_per_si[iq];
+    } else if (im >= 0) {
+      if (in->nv >= 1) {
+        if (!o->a0 && !(o->a0 = calloc((size_t)o->nm, sizeof(double)))) return DYN_ERR_NOMEM;
+        o->a0[im] = in->v[0];
+      }
+      if (in->nv >= 2) {
+        if (!o->lm0 && !(o->lm0 = calloc((size_t)o->nm, sizeof(double)))) return DYN_ERR_NOMEM;
+        o->lm0[im] = in->v[1];
+      }
+    } else {
+      return dyn_error_set(err, DYN_ERR_UNDEFINED, o->params_path, in->line,
+                           "\"%s\": not a gencoord or muscle of the model (optimize supports "
+                           "gencoord and muscle initialisation lines only)", in->name);
+    }
+  }
+  return DYN_OK;
+}
+
+/* the muscle file's excitations of the muscles that are not optimized */
+static dyn_status read_base_excitations(dyn_optimizer *o, dyn_error *err) {
+  dyn_msl_file msl;
+  dyn_status st = dyn_msl_read(o->msl_path, &msl, err);
+  if (st) return st;
+  for (int im = 0; im < o->nm && st == DYN_OK; im++) {
+    int k = dyn_msl_find_muscle(&msl, dyn_model_muscle_name(o->m, im));
+    if (k < 0) continue;
+    const dyn_msl_muscle *mu = &msl.muscles[k];
+    opt_base_exc *b = &o->base[im];
+    if (mu->has_pulse) {
+      b->kind = 1;
+      b->onset_s = mu->onset_s;
+      b->offset_s = mu->offset_s;
+      b->level = mu->level;
+    } else if (mu->excitation >= 0) {
+      int is_opt = 0;
+      for (int j = 0; j < o->nopt; j++) is_opt |= o->im[j] == im;
+      if (!is_opt && mu->excitation_abscissa && strcmp(mu->excitation_abscissa, "time")) {
+        st = dyn_error_set(err, DYN_ERR_UNSUPPORTED, o->msl_path, mu->line,
+                           "muscle \"%s\": excitation as a function of \"%s\" is not supported "
+                           "by optimize (time only)", mu->name, mu->excitation_abscissa);
+        break;
+      }
+      b->kind = 2;
+      st = dyn_function_copy(&b->f, &msl.functions[mu->excitation]);
+    }
+  }
+  /* start point: the optimized muscles' own pulses (zeros without one) */
+  for (int j = 0; j < o->nopt && st == DYN_OK; j++) {
+    const opt_base_exc *b = &o->base[o->im[j]];
+    o->x0[3 * j + 0] = b->kind == 1 ? b->onset_s : 0;
+    o->x0[3 * j + 1] = b->kind == 1 ? b->offset_s : 0;
+    o->x0[3 * j + 2] = b->kind == 1 ? b->level : 0;
+  }
+  dyn_msl_free(&msl);
+  return st;
+}
+
+/* target rows at or after start_time: time and the compared columns in degrees */
+static dyn_status read_target(dyn_optimizer *o, dyn_error *err) {
+  dyn_motion mot;
+  dyn_status st = dyn_motion_read(o->target_path, &mot, err);
+  if (st) return st;
+  int tc = dyn_motion_find_column(&mot, "time");
+  int col[DYN_OPTIMIZE_MAX_COORDS], vcol[DYN_OPTIMIZE_MAX_COORDS];
+  if (tc < 0) {
+    st = dyn_error_set(err, DYN_ERR_DATA, o->target_path, 0,
+                       "expected a \"time\" column in the target motion, found none");
+    goto done;
+  }
+  for (int c = 0; c < o->ncoord; c++) {
+    char vname[300];
+    col[c] = dyn_motion_find_column(&mot, o->cname[c]);
+    snprintf(vname, sizeof vname, "%s_vel", o->cname[c]);
+    vcol[c] = dyn_motion_find_column(&mot, vname);
+    if (col[c] < 0) {
+      st = dyn_error_set(err, DYN_ERR_DATA, o->target_path, 0,
+                         "expected a \"%s\" column in the target motion, found none",
+                         o->cname[c]);
+      goto done;
+    }
+  }
+  int first = 0;
+  while (first < mot.nrow && mot.data[(size_t)first * mot.ncol + tc] < o->t0_s - 1e-9) first++;
+  o->nrow = mot.nrow - first;
+  if (o->nrow < 2) {
+    st = dyn_error_set(err, DYN_ERR_DATA, o->target_path, mot.line_of_first_row,
+                       "expected at least 2 target rows at or after start_time %.9g s, found %d",
+                       o->t0_s, o->nrow);
+    goto done;
+  }
+  o->t = malloc(sizeof(double) * (size_t)o->nrow);
+  o->qt = malloc(sizeof(double) * (size_t)o->nrow * o->ncoord);
+  o->ut = malloc(sizeof(double) * (size_t)o->nrow * o->ncoord);
+  if (!o->t || !o->qt || !o->ut) {
+    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    goto done;
+  }
+  for (int r = 0; r < o->nrow; r++) {
+    const double *row = mot.data + (size_t)(first + r) * mot.ncol;
+    o->t[r] = row[tc];
+    if (r > 0 && !(o->t[r] > o->t[r - 1])) {
+      st = dyn_error_set(err, DYN_ERR_DATA, o->target_path, mot.line_of_first_row + first + r,
+                         "time must increase: %.9g follows %.9g", o->t[r], o->t[r - 1]);
+      goto done;
+    }
+    for (int c = 0; c < o->ncoord; c++) {
+      /* angles in degrees unless the header says radians (F3) */
+      double s = mot.in_degrees ? 1.0 : o->user_per_si[o->iq[c]];
+      o->qt[(size_t)r * o->ncoord + c] = row[col[c]] * s;
+      o->ut[(size_t)r * o->ncoord + c] = vcol[c] >= 0 ? row[vcol[c]] * s : NAN;
+      if (!isfinite(o->qt[(size_t)r * o->ncoord + c])) {
+        st = dyn_error_set(err, DYN_ERR_DATA, o->target_path, mot.line_of_first_row + first + r,
+                           "column \"%s\": value is not finite", o->cname[c]);
+        goto done;
+      }
+    }
+  }
+  /* velocities without a column: central differences (one-sided at the ends) */
+  for (int c = 0; c < o->ncoord; c++) {
+    if (vcol[c] >= 0) continue;
+    for (int r = 0; r < o->nrow; r++) {
+      int a = r > 0 ? r - 1 : r, b = r + 1 < o->nrow ? r + 1 : r;
+      o->ut[(size_t)r * o->ncoord + c] =
+          (o->qt[(size_t)b * o->ncoord + c] - o->qt[(size_t)a * o->ncoord + c]) / (o->t[b] - o->t[a]);
+    }
+  }
+  o->t1_s = o->t[o->nrow - 1];
+done:
+  dyn_motion_free(&mot);
+  return st;
+}
+
+dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_mot,
+                                    const dyn_optimize_def *def, dyn_error *err) {
+  dyn_error_clear(err);
+  dyn_optimize_def d = def ? *def : dyn_optimize_def_default();
+  if (!params_path || !target_mot) {
+    dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "params_path and target_mot must not be NULL");
+    return NULL;
+  }
+  if (dyn_opt_check_def(&d, err) != DYN_OK) return NULL;
+  dyn_optimizer *o = calloc(1, sizeof *o);
+  dyn_params p;
+  memset(&p, 0, sizeof p);
+  dyn_status st = DYN_ERR_NOMEM;
+  if (!o) goto fail;
+  o->params_path = dyn_strdup(params_path);
+  o->target_path = dyn_strdup(target_mot);
+  if (!o->params_path || !o->target_path) goto fail;
+  if ((st = dyn_params_read(params_path, &p, err)) != DYN_OK) goto fail;
+  if (!p.joint_file || !p.muscle_file) {
+    st = dyn_error_set(err, DYN_ERR_MISSING, params_path, 0,
+                       "optimize needs a joint_file and a muscle_file in the params file");
+    goto fail;
+  }
+  if (p.kinetics_file) {
+    st = dyn_error_set(err, DYN_ERR_UNSUPPORTED, params_path, 0,
+                       "optimize needs a muscle-driven forward run: expected \"kinetics_file "
+                       "none\", found \"%s\"", p.kinetics_file);
+    goto fail;
+  }
+  o->jnt_path = dyn_strdup(p.joint_file);
+  o->msl_path = dyn_strdup(p.muscle_file);
+  if (!o->jnt_path || !o->msl_path) goto fail;
+  o->m = dyn_model_load(p.joint_file, p.muscle_file, err);
+  if (!o->m) {
+    st = err ? err->code : DYN_ERR_MODEL;
+    goto fail;
+  }
+  o->nq = dyn_model_nq(o->m);
+  o->nm = dyn_model_nmuscle(o->m);
+  o->user_per_si = calloc((size_t)o->nq + 1, sizeof(double));
+  o->q0 = calloc((size_t)o->nq + 1, sizeof(double));
+  o->u0 = calloc((size_t)o->nq + 1, sizeof(double));
+  o->base = calloc((size_t)o->nm + 1, sizeof *o->base);
+  if (!o->user_per_si || !o->q0 || !o->u0 || !o->base) goto fail;
+  for (int i = 0; i < o->nq; i++) {
+    dyn_q_info qi;
+    dyn_model_get_q_info(o->m, i, &qi);
+    o->user_per_si[i] = qi.user_per_si;
+    o->q0[i] = qi.default_value;
+  }
+  /* optimized muscles and compared coordinates */
+  const char *const *mn = d.muscles ? d.muscles : default_muscles;
+  const char *const *cn = d.coords ? d.coords : default_coords;
+  int nmn = d.muscles ? d.nmuscle : 3, ncn = d.coords ? d.ncoord : 2;
+  for (int j = 0; j < nmn; j++) {
+    o->im[j] = mn[j] ? dyn_model_find_muscle(o->m, mn[j]) : -1;
+    if (o->im[j] < 0) {
+      st = dyn_error_set(err, DYN_ERR_UNDEFINED, o->msl_path, 0,
+                         "expected a muscle of the model to optimize, found \"%s\"",
+                         mn[j] ? mn[j] : "(null)");
+      goto fail;
+    }
+    for (int k = 0; k < j; k++) {
+      if (o->im[k] == o->im[j]) {
+        st = dyn_error_set(err, DYN_ERR_DUPLICATE, NULL, 0, "muscle \"%s\" listed twice", mn[j]);
+        goto fail;
+      }
+    }
+    if (!(o->mname[j] = dyn_strdup(mn[j]))) goto fail;
+    o->nopt = j + 1;
+  }
+  for (int c = 0; c < ncn; c++) {
+    o->iq[c] = cn[c] ? dyn_model_find_q(o->m, cn[c]) : -1;
+    if (o->iq[c] < 0) {
+      st = dyn_error_set(err, DYN_ERR_UNDEFINED, o->jnt_path, 0,
+                         "expected a gencoord of the model to compare, found \"%s\"",
+                         cn[c] ? cn[c] : "(null)");
+      goto fail;
+    }
+    if (!(o->cname[c] = dyn_strdup(cn[c]))) goto fail;
+    o->ncoord = c + 1;
+  }
+  if ((st = read_inits(o, &p, err)) != DYN_OK) goto fail;
+  o->t0_s = p.start_time_s;
+  o->step_s = p.step_size_s;
+  int integ = d.integrator >= 0 ? d.integrator
+                                : (p.integrator ? dyn_integrator_from_name(p.integrator) : 0);
+  o->integrator = integ < 0 ? DYN_INTEGRATOR_CVODE : integ;
+  o->tol_final = p.tolerance > 0 ? p.tolerance : 1e-6;
+  o->tol_search = d.tolerance > 0 ? d.tolerance : o->tol_final;
+  if ((st = read_base_excitations(o, err)) != DYN_OK) goto fail;
+  if ((st = read_target(o, err)) != DYN_OK) goto fail;
+  d.muscles = NULL;
+  d.coords = NULL;
+  o->def = d;
+  dyn_params_free(&p);
+  return o;
+fail:
+  if (st == DYN_ERR_NOMEM) dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  dyn_params_free(&p);
+  dyn_optimizer_destroy(o);
+  return NULL;
+}
+
+int dyn_optimizer_nx(const dyn_optimizer *o) { return o ? 3 * o->nopt : 0; }
+const char *dyn_optimizer_muscle_name(const dyn_optimizer *o, int i) {
+  return o && i >= 0 && i < o->nopt ? o->mname[i] : NULL;
+}
+int dyn_optimizer_ncoord(const dyn_optimizer *o) { return o ? o->ncoord : 0; }
+const char *dyn_optimizer_coord_name(const dyn_optimizer *o, int i) {
+  return o && i >= 0 && i < o->ncoord ? o->cname[i] : NULL;
+}
+void dyn_optimizer_get_span(const dyn_optimizer *o, double *t_start_s, double *t_end_s) {
+  if (t_start_s) *t_start_s = o ? o->t0_s : 0;
+  if (t_end_s) *t_end_s = o ? o->t1_s : 0;
+}
+dyn_status dyn_optimizer_get_initial_x(const dyn_optimizer *o, double *x, int nx) {
+  if (!o || !x || nx != 3 * o->nopt) return DYN_ERR_BAD_ARG;
+  memcpy(x, o->x0, sizeof(double) * (size_t)nx);
+  return DYN_OK;
+}
+
+static double clip(double v, double lo, double hi) { return v < lo ? lo : v > hi ? hi : v; }
+
+void dyn_opt_u_to_x(const dyn_optimizer *o, const double *u, double *x) {
+  const double T = o->t1_s - o->t0_s;
+  for (int j = 0; j < o->nopt; j++) {
+    double on = o->t0_s + clip(u[3 * j], 0, 1) * T;
+    x[3 * j + 0] = on;
+    x[3 * j + 1] = fmin(on + clip(u[3 * j + 1], 0, 1) * T, o->t1_s);
+    x[3 * j + 2] = clip(u[3 * j + 2], 0, 1);
+  }
+}
+
+void dyn_opt_x_to_u(const dyn_optimizer *o, const double *x, double *u) {
+  const double T = o->t1_s - o->t0_s;
+  for (int j = 0; j < o->nopt; j++) {
+    double on = clip(x[3 * j], o->t0_s, o->t1_s), off = clip(x[3 * j + 1], o->t0_s, o->t1_s);
+    u[3 * j + 0] = (on - o->t0_s) / T;
+    u[3 * j + 1] = off > on ? (off - on) / T : 0;
+    u[3 * j + 2] = clip(x[3 * j + 2], 0, 1);
+  }
+}
+
+/* excitation callback of one evaluation */
+typedef struct exc_ctx {
+  const dyn_optimizer *o;
+  double pulse[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* clipped (onset, offset, level) */
+} exc_ctx;
+
+static int excitation(double t, int nm, double *e, void *ud) {
+  const exc_ctx *c = ud;
+  const dyn_optimizer *o = c->o;
+  for (int im = 0; im < nm; im++) {
+    const opt_base_exc *b = &o->base[im];
+    if (b->kind == 1) {
+      e[im] = (t >= b->onset_s && t < b->offset_s) ? b->level : 0.0;
+    } else if (b->kind == 2) {
+      e[im] = dyn_function_eval(&b->f, t, NULL, NULL);
+      if (b->f.kind == DYN_FUNC_STEP && t < b->f.x[0]) e[im] = 0; /* spec §4.6 */
+    } else {
+      e[im] = 0;
+    }
+  }
+  /* spec §4.7: e = level for onset <= t < offset, else 0 */
+  for (int j = 0; j < o->nopt; j++) {
+    const double *p = c->pulse + 3 * j;
+    e[o->im[j]] = (t >= p[0] && t < p[1]) ? p[2] : 0.0;
+  }
+  return 0;
+}
+
+dyn_status dyn_optimizer_evaluate(const dyn_optimizer *o, const double *x, int nx,
+                                  int accuracy_final, dyn_optimize_eval *out, dyn_error *err) {
+  dyn_error_clear(err);
+  if (!o || !x || !out) return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "NULL argument");
+  if (nx != 3 * o->nopt) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0,
+                         "expected nx = 3 * %d optimized muscles = %d, found %d", o->nopt,
+                         3 * o->nopt, nx);
+  }
+  for (int i = 0; i < nx; i++) {
+    if (!isfinite(x[i])) {
+      return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "x[%d] is not finite", i);
+    }
+  }
+  memset(out, 0, sizeof *out);
+  exc_ctx ctx;
+  ctx.o = o;
+  double T = o->t1_s - o->t0_s, E = 0;
+  for (int j = 0; j < o->nopt; j++) {
+    double on = clip(x[3 * j], o->t0_s, o->t1_s), off = clip(x[3 * j + 1], o->t0_s, o->t1_s);
+    double lev = clip(x[3 * j + 2], 0, 1);
+    ctx.pulse[3 * j] = on;
+    ctx.pulse[3 * j + 1] = off;
+    ctx.pulse[3 * j + 2] = lev;
+    if (off > on) E += lev * lev * (off - on) / T;
+  }
+  out->effort = E;
+
+  dyn_sim_def sd = dyn_sim_def_default();
+  sd.integrator = (dyn_integrator)o->integrator;
+  sd.accuracy = accuracy_final ? o->tol_final : o->tol_search;
+  /* as run_forward.c: the reporting interval bounds the internal step */
+  sd.max_step_s = o->step_s;
+  sd.q0 = o->q0;
+  sd.u0 = o->u0;
+  sd.a0 = o->a0;
+  sd.t0_s = o->t0_s;
+  sd.muscles = 1;
+  sd.excitation = excitation;
+  sd.user_data = &ctx;
+  double q[64], u[64];
+  if (o->nq > 64) return dyn_error_set(err, DYN_ERR_LIMIT, NULL, 0, "more than 64 gencoords");
+  dyn_sim *s = dyn_sim_create(o->m, &sd, NULL);
+  int failed = s == NULL;
+  if (s && o->lm0 && dyn_sim_set_fiber_length(s, o->lm0, o->nm) != DYN_OK) failed = 1;
+
+  /* walk the target rows; sums in row order (bitwise reproducible) */
+  double sq[DYN_OPTIMIZE_MAX_COORDS] = {0}, squ = 0;
+  int nrow = 0;
+  out->t_reached_s = o->t0_s;
+  out->peak_time_s = o->t0_s;
+  for (int r = 0; r < o->nrow && !failed; r++) {
+    double dt = o->t[r] - dyn_sim_time_s(s);
+    if (dt > 1e-12 && dyn_sim_step(s, dt) != DYN_OK) {
+      failed = 1;
+      break;
+    }
+    dyn_sim_get_q(s, q, o->nq);
+    dyn_sim_get_u(s, u, o->nq);
+    for (int c = 0; c < o->ncoord; c++) {
+      int iq = o->iq[c];
+      double eq = q[iq] * o->user_per_si[iq] - o->qt[(size_t)r * o->ncoord + c];
+      double eu = u[iq] * o->user_per_si[iq] - o->ut[(size_t)r * o->ncoord + c];
+      if (!isfinite(eq) || !isfinite(eu)) {
+        failed = 1;
+        break;
+      }
+      sq[c] += eq * eq;
+      squ += eu * eu;
+      if (fabs(eq) > out->peak_deg) {
+        out->peak_deg = fabs(eq);
+        out->peak_time_s = o->t[r];
+        out->peak_coord = c;
+      }
+    }
+    if (failed) break;
+    nrow++;
+    out->t_reached_s = o->t[r];
+  }
+  dyn_sim_destroy(s);
+  double sum = 0;
+  for (int c = 0; c < o->ncoord; c++) {
+    out->rms_coord_deg[c] = nrow ? sqrt(sq[c] / nrow) : 0;
+    sum += sq[c];
+  }
+  out->rms_deg = nrow ? sqrt(sum / ((double)nrow * o->ncoord)) : 0;
+  out->rms_vel_deg_s = nrow ? sqrt(squ / ((double)nrow * o->ncoord)) : 0;
+  out->failed = failed;
+  if (failed) {
+    double frac = T > 0 ? (out->t_reached_s - o->t0_s) / T : 0;
+    out->objective = o->def.failure_penalty_deg * (2.0 - frac);
+  } else {
+    out->objective = out->rms_deg + o->def.weight_vel * out->rms_vel_deg_s + o->def.effort * E;
+  }
+  return DYN_OK;
+}

@@ -1,0 +1,420 @@
+/* optimize_run.c -- dyn_optimizer_run: global sampling + multi-start NLopt refinement on a
+ * pthread pool, deterministic for a seed whatever the thread count.
+ *
+ * Why our own global phase: NLopt's global methods (CRS2, ISRES, DIRECT) call the objective one
+ * point at a time, so they cannot use more than one core. The global phase is therefore a
+ * seeded Latin-hypercube sample (McKay, Beckman & Conover 1979: each variable's [0, 1] cut into
+ * n strata, one point per stratum, strata paired by independent random permutations), whose
+ * points are independent and evaluated by all threads. Each point's result goes to its own
+ * slot, so the ranking (objective, then index) does not depend on which thread ran what.
+ * The local phase is K independent NLopt runs (Powell's BOBYQA, or Rowan's Subplex) from the K
+ * best distinct sample points; each run is serial and deterministic, runs go to threads from a
+ * queue, and their results are combined in start order. Only the progress report (the "best so
+ * far" at some wall time) depends on timing.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <nlopt.h>
+#include <pthread.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "common/dyn_internal.h"
+#include "tools/optimize_internal.h"
+#include "tools/tools_internal.h"
+
+dyn_status dyn_opt_check_def(const dyn_optimize_def *d, dyn_error *err); /* optimize.c */
+
+/* ------------------------------------------------------------------------------------------ */
+/* seeded generator: splitmix64 (Steele, Lea & Flood 2014), explicit state, no globals          */
+
+static uint64_t splitmix64(uint64_t *s) {
+  uint64_t z = (*s += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+static double rand01(uint64_t *s) { return (double)(splitmix64(s) >> 11) * 0x1.0p-53; }
+
+/* ------------------------------------------------------------------------------------------ */
+/* shared run state                                                                            */
+
+typedef struct local_out {
+  double f;          /* best objective of the run */
+  double u[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+  long evals, failures;
+} local_out;
+
+typedef struct run_state {
+  const dyn_optimizer *o;
+  const dyn_optimize_def *d;
+  int nx;
+  /* phase 1 */
+  int ng;
+  double *gu;        /* (ng x nx) sample points */
+  double *gf;        /* (ng) objectives */
+  int *gfail;        /* (ng) */
+  /* phase 2 */
+  int nstart;
+  const double *start_u[64];
+  long local_budget;
+  local_out *lo;     /* (nstart) */
+  /* task queue and progress, under mu */
+  pthread_mutex_t mu;
+  pthread_cond_t cv;
+  int ntask, next_task, done_task, running;
+  int phase;
+  long evals, failures;
+  double best_f, best_rms;
+  int stop;          /* progress callback asked to stop */
+  dyn_status worker_status;
+  dyn_error worker_err;
+} run_state;
+
+/* one evaluation at the search tolerance, with progress bookkeeping */
+static double eval_u(run_state *rs, const double *u, int *failed) {
+  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+  dyn_optimize_eval ev;
+  dyn_error err;
+  dyn_opt_u_to_x(rs->o, u, x);
+  dyn_status st = dyn_optimizer_evaluate(rs->o, x, rs->nx, 0, &ev, &err);
+  pthread_mutex_lock(&rs->mu);
+  rs->evals++;
+  if (st != DYN_OK && rs->worker_status == DYN_OK) {
+    rs->worker_status = st;
+    rs->worker_err = err;
+  }
+  if (st == DYN_OK && ev.failed) rs->failures++;
+  if (st == DYN_OK && ev.objective < rs->best_f) {
+    rs->best_f = ev.objective;
+    rs->best_rms = ev.rms_deg;
+  }
+  pthread_mutex_unlock(&rs->mu);
+  *failed = st != DYN_OK || ev.failed;
+  /* an internal error (never a failed simulation) scores like a failure and stops the run */
+  return st == DYN_OK ? ev.objective : 2 * rs->o->def.failure_penalty_deg;
+}
+
+static int should_stop(run_state *rs) {
+  pthread_mutex_lock(&rs->mu);
+  int s = rs->stop || rs->worker_status != DYN_OK;
+  pthread_mutex_unlock(&rs->mu);
+  return s;
+}
+
+/* phase 2: one NLopt run */
+typedef struct local_ctx {
+  run_state *rs;
+  local_out *out;
+  nlopt_opt opt;
+} local_ctx;
+
+static double local_objective(unsigned n, const double *u, double *grad, void *ud) {
+  (void)n;
+  (void)grad; /* derivative-free methods only */
+  local_ctx *c = ud;
+  if (c->out->evals >= c->rs->local_budget || should_stop(c->rs)) {
+    nlopt_force_stop(c->opt);
+    return c->out->f * c->out->f;
+  }
+  int failed;
+  double f = eval_u(c->rs, u, &failed);
+  c->out->evals++;
+  /* NLopt sees f^2 (same minimizer, f >= 0): smooth at a zero-residual optimum, where the
+     quadratic models of BOBYQA fit it much better than the cone of an RMS */
+  double f2 = f * f;
+  c->out->failures += failed;
+  /* keep the run's best ourselves: the first of equal values wins, as in NLopt */
+  if (f < c->out->f) {
+    c->out->f = f;
+    memcpy(c->out->u, u, sizeof(double) * n);
+  }
+  return f2;
+}
+
+static void run_local(run_state *rs, int k) {
+  local_out *out = &rs->lo[k];
+  const int nx = rs->nx;
+  out->f = HUGE_VAL;
+  memcpy(out->u, rs->start_u[k], sizeof(double) * (size_t)nx);
+  nlopt_opt opt = nlopt_create(rs->d->local == DYN_OPT_LOCAL_SBPLX ? NLOPT_LN_SBPLX : NLOPT_LN_BOBYQA,
+                               (unsigned)nx);
+  if (!opt) {
+    pthread_mutex_lock(&rs->mu);
+    if (rs->worker_status == DYN_OK) {
+      rs->worker_status = dyn_error_set(&rs->worker_err, DYN_ERR_INTERNAL, NULL, 0,
+                                        "nlopt_create failed");
+    }
+    pthread_mutex_unlock(&rs->mu);
+    return;
+  }
+  local_ctx c = {rs, out, opt};
+  double lb[3 * DYN_OPTIMIZE_MAX_MUSCLES], ub[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+  double step[3 * DYN_OPTIMIZE_MAX_MUSCLES], u[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+  for (int i = 0; i < nx; i++) {
+    lb[i] = 0;
+    ub[i] = 1;
+    step[i] = rs->d->local_step;
+    u[i] = rs->start_u[k][i];
+  }
+  nlopt_set_lower_bounds(opt, lb);
+  nlopt_set_upper_bounds(opt, ub);
+  nlopt_set_initial_step(opt, step);
+  nlopt_set_min_objective(opt, local_objective, &c);
+  /* budget enforced in local_objective too (force_stop), so NLopt's count cannot overrun */
+  nlopt_set_maxeval(opt, (int)rs->local_budget);
+  nlopt_set_ftol_abs(opt, rs->d->ftol_abs_deg * rs->d->ftol_abs_deg);
+  nlopt_set_xtol_abs1(opt, 1e-6); /* 1e-6 of a range: 1 us of a 1 s span */
+  double f;
+  nlopt_optimize(opt, u, &f); /* any stop reason is fine: we keep the best point seen */
+  nlopt_destroy(opt);
+}
+
+/* a worker: take tasks until the queue of the current phase is empty */
+static void *worker(void *arg) {
+  run_state *rs = arg;
+  for (;;) {
+    pthread_mutex_lock(&rs->mu);
+    int k = rs->next_task < rs->ntask && !rs->stop && rs->worker_status == DYN_OK
+                ? rs->next_task++
+                : -1;
+    pthread_mutex_unlock(&rs->mu);
+    if (k < 0) break;
+    if (rs->phase == 1) {
+      int failed;
+      rs->gf[k] = eval_u(rs, rs->gu + (size_t)k * rs->nx, &failed);
+      rs->gfail[k] = failed;
+    } else {
+      run_local(rs, k);
+    }
+    pthread_mutex_lock(&rs->mu);
+    rs->done_task++;
+    pthread_cond_broadcast(&rs->cv);
+    pthread_mutex_unlock(&rs->mu);
+  }
+  pthread_mutex_lock(&rs->mu);
+  rs->running--;
+  pthread_cond_broadcast(&rs->cv);
+  pthread_mutex_unlock(&rs->mu);
+  return NULL;
+}
+
+static int report(run_state *rs, double t_start) {
+  const dyn_optimize_def *d = rs->d;
+  if (!d->progress) return 0;
+  dyn_optimize_progress p;
+  pthread_mutex_lock(&rs->mu);
+  p.phase = rs->phase;
+  p.evaluations = rs->evals;
+  p.failures = rs->failures;
+  p.best_objective = rs->best_f;
+  p.best_rms_deg = rs->best_rms;
+  pthread_mutex_unlock(&rs->mu);
+  p.max_evaluations = d->max_evals;
+  p.elapsed_s = dyn_now_s() - t_start;
+  return d->progress(&p, d->user_data);
+}
+
+/* run ntask tasks of `phase` on nthread workers; the calling thread reports progress */
+static dyn_status run_phase(run_state *rs, int phase, int ntask, int nthread, double t_start,
+                            dyn_error *err) {
+  pthread_t th[256];
+  rs->phase = phase;
+  rs->ntask = ntask;
+  rs->next_task = 0;
+  rs->done_task = 0;
+  int n = nthread < ntask ? nthread : ntask;
+  rs->running = 0;
+  for (int i = 0; i < n; i++) {
+    if (pthread_create(&th[i], NULL, worker, rs) != 0) {
+      /* fewer threads: the queue still gets done by those that started */
+      if (i == 0) {
+        return dyn_error_set(err, DYN_ERR_INTERNAL, NULL, 0, "cannot start a worker thread");
+      }
+      n = i;
+      break;
+    }
+    pthread_mutex_lock(&rs->mu);
+    rs->running++;
+    pthread_mutex_unlock(&rs->mu);
+  }
+  double interval = rs->d->progress_interval_s > 0 ? rs->d->progress_interval_s : 0.25;
+  for (;;) {
+    pthread_mutex_lock(&rs->mu);
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    double when = ts.tv_sec + 1e-9 * ts.tv_nsec + interval;
+    ts.tv_sec = (time_t)when;
+    ts.tv_nsec = (long)((when - (double)ts.tv_sec) * 1e9);
+    int rc = 0;
+    while (rs->running > 0 && rc != ETIMEDOUT) rc = pthread_cond_timedwait(&rs->cv, &rs->mu, &ts);
+    int finished = rs->running == 0;
+    pthread_mutex_unlock(&rs->mu);
+    if (report(rs, t_start) != 0) {
+      pthread_mutex_lock(&rs->mu);
+      rs->stop = 1;
+      pthread_mutex_unlock(&rs->mu);
+    }
+    if (finished) break;
+  }
+  for (int i = 0; i < n; i++) pthread_join(th[i], NULL);
+  return DYN_OK;
+}
+
+/* phase 1 points: point 0 = the muscle file's pulses, then a Latin hypercube */
+static void make_sample(run_state *rs, uint64_t seed, int *perm) {
+  const int nx = rs->nx, ng = rs->ng;
+  dyn_opt_x_to_u(rs->o, rs->o->x0, rs->gu);
+  int nl = ng - 1;
+  uint64_t s = seed;
+  for (int i = 0; i < nx && nl > 0; i++) {
+    for (int k = 0; k < nl; k++) perm[k] = k;
+    for (int k = nl - 1; k > 0; k--) { /* Fisher-Yates */
+      int j = (int)(splitmix64(&s) % (uint64_t)(k + 1));
+      int t = perm[k];
+      perm[k] = perm[j];
+      perm[j] = t;
+    }
+    for (int k = 0; k < nl; k++) rs->gu[(size_t)(k + 1) * nx + i] = (perm[k] + rand01(&s)) / nl;
+  }
+}
+
+typedef struct rank {
+  double f;
+  int i;
+} rank;
+static int rank_cmp(const void *a, const void *b) {
+  const rank *x = a, *y = b;
+  if (x->f < y->f) return -1;
+  if (x->f > y->f) return 1;
+  return x->i < y->i ? -1 : x->i > y->i;
+}
+
+static int online_cores(void) {
+  long n = sysconf(_SC_NPROCESSORS_ONLN);
+  return n < 1 ? 1 : n > 256 ? 256 : (int)n;
+}
+
+dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
+                             dyn_optimize_result *out, dyn_error *err) {
+  dyn_error_clear(err);
+  if (!o || !out) return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "NULL argument");
+  memset(out, 0, sizeof *out);
+  const dyn_optimize_def *d = def ? def : &o->def;
+  dyn_status st = dyn_opt_check_def(d, err);
+  if (st) return st;
+  const double t_start = dyn_now_s();
+  run_state rs;
+  memset(&rs, 0, sizeof rs);
+  rs.o = o;
+  rs.d = d;
+  rs.nx = 3 * o->nopt;
+  rs.best_f = HUGE_VAL;
+  rs.best_rms = HUGE_VAL;
+  pthread_mutex_init(&rs.mu, NULL);
+  pthread_cond_init(&rs.cv, NULL);
+  const int nx = rs.nx;
+  int nthread = d->threads > 0 ? (d->threads > 256 ? 256 : d->threads) : online_cores();
+  out->threads = nthread;
+  out->nmuscle = o->nopt;
+
+  /* phase 1: global sample */
+  long ng = lround(d->global_fraction * (double)d->max_evals);
+  rs.ng = (int)(ng < 1 ? 1 : ng > 1000000 ? 1000000 : ng);
+  rs.gu = malloc(sizeof(double) * (size_t)rs.ng * nx);
+  rs.gf = malloc(sizeof(double) * (size_t)rs.ng);
+  rs.gfail = calloc((size_t)rs.ng, sizeof(int));
+  int *perm = malloc(sizeof(int) * (size_t)rs.ng);
+  rank *rk = malloc(sizeof(rank) * (size_t)rs.ng);
+  rs.nstart = d->local == DYN_OPT_LOCAL_NONE ? 0 : (d->starts > 64 ? 64 : d->starts);
+  rs.lo = calloc((size_t)rs.nstart + 1, sizeof(local_out));
+  if (!rs.gu || !rs.gf || !rs.gfail || !perm || !rk || !rs.lo) {
+    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    goto done;
+  }
+  make_sample(&rs, (uint64_t)d->seed, perm);
+  if ((st = run_phase(&rs, 1, rs.ng, nthread, t_start, err)) != DYN_OK) goto done;
+  if (rs.worker_status != DYN_OK) goto worker_failed;
+  int ndone = rs.stop ? rs.next_task : rs.ng; /* tasks taken = tasks done after the join */
+  out->global_evaluations = ndone;
+  for (int i = 0; i < ndone; i++) {
+    rk[i].f = rs.gf[i];
+    rk[i].i = i;
+    out->failures += rs.gfail[i];
+  }
+  qsort(rk, (size_t)ndone, sizeof *rk, rank_cmp);
+  int best_g = ndone > 0 ? rk[0].i : 0;
+  double best_f = ndone > 0 ? rk[0].f : HUGE_VAL;
+  const double *best_u = rs.gu + (size_t)best_g * nx;
+  out->best_start = -1;
+
+  /* phase 2: local runs from the best sample points at least 0.1 apart (max-norm, unit cube) */
+  int ns = 0;
+  for (int r = 0; r < ndone && ns < rs.nstart && !rs.stop; r++) {
+    const double *c = rs.gu + (size_t)rk[r].i * nx;
+    int near = 0;
+    for (int k = 0; k < ns && !near; k++) {
+      double dmax = 0;
+      for (int i = 0; i < nx; i++) dmax = fmax(dmax, fabs(c[i] - rs.start_u[k][i]));
+      near = dmax < 0.1;
+    }
+    if (!near) rs.start_u[ns++] = c;
+  }
+  rs.nstart = ns;
+  out->starts = ns;
+  long left = d->max_evals - out->global_evaluations;
+  rs.local_budget = ns > 0 ? left / ns : 0;
+  if (ns > 0 && rs.local_budget > 0) {
+    if ((st = run_phase(&rs, 2, ns, nthread, t_start, err)) != DYN_OK) goto done;
+    if (rs.worker_status != DYN_OK) goto worker_failed;
+    /* combine in start order: strictly better wins, so ties keep the earlier candidate */
+    for (int k = 0; k < ns; k++) {
+      out->local_evaluations += rs.lo[k].evals;
+      out->failures += rs.lo[k].failures;
+      if (rs.lo[k].evals > 0 && rs.lo[k].f < best_f) {
+        best_f = rs.lo[k].f;
+        best_u = rs.lo[k].u;
+        out->best_start = k;
+      }
+    }
+  }
+
+  /* phase 3: the best point at the search and at the params' tolerance */
+  dyn_opt_u_to_x(o, best_u, out->x);
+  st = dyn_optimizer_evaluate(o, out->x, nx, 0, &out->best_search, err);
+  if (st == DYN_OK) st = dyn_optimizer_evaluate(o, out->x, nx, 1, &out->best, err);
+  if (st) goto done;
+  out->evaluations = out->global_evaluations + out->local_evaluations + 2;
+  out->failures += out->best_search.failed + out->best.failed;
+  rs.phase = 3;
+  pthread_mutex_lock(&rs.mu);
+  rs.evals += 2;
+  if (out->best.objective < rs.best_f) {
+    rs.best_f = out->best.objective;
+    rs.best_rms = out->best.rms_deg;
+  }
+  pthread_mutex_unlock(&rs.mu);
+  if (report(&rs, t_start) != 0) rs.stop = 1;
+  st = rs.stop ? dyn_error_set(err, DYN_ERR_CALLBACK, NULL, 0,
+                               "the progress callback stopped the optimization")
+               : DYN_OK;
+  goto done;
+worker_failed:
+  st = rs.worker_status;
+  if (err) *err = rs.worker_err;
+done:
+  out->wall_s = dyn_now_s() - t_start;
+  free(rs.gu);
+  free(rs.gf);
+  free(rs.gfail);
+  free(perm);
+  free(rk);
+  free(rs.lo);
+  pthread_mutex_destroy(&rs.mu);
+  pthread_cond_destroy(&rs.cv);
+  return st;
+}

@@ -1,0 +1,71 @@
+/* thread_test.c -- the thread-safety promise of dynsim.h (STYLE A7, T7): one dyn_model shared
+ * read-only by several threads, each running its own dyn_sim of the nominal kick and its own
+ * model-level calls; every result equals the serial result bit for bit (== on doubles is the
+ * point here: determinism, not accuracy). Run under ThreadSanitizer in CI (scripts/test.sh). */
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "dynsim.h"
+
+#define NTHREAD 4
+#define NSTEP 40
+
+typedef struct job {
+  const dyn_model *m;
+  int integrator;
+  double q[NSTEP][2];
+  double lmt[16];
+  int ok;
+} job;
+
+static void *run(void *arg) {
+  job *j = arg;
+  dyn_error err;
+  double q0[2] = {-25 / 57.29577951308232, 100 / 57.29577951308232};
+  dyn_sim_def d = dyn_sim_def_default();
+  d.integrator = (dyn_integrator)j->integrator;
+  d.q0 = q0;
+  dyn_sim *s = dyn_sim_create(j->m, &d, &err);
+  j->ok = s != NULL;
+  for (int k = 0; s && k < NSTEP; k++) {
+    if (dyn_sim_step(s, 0.01) != DYN_OK) j->ok = 0;
+    dyn_sim_get_q(s, j->q[k], 2);
+  }
+  dyn_sim_destroy(s);
+  if (dyn_model_calc_muscle_geometry(j->m, q0, 2, j->lmt, dyn_model_nmuscle(j->m), NULL, &err)) j->ok = 0;
+  return NULL;
+}
+
+int main(void) {
+  dyn_error err;
+  dyn_model *m = dyn_model_load("models/kick/kick.jnt", "data/kick_nominal.msl", &err);
+  if (!m) {
+    fprintf(stderr, "%s\n", err.message);
+    return 1;
+  }
+  job serial[2], par[NTHREAD];
+  for (int i = 0; i < 2; i++) {
+    memset(&serial[i], 0, sizeof serial[i]);
+    serial[i].m = m;
+    serial[i].integrator = i; /* CVODE and RK-Merson: both paths must be re-entrant */
+    run(&serial[i]);
+    CHECK(serial[i].ok);
+  }
+  pthread_t th[NTHREAD];
+  for (int i = 0; i < NTHREAD; i++) {
+    memset(&par[i], 0, sizeof par[i]);
+    par[i].m = m;
+    par[i].integrator = i % 2;
+    pthread_create(&th[i], NULL, run, &par[i]);
+  }
+  for (int i = 0; i < NTHREAD; i++) pthread_join(th[i], NULL);
+  for (int i = 0; i < NTHREAD; i++) {
+    CHECK(par[i].ok);
+    CHECK(memcmp(par[i].q, serial[i % 2].q, sizeof par[i].q) == 0);
+    CHECK(memcmp(par[i].lmt, serial[i % 2].lmt, sizeof par[i].lmt) == 0);
+  }
+  dyn_model_destroy(m);
+  return check_summary();
+}
