@@ -1,0 +1,68 @@
+/* model_errors_test.c -- model assembly rejects what it cannot build with a clear error naming
+ * file and line (issue 3), and applies gencoord restraints as generalized forces (spec §3.4:
+ * torque = f(range_min - q) below the range, -f(q - range_max) above it, user units). */
+#include <math.h>
+
+#include "check.h"
+#include "dynsim.h"
+
+#define DIR "tests/unit/fixtures/bad_models/"
+
+static void expect(const char *jnt, const char *msl, dyn_status code, const char *file, int line,
+                   const char *msg) {
+  dyn_error err;
+  dyn_model *m = dyn_model_load(jnt, msl, &err);
+  CHECK(m == NULL);
+  dyn_model_destroy(m);
+  CHECK_STATUS(err.code, code);
+  CHECK_STR_CONTAINS(err.file, file);
+  if (err.line != line) fprintf(stderr, "%s: line %d, expected %d (%s)\n", jnt, err.line, line, err.message);
+  CHECK(err.line == line);
+  CHECK_STR_CONTAINS(err.message, msg);
+}
+
+int main(void) {
+  expect(DIR "loop.jnt", NULL, DYN_ERR_UNSUPPORTED, "loop.jnt", 39, "closed loops are not supported");
+  expect(DIR "reversed.jnt", NULL, DYN_ERR_UNSUPPORTED, "reversed.jnt", 26, "reversed joints");
+  expect(DIR "unconnected.jnt", NULL, DYN_ERR_MODEL, "unconnected.jnt", 8, "not connected");
+  expect(DIR "no_identity.jnt", NULL, DYN_ERR_MODEL, "no_identity.jnt", 32, "not the identity DOF");
+  expect(DIR "foreign_dof.jnt", NULL, DYN_ERR_UNSUPPORTED, "foreign_dof.jnt", 26,
+         "another joint's gencoord");
+  expect(DIR "two_link.jnt", DIR "wrap_used.msl", DYN_ERR_UNSUPPORTED, "wrap_used.msl", 1,
+         "wrap objects are not supported yet");
+  expect(DIR "two_link.jnt", DIR "unknown_segment.msl", DYN_ERR_UNDEFINED, "unknown_segment.msl", 4,
+         "segment \"shin\"");
+  expect(DIR "two_link.jnt", DIR "one_point.msl", DYN_ERR_MODEL, "one_point.msl", 1, "1 path points");
+  expect("no/such/file.jnt", NULL, DYN_ERR_IO, "no/such/file.jnt", 0, "");
+
+  /* restraints: the two-link model's q2 (range 0..90 deg) has min and max restraint f3 =
+     spline through (0,0) (10,50) (20,200): below the range the restraint pushes q2 up by
+     f3(0 - q2_deg), above it pushes down by f3(q2_deg - 90). Inverse dynamics with and without
+     restraints differ by exactly that torque (1e-9 N m: same computation, round-off). */
+  dyn_error err;
+  dyn_model *m = dyn_model_load(DIR "two_link.jnt", NULL, &err);
+  CHECK(m != NULL);
+  if (m) {
+    const double deg = 57.29577951308232;
+    double qs[3] = {-7.0, 45.0, 98.0}, expect_tau[3], tf[3];
+    /* f3 is the FMM spline through 3 points = the parabola through them (spec §2.2):
+       10a + 100b = 50, 20a + 400b = 200 give y = 0.5 x^2 */
+    for (int k = 0; k < 3; k++) {
+      double x = qs[k] < 0 ? -qs[k] : qs[k] > 90 ? qs[k] - 90 : 0;
+      tf[k] = 0.5 * x * x;
+      expect_tau[k] = qs[k] < 0 ? tf[k] : qs[k] > 90 ? -tf[k] : 0;
+    }
+    for (int k = 0; k < 3; k++) {
+      double q[2] = {0.1, qs[k] / deg}, z[2] = {0, 0}, t_on[2], t_off[2];
+      dyn_inverse_def d = dyn_inverse_def_default();
+      CHECK_STATUS(dyn_model_calc_inverse_dynamics(m, &d, 1, q, z, z, 2, t_on, &err), DYN_OK);
+      d.include_restraints = 0;
+      CHECK_STATUS(dyn_model_calc_inverse_dynamics(m, &d, 1, q, z, z, 2, t_off, &err), DYN_OK);
+      /* tau = ... - applied: the joint supplies less when the restraint pushes the same way */
+      CHECK_NEAR(t_off[1] - t_on[1], expect_tau[k], 1e-9, 0);
+      CHECK_NEAR(t_off[0] - t_on[0], 0, 1e-9, 0);
+    }
+    dyn_model_destroy(m);
+  }
+  return check_summary();
+}
