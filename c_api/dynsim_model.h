@@ -78,6 +78,11 @@ typedef enum dyn_muscle_law {
   DYN_MUSCLE_SIMM4 = 0,   /* SIMM/Pipeline model 4 (and the lab's model 8), spec §4.4 */
   DYN_MUSCLE_THELEN2003 = 1 /* Thelen 2003, leg-model.md §6.3 */
 } dyn_muscle_law;
+/* "simm4", "thelen2003"; NULL if unknown. */
+const char *dyn_muscle_law_name(dyn_muscle_law law);
+/* Parse a law name as above; -1 if unknown. */
+int dyn_muscle_law_from_name(const char *name);
+
 typedef struct dyn_muscle_info {
   double max_force_N, opt_fiber_length_m, tendon_slack_length_m, pennation_rad;
   double max_contraction_velocity;   /* L0/s */
@@ -180,6 +185,8 @@ typedef struct dyn_sim_def {
   double t0_s;                   /* start time, default 0 */
   int enforce_ranges;            /* stop with DYN_ERR_STEP when a q leaves its range with no
                                     restraint on that side (spec §3.4); default 1 */
+  const dyn_muscle_law *muscle_law; /* Nullable (nmuscle): contraction dynamics per muscle;
+                                    NULL = the muscle file's (SIMM model 4/8) */
   int internal_magic;
 } dyn_sim_def;
 dyn_sim_def dyn_sim_def_default(void);

@@ -83,6 +83,8 @@ typedef struct dyn_optimize_def {
   int starts;                  /* local runs (multi-start from the best distinct global
                                   points), default 4. Must not depend on threads: the result
                                   depends on it. */
+  int stages;                  /* horizon stages of the local phase, default 3 (see
+                                  dyn_optimizer_run); 1 = fit the whole span at once */
   dyn_optimize_local local;    /* local method, default BOBYQA */
   double local_step;           /* initial local step, fraction of each variable's range,
                                   default 0.1 */

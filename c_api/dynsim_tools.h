@@ -20,6 +20,8 @@ typedef struct dyn_run_def {
   int lowpass;                /* inverse: 0 = spec §8 GCV spline (default); 1 = zero-lag
                                  3rd-order Butterworth at the cut-off, then an interpolating
                                  spline (OpenSim's inverse-dynamics filter) */
+  int muscle_law;             /* -1 = the muscle file's (SIMM model 4/8); else a dyn_muscle_law
+                                 for every muscle (e.g. DYN_MUSCLE_THELEN2003) */
   dyn_excitation_fn excitation; /* Nullable: excitations from code (forward runs) */
   void *user_data;
   int internal_magic;

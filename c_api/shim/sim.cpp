@@ -125,7 +125,7 @@ class MuscleForce : public Force::Custom::Implementation {
       u[i] = st.getU()[S.q_uindex[i]];
     }
     const dyn::ModelMuscle &M = m->muscles[im_];
-    dyn::PathEval pe;
+    dyn::PathEval &pe = pe_;  // reused: no allocation per evaluation once warm
     eval_path_at(st, M, q, pe);
     path_arms_at(st, M, q, pe, r);
     double vmt = 0;  // lengthening velocity dL/dt = -sum r_j u_j
@@ -184,6 +184,7 @@ class MuscleForce : public Force::Custom::Implementation {
   };
   dyn_sim *s_;
   int im_;
+  mutable dyn::PathEval pe_;  // scratch (a sim is used by one thread at a time)
 };
 
 class TorqueForce : public Force::Custom::Implementation {
@@ -211,8 +212,8 @@ class TorqueForce : public Force::Custom::Implementation {
   dyn_sim *s_;
 };
 
-dyn_muscle_params muscle_params(const dyn::ModelMuscle &M) {
-  dyn_muscle_params p = dyn_muscle_params_default(M.info.law);
+dyn_muscle_params muscle_params(const dyn::ModelMuscle &M, dyn_muscle_law law) {
+  dyn_muscle_params p = dyn_muscle_params_default(law);
   p.F0_N = M.info.max_force_N;
   p.L0_m = M.info.opt_fiber_length_m;
   p.Ls_m = M.info.tendon_slack_length_m;
@@ -353,6 +354,22 @@ const char *dyn_integrator_name(dyn_integrator integ) {
   return nullptr;
 }
 
+const char *dyn_muscle_law_name(dyn_muscle_law law) {
+  switch (law) {
+    case DYN_MUSCLE_SIMM4: return "simm4";
+    case DYN_MUSCLE_THELEN2003: return "thelen2003";
+  }
+  return nullptr;
+}
+
+int dyn_muscle_law_from_name(const char *name) {
+  if (!name) return -1;
+  for (int i = 0; i < 2; i++) {
+    if (!strcmp(name, dyn_muscle_law_name((dyn_muscle_law)i))) return i;
+  }
+  return -1;
+}
+
 int dyn_integrator_from_name(const char *name) {
   if (!name) return -1;
   for (int i = 0; i < 3; i++) {
@@ -403,7 +420,14 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
       s->zix.resize(nm);
       s->cacheix.resize(nm);
       for (int im = 0; im < nm; im++) {
-        s->params.push_back(muscle_params(m->muscles[im]));
+        dyn_muscle_law law = d.muscle_law ? d.muscle_law[im] : m->muscles[im].info.law;
+        if (!dyn_muscle_law_name(law)) {
+          dyn_error_set(err, DYN_ERR_BAD_ARG, nullptr, 0, "muscle %s: unknown muscle law %d",
+                        m->muscles[im].name.c_str(), (int)law);
+          delete s;
+          return nullptr;
+        }
+        s->params.push_back(muscle_params(m->muscles[im], law));
         dyn_status st = dyn_muscle_params_check(&s->params[im], m->muscles[im].name.c_str(), err);
         if (st != DYN_OK) {
           delete s;

@@ -251,7 +251,7 @@ static void print_text(const dyn_model *m, const char *jnt, const char *msl) {
   for (int im = 0; im < dyn_model_nmuscle(m); im++) {
     dyn_muscle_info mi;
     dyn_model_get_muscle_info(m, im, &mi);
-    char exc[96] = "file function";
+    char exc[96] = "-"; /* no onset/offset pulse: the file's excitation, if any */
     if (mi.has_pulse) {
       snprintf(exc, sizeof exc, "pulse %g %g %g", mi.onset_s, mi.offset_s, mi.level);
     }

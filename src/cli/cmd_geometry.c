@@ -204,7 +204,8 @@ int cmd_geometry(int argc, char **argv) {
       printf("%-14s %12.6f", dyn_model_muscle_name(m, im), lmt[im]);
       for (int i = 0; i < nq; i++) {
         int w = (int)strlen(dyn_model_q_name(m, i)) + 8;
-        printf("  %*.6f", w, r[im * nq + i]);
+        double v = r[im * nq + i];
+        printf("  %*.6f", w, fabs(v) < 5e-7 ? 0.0 : v); /* no "-0.000000" */
       }
       printf("\n");
     }

@@ -11,7 +11,8 @@ static void help(FILE *out) {
   fprintf(out,
           "usage: dynsim run PARAMS [--model FILE.jnt] [--muscles FILE.msl]\n"
           "                  [--integrator cvode|rk_merson|cpodes] [--tolerance X]\n"
-          "                  [--lowpass gcv|butterworth] [--out-dir DIR] [--quiet]\n\n"
+          "                  [--lowpass gcv|butterworth] [--muscle-law simm4|thelen2003]\n"
+          "                  [--out-dir DIR] [--quiet]\n\n"
           "Runs the simulation a Dynamics Pipeline params file describes (spec §7):\n"
           "  inverse dynamics when the kinetics_file prescribes every gencoord (e.g. the lab's\n"
           "  inverse.ktx with _gcv_10 columns: GCV smoothing spline, 10 Hz cut-off), writing\n"
@@ -27,6 +28,9 @@ static void help(FILE *out) {
           "  --tolerance X        integrator relative accuracy (default: params, else 1e-6)\n"
           "  --lowpass KIND       _gcv_N columns: gcv (default, spec §8) or butterworth (zero-lag\n"
           "                       3rd order at N Hz, then an interpolating spline; as OpenSim)\n"
+          "  --muscle-law LAW     contraction dynamics of every muscle: simm4 (default: SIMM\n"
+          "                       muscle model 4/8 with the file's curves) or thelen2003\n"
+          "                       (Thelen 2003 with its published parameters)\n"
           "  --out-dir DIR        write the outputs into DIR instead\n"
           "  --quiet              no summary line on stdout\n");
 }
@@ -70,6 +74,13 @@ int cmd_run(int argc, char **argv) {
       else if (!strcmp(v, "butterworth")) def.lowpass = 1;
       else {
         cli_errorf("--lowpass expects gcv or butterworth, found '%s'", v);
+        return EXIT_USAGE;
+      }
+      i++;
+    } else if (!strcmp(a, "--muscle-law") && v) {
+      def.muscle_law = dyn_muscle_law_from_name(v);
+      if (def.muscle_law < 0) {
+        cli_errorf("--muscle-law expects simm4 or thelen2003, found '%s'", v);
         return EXIT_USAGE;
       }
       i++;

@@ -30,6 +30,7 @@ dyn_optimize_def dyn_optimize_def_default(void) {
   d.max_evals = 600;
   d.global_fraction = 0.4;
   d.starts = 4;
+  d.stages = 3;
   d.local = DYN_OPT_LOCAL_BOBYQA;
   d.local_step = 0.1;
   d.ftol_abs_deg = 1e-4;
@@ -412,6 +413,12 @@ static int excitation(double t, int nm, double *e, void *ud) {
 
 dyn_status dyn_optimizer_evaluate(const dyn_optimizer *o, const double *x, int nx,
                                   int accuracy_final, dyn_optimize_eval *out, dyn_error *err) {
+  return dyn_opt_evaluate_rows(o, x, nx, accuracy_final, o ? o->nrow : 0, out, err);
+}
+
+dyn_status dyn_opt_evaluate_rows(const dyn_optimizer *o, const double *x, int nx,
+                                 int accuracy_final, int nrow_max, dyn_optimize_eval *out,
+                                 dyn_error *err) {
   dyn_error_clear(err);
   if (!o || !x || !out) return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "NULL argument");
   if (nx != 3 * o->nopt) {
@@ -461,7 +468,8 @@ dyn_status dyn_optimizer_evaluate(const dyn_optimizer *o, const double *x, int n
   int nrow = 0;
   out->t_reached_s = o->t0_s;
   out->peak_time_s = o->t0_s;
-  for (int r = 0; r < o->nrow && !failed; r++) {
+  const int nr = nrow_max < o->nrow ? nrow_max : o->nrow;
+  for (int r = 0; r < nr && !failed; r++) {
     double dt = o->t[r] - dyn_sim_time_s(s);
     if (dt > 1e-12 && dyn_sim_step(s, dt) != DYN_OK) {
       failed = 1;
@@ -499,7 +507,8 @@ dyn_status dyn_optimizer_evaluate(const dyn_optimizer *o, const double *x, int n
   out->rms_vel_deg_s = nrow ? sqrt(squ / ((double)nrow * o->ncoord)) : 0;
   out->failed = failed;
   if (failed) {
-    double frac = T > 0 ? (out->t_reached_s - o->t0_s) / T : 0;
+    double Th = o->t[nr - 1] - o->t0_s;
+    double frac = Th > 0 ? (out->t_reached_s - o->t0_s) / Th : 0;
     out->objective = o->def.failure_penalty_deg * (2.0 - frac);
   } else {
     out->objective = out->rms_deg + o->def.weight_vel * out->rms_vel_deg_s + o->def.effort * E;

@@ -44,4 +44,11 @@ void dyn_opt_u_to_x(const dyn_optimizer *o, const double *u, double *x);
 /* and back (x clipped first); used for the start point */
 void dyn_opt_x_to_u(const dyn_optimizer *o, const double *x, double *u);
 
+/* dyn_optimizer_evaluate over the first nrow_max target rows only (the horizon stages) */
+dyn_status dyn_opt_evaluate_rows(const dyn_optimizer *o, const double *x, int nx,
+                                 int accuracy_final, int nrow_max, dyn_optimize_eval *out,
+                                 dyn_error *err);
+/* check a def's fields (optimize.c) */
+dyn_status dyn_opt_check_def(const dyn_optimize_def *d, dyn_error *err);
+
 #endif

@@ -27,7 +27,6 @@
 #include "tools/optimize_internal.h"
 #include "tools/tools_internal.h"
 
-dyn_status dyn_opt_check_def(const dyn_optimize_def *d, dyn_error *err); /* optimize.c */
 
 /* ------------------------------------------------------------------------------------------ */
 /* seeded generator: splitmix64 (Steele, Lea & Flood 2014), explicit state, no globals          */
@@ -53,6 +52,7 @@ typedef struct run_state {
   const dyn_optimizer *o;
   const dyn_optimize_def *d;
   int nx;
+  int nrow_h;        /* rows of the current horizon stage */
   /* phase 1 */
   int ng;
   double *gu;        /* (ng x nx) sample points */
@@ -63,6 +63,8 @@ typedef struct run_state {
   const double *start_u[64];
   long local_budget;
   local_out *lo;     /* (nstart) */
+  double *carry;     /* (nstart x nx) start points of a stage > 1 */
+  int nstage;
   /* task queue and progress, under mu */
   pthread_mutex_t mu;
   pthread_cond_t cv;
@@ -81,7 +83,7 @@ static double eval_u(run_state *rs, const double *u, int *failed) {
   dyn_optimize_eval ev;
   dyn_error err;
   dyn_opt_u_to_x(rs->o, u, x);
-  dyn_status st = dyn_optimizer_evaluate(rs->o, x, rs->nx, 0, &ev, &err);
+  dyn_status st = dyn_opt_evaluate_rows(rs->o, x, rs->nx, 0, rs->nrow_h, &ev, &err);
   pthread_mutex_lock(&rs->mu);
   rs->evals++;
   if (st != DYN_OK && rs->worker_status == DYN_OK) {
@@ -265,22 +267,65 @@ static dyn_status run_phase(run_state *rs, int phase, int ntask, int nthread, do
   return DYN_OK;
 }
 
-/* phase 1 points: point 0 = the muscle file's pulses, then a Latin hypercube */
-static void make_sample(run_state *rs, uint64_t seed, int *perm) {
-  const int nx = rs->nx, ng = rs->ng;
-  dyn_opt_x_to_u(rs->o, rs->o->x0, rs->gu);
-  int nl = ng - 1;
-  uint64_t s = seed;
-  for (int i = 0; i < nx && nl > 0; i++) {
-    for (int k = 0; k < nl; k++) perm[k] = k;
-    for (int k = nl - 1; k > 0; k--) { /* Fisher-Yates */
-      int j = (int)(splitmix64(&s) % (uint64_t)(k + 1));
+/* Latin hypercube of n points in [0, 1]^dim, written to pts (n x stride) at column off */
+static void latin_hypercube(uint64_t *state, int n, int dim, double *pts, int stride, int off,
+                            int *perm) {
+  for (int i = 0; i < dim; i++) {
+    for (int k = 0; k < n; k++) perm[k] = k;
+    for (int k = n - 1; k > 0; k--) { /* Fisher-Yates */
+      int j = (int)(splitmix64(state) % (uint64_t)(k + 1));
       int t = perm[k];
       perm[k] = perm[j];
       perm[j] = t;
     }
-    for (int k = 0; k < nl; k++) rs->gu[(size_t)(k + 1) * nx + i] = (perm[k] + rand01(&s)) / nl;
+    for (int k = 0; k < n; k++) pts[(size_t)k * stride + off + i] = (perm[k] + rand01(state)) / n;
   }
+}
+
+/* A muscle is "tested" by horizon t_h if its pulse in the incumbent u starts before t_h with a
+ * non-zero level and duration: the data up to t_h then say something about its three numbers.
+ * Untested muscles of later stages are resampled, tested ones keep the incumbent's values. */
+static int tested(const dyn_optimizer *o, const double *u, int j, double t_h) {
+  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+  dyn_opt_u_to_x(o, u, x);
+  return x[3 * j] < t_h && x[3 * j + 1] > x[3 * j] && x[3 * j + 2] > 0.02;
+}
+
+/* stage sample: stage 1 = point 0 (the muscle file's pulses) + a Latin hypercube of the whole
+ * cube; stage s > 1 = the carried points + points made from the best carried one (inc) with
+ * the triples of its untested muscles replaced by a Latin hypercube of their sub-cube */
+static int make_sample(run_state *rs, int stage, uint64_t *state, const double *carry, int ncarry,
+                       const double *inc, double t_prev, int *perm) {
+  const dyn_optimizer *o = rs->o;
+  const int nx = rs->nx, ng = rs->ng;
+  int n = 0;
+  if (stage == 1) {
+    dyn_opt_x_to_u(o, o->x0, rs->gu);
+    n = 1;
+    if (ng > 1) latin_hypercube(state, ng - 1, nx, rs->gu + nx, nx, 0, perm);
+    return ng;
+  }
+  for (int k = 0; k < ncarry && n < ng; k++, n++) {
+    memcpy(rs->gu + (size_t)n * nx, carry + (size_t)k * nx, sizeof(double) * (size_t)nx);
+  }
+  int nfree = ng - n;
+  if (nfree <= 0) return n;
+  for (int k = 0; k < nfree; k++) memcpy(rs->gu + (size_t)(n + k) * nx, inc, sizeof(double) * nx);
+  int anyfree = 0;
+  for (int j = 0; j < o->nopt; j++) {
+    if (tested(o, inc, j, t_prev)) continue;
+    latin_hypercube(state, nfree, 3, rs->gu + (size_t)n * nx, nx, 3 * j, perm);
+    anyfree = 1;
+  }
+  /* every muscle tested: perturb all around the incumbent instead (+-0.1, clipped) */
+  if (!anyfree) {
+    latin_hypercube(state, nfree, nx, rs->gu + (size_t)n * nx, nx, 0, perm);
+    for (int k = 0; k < nfree; k++) {
+      double *p = rs->gu + (size_t)(n + k) * nx;
+      for (int i = 0; i < nx; i++) p[i] = fmin(1, fmax(0, inc[i] + 0.2 * (p[i] - 0.5)));
+    }
+  }
+  return ng;
 }
 
 typedef struct rank {
@@ -297,6 +342,11 @@ static int rank_cmp(const void *a, const void *b) {
 static int online_cores(void) {
   long n = sysconf(_SC_NPROCESSORS_ONLN);
   return n < 1 ? 1 : n > 256 ? 256 : (int)n;
+}
+
+static int horizon_rows(const dyn_optimizer *o, int stage, int nstage) {
+  int n = stage >= nstage ? o->nrow : (int)((stage * (long)o->nrow + nstage - 1) / nstage);
+  return n < 2 ? 2 : n;
 }
 
 dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
@@ -321,70 +371,87 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   int nthread = d->threads > 0 ? (d->threads > 256 ? 256 : d->threads) : online_cores();
   out->threads = nthread;
   out->nmuscle = o->nopt;
+  out->best_start = -1;
 
-  /* phase 1: global sample */
-  long ng = lround(d->global_fraction * (double)d->max_evals);
+  /* budget: the global share split over the stages, the rest over stages x starts */
+  rs.nstage = d->stages < 1 ? 1 : d->stages > 20 ? 20 : d->stages;
+  long ng = lround(d->global_fraction * (double)d->max_evals / rs.nstage);
   rs.ng = (int)(ng < 1 ? 1 : ng > 1000000 ? 1000000 : ng);
+  int kmax = d->local == DYN_OPT_LOCAL_NONE ? 0 : (d->starts > 64 ? 64 : d->starts);
+  rs.local_budget =
+      kmax > 0 ? (d->max_evals - (long)rs.ng * rs.nstage) / ((long)kmax * rs.nstage) : 0;
+  if (rs.local_budget <= 0) kmax = 0;
   rs.gu = malloc(sizeof(double) * (size_t)rs.ng * nx);
   rs.gf = malloc(sizeof(double) * (size_t)rs.ng);
   rs.gfail = calloc((size_t)rs.ng, sizeof(int));
   int *perm = malloc(sizeof(int) * (size_t)rs.ng);
   rank *rk = malloc(sizeof(rank) * (size_t)rs.ng);
-  rs.nstart = d->local == DYN_OPT_LOCAL_NONE ? 0 : (d->starts > 64 ? 64 : d->starts);
-  rs.lo = calloc((size_t)rs.nstart + 1, sizeof(local_out));
-  if (!rs.gu || !rs.gf || !rs.gfail || !perm || !rk || !rs.lo) {
+  rs.lo = calloc((size_t)kmax + 1, sizeof(local_out));
+  rs.carry = malloc(sizeof(double) * ((size_t)kmax + 1) * nx);
+  double *bestu = malloc(sizeof(double) * (size_t)nx);
+  if (!rs.gu || !rs.gf || !rs.gfail || !perm || !rk || !rs.lo || !rs.carry || !bestu) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
     goto done;
   }
-  make_sample(&rs, (uint64_t)d->seed, perm);
-  if ((st = run_phase(&rs, 1, rs.ng, nthread, t_start, err)) != DYN_OK) goto done;
-  if (rs.worker_status != DYN_OK) goto worker_failed;
-  int ndone = rs.stop ? rs.next_task : rs.ng; /* tasks taken = tasks done after the join */
-  out->global_evaluations = ndone;
-  for (int i = 0; i < ndone; i++) {
-    rk[i].f = rs.gf[i];
-    rk[i].i = i;
-    out->failures += rs.gfail[i];
-  }
-  qsort(rk, (size_t)ndone, sizeof *rk, rank_cmp);
-  int best_g = ndone > 0 ? rk[0].i : 0;
-  double best_f = ndone > 0 ? rk[0].f : HUGE_VAL;
-  const double *best_u = rs.gu + (size_t)best_g * nx;
-  out->best_start = -1;
-
-  /* phase 2: local runs from the best sample points at least 0.1 apart (max-norm, unit cube) */
-  int ns = 0;
-  for (int r = 0; r < ndone && ns < rs.nstart && !rs.stop; r++) {
-    const double *c = rs.gu + (size_t)rk[r].i * nx;
-    int near = 0;
-    for (int k = 0; k < ns && !near; k++) {
-      double dmax = 0;
-      for (int i = 0; i < nx; i++) dmax = fmax(dmax, fabs(c[i] - rs.start_u[k][i]));
-      near = dmax < 0.1;
-    }
-    if (!near) rs.start_u[ns++] = c;
-  }
-  rs.nstart = ns;
-  out->starts = ns;
-  long left = d->max_evals - out->global_evaluations;
-  rs.local_budget = ns > 0 ? left / ns : 0;
-  if (ns > 0 && rs.local_budget > 0) {
-    if ((st = run_phase(&rs, 2, ns, nthread, t_start, err)) != DYN_OK) goto done;
+  uint64_t state = (uint64_t)d->seed;
+  int ncarry = 0;
+  double best_f = HUGE_VAL, t_prev = o->t0_s;
+  for (int stg = 1; stg <= rs.nstage && !rs.stop; stg++) {
+    rs.nrow_h = horizon_rows(o, stg, rs.nstage);
+    /* global: the stage sample, scored in parallel on this stage's horizon */
+    int n = make_sample(&rs, stg, &state, rs.carry, ncarry, bestu, t_prev, perm);
+    if ((st = run_phase(&rs, 1, n, nthread, t_start, err)) != DYN_OK) goto done;
     if (rs.worker_status != DYN_OK) goto worker_failed;
+    int ndone = rs.stop ? rs.next_task : n; /* tasks taken = tasks done after the join */
+    out->global_evaluations += ndone;
+    for (int i = 0; i < ndone; i++) {
+      rk[i].f = rs.gf[i];
+      rk[i].i = i;
+      out->failures += rs.gfail[i];
+    }
+    if (ndone == 0) break;
+    qsort(rk, (size_t)ndone, sizeof *rk, rank_cmp);
+    best_f = rk[0].f;
+    memcpy(bestu, rs.gu + (size_t)rk[0].i * nx, sizeof(double) * (size_t)nx);
+    out->best_start = -1;
+
+    /* local: from the best sample points at least 0.1 apart (max-norm, unit cube) */
+    int ns = 0;
+    for (int r = 0; r < ndone && ns < kmax && !rs.stop; r++) {
+      const double *c = rs.gu + (size_t)rk[r].i * nx;
+      int near = 0;
+      for (int k = 0; k < ns && !near; k++) {
+        double dmax = 0;
+        for (int i = 0; i < nx; i++) dmax = fmax(dmax, fabs(c[i] - rs.start_u[k][i]));
+        near = dmax < 0.1;
+      }
+      if (!near) rs.start_u[ns++] = c;
+    }
+    rs.nstart = ns;
+    memset(rs.lo, 0, sizeof(local_out) * ((size_t)kmax + 1));
+    if (ns > 0 && !rs.stop) {
+      if ((st = run_phase(&rs, 2, ns, nthread, t_start, err)) != DYN_OK) goto done;
+      if (rs.worker_status != DYN_OK) goto worker_failed;
+    }
     /* combine in start order: strictly better wins, so ties keep the earlier candidate */
+    ncarry = 0;
     for (int k = 0; k < ns; k++) {
       out->local_evaluations += rs.lo[k].evals;
       out->failures += rs.lo[k].failures;
-      if (rs.lo[k].evals > 0 && rs.lo[k].f < best_f) {
+      if (rs.lo[k].evals == 0) continue;
+      memcpy(rs.carry + (size_t)ncarry++ * nx, rs.lo[k].u, sizeof(double) * (size_t)nx);
+      if (rs.lo[k].f < best_f) {
         best_f = rs.lo[k].f;
-        best_u = rs.lo[k].u;
+        memcpy(bestu, rs.lo[k].u, sizeof(double) * (size_t)nx);
         out->best_start = k;
       }
     }
+    out->starts = ns;
+    t_prev = o->t[rs.nrow_h - 1];
   }
 
-  /* phase 3: the best point at the search and at the params' tolerance */
-  dyn_opt_u_to_x(o, best_u, out->x);
+  /* final: the best point of the last stage at the search and at the params' tolerance */
+  dyn_opt_u_to_x(o, bestu, out->x);
   st = dyn_optimizer_evaluate(o, out->x, nx, 0, &out->best_search, err);
   if (st == DYN_OK) st = dyn_optimizer_evaluate(o, out->x, nx, 1, &out->best, err);
   if (st) goto done;
@@ -393,10 +460,8 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   rs.phase = 3;
   pthread_mutex_lock(&rs.mu);
   rs.evals += 2;
-  if (out->best.objective < rs.best_f) {
-    rs.best_f = out->best.objective;
-    rs.best_rms = out->best.rms_deg;
-  }
+  rs.best_f = out->best.objective;
+  rs.best_rms = out->best.rms_deg;
   pthread_mutex_unlock(&rs.mu);
   if (report(&rs, t_start) != 0) rs.stop = 1;
   st = rs.stop ? dyn_error_set(err, DYN_ERR_CALLBACK, NULL, 0,
@@ -414,6 +479,8 @@ done:
   free(perm);
   free(rk);
   free(rs.lo);
+  free(rs.carry);
+  free(bestu);
   pthread_mutex_destroy(&rs.mu);
   pthread_cond_destroy(&rs.cv);
   return st;

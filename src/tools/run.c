@@ -29,6 +29,7 @@ dyn_run_def dyn_run_def_default(void) {
   memset(&d, 0, sizeof d);
   d.integrator = -1;
   d.tolerance = 0;
+  d.muscle_law = -1;
   d.internal_magic = RUN_MAGIC;
   return d;
 }

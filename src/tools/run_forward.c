@@ -115,11 +115,23 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   sd.a0 = has_a0 ? a0 : NULL;
   sd.t0_s = p->start_time_s;
   sd.muscles = nm > 0;
+  dyn_muscle_law *laws = NULL;
+  if (c->def->muscle_law >= 0 && nm > 0) {
+    laws = malloc(sizeof *laws * (size_t)nm);
+    if (!laws) {
+      st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+      goto done;
+    }
+    for (int im = 0; im < nm; im++) laws[im] = (dyn_muscle_law)c->def->muscle_law;
+    sd.muscle_law = laws;
+  }
   both_src src = {{&c->kin}, c->def->excitation, c->def->user_data};
   if (c->kin.ntorque > 0) sd.torque = kin_torque;
   if (c->def->excitation) sd.excitation = user_exc;
   sd.user_data = &src;
   s = dyn_sim_create(m, &sd, err);
+  free(laws);
+  laws = NULL;
   if (!s) {
     st = err ? err->code : DYN_ERR_STEP;
     goto done;
