@@ -363,6 +363,20 @@ dyn_model *dyn_model_load(const char *jnt_path, const char *msl_path, dyn_error 
       st = dyn_msl_read(msl_path, &m->msl, err);
       m->has_msl = st == DYN_OK;
     }
+    // GCV functions (begingcvspline, gcv_spline excitations) are fitted now (spec §8)
+    for (int pass = 0; st == DYN_OK && pass < 2; pass++) {
+      dyn_function *fs = pass ? m->msl.functions : m->jnt.functions;
+      int nf = pass ? m->msl.nfunction : m->jnt.nfunction;
+      const char *path = pass ? m->msl.path : m->jnt.path;
+      for (int i = 0; st == DYN_OK && i < nf; i++) {
+        if (fs[i].kind != DYN_FUNC_GCV) continue;
+        dyn_error e2;
+        st = dyn_function_fit_gcv(&fs[i], fs[i].cutoff_hz, &e2);
+        if (st != DYN_OK) {
+          dyn_error_set(err, st, path, fs[i].line, "GCV spline: %s", e2.message);
+        }
+      }
+    }
     std::vector<int> gc2q;
     if (st == DYN_OK) st = resolve_coordinates(m, gc2q, err);
     if (st == DYN_OK) st = resolve_joints(m, gc2q, err);

@@ -128,8 +128,8 @@ extern "C" dyn_status dyn_model_view_motion(const dyn_model *m, int nframe, cons
   viz.setShowSimTime(true);
   viz.setWindowTitle("dynsim view");
   // sagittal view: camera on the +z (right) side looking along -z, x anterior to the right
-  viz.setCameraTransform(Transform(Vec3(0.1, -0.35, 1.6)));
-  Scene *scene = new Scene(m, nq, muscle_value ? nmuscle : 0);  // owned by viz
+  viz.setCameraTransform(Transform(Vec3(0.15, -0.45, 2.1)));
+  Scene *scene = new Scene(m, nq, dyn_model_nmuscle(m));  // owned by viz
   viz.addDecorationGenerator(scene);
   State state = sys.realizeTopology();
   for (int loop = 0; loop < loops; loop++) {

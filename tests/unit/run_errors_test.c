@@ -1,0 +1,124 @@
+/* run_errors_test.c -- dyn_run_params on bad data (issue 4 "bad data"): every
+ * tests/io/bad/run_* fixture gives its own status, the offending file and line, and a message
+ * that names what was expected and what was found (STYLE F2, T6); a failed run leaves no
+ * output file behind; unknown gencoord columns of a kinetics file are other data (spec §6.1,
+ * §6.2) and change nothing. The fixtures are ours: run_good.ktx is 20 frames at 100 Hz of
+ * hip = 10 sin(2 pi t) deg, knee = 30 + 10 cos(2 pi t) deg; each bad one breaks one thing
+ * (its first line says what). */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "check.h"
+#include "dynsim.h"
+#include "dynsim_io.h"
+#include "dynsim_tools.h"
+
+#define B "tests/io/bad/"
+
+static char tmpdir[256];
+
+static int exists(const char *name) {
+  char p[512];
+  snprintf(p, sizeof p, "%s/%s", tmpdir, name);
+  return access(p, F_OK) == 0;
+}
+
+typedef struct bad_case {
+  const char *params;
+  dyn_status code;
+  const char *file; /* the file the error names */
+  int line;         /* its line (0: the whole file) */
+  const char *msg;  /* a part of the message */
+  const char *out;  /* output that must not exist afterwards */
+} bad_case;
+
+/* column counts, time axis and values are DYN_ERR_DATA ("bad data: column count, time axis or
+ * values"), whichever reader finds them */
+static const bad_case cases[] = {
+    /* a kinetics row with more numbers than elements (frame 5 on line 10) */
+    {B "run_colcount.txt", DYN_ERR_DATA, B "run_colcount.ktx", 10,
+     "frame 5: expected 3 numbers on the line, found more (\"1.0\")", "run_colcount.mot"},
+    /* a .mot kinetics file whose rows run short: the count is found at end of file */
+    {B "run_motcols.txt", DYN_ERR_DATA, B "run_motcols.mot", 9,
+     "row 4: expected 3 values, found end of file after 2", "run_motcols_out.mot"},
+    /* time going back at frame 8 (line 13) */
+    {B "run_time.txt", DYN_ERR_DATA, B "run_time.ktx", 13,
+     "frame 8: expected time > 0.06 (strictly increasing), found 0.05", "run_time.mot"},
+    /* NaN in frame 3 (line 8) */
+    {B "run_nan.txt", DYN_ERR_DATA, B "run_nan.ktx", 8,
+     "element \"knee_flexion_gcv_10\"): expected a finite number, found \"nan\"", "run_nan.mot"},
+    /* an init line naming a gencoord the model lacks (line 6 of the params file) */
+    {B "run_unknown_init.txt", DYN_ERR_UNDEFINED, B "run_unknown_init.txt", 6,
+     "Unknown string (ankle_angle) found in params file", "run_unknown_init.mot"},
+    /* no joint_file (spec §7.5): the params file, no line */
+    {B "run_nojoint.txt", DYN_ERR_MISSING, B "run_nojoint.txt", 0,
+     "the params file names no joint_file", "run_nojoint.mot"},
+    /* a kinetics file that does not exist */
+    {B "run_nokin.txt", DYN_ERR_IO, B "run_missing.ktx", 0, "cannot open file", "run_nokin.mot"},
+};
+
+int main(void) {
+  snprintf(tmpdir, sizeof tmpdir, "/tmp/dynsim_runerr_XXXXXX");
+  if (!mkdtemp(tmpdir)) {
+    perror("mkdtemp");
+    return 1;
+  }
+  dyn_run_def def = dyn_run_def_default();
+  def.output_dir = tmpdir;
+
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    const bad_case *c = &cases[i];
+    dyn_error err;
+    dyn_run_result res;
+    dyn_status st = dyn_run_params(c->params, &def, &res, &err);
+    printf("%s -> %s %s:%d: %s\n", c->params, dyn_status_name(st), err.file, err.line, err.message);
+    CHECK_STATUS(st, c->code);
+    CHECK_STATUS(err.code, c->code);
+    CHECK_STR_CONTAINS(err.file, c->file);
+    CHECK(err.line == c->line);
+    CHECK_STR_CONTAINS(err.message, c->msg);
+    /* no output file, not even a temporary one, is left behind */
+    CHECK(!exists(c->out));
+    if (st == DYN_OK) dyn_run_result_free(&res);
+  }
+
+  /* the good base runs, and a column for an unknown gencoord (ankle_angle_gcv_10) is other
+   * data: the run succeeds with bit-identical torques (same data, same code path) */
+  dyn_error err;
+  dyn_run_result good, extra;
+  CHECK_STATUS(dyn_run_params(B "run_good.txt", &def, &good, &err), DYN_OK);
+  CHECK_STATUS(dyn_run_params(B "run_unknown_col.txt", &def, &extra, &err), DYN_OK);
+  CHECK(good.inverse && extra.inverse);
+  CHECK(exists("run_good.mot") && exists("run_unknown_col.mot"));
+  CHECK(good.motion.nrow == 20 && extra.motion.nrow == 20);
+  CHECK(good.motion.ncol == extra.motion.ncol);
+  int th = dyn_motion_find_column(&good.motion, "hip_flexion_torque");
+  int tk = dyn_motion_find_column(&good.motion, "knee_flexion_torque");
+  CHECK(th >= 0 && tk >= 0);
+  CHECK(dyn_motion_find_column(&extra.motion, "ankle_angle") < 0);
+  int same = good.motion.nrow == extra.motion.nrow && good.motion.ncol == extra.motion.ncol;
+  for (int k = 0; same && k < good.motion.nrow * good.motion.ncol; k++) {
+    same = good.motion.data[k] == extra.motion.data[k]; /* determinism: == on purpose */
+  }
+  CHECK(same);
+  dyn_run_result_free(&good);
+  dyn_run_result_free(&extra);
+
+  /* an uninitialised def is refused */
+  dyn_run_def raw;
+  memset(&raw, 0, sizeof raw);
+  CHECK_STATUS(dyn_run_params(B "run_good.txt", &raw, NULL, &err), DYN_ERR_BAD_ARG);
+
+  /* clean up */
+  const char *outs[] = {"run_good.mot", "run_unknown_col.mot"};
+  for (int i = 0; i < 2; i++) {
+    char p[512];
+    snprintf(p, sizeof p, "%s/%s", tmpdir, outs[i]);
+    remove(p);
+  }
+  CHECK(rmdir(tmpdir) == 0); /* empty: nothing else was written */
+  return check_summary();
+}
