@@ -31,6 +31,8 @@
 #include "dynsim.h"
 #include "dynsim_io.h"
 
+struct dyn_run_result; /* dynsim_tools.h */
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -55,8 +57,10 @@ typedef struct dyn_optimize_progress {
 typedef int (*dyn_optimize_progress_fn)(const dyn_optimize_progress *p, void *user_data);
 
 typedef enum dyn_optimize_local {
-  DYN_OPT_LOCAL_BOBYQA = 0, /* NLopt LN_BOBYQA (quadratic models, bound constraints), default */
-  DYN_OPT_LOCAL_SBPLX = 1,  /* NLopt LN_SBPLX (Subplex: Nelder-Mead on subspaces) */
+  DYN_OPT_LOCAL_BOBYQA = 0, /* NLopt LN_BOBYQA (quadratic models, bound constraints) */
+  DYN_OPT_LOCAL_SBPLX = 1,  /* NLopt LN_SBPLX (Subplex: Nelder-Mead on subspaces), default:
+                               more robust on the kick's rugged objective (knee restraint
+                               contact) than BOBYQA in our trials */
   DYN_OPT_LOCAL_NONE = 2    /* global sampling only */
 } dyn_optimize_local;
 
@@ -72,20 +76,21 @@ typedef struct dyn_optimize_def {
   double effort;               /* weight of E, deg; default 0 */
   double failure_penalty_deg;  /* objective scale of a failed simulation, default 1e4 deg */
   int integrator;              /* -1 = params/default (cvode); else a dyn_integrator */
-  double tolerance;            /* integrator accuracy during the search; <= 0 = the params'
-                                  tolerance (default 1e-6). The final run always uses the
-                                  params' tolerance. */
+  double tolerance;            /* integrator accuracy during the search, dimensionless;
+                                  default 1e-5 (on the kick: objective within ~0.002 deg of
+                                  the 1e-6 value, ~30 % cheaper); <= 0 = the params'
+                                  tolerance. Final numbers always use the params' tolerance. */
   /* dyn_optimizer_run only */
   int threads;                 /* worker threads; 0 = all online cores (default) */
   unsigned long seed;          /* seed of the global sample; default 1 */
-  long max_evals;              /* evaluation budget of the search, default 600 */
-  double global_fraction;      /* share of max_evals for global sampling, default 0.4 */
+  long max_evals;              /* evaluation budget of the search, default 800 */
+  double global_fraction;      /* share of max_evals for global sampling, default 0.3 */
   int starts;                  /* local runs (multi-start from the best distinct global
-                                  points), default 4. Must not depend on threads: the result
+                                  points) per stage, default 2. Must not depend on threads: the result
                                   depends on it. */
   int stages;                  /* horizon stages of the local phase, default 3 (see
                                   dyn_optimizer_run); 1 = fit the whole span at once */
-  dyn_optimize_local local;    /* local method, default BOBYQA */
+  dyn_optimize_local local;    /* local method, default SBPLX */
   double local_step;           /* initial local step, fraction of each variable's range,
                                   default 0.1 */
   double ftol_abs_deg;         /* local stop: objective change below this, deg; default 1e-4 */
@@ -167,13 +172,17 @@ typedef struct dyn_optimize_result {
   double wall_s;                                 /* wall time of dyn_optimizer_run, s */
 } dyn_optimize_result;
 
-/* METHOD. Search for the best x: (1) global phase: a seeded Latin-hypercube sample of
- * global_fraction * max_evals points in the unit cube of (onset, duration, level) per muscle,
- * plus the muscle file's pulses as point 0, evaluated in parallel; (2) local phase: `starts`
- * NLopt runs (BOBYQA or SBPLX) from the best distinct sample points, run concurrently, one per
- * thread, each with its own simulations, sharing the rest of the budget equally; (3) the best
- * point (lowest objective, ties to the lower start index) re-evaluated at the params'
- * tolerance. Variables inside the search: onset = t0 + u1 T, offset = min(onset + u2 T, t1),
+/* METHOD. Search for the best x in `stages` horizon stages: stage s fits the target rows up to
+ * s/stages of the span (the motion up to t depends only on excitations before t, so early
+ * muscles are settled first on short, cheap simulations). Each stage: (1) global: a seeded
+ * Latin-hypercube sample of global_fraction * max_evals / stages points, evaluated in
+ * parallel -- stage 1 over the whole unit cube of (onset, duration, level) per muscle plus the
+ * muscle file's pulses as point 0; later stages keep the previous stage's results and resample
+ * only the muscles the previous horizon did not test (no pulse starting before it); (2) local:
+ * `starts` NLopt runs (SBPLX or BOBYQA, on f^2) from the best distinct points, run
+ * concurrently, one per thread, each with its own simulations, sharing the rest of the budget
+ * equally. (3) The best point of the last stage (lowest objective, ties to the lower start
+ * index) is re-evaluated at the search and at the params' tolerance. Variables inside the search: onset = t0 + u1 T, offset = min(onset + u2 T, t1),
  * level = u3, u in [0, 1]^3, T = t1 - t0, so onset <= offset always holds.
  * Deterministic: for one seed, the result (x and every number in best) is bit-identical for any
  * thread count. Nullable: def (the create def's run fields; NULL = those of create), out must
@@ -181,6 +190,40 @@ typedef struct dyn_optimize_result {
  * far), DYN_ERR_NOMEM or DYN_ERR_INTERNAL (thread or NLopt failure) with err filled. */
 dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
                              dyn_optimize_result *out, dyn_error *err);
+
+/* METHOD. Write the outputs of a found x (nx, as dyn_optimizer_evaluate; clipped into the
+ * span first): (1) msl_path, the params' muscle file with the optimized muscles' pulses set
+ * (dynamic parameters onset/offset/level, spec §4.7; declared if the file lacks them; model 4
+ * muscles become model 8, the same equations with the pulse), (2) params_copy_path, a copy of
+ * the params file naming that muscle file with absolute paths, output_motion_file mot_path and
+ * the outputs gencoord values, activations, forces, `<muscle>_torque_<q>` (r F, N m) and
+ * `<q>_musc_torque`, (3) mot_path, by running that copy with dyn_run_params. Refuses
+ * (DYN_ERR_BAD_ARG, nothing written) when an output resolves to one of the inputs (params,
+ * joint, muscle or target file) or two outputs are the same path. Nullable: run (else the run
+ * result, free with dyn_run_result_free), err. */
+dyn_status dyn_optimizer_save(const dyn_optimizer *o, const double *x, int nx,
+                              const char *msl_path, const char *mot_path,
+                              const char *params_copy_path, struct dyn_run_result *run,
+                              dyn_error *err);
+
+/* METHOD. The check dyn_optimizer_save does first, on its own (call it before a long run):
+ * DYN_ERR_BAD_ARG if an output path resolves to an input file or two outputs are equal. */
+dyn_status dyn_optimizer_check_outputs(const dyn_optimizer *o, const char *msl_path,
+                                       const char *mot_path, const char *params_copy_path,
+                                       dyn_error *err);
+
+/* METHOD. Inverse-dynamics joint torques of the TARGET motion at times t_s (nt): tau
+ * (nt x nq, N m; model coordinate order, with gravity and restraints, muscles off) that the
+ * muscles would have to supply to move the leg exactly as the target does. q, u, udot come from
+ * natural cubic splines through the target angles (coordinates not compared stay at their
+ * initial value). For the lab's question of how r F of each muscle adds up to these moments.
+ * Thread-safe. */
+dyn_status dyn_optimizer_calc_target_torques(const dyn_optimizer *o, const double *t_s, int nt,
+                                             double *tau, int nq, dyn_error *err);
+
+/* METHOD. The model the optimizer simulates (owned by it; names, sizes) and its nq. */
+const dyn_model *dyn_optimizer_model(const dyn_optimizer *o);
+int dyn_optimizer_nq(const dyn_optimizer *o);
 
 #ifdef __cplusplus
 }

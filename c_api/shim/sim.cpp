@@ -251,6 +251,73 @@ int cvode_rhs(double t, const double *y, double *ydot, void *ud) {
   }
 }
 
+// Jacobian of the sim's ODE, exploiting its structure (CVODE otherwise spends n = 2 nq +
+// 2 nmuscle right-hand sides per Jacobian on difference quotients):
+//   columns of q and u: forward differences of the full right-hand side (2 nq evaluations);
+//   columns of muscle i's (a, lm): only muscle i's own derivatives and the accelerations
+//   depend on them; d(udot)/dz_i = M^-1 r_i dF_i/dz_i because muscle i enters the equations of
+//   motion only as the generalized force F_i r_i (r_i = moment arms, a function of q), and
+//   d(adot, lmdot)/dz_i are difference quotients of the muscle model alone (cheap).
+int cvode_jac(double t, const double *y, const double *fy, double *J, void *ud) {
+  dyn_sim *s = (dyn_sim *)ud;
+  dyn::System &S = *s->S;
+  const int n = (int)s->y.size();
+  std::vector<double> yy(y, y + n), f1(n);
+  for (int k = 0; k < n * n; k++) J[k] = 0;
+  const int nqY = S.state.getNQ(), nuY = S.state.getNU();
+  const int nq = (int)s->m->qs.size();
+  for (int c = 0; c < nqY + nuY; c++) {
+    const double h = 1.4901161193847656e-08 * std::max(1.0, std::fabs(y[c]));
+    yy[c] = y[c] + h;
+    int rc = cvode_rhs(t, yy.data(), f1.data(), s);
+    yy[c] = y[c];
+    if (rc != 0) return rc;
+    for (int i = 0; i < n; i++) J[(size_t)c * n + i] = (f1[i] - fy[i]) / h;
+  }
+  try {
+    State &st = S.state;
+    st.setTime(t);
+    Vector &Y = st.updY();
+    for (int i = 0; i < n; i++) Y[i] = y[i];
+    S.sys.realize(st, Stage::Velocity);
+    double q[64], u[64], r[64];
+    dyn::get_state_q(S, q);
+    dyn::get_state_u(S, u);
+    const double *e = excitations(s, t, q);
+    const int zy = st.getZStart() + S.forces.getZStart(st);
+    dyn::PathEval pe;
+    Vector g(nuY), x(nuY);
+    for (size_t im = 0; im < s->zix.size(); im++) {
+      dyn::eval_path(S, s->m->muscles[im], q, pe);
+      dyn::path_moment_arms(S, s->m->muscles[im], q, pe, r);
+      double vmt = 0;
+      for (int j = 0; j < nq; j++) vmt -= r[j] * u[j];
+      const int ia = zy + s->zix[im], il = ia + 1;
+      const double a = y[ia], lm = y[il];
+      const dyn_muscle_params &p = s->params[im];
+      double ad0, ld0, ad1, ld1;
+      const double F0 = dyn_muscle_derivs(&p, e[im], a, lm, pe.length, vmt, &ad0, &ld0, nullptr);
+      g = 0;
+      for (int j = 0; j < nq; j++) g[S.q_uindex[j]] = r[j];
+      S.matter.multiplyByMInv(st, g, x);  // d(udot)/dF_i
+      for (int col = 0; col < 2; col++) {
+        const double base = col ? lm : a;
+        const double h = 1.4901161193847656e-08 * std::max(col ? p.L0_m : 1.0, std::fabs(base));
+        const double F1 = col ? dyn_muscle_derivs(&p, e[im], a, lm + h, pe.length, vmt, &ad1, &ld1, nullptr)
+                              : dyn_muscle_derivs(&p, e[im], a + h, lm, pe.length, vmt, &ad1, &ld1, nullptr);
+        double *Jc = J + (size_t)(col ? il : ia) * n;
+        Jc[ia] = (ad1 - ad0) / h;
+        Jc[il] = (ld1 - ld0) / h;
+        const double dF = (F1 - F0) / h;
+        for (int j = 0; j < nuY; j++) Jc[nqY + j] = x[j] * dF;
+      }
+    }
+    return 0;
+  } catch (...) {
+    return 1;
+  }
+}
+
 dyn_status sim_fail(dyn_sim *s, dyn_status code, const char *fmt, ...) DYN_PRINTF(3, 4);
 dyn_status sim_fail(dyn_sim *s, dyn_status code, const char *fmt, ...) {
   va_list ap;
@@ -299,6 +366,7 @@ dyn_status start_integrator(dyn_sim *s) {
     s->cv = dyn_cv_create(n, S.state.getTime(), s->y.data(), s->def.accuracy, s->atol.data(),
                           s->def.max_step_s, cvode_rhs, s, buf, sizeof buf);
     if (!s->cv) return sim_fail(s, DYN_ERR_STEP, "%s", buf);
+    if (!getenv("DYN_CVODE_DQ_JACOBIAN")) dyn_cv_set_jac(s->cv, cvode_jac);
     return DYN_OK;
   }
   if (s->def.integrator == DYN_INTEGRATOR_RK_MERSON) {

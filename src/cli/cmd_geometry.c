@@ -19,8 +19,8 @@ static void help(FILE *out) {
           "  --at LIST    the pose: comma-separated NAME=VALUE, VALUE in degrees for rotational\n"
           "               gencoords (m for translational); --at may be repeated. Gencoords\n"
           "               not given take their default_value from the joint file.\n"
-          "  --json       print {\"pose\": {NAME: deg, ...}, \"muscles\": {MUSCLE: {\"length\": m,\n"
-          "               \"moment_arm\": {NAME: m, ...}}, ...}}\n"
+          "  --json       print {\"pose\": {NAME: deg, ...}, \"muscles\": {MUSCLE:\n"
+          "               {\"length\": m, \"moment_arm\": {NAME: m, ...}}, ...}}\n"
           "  -h, --help   this text\n\n"
           "exit codes: 0 ok, 1 usage error (unknown gencoord, bad number), 2 the model did not\n"
           "load (file:line on stderr), 4 internal error.\n");

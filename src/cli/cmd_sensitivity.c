@@ -17,13 +17,15 @@ static void help(FILE *out) {
   fprintf(out,
           "usage: dynsim sensitivity PARAMS [--offset Q=DEG]... [--noise [Q=]DEG]...\n"
           "                          [--trials N] [--seed S] [--cutoff HZ]... [--time-scale K]...\n"
-          "                          [--lowpass gcv|butterworth] [--model FILE.jnt] [--csv FILE]\n\n"
+          "                          [--lowpass gcv|butterworth] [--model FILE.jnt]\n"
+          "                          [--csv FILE]\n\n"
           "Sensitivity of the joint moments of an inverse-dynamics run (PARAMS as for 'dynsim\n"
           "run', e.g. data/params_inverse.txt) to perturbations of its kinematics. Each case\n"
           "perturbs the angle samples of the kinetics file, smooths them again as the run does\n"
           "and computes the joint torques; the table gives per case and gencoord the peak |tau|\n"
           "(N m), the time of that peak (s), the RMS of tau over the frames (N m) and their\n"
-          "change against the unperturbed run (%%). Noise cases give mean +- sd over the trials.\n\n"
+          "change against the unperturbed run (%%). Noise cases give mean +- sd over the\n"
+          "trials.\n\n"
           "  --offset Q=DEG      add DEG degrees to every sample of gencoord Q (Q = all: every\n"
           "                      gencoord); m for a translational gencoord\n"
           "  --noise [Q=]DEG     add Gaussian noise of sd DEG degrees to every sample (of Q, or\n"
@@ -87,7 +89,9 @@ typedef struct raw_case {
 static int convert_cases(const char *params, const char *model_jnt, const raw_case *raw, int n,
                          dyn_sens_case *cases, int *rc) {
   int need_model = 0;
-  for (int i = 0; i < n; i++) need_model |= raw[i].kind == DYN_SENS_OFFSET || raw[i].kind == DYN_SENS_NOISE;
+  for (int i = 0; i < n; i++) {
+    need_model |= raw[i].kind == DYN_SENS_OFFSET || raw[i].kind == DYN_SENS_NOISE;
+  }
   for (int i = 0; i < n; i++) {
     cases[i].kind = raw[i].kind;
     cases[i].q_name = NULL;
@@ -126,7 +130,8 @@ static int convert_cases(const char *params, const char *model_jnt, const raw_ca
       if (iq < 0) {
         cli_errorf("sensitivity: unknown gencoord '%s' (the model has %s%s%s)", raw[i].q,
                    dyn_model_q_name(m, 0) ? dyn_model_q_name(m, 0) : "none",
-                   dyn_model_nq(m) > 1 ? ", " : "", dyn_model_nq(m) > 1 ? dyn_model_q_name(m, 1) : "");
+                   dyn_model_nq(m) > 1 ? ", " : "",
+                   dyn_model_nq(m) > 1 ? dyn_model_q_name(m, 1) : "");
         *rc = EXIT_USAGE;
         ok = 0;
         break;

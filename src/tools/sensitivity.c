@@ -243,8 +243,12 @@ static char *make_label(const dyn_model *m, const dyn_sens_case *cs, int iq) {
   const char *unit = iq >= 0 && !qi.rotational ? "m" : "deg";
   const char *who = iq >= 0 ? dyn_model_q_name(m, iq) : "all";
   switch (cs->kind) {
-    case DYN_SENS_OFFSET: snprintf(buf, sizeof buf, "offset %s %+g %s", who, cs->value * f, unit); break;
-    case DYN_SENS_NOISE: snprintf(buf, sizeof buf, "noise %s %g %s", who, cs->value * f, unit); break;
+    case DYN_SENS_OFFSET:
+      snprintf(buf, sizeof buf, "offset %s %+g %s", who, cs->value * f, unit);
+      break;
+    case DYN_SENS_NOISE:
+      snprintf(buf, sizeof buf, "noise %s %g %s", who, cs->value * f, unit);
+      break;
     case DYN_SENS_CUTOFF: snprintf(buf, sizeof buf, "cutoff %g Hz", cs->value); break;
     case DYN_SENS_TIME_SCALE: snprintf(buf, sizeof buf, "time x%g", cs->value); break;
     default: snprintf(buf, sizeof buf, "nominal"); break;

@@ -158,7 +158,8 @@ int main(void) {
   /* measured 0.46 deg (knee), 0.19 deg (hip): the lab's 100 Hz torques do NOT meet the issue's
    * 0.05 deg. Cause (cases B and the subsampled ones show it is the torque between frames, not
    * the engine): the hip passes its -30 deg range limit around 0.12 .. 0.18 s and after
-   * 0.95 s (to -32 deg), where the restraint torque R(q(t)) (50 N m/deg, smooth step over 2 deg) rises by ~100 N m
+   * 0.95 s (to -32 deg), where the restraint torque R(q(t)) (50 N m/deg, smooth step over
+   * 2 deg) rises by ~100 N m
    * within a few frames; a cubic spline in time through the 100 Hz samples misses the needed
    * hip torque by up to 8.9 N m (RMS 1.1 N m; without restraints 1.1 N m worst, 0.12 RMS),
    * and the open-loop forward run integrates that twice. Halving the step divides the angle
@@ -177,11 +178,14 @@ int main(void) {
   if (m && st == DYN_OK) {
     const int nf = (int)lround((kin.t1 - kin.t0) * 1000) + 1;
     double *tf = malloc(sizeof(double) * (size_t)nf), *q = malloc(sizeof(double) * 2 * (size_t)nf);
-    double *u = malloc(sizeof(double) * 2 * (size_t)nf), *a = malloc(sizeof(double) * 2 * (size_t)nf);
+    double *u = malloc(sizeof(double) * 2 * (size_t)nf);
+    double *a = malloc(sizeof(double) * 2 * (size_t)nf);
     double *tauf = malloc(sizeof(double) * 2 * (size_t)nf);
     for (int r = 0; r < nf; r++) {
       tf[r] = r == nf - 1 ? kin.t1 : kin.t0 + r * 1e-3;
-      for (int i = 0; i < 2; i++) dyn_kin_eval(&kin, m, i, tf[r], &q[2 * r + i], &u[2 * r + i], &a[2 * r + i]);
+      for (int i = 0; i < 2; i++) {
+        dyn_kin_eval(&kin, m, i, tf[r], &q[2 * r + i], &u[2 * r + i], &a[2 * r + i]);
+      }
     }
     dyn_inverse_def idef = dyn_inverse_def_default();
     CHECK_STATUS(dyn_model_calc_inverse_dynamics(m, &idef, nf, q, u, a, 2, tauf, &err), DYN_OK);
@@ -203,7 +207,8 @@ int main(void) {
     double es[2];
     for (int j = 0; j < 2; j++) {
       int ns = (nf - 1) / sub[j] + 1;
-      double *ts = malloc(sizeof(double) * (size_t)ns), *taus = malloc(sizeof(double) * 2 * (size_t)ns);
+      double *ts = malloc(sizeof(double) * (size_t)ns);
+      double *taus = malloc(sizeof(double) * 2 * (size_t)ns);
       for (int r = 0; r < ns; r++) {
         ts[r] = tf[sub[j] * r];
         taus[2 * r] = tauf[2 * sub[j] * r];

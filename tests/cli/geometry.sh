@@ -94,12 +94,13 @@ sys.exit(1 if bad else 0)
 PY
 
 # r = -dL/dq by central differences of the CLI's own lengths: dq = 0.5 deg = 8.7e-3 rad;
-# truncation ~ dq^2 |L'''| / 6 < 1e-6 m, printing (%.10g on L ~ 0.4 m) ~ 1e-10 / dq = 1e-8 m:
+# truncation ~ dq^2 |L'''| / 6 (measured worst 1.8e-6 m), printing (%.10g on L ~ 0.4 m) ~ 1e-10 / dq = 1e-8 m:
 # tolerance 1e-5 m. A degree/radian slip (factor 57) or a sign error fails by far.
+add() { awk -v a="$1" -v b="$2" 'BEGIN { print a + b }'; }
 for pose in "20 60" "-10 5" "45 100"; do
   set -- $pose
   h=$1; k=$2
-  for args in "$h $k" "$(echo "$h + 0.5" | bc) $k" "$(echo "$h - 0.5" | bc) $k" "$h $(echo "$k + 0.5" | bc)" "$h $(echo "$k - 0.5" | bc)"; do
+  for args in "$h $k" "$(add $h 0.5) $k" "$(add $h -0.5) $k" "$h $(add $k 0.5)" "$h $(add $k -0.5)"; do
     set -- $args
     "$cli" geometry $J $M --at hip_flexion=$1,knee_flexion=$2 --json
   done >"$tmp/fd" 2>&1
@@ -117,7 +118,7 @@ for n, m in c["muscles"].items():
     for q, p, mi in (("hip_flexion", hp, hm), ("knee_flexion", kp, km)):
         fd = -(p["muscles"][n]["length"] - mi["muscles"][n]["length"]) / (2 * dq)
         worst = max(worst, abs(fd - m["moment_arm"][q]))
-print("worst |r - (-dL/dq)| = %.2e m" % worst) if worst > 1e-5 else None
+print("worst |r - (-dL/dq)| = %.2e m" % worst, file=sys.stderr)
 sys.exit(0 if worst <= 1e-5 else 1)
 PY
 done

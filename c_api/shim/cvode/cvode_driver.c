@@ -18,6 +18,7 @@ struct dyn_cv {
   SUNLinearSolver LS;
   int n;
   dyn_cv_rhs rhs;
+  dyn_cv_jac jac;
   void *user_data;
   long nrhs_extra;
   char msg[512]; /* last message from CVODE's error handler */
@@ -26,6 +27,22 @@ struct dyn_cv {
 static int rhs_adapter(realtype t, N_Vector y, N_Vector ydot, void *ud) {
   dyn_cv *cv = (dyn_cv *)ud;
   return cv->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), cv->user_data);
+}
+
+static int jac_adapter(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud, N_Vector t1,
+                       N_Vector t2, N_Vector t3) {
+  dyn_cv *cv = (dyn_cv *)ud;
+  (void)t1;
+  (void)t2;
+  (void)t3;
+  /* dense SUNMatrix data are column-major with leading dimension n */
+  return cv->jac(t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy), SUNDenseMatrix_Data(J),
+                 cv->user_data);
+}
+
+int dyn_cv_set_jac(dyn_cv *cv, dyn_cv_jac jac) {
+  cv->jac = jac;
+  return CVodeSetJacFn(cv->mem, jac ? jac_adapter : NULL) == CV_SUCCESS ? 0 : -1;
 }
 
 /* CVODE reports through this handler; the library never prints (STYLE A11) */

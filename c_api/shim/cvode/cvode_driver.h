@@ -19,6 +19,10 @@ extern "C" {
  * retries with a smaller step), < 0 for an unrecoverable one. */
 typedef int (*dyn_cv_rhs)(double t, const double *y, double *ydot, void *user_data);
 
+/* Optional Jacobian: J (n x n, column-major: J[j*n + i] = d f_i / d y_j) at (t, y) with
+ * fy = f(t, y). Same return convention as dyn_cv_rhs. */
+typedef int (*dyn_cv_jac)(double t, const double *y, const double *fy, double *J, void *user_data);
+
 typedef struct dyn_cv dyn_cv;
 
 /* CONSTRUCTOR. n states, initial time and state, relative tolerance, absolute tolerances (n).
@@ -31,6 +35,8 @@ DYN_CV_EXPORT dyn_cv *dyn_cv_create(int n, double t0, const double *y0, double r
  * time reached. */
 DYN_CV_EXPORT int dyn_cv_advance(dyn_cv *cv, double tout, double *t_reached, double *y,
                                  char *errbuf, size_t errlen);
+/* Use a user Jacobian instead of CVODE's difference quotients (NULL: back to those). */
+DYN_CV_EXPORT int dyn_cv_set_jac(dyn_cv *cv, dyn_cv_jac jac);
 /* Restart from a new state (after the caller changed it). */
 DYN_CV_EXPORT int dyn_cv_reinit(dyn_cv *cv, double t0, const double *y0);
 DYN_CV_EXPORT long dyn_cv_nrhs(const dyn_cv *cv);
