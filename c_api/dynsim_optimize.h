@@ -43,6 +43,8 @@ extern "C" {
 /* Progress report passed to the progress callback of dyn_optimizer_run. */
 typedef struct dyn_optimize_progress {
   int phase;              /* 1 = global sampling, 2 = local refinement, 3 = final run */
+  int stage, nstage;      /* horizon stage (1 .. nstage) */
+  double horizon_s;       /* end of this stage's horizon, s; best_* refer to it */
   long evaluations;       /* objective evaluations so far */
   long max_evaluations;   /* the budget (max_evals) */
   long failures;          /* failed simulations so far */

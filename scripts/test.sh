@@ -9,6 +9,7 @@ bash scripts/deps.sh
 if [ "${1:-}" = "--sanitize" ]; then
   bash scripts/build.sh build-asan -DDYN_SANITIZE=ON -DDYN_BENCHMARKS=OFF
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0
+  export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   ctest --test-dir build-asan --output-on-failure -j 2 -E "${DYN_SANITIZE_EXCLUDE:-^$}"
 elif [ "${1:-}" = "--tsan" ]; then

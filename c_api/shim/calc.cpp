@@ -136,8 +136,8 @@ dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse
   DYN_SHIM_TRY
   auto S = dyn::build_system(m, d.include_gravity != 0);
   // the reaction needs the torques applied as mobility forces (simbody-notes.md)
-  Force::DiscreteForces *discrete = nullptr;
-  if (want_reaction) discrete = new Force::DiscreteForces(S->forces, S->matter);
+  std::unique_ptr<Force::DiscreteForces> discrete;  // handle; the subsystem owns the element
+  if (want_reaction) discrete = std::make_unique<Force::DiscreteForces>(S->forces, S->matter);
   dyn::finish_system(*S);
   const int nu = S->state.getNU();
   const int nmus = (int)m->muscles.size();

@@ -154,7 +154,7 @@ struct System {
   SimTK::MultibodySystem sys;
   SimTK::SimbodyMatterSubsystem matter;
   SimTK::GeneralForceSubsystem forces;
-  SimTK::Force::Gravity *gravity = nullptr;
+  std::unique_ptr<SimTK::Force::Gravity> gravity;  // handle (the subsystem owns the element)
   std::vector<SimTK::MobilizedBodyIndex> mobod;  // per segment: host body's mobilized body
   std::vector<SimTK::MobilizedBodyIndex> joint_mobod;  // per model joint: child's body (kinematic: invalid)
   std::vector<int> q_uindex;  // per model coordinate: its index in the State's u (and q)

@@ -206,7 +206,7 @@ std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity) {
     S->joint_mobod[ij] = mb.getMobilizedBodyIndex();
   }
   if (with_gravity) {
-    S->gravity = new Force::Gravity(S->forces, S->matter, m->gravity);
+    S->gravity = std::make_unique<Force::Gravity>(S->forces, S->matter, m->gravity);
   }
   bool any_restraint = false;
   for (const ModelQ &q : m->qs) {

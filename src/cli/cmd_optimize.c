@@ -75,14 +75,16 @@ static int progress(const dyn_optimize_progress *p, void *ud) {
     int nfill = (int)(frac * 30 + 0.5);
     for (int i = 0; i < 30; i++) bar[i] = i < nfill ? '#' : '.';
     bar[30] = 0;
-    fprintf(stderr, "\r[%s] %5ld/%ld evals  best RMS %8.3f deg  failures %ld  %6.1f s  %-8s", bar,
-            p->evaluations, p->max_evaluations, isfinite(p->best_rms_deg) ? p->best_rms_deg : 0.0,
+    fprintf(stderr, "\r[%s] %5ld/%ld evals  stage %d/%d to %.2f s: best RMS %8.3f deg  "
+            "failures %ld  %6.1f s  %-8s", bar, p->evaluations, p->max_evaluations, p->stage,
+            p->nstage, p->horizon_s, isfinite(p->best_rms_deg) ? p->best_rms_deg : 0.0,
             p->failures, p->elapsed_s, ph);
     if (p->phase == 3) fputc('\n', stderr);
   } else if (p->phase == 3 || p->elapsed_s - c->last_s >= 2.0) {
     c->last_s = p->elapsed_s;
-    fprintf(stderr, "dynsim optimize: %ld/%ld evaluations, best RMS %.3f deg, %ld failures, %.1f s (%s)\n",
-            p->evaluations, p->max_evaluations, isfinite(p->best_rms_deg) ? p->best_rms_deg : 0.0,
+    fprintf(stderr, "dynsim optimize: %ld/%ld evaluations, stage %d/%d (to %.2f s) best RMS %.3f "
+            "deg, %ld failures, %.1f s (%s)\n", p->evaluations, p->max_evaluations, p->stage,
+            p->nstage, p->horizon_s, isfinite(p->best_rms_deg) ? p->best_rms_deg : 0.0,
             p->failures, p->elapsed_s, ph);
   }
   fflush(stderr);
@@ -257,7 +259,7 @@ int cmd_optimize(int argc, char **argv) {
 
   /* output names: OUT.msl (default next to the params), optimized.mot and the params copy
      next to it */
-  char dir[4096], msl_path[4096], mot_path[4096], copy_path[4096];
+  char dir[2048], msl_path[4096], mot_path[4096], copy_path[4096];
   if (out_msl) {
     snprintf(msl_path, sizeof msl_path, "%s", out_msl);
   } else {

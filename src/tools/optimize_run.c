@@ -64,7 +64,7 @@ typedef struct run_state {
   long local_budget;
   local_out *lo;     /* (nstart) */
   double *carry;     /* (nstart x nx) start points of a stage > 1 */
-  int nstage;
+  int nstage, stage;
   /* task queue and progress, under mu */
   pthread_mutex_t mu;
   pthread_cond_t cv;
@@ -211,6 +211,9 @@ static int report(run_state *rs, double t_start) {
   dyn_optimize_progress p;
   pthread_mutex_lock(&rs->mu);
   p.phase = rs->phase;
+  p.stage = rs->stage;
+  p.nstage = rs->nstage;
+  p.horizon_s = rs->o->t[rs->nrow_h - 1];
   p.evaluations = rs->evals;
   p.failures = rs->failures;
   p.best_objective = rs->best_f;
@@ -378,9 +381,11 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   long ng = lround(d->global_fraction * (double)d->max_evals / rs.nstage);
   rs.ng = (int)(ng < 1 ? 1 : ng > 1000000 ? 1000000 : ng);
   int kmax = d->local == DYN_OPT_LOCAL_NONE ? 0 : (d->starts > 64 ? 64 : d->starts);
-  rs.local_budget =
-      kmax > 0 ? (d->max_evals - (long)rs.ng * rs.nstage) / ((long)kmax * rs.nstage) : 0;
-  if (rs.local_budget <= 0) kmax = 0;
+  /* local budget per start: stage s gets a share proportional to s (later horizons are the
+     harder fits: more variables tested, the final stage decides the result) */
+  const long local_total = d->max_evals - (long)rs.ng * rs.nstage;
+  const long weight_sum = (long)rs.nstage * (rs.nstage + 1) / 2;
+  if (kmax <= 0 || local_total / ((long)kmax * weight_sum) <= 0) kmax = 0;
   rs.gu = malloc(sizeof(double) * (size_t)rs.ng * nx);
   rs.gf = malloc(sizeof(double) * (size_t)rs.ng);
   rs.gfail = calloc((size_t)rs.ng, sizeof(int));
@@ -398,6 +403,13 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   double best_f = HUGE_VAL, t_prev = o->t0_s;
   for (int stg = 1; stg <= rs.nstage && !rs.stop; stg++) {
     rs.nrow_h = horizon_rows(o, stg, rs.nstage);
+    rs.local_budget = kmax > 0 ? local_total * stg / ((long)kmax * weight_sum) : 0;
+    /* "best so far" is per horizon: objectives of different horizons do not compare */
+    pthread_mutex_lock(&rs.mu);
+    rs.stage = stg;
+    rs.best_f = HUGE_VAL;
+    rs.best_rms = HUGE_VAL;
+    pthread_mutex_unlock(&rs.mu);
     /* global: the stage sample, scored in parallel on this stage's horizon */
     int n = make_sample(&rs, stg, &state, rs.carry, ncarry, bestu, t_prev, perm);
     if ((st = run_phase(&rs, 1, n, nthread, t_start, err)) != DYN_OK) goto done;
@@ -459,6 +471,7 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   out->failures += out->best_search.failed + out->best.failed;
   rs.phase = 3;
   pthread_mutex_lock(&rs.mu);
+  rs.nrow_h = o->nrow;
   rs.evals += 2;
   rs.best_f = out->best.objective;
   rs.best_rms = out->best.rms_deg;

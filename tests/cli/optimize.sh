@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# optimize.sh -- CLI test of 'dynsim optimize' (STYLE T9): usage errors, refusal to overwrite
+# an input, and a small run whose optimized.msl is read back (dynsim check) with the values
+# the summary table printed. Budget: 20 evaluations of 0.3 s simulations (about 1 s; ~3 s
+# under ASan). Usage: bash tests/cli/optimize.sh path/to/dynsim (from the repo root).
+set -u
+cli="$1"
+fails=0
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+
+jnt="$(realpath models/kick/kick.jnt)"
+msl="$(realpath models/kick/kick.msl)"
+cat >"$tmp/params.txt" <<P
+joint_file $jnt
+muscle_file $msl
+kinetics_file none
+output_motion_file none
+start_time 0.0
+end_time 0.3
+step_size 0.01
+hip_flexion -25.0 0.0
+knee_flexion 100.0 0.0
+P
+# target: 4 rows of a slow made-up motion (the fit need not be good for this test)
+printf 'name t\ndatacolumns 3\ndatarows 4\nendheader\ntime hip_flexion knee_flexion\n0 -25 100\n0.1 -26 80\n0.2 -24 40\n0.3 -15 20\n' >"$tmp/target.mot"
+
+# usage
+"$cli" optimize --help >"$tmp/out" 2>&1 || fail "--help exit"
+grep -q '^usage: dynsim optimize PARAMS --target TARGET.mot' "$tmp/out" || fail "--help text"
+"$cli" optimize "$tmp/params.txt" >"$tmp/out" 2>"$tmp/err"
+[ $? = 1 ] || fail "missing --target: exit code"
+[ "$(cat "$tmp/err")" = "dynsim: optimize: expected PARAMS and --target TARGET.mot (see dynsim optimize --help)" ] || fail "missing --target: stderr: $(cat "$tmp/err")"
+"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --max-evals x >"$tmp/out" 2>"$tmp/err"
+[ $? = 1 ] || fail "--max-evals x: exit code"
+[ "$(cat "$tmp/err")" = "dynsim: optimize: --max-evals expects a non-negative integer, found 'x'" ] || fail "--max-evals x: stderr: $(cat "$tmp/err")"
+"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --muscles rect_fem,nope >"$tmp/out" 2>"$tmp/err"
+[ $? = 2 ] || fail "unknown muscle: exit code"
+grep -q 'expected a muscle of the model to optimize, found "nope"' "$tmp/err" || fail "unknown muscle: stderr: $(cat "$tmp/err")"
+
+# never overwrite an input: -o naming the params' muscle file, and the target named optimized.mot
+"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" -o "$msl" --max-evals 5 >"$tmp/out" 2>"$tmp/err"
+[ $? = 1 ] || fail "-o input: exit code"
+[ "$(cat "$tmp/err")" = "dynsim: $msl: refusing to overwrite an input file with an output" ] || fail "-o input: stderr: $(cat "$tmp/err")"
+cp "$tmp/target.mot" "$tmp/optimized.mot"
+"$cli" optimize "$tmp/params.txt" --target "$tmp/optimized.mot" --max-evals 5 --quiet >"$tmp/out" 2>"$tmp/err"
+[ $? = 1 ] || fail "target = optimized.mot: exit code"
+[ ! -e "$tmp/optimized.msl" ] || fail "target = optimized.mot: optimized.msl written anyway"
+rm -f "$tmp/optimized.mot"
+
+# a small run: exit 0, the three outputs, progress lines on stderr (not a terminal)
+"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --max-evals 20 --stages 1 \
+  --threads 2 --seed 3 -o "$tmp/out.msl" >"$tmp/out" 2>"$tmp/err"
+[ $? = 0 ] || fail "run: exit code; stderr: $(cat "$tmp/err")"
+for f in out.msl optimized.mot optimized_params.txt; do [ -s "$tmp/$f" ] || fail "run: $f missing"; done
+grep -q '^dynsim optimize: .* evaluations, stage 1/1 .* best RMS .* (final)$' "$tmp/err" || fail "run: progress lines: $(cat "$tmp/err")"
+grep -q '^  hip_flexion ' "$tmp/out" || fail "run: per-joint RMS table"
+grep -q 'inv.dyn.' "$tmp/out" || fail "run: moments table"
+"$cli" check "$tmp/out.msl" >/dev/null 2>&1 || fail "run: dynsim check out.msl"
+# the msl holds the printed pulses: the table prints 4 decimals, so compare at 5e-5
+for m in rect_fem glut_max2 med_gas; do
+  printed="$(awk -v m="$m" '$1 == m && NF == 4 {print $2, $3, $4; exit}' "$tmp/out")"
+  stored="$(awk -v m="$m" '$1 == "beginmuscle" {cur = $2} cur == m && $1 == "onset" {on = $2}
+                         cur == m && $1 == "offset" {off = $2} cur == m && $1 == "level" {lev = $2}
+                         END {print on, off, lev}' "$tmp/out.msl")"
+  ok="$(awk -v a="$printed" -v b="$stored" 'BEGIN {split(a, x, " "); split(b, y, " "); ok = 1;
+        for (i = 1; i <= 3; i++) { d = x[i] - y[i]; if (d < 0) d = -d; if (!(d <= 5e-5) || y[i] == "") ok = 0 }
+        print ok}')"
+  [ "$ok" = 1 ] || fail "run: $m printed '$printed' but out.msl has '$stored'"
+done
+# the motion has the r*F columns the moments table is made of
+head -20 "$tmp/optimized.mot" | grep -q 'rect_fem_torque_hip_flexion' || fail "run: optimized.mot lacks r*F columns"
+
+[ $fails = 0 ] && echo "optimize.sh: all passed"
+exit $((fails > 0))
