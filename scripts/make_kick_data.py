@@ -11,9 +11,9 @@ Python 3 standard library only; needs a built dynsim (README command 1 or 2 buil
 The nominal kick is a muscle-driven FORWARD SIMULATION of the kick model, so the model can
 actually perform it (no public kick time history exists, leg-model.md section 8; an earlier
 minimum-jerk design asked for more hip-flexion moment than the model's muscles have):
-data/params_nominal.txt starts from the wind-up posture (hip -25 deg, knee 100 deg, at rest)
+data/params_nominal.txt starts from the wind-up posture (hip -10 deg, knee 70 deg, at rest)
 and data/kick_nominal.msl excites only the three lab muscles with rectangular pulses
-(rect_fem 0-0.30 s at 1.0, med_gas 0.20-0.40 s at 0.8, glut_max2 0.30-0.60 s at 1.0; CVODE,
+(rect_fem 0-0.30 s at 1.0, med_gas 0-0.70 s at 1.0, glut_max2 0.35-0.65 s at 0.5; CVODE,
 tolerance 1e-8, reported every 0.01 s). kick.mot keeps time, hip_flexion and knee_flexion.
 
 inverse.ktx = the kick at 100 Hz (t = 0.00 .. 0.99 s) plus Gaussian noise

@@ -6,15 +6,15 @@
  *   1. dyn_run_params(data/params_inverse.txt) into a temp dir: the GCV-smoothed (10 Hz)
  *      kinematics q(t), q'(t), q''(t) at the 100 Hz frames and the torques tau (N m) that
  *      reproduce them, with gravity and the gencoord restraints applied (spec §6.3).
- *   2. A torque kinetics file <tmp>/torques.ktx with columns time, hip_flexion_torque_spl,
- *      knee_flexion_torque_spl (spec §6.2: `<q>_torque` = applied generalized force, `_spl` =
- *      natural cubic spline), and a forward params file: kick.jnt, no muscle file, the
+ *   2. A torque kinetics file <tmp>/torques.ktx with columns time, hip_flexion_torque_gcv,
+ *      knee_flexion_torque_gcv (spec §6.2: `<q>_torque` = applied generalized force, `_gcv`
+ *      without a cut-off = interpolating quintic spline), and a forward params file: kick.jnt, no muscle file, the
  *      initial state = the smoothed motion at t0 (deg, deg/s), integrator tolerance 1e-8.
  *   3. dyn_run_params(forward): a forward simulation from t0 to t1 driven only by those
  *      torques plus gravity and the same restraints; its q at the frames is compared with the
  *      smoothed q.
  * Why it can fail, and what each case below isolates:
- *   - the torque between frames: a cubic spline through 100 Hz samples of tau(t) differs from
+ *   - the torque between frames: a spline through 100 Hz samples of tau(t) differs from
  *     the torque the smoothed motion needs between the frames; the angle error it causes grows
  *     like the integral twice of that torque error / inertia. Case A uses the run's own 100 Hz
  *     torques (the lab's way); case B samples the inverse dynamics of the same smoothed motion
@@ -25,10 +25,9 @@
  *     applies them at its own q: a departure is then fed back through a stiff spring.
  *   - open-loop instability: nothing pulls the forward run back onto the path, so an initial
  *     error grows with the motion's own dynamics (the kick is not a stable system).
- * Measured (this data set): 100 Hz torques 0.46 deg -- the issue's 0.05 deg is NOT met by the
- * lab's own 100 Hz torques, for the reason given at case A; 200 Hz 0.017 deg, 500 Hz 0.0013
- * deg, 1 kHz 1.3e-4 deg: the engine round trip itself is exact to the interpolation and
- * integrator error. The measured errors are printed. */
+ * Measured (this data set): the lab's own 100 Hz torques 0.034 deg (meets 0.05 deg, case A);
+ * 200 Hz 0.0011 deg, 500 Hz 3.4e-5 deg, 1 kHz 2.0e-5 deg: the engine round trip itself is exact
+ * to the interpolation and integrator error. The measured errors are printed. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -54,7 +53,7 @@ static int write_torques(const char *path, int n, const double *t, const double 
   FILE *fp = fopen(path, "w");
   if (!fp) return 0;
   fprintf(fp, "frames %d\nelements 3\notherdata 0\n", n);
-  fprintf(fp, "time hip_flexion_torque_spl knee_flexion_torque_spl\n");
+  fprintf(fp, "time hip_flexion_torque_gcv knee_flexion_torque_gcv\n");
   for (int r = 0; r < n; r++) fprintf(fp, "%.17g %.17g %.17g\n", t[r], tau[2 * r], tau[2 * r + 1]);
   return fclose(fp) == 0;
 }
@@ -155,18 +154,14 @@ int main(void) {
   }
   double tw;
   double eA = forward_error("100Hz", mo, n, t, tau, &tw);
-  /* measured 0.46 deg (knee), 0.19 deg (hip): the lab's 100 Hz torques do NOT meet the issue's
-   * 0.05 deg. Cause (cases B and the subsampled ones show it is the torque between frames, not
-   * the engine): the hip passes its -30 deg range limit around 0.12 .. 0.18 s and after
-   * 0.95 s (to -32 deg), where the restraint torque R(q(t)) (50 N m/deg, smooth step over
-   * 2 deg) rises by ~100 N m
-   * within a few frames; a cubic spline in time through the 100 Hz samples misses the needed
-   * hip torque by up to 8.9 N m (RMS 1.1 N m; without restraints 1.1 N m worst, 0.12 RMS),
-   * and the open-loop forward run integrates that twice. Halving the step divides the angle
-   * error by ~2^4.7 (0.46 -> 0.017 deg at 200 Hz), as expected for a cubic's O(h^4) error.
-   * Guard: 1 deg (about twice the measured value), so that a regression of the engine or of
-   * the spline still fails here; the 0.05 deg claim is checked below on finer torques. */
-  CHECK(eA <= 1.0);
+  /* the issue's bound, 0.05 deg over the whole kick, met by the lab's own 100 Hz torques when
+   * they are interpolated with the quintic spline the `_gcv` tag without a cut-off gives
+   * (spec §6.2: interpolating, no smoothing). Measured 0.034 deg (knee), 0.025 deg (hip) on the
+   * nominal kick, which stays inside the joint ranges. History: with cubic `_spl` torques the
+   * same data gave 0.059 deg (a cubic's O(h^4) interpolation error of the torque between frames,
+   * integrated twice by the open-loop forward run), and an earlier nominal kick that ran into
+   * the joint restraints (~100 N m within a few frames) gave 0.46 deg. */
+  CHECK(eA <= 0.05);
 
   /* case B: the inverse dynamics of the same smoothed motion sampled at 1 kHz (the run's own
    * kinetics functions: dyn_kin_load as dyn_run_params uses it) */
@@ -197,7 +192,7 @@ int main(void) {
       CHECK_NEAR(tauf[2 * rf + 1], tau[2 * r + 1], 1e-9, 1e-12);
     }
     double eB = forward_error("1kHz", mo, nf, tf, tauf, &tw);
-    /* the issue's bound, 0.05 deg over the whole kick; measured 1.3e-4 deg, i.e. the inverse
+    /* the issue's bound, 0.05 deg over the whole kick; measured 2.0e-5 deg, i.e. the inverse
      * and forward engines agree to the integrator's accuracy (1e-8 relative) plus the cubic
      * interpolation of 1 kHz torques */
     CHECK(eB <= 0.05);
@@ -218,7 +213,7 @@ int main(void) {
       free(ts);
       free(taus);
     }
-    /* 500 Hz and 200 Hz torque samples meet the 0.05 deg (measured 0.0013 and 0.017) */
+    /* 500 Hz and 200 Hz torque samples meet the 0.05 deg (measured 3.4e-5 and 0.0011 deg with the quintic) */
     CHECK(es[0] <= 0.05);
     CHECK(es[1] <= 0.05);
     free(tf);
