@@ -419,6 +419,12 @@ dyn_status dyn_optimizer_evaluate(const dyn_optimizer *o, const double *x, int n
 dyn_status dyn_opt_evaluate_rows(const dyn_optimizer *o, const double *x, int nx,
                                  int accuracy_final, int nrow_max, dyn_optimize_eval *out,
                                  dyn_error *err) {
+  return dyn_opt_evaluate_resid(o, x, nx, accuracy_final, nrow_max, NULL, out, err);
+}
+
+dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int nx,
+                                  int accuracy_final, int nrow_max, double *resid,
+                                  dyn_optimize_eval *out, dyn_error *err) {
   dyn_error_clear(err);
   if (!o || !x || !out) return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "NULL argument");
   if (nx != 3 * o->nopt) {
@@ -487,6 +493,7 @@ dyn_status dyn_opt_evaluate_rows(const dyn_optimizer *o, const double *x, int nx
       }
       sq[c] += eq * eq;
       squ += eu * eu;
+      if (resid) resid[(size_t)r * o->ncoord + c] = eq;
       if (fabs(eq) > out->peak_deg) {
         out->peak_deg = fabs(eq);
         out->peak_time_s = o->t[r];

@@ -48,6 +48,17 @@ void dyn_opt_x_to_u(const dyn_optimizer *o, const double *x, double *u);
 dyn_status dyn_opt_evaluate_rows(const dyn_optimizer *o, const double *x, int nx,
                                  int accuracy_final, int nrow_max, dyn_optimize_eval *out,
                                  dyn_error *err);
+/* the same, also filling resid (nrow_max x ncoord, deg): q_sim - q_target per row and
+ * coordinate (rows not reached by a failed simulation are left unchanged) */
+dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int nx,
+                                  int accuracy_final, int nrow_max, double *resid,
+                                  dyn_optimize_eval *out, dyn_error *err);
+/* Levenberg-Marquardt polish of u (unit cube, nx) on the angle residuals of the first nrow
+ * target rows
+ * (optimize_lm.c); deterministic for any nthread; at most budget evaluations; updates u and
+ * *f (objective, deg) when it improves; counts evaluations and failures. */
+dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, long budget,
+                      int nthread, long *evals, long *failures, dyn_error *err);
 /* check a def's fields (optimize.c) */
 dyn_status dyn_opt_check_def(const dyn_optimize_def *d, dyn_error *err);
 

@@ -9,8 +9,10 @@
  * slot, so the ranking (objective, then index) does not depend on which thread ran what.
  * The local phase is K independent NLopt runs (Powell's BOBYQA, or Rowan's Subplex) from the K
  * best distinct sample points; each run is serial and deterministic, runs go to threads from a
- * queue, and their results are combined in start order. Only the progress report (the "best so
- * far" at some wall time) depends on timing.
+ * queue, and their results are combined in start order. A final Levenberg-Marquardt polish on
+ * the trajectory residuals (optimize_lm.c) starts from the best point and from the other local
+ * results, 40 % of the budget. Only the progress report (the "best so far" at some wall time)
+ * depends on timing.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
@@ -376,14 +378,17 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   out->nmuscle = o->nopt;
   out->best_start = -1;
 
-  /* budget: the global share split over the stages, the rest over stages x starts */
+  /* budget: a share for the final Levenberg-Marquardt polish; of the rest, the global share
+     split over the stages, the remainder over stages x starts */
+  const long lm_budget = d->local == DYN_OPT_LOCAL_NONE ? 0 : lround(0.4 * (double)d->max_evals);
+  const long search_evals = d->max_evals - lm_budget;
   rs.nstage = d->stages < 1 ? 1 : d->stages > 20 ? 20 : d->stages;
-  long ng = lround(d->global_fraction * (double)d->max_evals / rs.nstage);
+  long ng = lround(d->global_fraction * (double)search_evals / rs.nstage);
   rs.ng = (int)(ng < 1 ? 1 : ng > 1000000 ? 1000000 : ng);
   int kmax = d->local == DYN_OPT_LOCAL_NONE ? 0 : (d->starts > 64 ? 64 : d->starts);
   /* local budget per start: stage s gets a share proportional to s (later horizons are the
      harder fits: more variables tested, the final stage decides the result) */
-  const long local_total = d->max_evals - (long)rs.ng * rs.nstage;
+  const long local_total = search_evals - (long)rs.ng * rs.nstage;
   const long weight_sum = (long)rs.nstage * (rs.nstage + 1) / 2;
   if (kmax <= 0 || local_total / ((long)kmax * weight_sum) <= 0) kmax = 0;
   rs.gu = malloc(sizeof(double) * (size_t)rs.ng * nx);
@@ -460,6 +465,35 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
     }
     out->starts = ns;
     t_prev = o->t[rs.nrow_h - 1];
+  }
+
+  /* polish: Levenberg-Marquardt on the angle residuals (optimize_lm.c), when the objective is
+     the angle RMS alone (velocity and effort terms are not least-squares residuals here) */
+  if (!rs.stop && lm_budget > 0 && d->weight_vel == 0 && d->effort == 0) {
+    /* from the best point and from every other local result of the last stage (the fit has
+       near-equivalent local minima: a level traded for a duration); best result wins, ties
+       keep the earlier start, so the outcome does not depend on the thread count */
+    int nlm = ncarry + 1;
+    long per = lm_budget / nlm;
+    double cand[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+    for (int k = 0; k < nlm; k++) {
+      long le = 0, lf = 0;
+      double fk = HUGE_VAL;
+      memcpy(cand, k == 0 ? bestu : rs.carry + (size_t)(k - 1) * nx, sizeof(double) * nx);
+      if (k > 0) {
+        double dmax = 0;
+        for (int i = 0; i < nx; i++) dmax = fmax(dmax, fabs(cand[i] - bestu[i]));
+        if (dmax < 1e-9) continue; /* the best point itself */
+      }
+      st = dyn_opt_lm(o, o->nrow, cand, &fk, per, nthread, &le, &lf, err);
+      out->local_evaluations += le;
+      out->failures += lf;
+      if (st) goto done;
+      if (fk < best_f) {
+        best_f = fk;
+        memcpy(bestu, cand, sizeof(double) * nx);
+      }
+    }
   }
 
   /* final: the best point of the last stage at the search and at the params' tolerance */
