@@ -395,6 +395,17 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
     st = err ? err->code : DYN_ERR_MODEL;
     goto done;
   }
+  /* spec §7.2: a non-keyword name must be a segment, gencoord or muscle, in either run mode */
+  for (int k = 0; k < p.ninit; k++) {
+    const dyn_params_init *in = &p.inits[k];
+    if (dyn_model_find_q(ctx.m, in->name) < 0 && dyn_model_find_muscle(ctx.m, in->name) < 0 &&
+        dyn_model_find_segment(ctx.m, in->name) < 0) {
+      st = dyn_error_set(err, DYN_ERR_UNDEFINED, params_path, in->line,
+                         "Unknown string (%s) found in params file: not a keyword, segment, "
+                         "gencoord or muscle of the model", in->name);
+      goto done;
+    }
+  }
   if (p.kinetics_file) {
     st = dyn_kin_load(&ctx.kin, p.kinetics_file, ctx.m, p.start_time_s, p.end_time_s, d.lowpass,
                       err);

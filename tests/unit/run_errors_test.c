@@ -53,6 +53,9 @@ static const bad_case cases[] = {
     /* an init line naming a gencoord the model lacks (line 6 of the params file) */
     {B "run_unknown_init.txt", DYN_ERR_UNDEFINED, B "run_unknown_init.txt", 6,
      "Unknown string (ankle_angle) found in params file", "run_unknown_init.mot"},
+    /* the same in an inverse run (line 6): names are checked whatever the run mode */
+    {B "run_unknown_init_inv.txt", DYN_ERR_UNDEFINED, B "run_unknown_init_inv.txt", 6,
+     "Unknown string (ankle_angle) found in params file", "run_unknown_init_inv.mot"},
     /* no joint_file (spec §7.5): the params file, no line */
     {B "run_nojoint.txt", DYN_ERR_MISSING, B "run_nojoint.txt", 0,
      "the params file names no joint_file", "run_nojoint.mot"},
