@@ -33,6 +33,11 @@ step "5. find the excitations of rect_fem, glut_max2, med_gas that reproduce the
 
 step "6. plots and animation"
 bash scripts/lab_plots.sh "$dynsim" "$out"
+"$dynsim" plot "$out/optimized.mot" data/kick.mot --columns hip_flexion,knee_flexion \
+  --title "Optimized excitations (solid) vs nominal kick (dashed)" -o "$out/optimized_vs_nominal.png"
+"$dynsim" animate models/kick/kick.jnt "$out/optimized.msl" "$out/optimized.mot" \
+  --ghost data/kick.mot --fps 50 -o "$out/optimized_kick.gif"
+echo "optimized kick: $out/optimized_vs_nominal.png, $out/optimized_kick.gif (nominal as ghost)"
 
 echo
 echo "lab: done; results in $out/"

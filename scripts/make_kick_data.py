@@ -17,7 +17,7 @@ and data/kick_nominal.msl excites only the three lab muscles with rectangular pu
 tolerance 1e-8, reported every 0.01 s). kick.mot keeps time, hip_flexion and knee_flexion.
 
 inverse.ktx = the kick at 100 Hz (t = 0.00 .. 0.99 s) plus Gaussian noise
-(sigma = 0.5 deg, seed 2003, Box-Muller on random.Random(seed).random(); per frame the hip
+(sigma = 0.2 deg, seed 2003, Box-Muller on random.Random(seed).random(); per frame the hip
 sample is drawn first, then the knee), plus four deliberately unusable "_bogus" columns.
 See data/README.md.
 """
@@ -29,7 +29,7 @@ import subprocess
 import sys
 import tempfile
 
-SIGMA_DEG = 0.5
+SIGMA_DEG = 0.2
 SEED = 2003
 MOT_STEP_S = 0.01
 MOT_ROWS = 101         # 0 .. 1 s
