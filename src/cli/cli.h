@@ -17,6 +17,11 @@ void cli_print_error(const dyn_error *err);
 /* Print "dynsim: <fmt>" to stderr. */
 void cli_errorf(const char *fmt, ...);
 
+/* JSON output helpers (cli_json.c): a string literal (escaped), a number (%.10g; non-finite
+ * values become null, JSON has no NaN) */
+void cli_json_str(const char *s);
+void cli_json_num(double v);
+
 /* subcommands: argv[0] is the subcommand name */
 int cmd_run(int argc, char **argv);
 int cmd_check(int argc, char **argv);

@@ -33,29 +33,13 @@ static void help(FILE *out) {
           "exit codes: 0 ok, 1 usage error, 2 the model did not load (file:line on stderr).\n");
 }
 
-/* a JSON string literal (names in SIMM files are plain tokens, but escape anyway) */
-static void json_str(const char *s) {
-  putchar('"');
-  for (; s && *s; s++) {
-    unsigned char c = (unsigned char)*s;
-    if (c == '"' || c == '\\') printf("\\%c", c);
-    else if (c < 0x20) printf("\\u%04x", c);
-    else putchar(c);
-  }
-  putchar('"');
-}
 
-/* a JSON number; non-finite values become null (JSON has no NaN) */
-static void json_num(double v) {
-  if (isfinite(v)) printf("%.10g", v);
-  else printf("null");
-}
 
 static void json_vec(const double *v, int n) {
   putchar('[');
   for (int i = 0; i < n; i++) {
     if (i) printf(", ");
-    json_num(v[i]);
+    cli_json_num(v[i]);
   }
   putchar(']');
 }
@@ -76,9 +60,9 @@ static void print_json(const dyn_model *m, const char *jnt, const char *msl) {
   double g[3] = {0, 0, 0};
   dyn_model_get_gravity(m, g);
   printf("{\n  \"joint_file\": ");
-  json_str(jnt);
+  cli_json_str(jnt);
   printf(",\n  \"muscle_file\": ");
-  if (msl) json_str(msl);
+  if (msl) cli_json_str(msl);
   else printf("null");
   printf(",\n  \"units\": {\"angles\": \"deg\", \"lengths\": \"m\", \"mass\": \"kg\", "
          "\"inertia\": \"kg m^2\", \"force\": \"N\"},\n");
@@ -89,15 +73,15 @@ static void print_json(const dyn_model *m, const char *jnt, const char *msl) {
     dyn_segment_info si;
     dyn_model_get_segment_info(m, is, &si);
     printf("%s\n    {\"name\": ", is ? "," : "");
-    json_str(dyn_model_segment_name(m, is));
+    cli_json_str(dyn_model_segment_name(m, is));
     printf(", \"mass_kg\": ");
-    json_num(si.mass_kg);
+    cli_json_num(si.mass_kg);
     printf(", \"com_m\": ");
     json_vec(si.com_m, 3);
     printf(", \"inertia_kg_m2\": ");
     json_vec(si.inertia, 9);
     printf(", \"parent_joint\": ");
-    if (si.parent_joint >= 0) json_str(dyn_model_joint_name(m, si.parent_joint));
+    if (si.parent_joint >= 0) cli_json_str(dyn_model_joint_name(m, si.parent_joint));
     else printf("null");
     printf(", \"kinematic\": %s}", si.kinematic ? "true" : "false");
   }
@@ -106,13 +90,13 @@ static void print_json(const dyn_model *m, const char *jnt, const char *msl) {
     dyn_joint_info ji;
     dyn_model_get_joint_info(m, ij, &ji);
     printf("%s\n    {\"name\": ", ij ? "," : "");
-    json_str(dyn_model_joint_name(m, ij));
+    cli_json_str(dyn_model_joint_name(m, ij));
     printf(", \"parent\": ");
-    json_str(dyn_model_segment_name(m, ji.parent));
+    cli_json_str(dyn_model_segment_name(m, ji.parent));
     printf(", \"child\": ");
-    json_str(dyn_model_segment_name(m, ji.child));
+    cli_json_str(dyn_model_segment_name(m, ji.child));
     printf(", \"mobilizer\": ");
-    json_str(dyn_joint_kind_name(ji.kind));
+    cli_json_str(dyn_joint_kind_name(ji.kind));
     printf(", \"gencoords\": [");
     int k = 0;
     for (int iq = 0; iq < dyn_model_nq(m); iq++) {
@@ -120,7 +104,7 @@ static void print_json(const dyn_model *m, const char *jnt, const char *msl) {
       dyn_model_get_q_info(m, iq, &qi);
       if (qi.joint != ij) continue;
       printf("%s", k++ ? ", " : "");
-      json_str(dyn_model_q_name(m, iq));
+      cli_json_str(dyn_model_q_name(m, iq));
     }
     printf("]}");
   }
@@ -132,14 +116,14 @@ static void print_json(const dyn_model *m, const char *jnt, const char *msl) {
     q_user(&qi, &lo, &hi, &def);
     const char *u = qi.rotational ? "deg" : "m";
     printf("%s\n    {\"name\": ", iq ? "," : "");
-    json_str(dyn_model_q_name(m, iq));
+    cli_json_str(dyn_model_q_name(m, iq));
     printf(", \"rotational\": %s, \"range_%s\": ", qi.rotational ? "true" : "false", u);
     double r[2] = {lo, hi};
     json_vec(r, 2);
     printf(", \"default_%s\": ", u);
-    json_num(def);
+    cli_json_num(def);
     printf(", \"joint\": ");
-    json_str(dyn_model_joint_name(m, qi.joint));
+    cli_json_str(dyn_model_joint_name(m, qi.joint));
     printf(", \"locked\": %s, \"clamped\": %s}", qi.locked ? "true" : "false",
            qi.clamped ? "true" : "false");
   }
@@ -148,35 +132,35 @@ static void print_json(const dyn_model *m, const char *jnt, const char *msl) {
     dyn_muscle_info mi;
     dyn_model_get_muscle_info(m, im, &mi);
     printf("%s\n    {\"name\": ", im ? "," : "");
-    json_str(dyn_model_muscle_name(m, im));
+    cli_json_str(dyn_model_muscle_name(m, im));
     printf(", \"max_force_N\": ");
-    json_num(mi.max_force_N);
+    cli_json_num(mi.max_force_N);
     printf(", \"opt_fiber_length_m\": ");
-    json_num(mi.opt_fiber_length_m);
+    cli_json_num(mi.opt_fiber_length_m);
     printf(", \"tendon_slack_length_m\": ");
-    json_num(mi.tendon_slack_length_m);
+    cli_json_num(mi.tendon_slack_length_m);
     printf(", \"pennation_deg\": ");
-    json_num(mi.pennation_rad * 180.0 / M_PI);
+    cli_json_num(mi.pennation_rad * 180.0 / M_PI);
     printf(", \"max_contraction_velocity_L0_per_s\": ");
-    json_num(mi.max_contraction_velocity);
+    cli_json_num(mi.max_contraction_velocity);
     printf(", \"muscle_model\": %d, \"law\": ", mi.model);
-    json_str(law_name(mi.law));
+    cli_json_str(law_name(mi.law));
     printf(", \"timescale_s\": ");
-    json_num(mi.timescale_s);
+    cli_json_num(mi.timescale_s);
     printf(", \"activation1\": ");
-    json_num(mi.activation1);
+    cli_json_num(mi.activation1);
     printf(", \"activation2\": ");
-    json_num(mi.activation2);
+    cli_json_num(mi.activation2);
     printf(", \"damping\": ");
-    json_num(mi.damping);
+    cli_json_num(mi.damping);
     printf(", \"path_points\": %d, \"excitation\": ", mi.npoint);
     if (mi.has_pulse) {
       printf("{\"onset_s\": ");
-      json_num(mi.onset_s);
+      cli_json_num(mi.onset_s);
       printf(", \"offset_s\": ");
-      json_num(mi.offset_s);
+      cli_json_num(mi.offset_s);
       printf(", \"level\": ");
-      json_num(mi.level);
+      cli_json_num(mi.level);
       printf("}");
     } else {
       printf("null");

@@ -26,21 +26,7 @@ static void help(FILE *out) {
           "load (file:line on stderr), 4 internal error.\n");
 }
 
-static void json_str(const char *s) {
-  putchar('"');
-  for (; s && *s; s++) {
-    unsigned char c = (unsigned char)*s;
-    if (c == '"' || c == '\\') printf("\\%c", c);
-    else if (c < 0x20) printf("\\u%04x", c);
-    else putchar(c);
-  }
-  putchar('"');
-}
 
-static void json_num(double v) {
-  if (isfinite(v)) printf("%.10g", v);
-  else printf("null");
-}
 
 /* parse one --at list into q_user (file units); returns EXIT_OK or EXIT_USAGE */
 static int parse_at(const dyn_model *m, const char *list, double *q_user) {
@@ -169,22 +155,22 @@ int cmd_geometry(int argc, char **argv) {
     printf("{\"pose\": {");
     for (int i = 0; i < nq; i++) {
       printf("%s", i ? ", " : "");
-      json_str(dyn_model_q_name(m, i));
+      cli_json_str(dyn_model_q_name(m, i));
       printf(": ");
-      json_num(qu[i]);
+      cli_json_num(qu[i]);
     }
     printf("},\n \"muscles\": {");
     for (int im = 0; im < nm; im++) {
       printf("%s\n  ", im ? "," : "");
-      json_str(dyn_model_muscle_name(m, im));
+      cli_json_str(dyn_model_muscle_name(m, im));
       printf(": {\"length\": ");
-      json_num(lmt[im]);
+      cli_json_num(lmt[im]);
       printf(", \"moment_arm\": {");
       for (int i = 0; i < nq; i++) {
         printf("%s", i ? ", " : "");
-        json_str(dyn_model_q_name(m, i));
+        cli_json_str(dyn_model_q_name(m, i));
         printf(": ");
-        json_num(r[im * nq + i]);
+        cli_json_num(r[im * nq + i]);
       }
       printf("}}");
     }

@@ -152,6 +152,12 @@ dyn_status dyn_lex_read_funcref(dyn_lexer *lx, const char *first, const char *af
                                 char **gc, dyn_error *err);
 
 /* Fill err with the original file and line of the current token. */
+/* Skip a `begin<x>` block to its `end<x>` (nested blocks of the same name counted); the
+ * begin token was just read. DYN_ERR_PARSE naming the begin line at end of file. */
+dyn_status dyn_lex_skip_block(dyn_lexer *lx, const char *begin_tok, dyn_error *err);
+/* A token for "found X" in messages: 'tok' (cut at 60 chars) or "end of file" for NULL. */
+const char *dyn_lex_quote(const char *t, char *buf, size_t n);
+
 dyn_status dyn_lex_error(const dyn_lexer *lx, dyn_error *err, dyn_status code, const char *fmt,
                          ...) DYN_PRINTF(4, 5);
 /* File (original) of the current token, never NULL. */

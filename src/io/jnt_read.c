@@ -79,27 +79,13 @@ static dyn_status nomem(reader *r) { return dyn_lex_error(&r->lx, r->err, DYN_ER
 #define SHOWN(t) (int)(strlen(t) > 60 ? 60 : strlen(t)), (t)
 
 /* "'tok'" (at most 60 characters) or "end of file", for messages */
-static const char *quote(const char *t, char *buf, size_t n) {
-  if (!t) return "end of file";
-  snprintf(buf, n, "'%.60s'", t);
-  return buf;
-}
+static const char *quote(const char *t, char *buf, size_t n) { return dyn_lex_quote(t, buf, n); }
 
 static int starts_with(const char *s, const char *p) { return !strncmp(s, p, strlen(p)); }
 
 /* skip a `begin<x>` block to its `end<x>` (nested blocks of the same name counted) */
 static dyn_status skip_block(reader *r, const char *begin_tok) {
-  char end[128], begin[128];
-  snprintf(begin, sizeof begin, "%s", begin_tok);
-  snprintf(end, sizeof end, "end%s", begin_tok + 5);
-  int line = dyn_lex_line(&r->lx), depth = 1;
-  const char *t;
-  while ((t = dyn_lex_next(&r->lx)) != NULL) {
-    if (!strcmp(t, begin)) depth++;
-    if (!strcmp(t, end) && --depth == 0) return DYN_OK;
-  }
-  return dyn_error_set(r->err, DYN_ERR_PARSE, dyn_lex_file(&r->lx), line,
-                       "expected '%s' to close '%s', found end of file", end, begin);
+  return dyn_lex_skip_block(&r->lx, begin_tok, r->err);
 }
 
 /* a top-level block keyword inside another block: the block was not closed */

@@ -543,3 +543,23 @@ void dyn_fmt_fixed(char *buf, size_t size, double v) {
   }
   snprintf(buf, size, "%.340f", v);
 }
+
+const char *dyn_lex_quote(const char *t, char *buf, size_t n) {
+  if (!t) return "end of file";
+  snprintf(buf, n, "'%.60s'", t);
+  return buf;
+}
+
+dyn_status dyn_lex_skip_block(dyn_lexer *lx, const char *begin_tok, dyn_error *err) {
+  char end[128], begin[128];
+  snprintf(begin, sizeof begin, "%s", begin_tok);
+  snprintf(end, sizeof end, "end%s", begin_tok + 5);
+  int line = dyn_lex_line(lx), depth = 1;
+  const char *t;
+  while ((t = dyn_lex_next(lx)) != NULL) {
+    if (!strcmp(t, begin)) depth++;
+    if (!strcmp(t, end) && --depth == 0) return DYN_OK;
+  }
+  return dyn_error_set(err, DYN_ERR_PARSE, dyn_lex_file(lx), line,
+                       "expected '%s' to close '%s', found end of file", end, begin);
+}
