@@ -152,7 +152,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   if (p->output_muscle_fiber_lengths) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_fib_len", mname[im]);
   if (p->output_muscle_fiber_velocities) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_fib_vel", mname[im]);
   if (p->output_muscle_forces) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_frc", mname[im]);
-  if (c->kin.ntorque > 0 || p->output_joint_torques) {
+  if (c->kin.ntorque > 0) {
     for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_torque", dyn_model_q_name(m, i));
   }
   if (p->output_muscle_moment_arms) {
@@ -218,10 +218,10 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     if (p->output_muscle_fiber_lengths) for (int im = 0; im < nm; im++) out[k++] = ms[im].lm;
     if (p->output_muscle_fiber_velocities) for (int im = 0; im < nm; im++) out[k++] = ms[im].vm;
     if (p->output_muscle_forces) for (int im = 0; im < nm; im++) out[k++] = ms[im].F;
-    if (c->kin.ntorque > 0 || p->output_joint_torques) {
+    if (c->kin.ntorque > 0) {
       double tau[64];
       kin_torque(tr, nq, q, u, tau, &src.ts);
-      for (int i = 0; i < nq; i++) out[k++] = c->kin.ntorque > 0 ? tau[i] : 0.0;
+      for (int i = 0; i < nq; i++) out[k++] = tau[i]; /* the applied kinetics torques */
     }
     if (p->output_muscle_moment_arms) for (int j = 0; j < nm * nq; j++) out[k++] = r[j];
     if (p->output_muscle_joint_torques) for (int j = 0; j < nm * nq; j++) out[k++] = r[j] * ms[j / nq].F;
