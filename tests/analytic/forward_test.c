@@ -237,6 +237,25 @@ int main(void) {
     }
     printf("CVODE vs RK-Merson vs CPodes on the nominal kick: max difference %.3g deg\n", worst);
     CHECK(worst <= 0.01); /* deg; three 1e-8 solutions of the same ODE */
+    /* CVODE with its own difference-quotient Jacobian instead of the structured one
+       (sim.cpp cvode_jac): the Newton matrix only changes convergence, not the solution, so
+       both solve the same ODE to 1e-8: 0.01 deg as above */
+    setenv("DYN_CVODE_DQ_JACOBIAN", "1", 1);
+    dyn_sim_def d = dyn_sim_def_default();
+    d.accuracy = 1e-8;
+    d.max_step_s = 0.01;
+    d.q0 = q0;
+    dyn_sim *s = mk ? dyn_sim_create(mk, &d, &err) : NULL;
+    unsetenv("DYN_CVODE_DQ_JACOBIAN");
+    double wj = 0, qq[2];
+    for (int k = 0; s && k < 100; k++) {
+      CHECK_STATUS(dyn_sim_step(s, 0.01), DYN_OK);
+      dyn_sim_get_q(s, qq, 2);
+      for (int j = 0; j < 2; j++) wj = fmax(wj, fabs(qq[j] - traj[0][k][j]) * DEG);
+    }
+    dyn_sim_destroy(s);
+    printf("CVODE structured vs difference-quotient Jacobian: max difference %.3g deg\n", wj);
+    CHECK(s != NULL && wj <= 0.01);
     dyn_model_destroy(mk);
   }
 
