@@ -25,7 +25,7 @@
  *     applies them at its own q: a departure is then fed back through a stiff spring.
  *   - open-loop instability: nothing pulls the forward run back onto the path, so an initial
  *     error grows with the motion's own dynamics (the kick is not a stable system).
- * Measured (this data set): the lab's own 100 Hz torques 0.034 deg (meets 0.05 deg, case A);
+ * Measured (this data set): the lab's own 100 Hz torques 0.015 deg (meets 0.05 deg, case A);
  * 200 Hz 0.0011 deg, 500 Hz 3.4e-5 deg, 1 kHz 2.0e-5 deg: the engine round trip itself is exact
  * to the interpolation and integrator error. The measured errors are printed. */
 #define _POSIX_C_SOURCE 200809L
@@ -156,7 +156,7 @@ int main(void) {
   double eA = forward_error("100Hz", mo, n, t, tau, &tw);
   /* the issue's bound, 0.05 deg over the whole kick, met by the lab's own 100 Hz torques when
    * they are interpolated with the quintic spline the `_gcv` tag without a cut-off gives
-   * (spec §6.2: interpolating, no smoothing). Measured 0.034 deg (knee), 0.025 deg (hip) on the
+   * (spec §6.2: interpolating, no smoothing). Measured 0.015 deg (knee), 0.011 deg (hip) on the
    * nominal kick, which stays inside the joint ranges. History: with cubic `_spl` torques the
    * same data gave 0.059 deg (a cubic's O(h^4) interpolation error of the torque between frames,
    * integrated twice by the open-loop forward run), and an earlier nominal kick that ran into
