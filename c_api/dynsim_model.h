@@ -42,7 +42,9 @@ int dyn_model_find_muscle(const dyn_model *m, const char *name);
 /* Gencoord facts. Nullable out-pointers. */
 typedef struct dyn_q_info {
   int rotational;        /* 1: rad, 0: m */
-  double user_per_si;    /* file unit per SI unit (180/pi or 1, signed) */
+  double user_per_si;    /* file unit per SI unit: 180/pi (rotational) or 1; always positive,
+                            since the coordinate is the gencoord itself (a slope -1 identity
+                            DOF is handled inside the joint) */
   double range[2];       /* SI */
   double default_value;  /* SI */
   int locked, clamped;

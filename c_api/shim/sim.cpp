@@ -50,6 +50,7 @@ struct dyn_sim {
   double exc_t = NAN;
   std::vector<double> exc;
   bool callback_failed = false;
+  std::vector<int> active_points;  // per muscle, after the last step (DYN_WARN_PATH_SWITCH)
   ~dyn_sim() {
     if (cv && getenv("DYN_CV_STATS")) {
       long st[6];
@@ -600,6 +601,21 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
     return sim_fail(s, cb ? DYN_ERR_CALLBACK : DYN_ERR_STEP,
                     "integration from t = %.9g s failed: %s; state: %s (deg, deg/s)", t0, e.what(),
                     st);
+  }
+  // conditional path points that switched on or off during the step (spec §4.3: counted)
+  if (!s->zix.empty()) {
+    double q[64];
+    dyn::get_state_q(S, q);
+    dyn::PathEval pe;
+    s->active_points.resize(s->m->muscles.size(), -1);
+    for (size_t im = 0; im < s->m->muscles.size(); im++) {
+      dyn::eval_path(S, s->m->muscles[im], q, pe);
+      int n = (int)pe.index.size();
+      if (s->active_points[im] >= 0 && n != s->active_points[im]) {
+        s->warnings[DYN_WARN_PATH_SWITCH]++;
+      }
+      s->active_points[im] = n;
+    }
   }
   if (s->def.enforce_ranges) {
     dyn_status st = check_ranges(s);

@@ -255,6 +255,13 @@ int main(void) {
     }
     dyn_sim_destroy(s);
     printf("CVODE structured vs difference-quotient Jacobian: max difference %.3g deg\n", wj);
+    /* the nominal kick extends the knee from 70 to 22 deg in its first 0.3 s, through 44.12 deg,
+       where med_gas's conditional femur point (active for knee_flexion in [-5.73, 44.12],
+       kick.msl) switches on; switches are counted (spec §4.3) */
+    s = mk ? dyn_sim_create(mk, &d, &err) : NULL;
+    for (int k = 0; s && k < 30; k++) CHECK_STATUS(dyn_sim_step(s, 0.01), DYN_OK);
+    CHECK(s && dyn_sim_warning_count(s, DYN_WARN_PATH_SWITCH) >= 1);
+    dyn_sim_destroy(s);
     CHECK(s != NULL && wj <= 0.01);
     dyn_model_destroy(mk);
   }
