@@ -179,6 +179,10 @@ int dyn_function_begin_kind(const char *tok, dyn_function_kind *kind, const char
  * 2 points or x not strictly increasing -> DYN_ERR_VALUE naming the block line / the pair line;
  * missing end keyword -> DYN_ERR_PARSE. On failure f is freed. `what` names the block in
  * messages ("function f5", "tendon curve of muscle rect_fem"). */
+/* A whole `begin<kind> f<N> ... end<kind>` block after its begin token (any of the five kinds,
+ * spec §2.1): reads the name and the body into *f (kind and id set; zeroed on failure). */
+dyn_status dyn_lex_read_function_block(dyn_lexer *lx, const char *begin_tok, dyn_function *f,
+                                       dyn_error *err);
 dyn_status dyn_lex_read_function_body(dyn_lexer *lx, const char *end_kw, const char *what,
                                       int begin_line, dyn_function *f, dyn_error *err);
 

@@ -134,28 +134,10 @@ static dyn_status read_name_arg(reader *r, const char *kw, const char *what, cha
 
 /* ---- functions ----------------------------------------------------------------------- */
 static dyn_status read_function(reader *r, const char *begin_tok) {
-  dyn_function_kind kind;
-  const char *end_kw;
-  dyn_function_begin_kind(begin_tok, &kind, &end_kw);
-  char bkw[64];
-  snprintf(bkw, sizeof bkw, "%s", begin_tok);
-  int line = dyn_lex_line(&r->lx);
-  const char *t = dyn_lex_next(&r->lx);
-  int id;
-  char qb[72];
-  if (!t || !dyn_parse_function_name(t, &id)) {
-    return dyn_lex_error(&r->lx, r->err, DYN_ERR_PARSE,
-                         "expected a function name f<N> after '%s', found %s", bkw,
-                         quote(t, qb, sizeof qb));
-  }
-  char what[64];
-  snprintf(what, sizeof what, "function f%d", id);
   dyn_function f;
-  memset(&f, 0, sizeof f);
-  f.id = id;
-  f.kind = kind;
-  dyn_status rc = dyn_lex_read_function_body(&r->lx, end_kw, what, line, &f, r->err);
+  dyn_status rc = dyn_lex_read_function_block(&r->lx, begin_tok, &f, r->err);
   if (rc != DYN_OK) return rc;
+  const int id = f.id;
   dyn_jnt_file *j = r->j;
   int old = dyn_jnt_find_function(j, id);
   if (old >= 0) {

@@ -563,3 +563,25 @@ dyn_status dyn_lex_skip_block(dyn_lexer *lx, const char *begin_tok, dyn_error *e
   return dyn_error_set(err, DYN_ERR_PARSE, dyn_lex_file(lx), line,
                        "expected '%s' to close '%s', found end of file", end, begin);
 }
+
+dyn_status dyn_lex_read_function_block(dyn_lexer *lx, const char *begin_tok, dyn_function *f,
+                                       dyn_error *err) {
+  dyn_function_kind kind;
+  const char *end_kw;
+  dyn_function_begin_kind(begin_tok, &kind, &end_kw);
+  char bkw[64], qb[72];
+  snprintf(bkw, sizeof bkw, "%s", begin_tok);
+  int line = dyn_lex_line(lx);
+  const char *t = dyn_lex_next(lx);
+  int id;
+  memset(f, 0, sizeof *f);
+  if (!t || !dyn_parse_function_name(t, &id)) {
+    return dyn_lex_error(lx, err, DYN_ERR_PARSE, "expected a function name f<N> after '%s', found %s",
+                         bkw, dyn_lex_quote(t, qb, sizeof qb));
+  }
+  char what[64];
+  snprintf(what, sizeof what, "function f%d", id);
+  f->id = id;
+  f->kind = kind;
+  return dyn_lex_read_function_body(lx, end_kw, what, line, f, err);
+}

@@ -130,27 +130,10 @@ static int find_dynamic(const dyn_msl_file *m, const char *name) {
 
 /* ---- top-level function blocks ------------------------------------------------------- */
 static dyn_status read_function(reader *r, const char *begin_tok) {
-  dyn_function_kind kind;
-  const char *end_kw;
-  dyn_function_begin_kind(begin_tok, &kind, &end_kw);
-  char bkw[64], qb[72];
-  snprintf(bkw, sizeof bkw, "%s", begin_tok);
-  int line = dyn_lex_line(&r->lx);
-  const char *t = dyn_lex_next(&r->lx);
-  int id;
-  if (!t || !dyn_parse_function_name(t, &id)) {
-    return dyn_lex_error(&r->lx, r->err, DYN_ERR_PARSE,
-                         "expected a function name f<N> after '%s', found %s", bkw,
-                         quote(t, qb, sizeof qb));
-  }
-  char what[64];
-  snprintf(what, sizeof what, "function f%d", id);
   dyn_function f;
-  memset(&f, 0, sizeof f);
-  f.id = id;
-  f.kind = kind;
-  dyn_status rc = dyn_lex_read_function_body(&r->lx, end_kw, what, line, &f, r->err);
+  dyn_status rc = dyn_lex_read_function_block(&r->lx, begin_tok, &f, r->err);
   if (rc != DYN_OK) return rc;
+  const int id = f.id;
   int old = find_function(r->m, id);
   if (old >= 0) {
     dyn_function_free(&r->m->functions[old]);
