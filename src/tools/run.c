@@ -243,6 +243,11 @@ dyn_status dyn_kin_load(dyn_kin *k, const char *path, const dyn_model *m, double
     dyn_ktx_element el = dyn_ktx_classify(names[e], qn, nq, sn, nseg);
     if (el.quantity == DYN_KTX_TIME) tcol = offset ? offset[e] : e;
   }
+  /* a .mot without a time column spreads its rows over its `range` line (spec §5.3) */
+  if (tcol < 0 && is_mot && mot.has_range && mot.range[1] > mot.range[0]) {
+    start = mot.range[0];
+    end = mot.range[1];
+  }
   for (int r = 0; r < nrow; r++) {
     x[r] = tcol >= 0 ? data[(size_t)r * rowlen + tcol]
                      : (end > start ? start + (end - start) * r / (nrow - 1) : (double)r);
