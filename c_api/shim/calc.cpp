@@ -134,7 +134,8 @@ dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse
     return dyn::fail(err, DYN_ERR_BAD_ARG, "reaction_joint %d out of range", d.reaction_joint);
   }
   DYN_SHIM_TRY
-  auto S = dyn::build_system(m, d.include_gravity != 0);
+  // restraints are applied below as mobility forces (include_restraints), never twice
+  auto S = dyn::build_system(m, d.include_gravity != 0, false);
   // the reaction needs the torques applied as mobility forces (simbody-notes.md)
   std::unique_ptr<Force::DiscreteForces> discrete;  // handle; the subsystem owns the element
   if (want_reaction) discrete = std::make_unique<Force::DiscreteForces>(S->forces, S->matter);

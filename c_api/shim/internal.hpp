@@ -168,9 +168,11 @@ struct System {
   explicit System(const dyn_model *model);
 };
 
-// Build the system: bodies, mobilizers, gravity, restraints. Muscles are added by the caller
+// Build the system: bodies, mobilizers, gravity, restraints (a force element; inverse
+// dynamics passes with_restraints = false and applies them itself as mobility forces). Muscles are added by the caller
 // (sims) when needed. Throws std::exception on failure.
-std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity);
+std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity,
+                                     bool with_restraints = true);
 void finish_system(System &S);  // realizeTopology + default state
 
 // set all model coordinates (and speeds) into S.state; realize as needed afterwards.

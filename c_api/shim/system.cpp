@@ -175,7 +175,7 @@ Mat33 rotation_inertia_about_origin(const ModelSegment &g) {
 
 System::System(const dyn_model *model) : matter(sys), forces(sys), m(model) {}
 
-std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity) {
+std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity, bool with_restraints) {
   auto S = std::make_unique<System>(m);
   S->mobod.assign(m->segs.size(), MobilizedBodyIndex());
   S->joint_mobod.assign(m->joints.size(), MobilizedBodyIndex());
@@ -212,7 +212,7 @@ std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity) {
   for (const ModelQ &q : m->qs) {
     any_restraint = any_restraint || q.restraint || q.min_restraint || q.max_restraint;
   }
-  if (any_restraint) Force::Custom(S->forces, new RestraintForce(S.get()));
+  if (any_restraint && with_restraints) Force::Custom(S->forces, new RestraintForce(S.get()));
   return S;
 }
 

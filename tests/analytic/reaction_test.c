@@ -93,6 +93,17 @@ int main(void) {
   CHECK_NEAR(r.contact_force_N[2], 0, 1e-9 * W, 0);
   CHECK_NEAR(r.gravity_part_N[1], W, 0, 1e-9);
 
+  /* 1a'. the same at a pose where the knee restraint acts (knee 5 deg past its 0 deg stop, hip
+     17 deg): the joints' torques change, the hip still carries exactly the leg's weight */
+  {
+    double qr[2], zr[2] = {0, 0}, taur[2];
+    qr[dyn_model_find_q(m, "hip_flexion")] = 17 / 57.29577951308232;
+    qr[dyn_model_find_q(m, "knee_flexion")] = -5 / 57.29577951308232;
+    CHECK_STATUS(dyn_model_calc_inverse_dynamics(m, &def, 1, qr, zr, zr, nq, taur, &err), DYN_OK);
+    CHECK_NEAR(r.contact_force_N[1], W, 0, 1e-9);
+    CHECK_NEAR(r.contact_force_N[0], 0, 1e-9 * W, 0);
+  }
+
   /* 1b. static, through a sim holding the leg with those torques (muscles off) */
   hold h = {{tau[0], tau[1]}};
   dyn_sim_def sd = dyn_sim_def_default();
