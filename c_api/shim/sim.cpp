@@ -565,6 +565,7 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
   const double t0 = S.state.getTime(), tout = t0 + dt_s;
   State saved = S.state;
   s->callback_failed = false;
+  s->exc_t = NAN;  // the caller may have changed what the excitation callback returns
   char buf[1024];
   try {
     if (s->cv) {
