@@ -20,6 +20,11 @@ typedef struct dyn_run_def {
   int lowpass;                /* inverse: 0 = spec §8 GCV spline (default); 1 = zero-lag
                                  3rd-order Butterworth at the cut-off, then an interpolating
                                  spline (OpenSim's inverse-dynamics filter) */
+  const char *torque_file;    /* Nullable: a .mot/.ktx whose `<q>_torque` columns (e.g. the
+                                 inverse run's output) drive a forward run from the file's first
+                                 q and q_vel, over its time span: the lab's round-trip check.
+                                 Untagged torque columns are quintic-interpolated. */
+  int no_muscles;             /* 1 = ignore the muscle file (torque-driven runs) */
   int muscle_law;             /* -1 = the muscle file's (SIMM model 4/8); else a dyn_muscle_law
                                  for every muscle (e.g. DYN_MUSCLE_THELEN2003) */
   dyn_excitation_fn excitation; /* Nullable: excitations from code (forward runs) */

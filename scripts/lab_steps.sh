@@ -21,6 +21,13 @@ echo "model summary in $out/model.txt, moment arms at hip 0 / knee 60 deg in $ou
 step "2. inverse dynamics of the measured kick (inverse.ktx, GCV spline at 10 Hz)"
 "$dynsim" run data/params_inverse.txt --out-dir "$out"
 
+step "2b. the lab's good check: the inverse-dynamics torques drive a forward run (no muscles)"
+mkdir -p "$out/torque_check"
+"$dynsim" run data/params_forward.txt --muscles none --apply-torques "$out/inverse.mot" \
+  --out-dir "$out/torque_check"
+echo "forward run vs smoothed kinematics (deg):"
+python3 scripts/mot_diff.py "$out/inverse.mot" "$out/torque_check/forward.mot" hip_flexion,knee_flexion
+
 step "3. sensitivity of the joint moments to the kinematics"
 "$dynsim" sensitivity data/params_inverse.txt --csv "$out/sensitivity.csv" | tee "$out/sensitivity.txt"
 

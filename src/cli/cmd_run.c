@@ -12,7 +12,7 @@ static void help(FILE *out) {
           "usage: dynsim run PARAMS [--model FILE.jnt] [--muscles FILE.msl]\n"
           "                  [--integrator cvode|rk_merson|cpodes] [--tolerance X]\n"
           "                  [--lowpass gcv|butterworth] [--muscle-law simm4|thelen2003]\n"
-          "                  [--out-dir DIR] [--quiet]\n\n"
+          "                  [--apply-torques FILE.mot] [--out-dir DIR] [--quiet]\n\n"
           "Runs the simulation a Dynamics Pipeline params file describes (spec §7):\n"
           "  inverse dynamics when the kinetics_file prescribes every gencoord (e.g. the lab's\n"
           "  inverse.ktx with _gcv_10 columns: GCV smoothing spline, 10 Hz cut-off), writing\n"
@@ -30,7 +30,7 @@ static void help(FILE *out) {
           "relative to the params file (or --out-dir); they are written atomically and never\n"
           "replace an input file.\n\n"
           "  --model FILE.jnt     joint file (overrides the params' joint_file, spec §7.5)\n"
-          "  --muscles FILE.msl   muscle file (overrides muscle_file)\n"
+          "  --muscles FILE.msl   muscle file (overrides muscle_file); 'none' = no muscles\n"
           "  --integrator NAME    forward integrator (default: params 'integrator', else cvode)\n"
           "  --tolerance X        integrator relative accuracy (default: params, else 1e-6)\n"
           "  --lowpass KIND       _gcv_N columns: gcv (default, spec §8) or butterworth (zero-lag\n"
@@ -38,6 +38,10 @@ static void help(FILE *out) {
           "  --muscle-law LAW     contraction dynamics of every muscle: simm4 (default: SIMM\n"
           "                       muscle model 4/8 with the file's curves) or thelen2003\n"
           "                       (Thelen 2003 with its published parameters)\n"
+          "  --apply-torques F    the lab's check: a forward run driven by the <q>_torque columns\n"
+          "                       of F (e.g. an inverse run's inverse.mot; untagged columns are\n"
+          "                       quintic-interpolated), from F's first q and q_vel, over F's\n"
+          "                       time span; use with --muscles none for torques alone\n"
           "  --out-dir DIR        write the outputs into DIR instead\n"
           "  --quiet              no summary line on stdout\n");
 }
@@ -56,7 +60,11 @@ int cmd_run(int argc, char **argv) {
       def.model_jnt = v;
       i++;
     } else if (!strcmp(a, "--muscles") && v) {
-      def.muscle_file = v;
+      if (!strcmp(v, "none")) def.no_muscles = 1;
+      else def.muscle_file = v;
+      i++;
+    } else if (!strcmp(a, "--apply-torques") && v) {
+      def.torque_file = v;
       i++;
     } else if (!strcmp(a, "--out-dir") && v) {
       def.output_dir = v;

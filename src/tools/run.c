@@ -179,6 +179,11 @@ static dyn_status make_function(dyn_function *f, const double *x, const double *
 
 dyn_status dyn_kin_load(dyn_kin *k, const char *path, const dyn_model *m, double start,
                         double end, int lowpass, dyn_error *err) {
+  return dyn_kin_load_ex(k, path, m, start, end, lowpass, 0, err);
+}
+
+dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, double start,
+                           double end, int lowpass, int torques_only, dyn_error *err) {
   memset(k, 0, sizeof *k);
   const int nq = dyn_model_nq(m), nseg = dyn_model_nsegment(m);
   const char *qn[64], *sn[256];
@@ -262,6 +267,12 @@ dyn_status dyn_kin_load(dyn_kin *k, const char *path, const dyn_model *m, double
   k->nframe = nrow;
   for (int e = 0; e < nel; e++) {
     dyn_ktx_element el = dyn_ktx_classify(names[e], qn, nq, sn, nseg);
+    if (torques_only && el.quantity == DYN_KTX_Q_TORQUE && el.tag == DYN_TAG_STEP) {
+      /* an inverse-dynamics output (`<q>_torque`, no tag) applied as torques: interpolate
+         with the quintic spline (`_gcv` without cut-off), not as steps */
+      el.tag = DYN_TAG_GCV;
+      el.cutoff_hz = -1;
+    }
     dyn_function *dst = NULL;
     switch (el.quantity) {
       case DYN_KTX_POS: dst = &k->pos[el.index]; break;
@@ -389,6 +400,7 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
   ctx.params_path = params_path;
   const char *jnt = d.model_jnt ? d.model_jnt : p.joint_file;
   const char *msl = d.muscle_file ? d.muscle_file : p.muscle_file;
+  if (d.no_muscles) msl = NULL;
   if (!jnt) {
     st = dyn_error_set(err, DYN_ERR_MISSING, params_path, 0,
                        "the params file names no joint_file (spec §7.5) and no model was given "
@@ -411,7 +423,31 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
       goto done;
     }
   }
-  if (p.kinetics_file) {
+  if (d.torque_file) {
+    /* the lab's check: joint torques (e.g. of an inverse run) drive a forward run from the
+       file's own first state; positions in the file only give that state */
+    st = dyn_kin_load_ex(&ctx.kin, d.torque_file, ctx.m, p.start_time_s, p.end_time_s, 0, 1, err);
+    if (st) goto done;
+    if (ctx.kin.ntorque == 0) {
+      st = dyn_error_set(err, DYN_ERR_DATA, d.torque_file, 0,
+                         "no <gencoord>_torque columns to apply");
+      goto done;
+    }
+    const int nqk = dyn_model_nq(ctx.m);
+    for (int i = 0; i < nqk; i++) {
+      double q, u, a;
+      if (!ctx.kin.pos[i].x) continue;
+      dyn_kin_eval(&ctx.kin, ctx.m, i, ctx.kin.t0, &q, &u, &a);
+      ctx.q0_torque[i] = q;
+      ctx.u0_torque[i] = u;
+      ctx.has_state0[i] = 1;
+      dyn_function_free(&ctx.kin.pos[i]);
+      dyn_function_free(&ctx.kin.vel[i]);
+      dyn_function_free(&ctx.kin.acc[i]);
+    }
+    ctx.kin.npos = 0;
+    ctx.torque_span = 1;
+  } else if (p.kinetics_file) {
     st = dyn_kin_load(&ctx.kin, p.kinetics_file, ctx.m, p.start_time_s, p.end_time_s, d.lowpass,
                       err);
     if (st) goto done;
@@ -426,10 +462,10 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
     goto done;
   }
   {
-    const char *inputs[] = {params_path, jnt, msl, p.kinetics_file};
+    const char *inputs[] = {params_path, jnt, msl, p.kinetics_file, d.torque_file};
     const char *outs[] = {p.output_motion_file, p.output_kinetics_file};
     for (int i = 0; i < 2; i++) {
-      if (outs[i] && (st = dyn_check_not_input(outs[i], inputs, 4, err)) != DYN_OK) goto done;
+      if (outs[i] && (st = dyn_check_not_input(outs[i], inputs, 5, err)) != DYN_OK) goto done;
     }
   }
   double t0 = dyn_now_s();

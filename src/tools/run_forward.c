@@ -102,6 +102,12 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   int has_a0 = 0, has_lm0 = 0;
   st = apply_inits(c, q, u, a0, &has_a0, lm0, &has_lm0, err);
   if (st) goto done;
+  for (int i = 0; c->torque_span && i < nq; i++) {
+    if (c->has_state0[i]) {
+      q[i] = c->q0_torque[i];
+      u[i] = c->u0_torque[i];
+    }
+  }
 
   dyn_sim_def sd = dyn_sim_def_default();
   int integ = c->def->integrator >= 0 ? c->def->integrator
@@ -113,7 +119,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   sd.q0 = q;
   sd.u0 = u;
   sd.a0 = has_a0 ? a0 : NULL;
-  sd.t0_s = p->start_time_s;
+  sd.t0_s = c->torque_span ? c->kin.t0 : p->start_time_s;
   sd.muscles = nm > 0;
   dyn_muscle_law *laws = NULL;
   if (c->def->muscle_law >= 0 && nm > 0) {
@@ -175,7 +181,9 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
     goto done;
   }
-  const double start = p->start_time_s, end = p->end_time_s, step = p->step_size_s;
+  const double start = c->torque_span ? c->kin.t0 : p->start_time_s;
+  const double end = c->torque_span ? c->kin.t1 : p->end_time_s;
+  const double step = p->step_size_s;
   const int n = dyn_run_row_count(start, end, step);
   for (int row = 0; row < n; row++) {
     double tr = dyn_run_row_time(start, end, step, row, n);

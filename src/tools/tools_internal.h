@@ -24,6 +24,10 @@ typedef struct dyn_kin {
 } dyn_kin;
 dyn_status dyn_kin_load(dyn_kin *k, const char *path, const dyn_model *m, double start,
                         double end, int lowpass, dyn_error *err);
+/* torques_only: `<q>_torque` columns without a tag are interpolated by the quintic spline
+ * (an inverse-dynamics output applied as torques) instead of as steps */
+dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, double start,
+                           double end, int lowpass, int torques_only, dyn_error *err);
 void dyn_kin_eval(const dyn_kin *k, const dyn_model *m, int i, double t, double *q, double *u,
                   double *udot);
 int dyn_kin_prescribes(const dyn_kin *k, int i);
@@ -35,6 +39,10 @@ typedef struct dyn_run_ctx {
   const char *params_path;
   dyn_model *m;
   dyn_kin kin;
+  /* dyn_run_def.torque_file: initial state from its first row, span from its time axis */
+  int torque_span;
+  int has_state0[64];
+  double q0_torque[64], u0_torque[64];
 } dyn_run_ctx;
 
 dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err);
