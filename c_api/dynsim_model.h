@@ -115,6 +115,18 @@ dyn_status dyn_model_calc_muscle_path(const dyn_model *m, const double *q, int n
                                       double *pts, int max_points, int *npoint, dyn_error *err);
 
 /* ---------------------------------------------------------------------------------------- */
+/* external loads (spec §6.2: `<segment>_force` and `<segment>_torque` kinetics elements)     */
+
+/* A load on a segment: a force applied at a point plus a free torque, all in the SEGMENT's own
+ * frame, the point measured from the segment origin (not the mass centre). */
+typedef struct dyn_segment_load {
+  int segment;          /* segment index; the ground segment takes no load */
+  double point_m[3];    /* application point, m, segment frame */
+  double force_N[3];    /* force, N, segment frame */
+  double torque_Nm[3];  /* free torque, N m, segment frame */
+} dyn_segment_load;
+
+/* ---------------------------------------------------------------------------------------- */
 /* inverse dynamics on arrays (no files)                                                     */
 
 typedef struct dyn_inverse_def {
@@ -122,6 +134,8 @@ typedef struct dyn_inverse_def {
   int include_restraints;    /* gencoord restraint torques, default 1 */
   const double *muscle_force_N; /* Nullable (nframe x nmuscle): muscle tensions applied as
                                    point forces along their paths; NULL = muscles off */
+  const struct dyn_segment_load *loads; /* Nullable (nframe x nload): external loads applied */
+  int nload;                    /* loads per frame */
   int reaction_joint;           /* joint whose reaction load to compute, -1 = none (default) */
   struct dyn_reaction *reactions; /* Nullable (nframe): reaction of reaction_joint per frame,
                                    with the torques tau applied as mobility forces */
@@ -159,6 +173,8 @@ typedef struct dyn_sim dyn_sim;
 
 /* Excitation callback (A10): fill e (nmuscle, 0..1) at time t_s; return 0 on success. */
 typedef int (*dyn_excitation_fn)(double t_s, int nmuscle, double *e, void *user_data);
+/* External load callback: fill loads (nload, segment index included) at t_s; return 0. */
+typedef int (*dyn_load_fn)(double t_s, int nload, struct dyn_segment_load *loads, void *user_data);
 /* Applied generalized force callback: tau (nq, N m or N) at t_s, q, u; return 0 on success. */
 typedef int (*dyn_torque_fn)(double t_s, int nq, const double *q, const double *u, double *tau,
                              void *user_data);
@@ -180,6 +196,8 @@ typedef struct dyn_sim_def {
   int muscles;                   /* 1 = muscles active (default), 0 = ignore them */
   dyn_excitation_fn excitation;  /* Nullable: NULL = the muscle file's excitations */
   dyn_torque_fn torque;          /* Nullable: extra applied generalized forces */
+  dyn_load_fn load;              /* Nullable: external segment loads ... */
+  int nload;                     /* ... this many of them */
   void *user_data;               /* passed to both callbacks */
   const double *q0, *u0;         /* Nullable (nq): initial state, SI; NULL = defaults / 0 */
   const double *a0;              /* Nullable (nmuscle): initial activations; NULL = 0 or the
@@ -252,8 +270,9 @@ typedef struct dyn_reaction {
   double resultant_force_N[3];
   double gravity_part_N[3];      /* -(sum of distal weights): the weight the joint carries */
   double inertial_part_N[3];     /* sum of m a_com over the distal bodies (the motion part);
-                                    contact = inertial + gravity + sum of muscle parts, by
-                                    Newton's law (tests/analytic/reaction_test.c checks it) */
+                                    contact = inertial + gravity + external + sum of muscle
+                                    parts, by Newton's law (tests/analytic/reaction_test.c) */
+  double external_part_N[3];     /* -(sum of external loads on the distal segments) */
 } dyn_reaction;
 /* 1 if muscle im has path points on both sides of joint ij (it can load the joint), else 0. */
 int dyn_model_muscle_crosses(const dyn_model *m, int im, int ij);

@@ -109,6 +109,8 @@ dyn_inverse_def dyn_inverse_def_default(void) {
   d.muscle_force_N = nullptr;
   d.reaction_joint = -1;
   d.reactions = nullptr;
+  d.loads = nullptr;
+  d.nload = 0;
   d.internal_magic = 0x1d5e;
   return d;
 }
@@ -122,7 +124,7 @@ dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse
     return dyn::fail(err, DYN_ERR_BAD_ARG, "dyn_inverse_def not initialised with "
                                            "dyn_inverse_def_default()");
   }
-  if (!m || nframe < 0 || !q || !u || !udot || !tau) {
+  if (!m || nframe < 0 || !q || !u || !udot || !tau || d.nload < 0 || (d.nload > 0 && !d.loads)) {
     return dyn::fail(err, DYN_ERR_BAD_ARG, "NULL argument or negative frame count");
   }
   if (nq != (int)m->qs.size()) {
@@ -172,6 +174,11 @@ dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse
         dyn::apply_path_force(*S, m->muscles[im], qf, pe, nullptr, F, bodies, mob);
       }
     }
+    Vector_<SpatialVec> ext(S->matter.getNumBodies(), SpatialVec(Vec3(0), Vec3(0)));
+    for (int l = 0; d.loads && l < d.nload; l++) {
+      dyn::apply_segment_load(*S, qf, d.loads[(size_t)f * d.nload + l], ext);
+    }
+    bodies += ext;
     ud = 0;
     for (int i = 0; i < nq; i++) ud[S->q_uindex[i]] = af[i];
     S->matter.calcResidualForceIgnoringConstraints(S->state, mob, bodies, ud, res);
@@ -181,10 +188,10 @@ dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse
       // muscle corrections); body forces (gravity, muscles) stay applied by their elements
       Vector all = res + mob;
       discrete->setAllMobilityForces(S->state, all);
-      if (d.muscle_force_N) {
-        Vector_<SpatialVec> mus(S->matter.getNumBodies(), SpatialVec(Vec3(0), Vec3(0)));
+      {
+        Vector_<SpatialVec> mus = ext;  // external loads + muscle point forces
         Vector dummy(nu, 0.0);
-        for (int im = 0; im < nmus; im++) {
+        for (int im = 0; d.muscle_force_N && im < nmus; im++) {
           double F = d.muscle_force_N[(size_t)f * nmus + im];
           if (F == 0) continue;
           dyn::eval_path(*S, m->muscles[im], qf, pe);
@@ -195,7 +202,8 @@ dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse
       S->sys.realize(S->state, Stage::Acceleration);
       dyn::joint_reaction(*S, d.reaction_joint, qf,
                           d.muscle_force_N ? d.muscle_force_N + (size_t)f * nmus : nullptr,
-                          &d.reactions[f], nullptr);
+                          &d.reactions[f], nullptr, d.loads ? d.loads + (size_t)f * d.nload : nullptr,
+                          d.nload);
     }
   }
   return DYN_OK;

@@ -215,8 +215,13 @@ void apply_path_force(const System &S, const ModelMuscle &mm, const double *q, c
 // joint reaction of model joint ij at the Acceleration-realized state (reaction.cpp);
 // tension (nmuscle, N) Nullable = no muscle forces; muscle_part Nullable (nmuscle x 3)
 void joint_reaction(const System &S, int ij, const double *q, const double *tension,
-                    dyn_reaction *out, double *muscle_part);
+                    dyn_reaction *out, double *muscle_part, const dyn_segment_load *loads = nullptr,
+                    int nload = 0);
 std::vector<char> distal_segments(const dyn_model *m, int ij);
+
+// add an external segment load (segment frame) to the host body's spatial force; needs Position
+void apply_segment_load(const System &S, const double *q, const dyn_segment_load &L,
+                        SimTK::Vector_<SimTK::SpatialVec> &bodyForces);
 
 // restraint generalized forces (nq) at q, u
 void restraint_forces(const dyn_model *m, const double *q, double *tau);

@@ -27,7 +27,8 @@ std::vector<char> distal_segments(const dyn_model *m, int ij) {
 }
 
 void joint_reaction(const System &S, int ij, const double *q, const double *tension,
-                    dyn_reaction *out, double *muscle_part) {
+                    dyn_reaction *out, double *muscle_part, const dyn_segment_load *loads,
+                    int nload) {
   const dyn_model *m = S.m;
   const State &st = S.cur();
   const ModelJoint &J = m->joints[ij];
@@ -69,7 +70,15 @@ void joint_reaction(const System &S, int ij, const double *q, const double *tens
       for (int i = 0; i < 3; i++) muscle_part[3 * im + i] = p[i];
     }
   }
+  // external loads on distal segments
+  Vec3 Fext(0);
+  for (int l = 0; loads && l < nload; l++) {
+    const dyn_segment_load &L = loads[l];
+    if (L.segment < 0 || L.segment >= (int)m->segs.size() || !in[L.segment]) continue;
+    Fext += segment_pose(S, L.segment, q).R() * Vec3(L.force_N[0], L.force_N[1], L.force_N[2]);
+  }
   Vec3 c = ~R_GP * F_G, mo = ~R_GP * M_G, res = ~R_GP * (F_G + Msum);
+  Vec3 ep = ~R_GP * (-Fext);
   Vec3 gp = ~R_GP * (-G), ip = ~R_GP * I;
   for (int i = 0; i < 3; i++) {
     out->contact_force_N[i] = c[i];
@@ -77,6 +86,7 @@ void joint_reaction(const System &S, int ij, const double *q, const double *tens
     out->resultant_force_N[i] = res[i];
     out->gravity_part_N[i] = gp[i];
     out->inertial_part_N[i] = ip[i];
+    out->external_part_N[i] = ep[i];
   }
 }
 

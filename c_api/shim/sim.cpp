@@ -213,6 +213,38 @@ class TorqueForce : public Force::Custom::Implementation {
   dyn_sim *s_;
 };
 
+class LoadForce : public Force::Custom::Implementation {
+ public:
+  explicit LoadForce(dyn_sim *s) : s_(s), loads_(s->def.nload) {}
+  void calcForce(const State &st, Vector_<SpatialVec> &bodyForces, Vector_<Vec3> &,
+                 Vector &) const override {
+    dyn::System &S = *s_->S;
+    const int nq = (int)s_->m->qs.size();
+    double q[64];
+    for (int i = 0; i < nq; i++) q[i] = st.getQ()[S.q_uindex[i]];
+    for (auto &L : loads_) memset(&L, 0, sizeof L);
+    if (s_->def.load(st.getTime(), (int)loads_.size(), loads_.data(), s_->def.user_data) != 0) {
+      s_->callback_failed = true;
+      throw CallbackFailure();
+    }
+    auto apply = [&](const dyn::System &Sv) {
+      for (const auto &L : loads_) dyn::apply_segment_load(Sv, q, L, bodyForces);
+    };
+    if (&st == &S.state) {
+      apply(S);
+    } else {
+      S.view = &st;
+      apply(S);
+      S.view = nullptr;
+    }
+  }
+  Real calcPotentialEnergy(const State &) const override { return 0; }
+
+ private:
+  dyn_sim *s_;
+  mutable std::vector<dyn_segment_load> loads_;
+};
+
 dyn_muscle_params muscle_params(const dyn::ModelMuscle &M, dyn_muscle_law law) {
   dyn_muscle_params p = dyn_muscle_params_default(law);
   p.F0_N = M.info.max_force_N;
@@ -506,6 +538,7 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
       }
     }
     if (d.torque) Force::Custom(s->S->forces, new TorqueForce(s));
+    if (d.load && d.nload > 0) Force::Custom(s->S->forces, new LoadForce(s));
     dyn::finish_system(*s->S);
     State &st = s->S->state;
     st.setTime(d.t0_s);
@@ -734,7 +767,13 @@ dyn_status dyn_sim_calc_reaction(dyn_sim *s, int ij, dyn_reaction *out, double *
   for (size_t im = 0; im < s->cacheix.size(); im++) {
     F[im] = Value<MuscleCache>::downcast(S.forces.getCacheEntry(S.state, s->cacheix[im])).get().F;
   }
-  dyn::joint_reaction(S, ij, q, F.empty() ? nullptr : F.data(), out, muscle_part);
+  std::vector<dyn_segment_load> loads(s->def.load ? s->def.nload : 0);
+  if (!loads.empty() &&
+      s->def.load(S.state.getTime(), (int)loads.size(), loads.data(), s->def.user_data) != 0) {
+    return sim_fail(s, DYN_ERR_CALLBACK, "the load callback returned non-zero");
+  }
+  dyn::joint_reaction(S, ij, q, F.empty() ? nullptr : F.data(), out, muscle_part,
+                      loads.empty() ? nullptr : loads.data(), (int)loads.size());
   return DYN_OK;
   DYN_SHIM_CATCH(&s->err)
 }

@@ -441,6 +441,20 @@ void apply_path_force(const System &S, const ModelMuscle &mm, const double *q, c
   (void)r;
 }
 
+void apply_segment_load(const System &S, const double *q, const dyn_segment_load &L,
+                        Vector_<SpatialVec> &bodyForces) {
+  if (L.segment < 0 || L.segment >= (int)S.m->segs.size()) return;
+  const int host = S.m->segs[L.segment].host;
+  const MobilizedBodyIndex b = S.mobod[host];
+  if (b == GroundIndex) return;
+  const KinCache &K = S.kin(q);
+  const Transform &X = K.X_G[L.segment];
+  const Vec3 pG = X * Vec3(L.point_m[0], L.point_m[1], L.point_m[2]);
+  const Vec3 F = X.R() * Vec3(L.force_N[0], L.force_N[1], L.force_N[2]);
+  const Vec3 T = X.R() * Vec3(L.torque_Nm[0], L.torque_Nm[1], L.torque_Nm[2]);
+  bodyForces[b] += SpatialVec((pG - K.X_GH[L.segment].p()) % F + T, F);
+}
+
 void restraint_forces(const dyn_model *m, const double *q, double *tau) {
   for (size_t i = 0; i < m->qs.size(); i++) {
     const ModelQ &c = m->qs[i];

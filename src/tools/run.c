@@ -104,6 +104,12 @@ void dyn_table_free(dyn_table *t) {
 /* kinetics input -> per-coordinate functions                                                  */
 
 void dyn_kin_free(dyn_kin *k) {
+  for (int l = 0; l < k->nload; l++) {
+    for (int c = 0; c < 6; c++) dyn_function_free(&k->ext[l].comp[c]);
+  }
+  free(k->ext);
+  k->ext = NULL;
+  k->nload = 0;
   if (!k->pos) return;
   for (int i = 0; i < k->nq; i++) {
     dyn_function_free(&k->pos[i]);
@@ -280,11 +286,35 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
       case DYN_KTX_ACC: dst = &k->acc[el.index]; break;
       case DYN_KTX_Q_TORQUE: dst = &k->torque[el.index]; break;
       case DYN_KTX_SEG_FORCE:
-      case DYN_KTX_SEG_TORQUE:
-        st = dyn_error_set(err, DYN_ERR_UNSUPPORTED, path, 0,
-                           "element \"%s\": external segment forces and torques are not "
-                           "supported yet", names[e]);
-        goto done;
+      case DYN_KTX_SEG_TORQUE: {
+        /* spec §6.2: <seg>_force = point (3) then force (3), <seg>_torque = torque (3), in the
+           segment frame (point from the segment origin), SI; each number a function of time */
+        if (torques_only) continue;
+        const int w = el.quantity == DYN_KTX_SEG_FORCE ? 6 : 3;
+        dyn_kin_load_t *nl = realloc(k->ext, sizeof *nl * (size_t)(k->nload + 1));
+        if (!nl) {
+          st = dyn_error_set(err, DYN_ERR_NOMEM, path, 0, "out of memory");
+          goto done;
+        }
+        k->ext = nl;
+        dyn_kin_load_t *L = &k->ext[k->nload++];
+        memset(L, 0, sizeof *L);
+        L->segment = el.index;
+        L->is_torque = w == 3;
+        for (int c = 0; c < w; c++) {
+          for (int r = 0; r < nrow; r++) {
+            y[r] = data[(size_t)r * rowlen + (offset ? offset[e] : e) + c];
+            if (!isfinite(y[r])) {
+              st = dyn_error_set(err, DYN_ERR_DATA, path, first_line + r,
+                                 "element \"%s\": value %d is not finite", names[e], c + 1);
+              goto done;
+            }
+          }
+          st = make_function(&L->comp[c], x, y, nrow, el, lowpass, path, names[e], err);
+          if (st) goto done;
+        }
+        continue;
+      }
       default: k->nother++; continue;
     }
     if (dst->x) {
@@ -339,6 +369,23 @@ void dyn_kin_eval(const dyn_kin *k, const dyn_model *m, int i, double t, double 
   *q = v / qi.user_per_si;
   *u = d1 / qi.user_per_si;
   *udot = d2 / qi.user_per_si;
+}
+
+void dyn_kin_eval_loads(const dyn_kin *k, double t, dyn_segment_load *out) {
+  for (int l = 0; l < k->nload; l++) {
+    const dyn_kin_load_t *L = &k->ext[l];
+    dyn_segment_load *o = &out[l];
+    memset(o, 0, sizeof *o);
+    o->segment = L->segment;
+    for (int c = 0; c < 3; c++) {
+      if (L->is_torque) {
+        o->torque_Nm[c] = dyn_function_eval(&L->comp[c], t, NULL, NULL);
+      } else {
+        o->point_m[c] = dyn_function_eval(&L->comp[c], t, NULL, NULL);
+        o->force_N[c] = dyn_function_eval(&L->comp[3 + c], t, NULL, NULL);
+      }
+    }
+  }
 }
 
 int dyn_kin_prescribes(const dyn_kin *k, int i) {

@@ -20,6 +20,13 @@ static int kin_torque(double t, int nq, const double *q, const double *u, double
   return 0;
 }
 
+static int kin_loads(double t, int nload, dyn_segment_load *loads, void *ud) {
+  const dyn_kin *k = ((torque_src *)ud)->kin;
+  (void)nload;
+  dyn_kin_eval_loads(k, t, loads);
+  return 0;
+}
+
 typedef struct both_src {
   torque_src ts;
   dyn_excitation_fn exc;
@@ -133,6 +140,10 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   }
   both_src src = {{&c->kin}, c->def->excitation, c->def->user_data};
   if (c->kin.ntorque > 0) sd.torque = kin_torque;
+  if (c->kin.nload > 0) {
+    sd.load = kin_loads;
+    sd.nload = c->kin.nload;
+  }
   if (c->def->excitation) sd.excitation = user_exc;
   sd.user_data = &src;
   s = dyn_sim_create(m, &sd, err);
@@ -173,7 +184,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_musc_torque", dyn_model_q_name(m, i));
   }
 
-  if (p->output_joint_reaction_forces) dyn_reaction_columns(&t, m);
+  if (p->output_joint_reaction_forces) dyn_reaction_columns(&t, m, c->kin.nload > 0);
   const int nj = dyn_model_njoint(m);
   reac = calloc((size_t)nj + 1, sizeof *reac);
   mpart = calloc((size_t)nj * nm * 3 + 1, sizeof(double));
@@ -247,7 +258,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
           goto done;
         }
       }
-      k += dyn_reaction_fill(out + k, m, reac, nm ? mpart : NULL);
+      k += dyn_reaction_fill(out + k, m, reac, nm ? mpart : NULL, c->kin.nload > 0);
     }
   }
   res->rhs_evaluations = dyn_sim_rhs_count(s);

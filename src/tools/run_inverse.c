@@ -25,6 +25,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   dyn_table t;
   memset(&t, 0, sizeof t);
   dyn_reaction *reac = NULL, *rj = NULL;
+  dyn_segment_load *loads = NULL;
   dyn_status st = DYN_OK;
   if (!q || !u || !a || !tau) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
@@ -36,7 +37,21 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
       dyn_kin_eval(&c->kin, m, i, tr, &q[r * nq + i], &u[r * nq + i], &a[r * nq + i]);
     }
   }
+  /* external loads of the kinetics file at the frame times (spec §6.2) */
+  const int nl = c->kin.nload;
+  if (nl > 0) {
+    loads = calloc((size_t)n * nl, sizeof *loads);
+    if (!loads) {
+      st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+      goto done;
+    }
+    for (int r = 0; r < n; r++) {
+      dyn_kin_eval_loads(&c->kin, dyn_run_row_time(start, end, step, r, n), loads + (size_t)r * nl);
+    }
+  }
   dyn_inverse_def idef = dyn_inverse_def_default();
+  idef.loads = loads;
+  idef.nload = nl;
   st = dyn_model_calc_inverse_dynamics(m, &idef, n, q, u, a, nq, tau, err);
   if (st) goto done;
   /* columns: time, q (deg), q_vel, q_acc (the smoothed kinematics), q_torque (N m) */
@@ -57,7 +72,9 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
       dyn_inverse_def rdef = dyn_inverse_def_default();
       rdef.reaction_joint = ij;
       rdef.reactions = rj;
+      rdef.nload = nl;
       for (int r = 0; r < n; r++) {
+        rdef.loads = loads ? loads + (size_t)r * nl : NULL;
         st = dyn_model_calc_inverse_dynamics(m, &rdef, 1, q + r * nq, u + r * nq, a + r * nq, nq,
                                              tau + r * nq, err);
         if (st) goto done;
@@ -70,7 +87,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_vel", dyn_model_q_name(m, i));
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_acc", dyn_model_q_name(m, i));
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_torque", dyn_model_q_name(m, i));
-  if (want_reac) dyn_reaction_columns(&t, m);
+  if (want_reac) dyn_reaction_columns(&t, m, nl > 0);
   for (int r = 0; r < n; r++) {
     double *row = dyn_table_new_row(&t);
     if (!row) {
@@ -86,7 +103,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
       row[1 + 2 * nq + i] = a[r * nq + i] * qi.user_per_si;
       row[1 + 3 * nq + i] = tau[r * nq + i];
     }
-    if (want_reac) dyn_reaction_fill(row + 1 + 4 * nq, m, reac + (size_t)r * nj, NULL);
+    if (want_reac) dyn_reaction_fill(row + 1 + 4 * nq, m, reac + (size_t)r * nj, NULL, nl > 0);
   }
   dyn_table_to_motion(&t, &res->motion);
   res->nrow = n;
@@ -94,6 +111,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
 done:
   free(reac);
   free(rj);
+  free(loads);
   dyn_table_free(&t);
   free(q);
   free(u);

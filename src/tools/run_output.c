@@ -113,8 +113,9 @@ static int has_coordinates(const dyn_model *m, int ij) {
 /* per joint J (parent-frame components, N): J_reaction_x/y/z/net = contact (bone-on-bone)
  * load on the child from the parent; J_resultant_x/y/net = muscles lumped as joint torques;
  * decomposition of the contact load: J_reaction_gravity_x/y, J_reaction_inertial_x/y,
- * J_reaction_muscles_x/y (sum) and J_reaction_<muscle>_x/y per crossing muscle. */
-dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m) {
+ * J_reaction_muscles_x/y (sum), J_reaction_external_x/y (runs with external loads) and
+ * J_reaction_<muscle>_x/y per crossing muscle. */
+dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m, int with_external) {
   for (int ij = 0; ij < dyn_model_njoint(m); ij++) {
     if (!has_coordinates(m, ij)) continue;
     const char *j = dyn_model_joint_name(m, ij);
@@ -128,6 +129,10 @@ dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m) {
       dyn_table_add_column(t, "%s_reaction_%s_x", j, parts[p]);
       dyn_table_add_column(t, "%s_reaction_%s_y", j, parts[p]);
     }
+    if (with_external) {
+      dyn_table_add_column(t, "%s_reaction_external_x", j);
+      dyn_table_add_column(t, "%s_reaction_external_y", j);
+    }
     for (int im = 0; im < dyn_model_nmuscle(m); im++) {
       if (!dyn_model_muscle_crosses(m, im, ij)) continue;
       dyn_table_add_column(t, "%s_reaction_%s_x", j, dyn_model_muscle_name(m, im));
@@ -138,7 +143,7 @@ dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m) {
 }
 
 int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,
-                      const double *muscle_part) {
+                      const double *muscle_part, int with_external) {
   int k = 0;
   const int nm = dyn_model_nmuscle(m);
   for (int ij = 0; ij < dyn_model_njoint(m); ij++) {
@@ -163,6 +168,10 @@ int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,
     row[k++] = x->inertial_part_N[1];
     row[k++] = mus[0];
     row[k++] = mus[1];
+    if (with_external) {
+      row[k++] = x->external_part_N[0];
+      row[k++] = x->external_part_N[1];
+    }
     for (int im = 0; im < nm; im++) {
       if (!dyn_model_muscle_crosses(m, im, ij)) continue;
       row[k++] = muscle_part ? muscle_part[((size_t)ij * nm + im) * 3 + 0] : 0;

@@ -16,8 +16,17 @@ double *dyn_table_new_row(dyn_table *t); /* zeroed row of ncol, NULL if out of m
 void dyn_table_to_motion(dyn_table *t, dyn_motion *mot); /* moves the storage */
 void dyn_table_free(dyn_table *t);
 
+/* an external load of a kinetics file: <seg>_force (point, force) or <seg>_torque */
+typedef struct dyn_kin_load_t {
+  int segment;
+  int is_torque;
+  dyn_function comp[6];  /* force: px py pz fx fy fz; torque: tx ty tz */
+} dyn_kin_load_t;
+
 /* kinetics input as functions of time, per coordinate (file units) */
 typedef struct dyn_kin {
+  int nload;
+  dyn_kin_load_t *ext;   /* (nload) external loads */
   int nq, nframe, npos, ntorque, nother;
   double t0, t1;       /* first and last abscissa */
   dyn_function *pos, *vel, *acc, *torque; /* (nq) each; x == NULL where absent */
@@ -31,6 +40,8 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
 void dyn_kin_eval(const dyn_kin *k, const dyn_model *m, int i, double t, double *q, double *u,
                   double *udot);
 int dyn_kin_prescribes(const dyn_kin *k, int i);
+/* the external loads at t (nload) */
+void dyn_kin_eval_loads(const dyn_kin *k, double t, dyn_segment_load *out);
 void dyn_kin_free(dyn_kin *k);
 
 typedef struct dyn_run_ctx {
@@ -52,10 +63,10 @@ dyn_status dyn_run_write_outputs(dyn_run_ctx *c, dyn_run_result *res, double ste
                                  dyn_error *err);
 
 /* reaction-load columns (spec §9, README "Outputs") for every joint with coordinates */
-dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m);
+dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m, int with_external);
 /* fill them from per-joint reactions (njoint) and muscle parts (njoint x nmuscle x 3) */
 int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,
-                      const double *muscle_part);
+                      const double *muscle_part, int with_external);
 
 int dyn_run_row_count(double start, double end, double step);
 double dyn_run_row_time(double start, double end, double step, int i, int n);
