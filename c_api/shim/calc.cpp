@@ -171,7 +171,7 @@ dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse
         double F = d.muscle_force_N[(size_t)f * nmus + im];
         if (F == 0) continue;
         dyn::eval_path(*S, m->muscles[im], qf, pe);
-        dyn::apply_path_force(*S, m->muscles[im], qf, pe, nullptr, F, bodies, mob);
+        dyn::apply_path_force(*S, m->muscles[im], qf, pe, F, bodies, mob);
       }
     }
     Vector_<SpatialVec> ext(S->matter.getNumBodies(), SpatialVec(Vec3(0), Vec3(0)));
@@ -195,7 +195,7 @@ dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse
           double F = d.muscle_force_N[(size_t)f * nmus + im];
           if (F == 0) continue;
           dyn::eval_path(*S, m->muscles[im], qf, pe);
-          dyn::apply_path_force(*S, m->muscles[im], qf, pe, nullptr, F, mus, dummy);
+          dyn::apply_path_force(*S, m->muscles[im], qf, pe, F, mus, dummy);
         }
         discrete->setAllBodyForces(S->state, mus);
       }

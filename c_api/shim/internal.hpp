@@ -133,7 +133,6 @@ struct dyn_model {
 
 namespace dyn {
 
-struct MuscleForceImpl;
 
 // Positions of everything at one q, computed once and shared by all muscles of one force
 // evaluation (the path code would otherwise query Simbody's cache hundreds of times).
@@ -146,7 +145,9 @@ struct KinCache {
   // per kinematic segment and coordinate j: twist of the segment relative to its host, in the
   // host frame at the host origin: d(p_host)/dq_j = w x p_host + v for a point fixed in it
   std::vector<SimTK::Vec3> kw, kv;     // (nseg x nq)
-  std::vector<SimTK::Vec3> tw_w, tw_v; // coordinate twists in ground (see Twists)
+  // partial velocities of the coordinates as ground-frame twists at the ground origin: a point
+  // P fixed on a body distal to coordinate j moves dP/dq_j = tw_w[j] x P + tw_v[j]
+  std::vector<SimTK::Vec3> tw_w, tw_v; // (nq)
 };
 
 // A Simbody system built from a model: one per sim / per calc call (STYLE S3).
@@ -195,21 +196,14 @@ struct PathEval {
   double length = 0;
 };
 
-// Partial velocities of the model coordinates as ground-frame twists at the ground origin:
-// a point P fixed on a body distal to coordinate j moves dP/dq_j = w_j x P + v_j.
-struct Twists {
-  std::vector<SimTK::Vec3> w, v;  // (nq)
-  bool use_jacobian = false;      // FunctionBased oracle: fall back to station Jacobians
-};
-void coordinate_twists(const System &S, const double *q, Twists &tw);
 void eval_path(const System &S, const ModelMuscle &mm, const double *q, PathEval &pe);
-// moment arms r = -dL/dq (nq), needs Position stage; tw Nullable (computed here)
+// moment arms r = -dL/dq (nq), needs Position stage
 void path_moment_arms(const System &S, const ModelMuscle &mm, const double *q, const PathEval &pe,
-                      double *r, const Twists *tw = nullptr);
+                      double *r);
 // Apply tension F along the path as point forces on host bodies, plus the mobility-force
 // correction for moving/kinematic points so the generalized force equals F*r exactly.
 void apply_path_force(const System &S, const ModelMuscle &mm, const double *q, const PathEval &pe,
-                      const double *r, double F, SimTK::Vector_<SimTK::SpatialVec> &bodyForces,
+                      double F, SimTK::Vector_<SimTK::SpatialVec> &bodyForces,
                       SimTK::Vector &mobilityForces);
 
 // joint reaction of model joint ij at the Acceleration-realized state (reaction.cpp);

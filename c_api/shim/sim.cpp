@@ -45,7 +45,6 @@ struct dyn_sim {
   std::vector<double> y, atol;
   dyn_error err{};
   long warnings[DYN_WARN_COUNT] = {0};
-  long rhs_simbody = 0;
   // excitation memo (a sim is used by one thread at a time)
   double exc_t = NAN;
   std::vector<double> exc;
@@ -163,7 +162,7 @@ class MuscleForce : public Force::Custom::Implementation {
   }
   void apply_at(const State &st, const dyn::ModelMuscle &M, const double *q, const dyn::PathEval &pe,
                 double F, Vector_<SpatialVec> &bf, Vector &mf) const {
-    with_state(st, [&](const dyn::System &S) { dyn::apply_path_force(S, M, q, pe, nullptr, F, bf, mf); });
+    with_state(st, [&](const dyn::System &S) { dyn::apply_path_force(S, M, q, pe, F, bf, mf); });
   }
   template <class Fn>
   void with_state(const State &st, Fn fn) const {
@@ -587,7 +586,7 @@ double dyn_sim_time_s(const dyn_sim *s) { return s ? s->S->state.getTime() : NAN
 long dyn_sim_rhs_count(const dyn_sim *s) {
   if (!s) return 0;
   if (s->cv) return dyn_cv_nrhs(s->cv);
-  return s->rhs_simbody + (s->integ ? s->integ->getNumRealizations() : 0);
+  return s->integ ? s->integ->getNumRealizations() : 0;  /* realizations ~ rhs evaluations */
 }
 
 dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {

@@ -364,21 +364,14 @@ void eval_path(const System &S, const ModelMuscle &mm, const double *q, PathEval
   }
 }
 
-void coordinate_twists(const System &S, const double *q, Twists &tw) {
-  const KinCache &K = S.kin(q);
-  tw.w = K.tw_w;
-  tw.v = K.tw_v;
-  tw.use_jacobian = S.m->use_function_based;
-}
 
 void path_moment_arms(const System &S, const ModelMuscle &mm, const double *q, const PathEval &pe,
-                      double *r, const Twists *twp) {
+                      double *r) {
   const dyn_model *m = S.m;
   const int nq = (int)m->qs.size();
   const int np = (int)pe.pts_G.size();
   const KinCache &K = S.kin(q);
   const bool use_jacobian = m->use_function_based;
-  (void)twp;
   for (int j = 0; j < nq; j++) r[j] = 0;
   // dL/dq_j = sum_k g_k . dP_k/dq_j with g_k = dL/dP_k = e_{k-1} - e_k (unit vectors along
   // the path); dP/dq = motion of the host body (twist) + motion within it (moving points)
@@ -407,8 +400,7 @@ void path_moment_arms(const System &S, const ModelMuscle &mm, const double *q, c
 }
 
 void apply_path_force(const System &S, const ModelMuscle &mm, const double *q, const PathEval &pe,
-                      const double *r, double F, Vector_<SpatialVec> &bodyForces,
-                      Vector &mobilityForces) {
+                      double F, Vector_<SpatialVec> &bodyForces, Vector &mobilityForces) {
   const dyn_model *m = S.m;
   const int nq = (int)m->qs.size();
   const int np = (int)pe.pts_G.size();
@@ -438,7 +430,6 @@ void apply_path_force(const System &S, const ModelMuscle &mm, const double *q, c
     }
     mobilityForces[S.q_uindex[j]] += corr;
   }
-  (void)r;
 }
 
 void apply_segment_load(const System &S, const double *q, const dyn_segment_load &L,
