@@ -6,6 +6,7 @@
 #include <stdlib.h>
 
 #include "check.h"
+#include "error_check.h"
 #include "io/io_internal.h"
 
 #define D2R (3.14159265358979323846 / 180.0)
@@ -188,15 +189,8 @@ static void test_bad(void) {
     dyn_error err;
     dyn_error_clear(&err);
     dyn_status rc = dyn_jnt_read(bad[i].path, &j, &err);
-    CHECK_STATUS(rc, bad[i].code);
-    CHECK(err.code == bad[i].code);
-    CHECK_STR_CONTAINS(err.message, bad[i].msg);
-    CHECK_STR_CONTAINS(err.file, bad[i].path + 13); /* the original file is named */
-    if (err.line != bad[i].line || rc != bad[i].code) {
-      fprintf(stderr, "  %s: got %s line %d: %s (expected line %d)\n", bad[i].path,
-              dyn_status_name(rc), err.line, err.message, bad[i].line);
-    }
-    CHECK(err.line == bad[i].line);
+    /* the original file is named (bad[i].path + 13 skips "tests/io/bad/") */
+    check_error(bad[i].path, rc, &err, bad[i].code, bad[i].path + 13, bad[i].line, bad[i].msg);
     /* the output is zeroed on failure (nothing to free) */
     CHECK(j.segments == NULL && j.nsegment == 0 && j.functions == NULL && j.path == NULL);
   }

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "error_check.h"
 #include "dynsim_io.h"
 
 /* fixture values are short decimals: strtod returns the double nearest the literal, so the
@@ -90,13 +91,9 @@ static void test_bad(void) {
     dyn_ktx k;
     dyn_error e;
     memset(&k, 0x5a, sizeof k); /* must come back zeroed */
-    CHECK_STATUS(dyn_ktx_read(path, segs, 4, &k, &e), bad[i].code);
-    if (e.line != bad[i].line || !strstr(e.message, bad[i].msg)) {
-      fprintf(stderr, "%s: got %s:%d: %s\n", path, e.file, e.line, e.message);
-    }
-    CHECK(e.code == bad[i].code && e.line == bad[i].line);
+    check_error(path, dyn_ktx_read(path, segs, 4, &k, &e), &e, bad[i].code, NULL, bad[i].line,
+                bad[i].msg);
     CHECK(!strcmp(e.file, path));
-    CHECK_STR_CONTAINS(e.message, bad[i].msg);
     CHECK(k.names == NULL && k.data == NULL && k.nframes == 0);
   }
   dyn_ktx k;

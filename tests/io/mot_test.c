@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "error_check.h"
 #include "dynsim_io.h"
 
 /* values in the fixtures are short decimals: strtod gives the nearest double, so the only
@@ -115,13 +116,9 @@ static void test_bad(void) {
     dyn_motion m;
     dyn_error e;
     memset(&m, 0x5a, sizeof m); /* must come back zeroed */
-    CHECK_STATUS(dyn_motion_read(path, &m, &e), bad[i].code);
-    if (e.line != bad[i].line || !strstr(e.message, bad[i].msg)) {
-      fprintf(stderr, "%s: got %s:%d: %s\n", path, e.file, e.line, e.message);
-    }
-    CHECK(e.code == bad[i].code && e.line == bad[i].line);
+    check_error(path, dyn_motion_read(path, &m, &e), &e, bad[i].code, NULL, bad[i].line,
+                bad[i].msg);
     CHECK(!strcmp(e.file, path));
-    CHECK_STR_CONTAINS(e.message, bad[i].msg);
     CHECK(m.data == NULL && m.colnames == NULL && m.name == NULL && m.nrow == 0);
   }
   dyn_motion m;

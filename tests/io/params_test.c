@@ -2,6 +2,7 @@
  * default, booleans of §1.7, file names as rest of line, inits, and each malformed fixture in
  * tests/io/bad/params_* with its status code, line and message. Run from the repo root. */
 #include "check.h"
+#include "error_check.h"
 #include "dynsim_io.h"
 
 /* every number below is read from a short decimal token: exact to the double nearest the
@@ -117,14 +118,8 @@ static void test_bad(void) {
     dyn_error e;
     memset(&p, 0x5a, sizeof p); /* must come back zeroed */
     dyn_status st = dyn_params_read(path, &p, &e);
-    CHECK_STATUS(st, bad[i].code);
-    CHECK(e.code == bad[i].code);
-    if (e.line != bad[i].line) {
-      fprintf(stderr, "%s: line %d, expected %d\n", path, e.line, bad[i].line);
-    }
-    CHECK(e.line == bad[i].line);
+    check_error(path, st, &e, bad[i].code, NULL, bad[i].line, bad[i].msg);
     CHECK(!strcmp(e.file, path));
-    CHECK_STR_CONTAINS(e.message, bad[i].msg);
     CHECK(p.path == NULL && p.ninit == 0 && p.inits == NULL && p.muscle_file == NULL);
     dyn_params_free(&p);
   }

@@ -4,6 +4,7 @@
 #include <math.h>
 
 #include "check.h"
+#include "error_check.h"
 #include "dynsim.h"
 
 #define DIR "tests/unit/fixtures/bad_models/"
@@ -14,11 +15,7 @@ static void expect(const char *jnt, const char *msl, dyn_status code, const char
   dyn_model *m = dyn_model_load(jnt, msl, &err);
   CHECK(m == NULL);
   dyn_model_destroy(m);
-  CHECK_STATUS(err.code, code);
-  CHECK_STR_CONTAINS(err.file, file);
-  if (err.line != line) fprintf(stderr, "%s: line %d, expected %d (%s)\n", jnt, err.line, line, err.message);
-  CHECK(err.line == line);
-  CHECK_STR_CONTAINS(err.message, msg);
+  check_error(jnt, err.code, &err, code, file, line, msg);
 }
 
 int main(void) {

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "error_check.h"
 #include "dynsim.h"
 #include "dynsim_io.h"
 #include "dynsim_tools.h"
@@ -78,11 +79,7 @@ int main(void) {
     dyn_run_result res;
     dyn_status st = dyn_run_params(c->params, &def, &res, &err);
     printf("%s -> %s %s:%d: %s\n", c->params, dyn_status_name(st), err.file, err.line, err.message);
-    CHECK_STATUS(st, c->code);
-    CHECK_STATUS(err.code, c->code);
-    CHECK_STR_CONTAINS(err.file, c->file);
-    CHECK(err.line == c->line);
-    CHECK_STR_CONTAINS(err.message, c->msg);
+    check_error(c->params, st, &err, c->code, c->file, c->line, c->msg);
     /* no output file, not even a temporary one, is left behind */
     CHECK(!exists(c->out));
     if (st == DYN_OK) dyn_run_result_free(&res);
