@@ -154,3 +154,21 @@ double dyn_muscle_derivs(const dyn_muscle_params *p, double e, double a, double 
   }
   return dyn_muscle_simm4_derivs(p, e, a, lm, lmt, vmt, adot, lmdot, out);
 }
+
+double dyn_muscle_penn90_velocity(const dyn_muscle_params *p, double lmt, double vmt, double fT,
+                                  int *branch) {
+  if (fabs(fT) <= DYN_MUSCLE_ERROR_LIMIT) {
+    /* item 5: fibre perpendicular and tendon slack: the fibre stays at its width */
+    *branch = DYN_BRANCH_PENN90_ZERO;
+    return 0.0;
+  }
+  /* item 5, stiff-tendon estimate (S2 derivs.c, S5 computeStateDerivatives): with the tendon at
+   * slack length the fibre would be new_lm = sqrt(h^2 + w^2), h = lmt - Ls, w = L0 sin(alpha0),
+   * and would follow the musculotendon speed projected on itself: vm = vmt cos(alpha(new_lm)).
+   * (S5 forms h from the normalised lmt minus the absolute Ls; we keep units consistent.) */
+  const double L0 = p->L0_m;
+  double h = lmt - p->Ls_m, w = L0 * sin(p->alpha0_rad);
+  double new_ln = sqrt(h * h + w * w) / L0;
+  *branch = DYN_BRANCH_PENN90_STIFF;
+  return vmt * cos(dyn_muscle_pennation(new_ln, p->alpha0_rad));
+}

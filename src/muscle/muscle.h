@@ -122,6 +122,12 @@ dyn_status dyn_muscle_params_check(const dyn_muscle_params *p, const char *name,
  * 0 when sin(alpha0) <= 0, pi/2 when l~ <= sin(alpha0). rad. */
 double dyn_muscle_pennation(double lm_norm, double alpha0_rad);
 
+/* Fibre velocity (m/s) when the fibre is perpendicular to the tendon (cos(alpha) ~ 0, spec §4.4
+ * item 5), shared by both laws: 0 with a slack tendon (|fT| <= DYN_MUSCLE_ERROR_LIMIT), else the
+ * stiff-tendon estimate. Sets *branch to DYN_BRANCH_PENN90_ZERO or _STIFF. */
+double dyn_muscle_penn90_velocity(const dyn_muscle_params *p, double lmt, double vmt, double fT,
+                                  int *branch);
+
 /* State derivatives of one muscle (dispatch on p->law).
  * In: e excitation [0, 1]; a activation; lm fibre length, m (> 0); lmt musculotendon length, m;
  * vmt musculotendon lengthening speed, m/s (only used by the near-90-degree branch).

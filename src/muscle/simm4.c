@@ -105,22 +105,8 @@ double dyn_muscle_simm4_derivs(const dyn_muscle_params *p, double e, double a, d
   double fV = 0.0, v;
   int branch;
   if (fabs(ca) <= DYN_MUSCLE_ERROR_LIMIT) {
-    if (fabs(fT) <= DYN_MUSCLE_ERROR_LIMIT) {
-      /* item 5: fibre perpendicular and tendon slack: the fibre stays at its width */
-      v = 0.0;
-      branch = DYN_BRANCH_PENN90_ZERO;
-    } else {
-      /* item 5, stiff-tendon estimate (S2 derivs.c, S5 computeStateDerivatives): with the
-       * tendon at slack length the fibre would be new_lm = sqrt(h^2 + w^2), h = lmt - Ls,
-       * w = L0 sin(alpha0), and would follow the musculotendon speed projected on itself:
-       *   v~ = vmt * tau / L0 * cos(alpha(new_lm)).
-       * (S5 forms h from the normalised lmt minus the absolute Ls; we keep units consistent.) */
-      double h = lmt - Ls, w = L0 * sin(p->alpha0_rad);
-      double new_ln = sqrt(h * h + w * w) / L0;
-      double new_ca = cos(dyn_muscle_pennation(new_ln, p->alpha0_rad));
-      v = vmt * tau / L0 * new_ca;
-      branch = DYN_BRANCH_PENN90_STIFF;
-    }
+    /* item 5: in normalised units v~ = vm tau / L0 */
+    v = dyn_muscle_penn90_velocity(p, lmt, vmt, fT, &branch) * tau / L0;
   } else {
     /* item 4: F~_V = F~_T / cos(alpha) - F~_P, A = a F~_A */
     fV = fT / ca - fP;

@@ -125,15 +125,7 @@ double dyn_thelen_derivs(const dyn_muscle_params *p, double e, double a, double 
   if (fabs(ca) <= DYN_MUSCLE_ERROR_LIMIT) {
     /* fibre perpendicular to the tendon: same treatment as model 4 (spec §4.4 item 5), since
      * Thelen's equilibrium F = fT / cos(alpha) is singular there; dynsim choice */
-    if (fabs(fT) <= DYN_MUSCLE_ERROR_LIMIT) {
-      vm = 0.0;
-      branch = DYN_BRANCH_PENN90_ZERO;
-    } else {
-      double h = lmt - Ls, w = L0 * sin(p->alpha0_rad);
-      double new_ln = sqrt(h * h + w * w) / L0;
-      vm = vmt * cos(dyn_muscle_pennation(new_ln, p->alpha0_rad));
-      branch = DYN_BRANCH_PENN90_STIFF;
-    }
+    vm = dyn_muscle_penn90_velocity(p, lmt, vmt, fT, &branch);
   } else {
     /* equilibrium along the tendon: a fL fV = fT / cos(alpha) - fPE (Thelen 2003) */
     fV = fT / ca - fP;
