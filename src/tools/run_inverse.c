@@ -59,7 +59,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   const int want_reac = c->p->output_joint_reaction_forces;
   if (want_reac) {
     reac = calloc((size_t)n * nj + 1, sizeof *reac);
-    rj = calloc((size_t)nj + 1, sizeof *rj);
+    rj = calloc((size_t)n + 1, sizeof *rj);
     if (!reac || !rj) {
       st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
       goto done;
@@ -72,14 +72,12 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
       dyn_inverse_def rdef = dyn_inverse_def_default();
       rdef.reaction_joint = ij;
       rdef.reactions = rj;
+      rdef.loads = loads;
       rdef.nload = nl;
-      for (int r = 0; r < n; r++) {
-        rdef.loads = loads ? loads + (size_t)r * nl : NULL;
-        st = dyn_model_calc_inverse_dynamics(m, &rdef, 1, q + r * nq, u + r * nq, a + r * nq, nq,
-                                             tau + r * nq, err);
-        if (st) goto done;
-        reac[(size_t)r * nj + ij] = rj[0];
-      }
+      /* one call over all frames (one Simbody system per joint, not per frame) */
+      st = dyn_model_calc_inverse_dynamics(m, &rdef, n, q, u, a, nq, tau, err);
+      if (st) goto done;
+      for (int r = 0; r < n; r++) reac[(size_t)r * nj + ij] = rj[r];
     }
   }
   dyn_table_add_column(&t, "time");
