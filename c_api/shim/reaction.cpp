@@ -35,7 +35,7 @@ void joint_reaction(const System &S, int ij, const double *q, const double *tens
   Vector_<SpatialVec> rf;
   S.matter.calcMobilizerReactionForces(st, rf);
   const Rotation R_GP = segment_pose(S, J.parent, q).R();
-  std::vector<char> in = distal_segments(m, ij);
+  const std::vector<char> &in = m->distal[ij];  // precomputed at load
   Vec3 F_G(0), M_G(0);
   if (S.joint_mobod[ij].isValid()) {
     M_G = rf[S.joint_mobod[ij]][0];
@@ -96,7 +96,7 @@ extern "C" int dyn_model_muscle_crosses(const dyn_model *m, int im, int ij) {
   if (!m || im < 0 || im >= (int)m->muscles.size() || ij < 0 || ij >= (int)m->joints.size()) {
     return 0;
   }
-  std::vector<char> in = dyn::distal_segments(m, ij);
+  const std::vector<char> &in = m->distal[ij];  // precomputed at load
   bool inside = false, outside = false;
   for (const dyn::PathPoint &P : m->muscles[im].points) {
     (in[P.host] ? inside : outside) = true;
