@@ -11,6 +11,7 @@
 
 #include "common/dyn_internal.h"
 #include "tools/optimize_internal.h"
+#include "tools/tools_internal.h"
 
 #define OPT_MAGIC 0x0b7e
 
@@ -92,37 +93,23 @@ dyn_status dyn_opt_check_def(const dyn_optimize_def *d, dyn_error *err) {
   return DYN_OK;
 }
 
-/* params' `<name> <numbers>` lines -> initial q, u (SI), activations and fiber lengths
- * (the rule of run_forward.c apply_inits, spec §7.4) */
+/* params' `<name> <numbers>` lines -> initial q, u (SI), activations and fiber lengths, by the
+ * run's own rule (dyn_run_apply_inits, spec §7.4); a0/lm0 stay NULL when no line gives them */
 static dyn_status read_inits(dyn_optimizer *o, const dyn_params *p, dyn_error *err) {
-  for (int k = 0; k < p->ninit; k++) {
-    const dyn_params_init *in = &p->inits[k];
-    int iq = dyn_model_find_q(o->m, in->name);
-    int im = dyn_model_find_muscle(o->m, in->name);
-    if (iq >= 0) {
-      if (in->nv != 2) {
-        return dyn_error_set(err, DYN_ERR_VALUE, o->params_path, in->line,
-                             "gencoord \"%s\": expected \"<value> <velocity>\", found %d "
-                             "number(s)", in->name, in->nv);
-      }
-      o->q0[iq] = in->v[0] / o->user_per_si[iq];
-      o->u0[iq] = in->v[1] / o->user_per_si[iq];
-    } else if (im >= 0) {
-      if (in->nv >= 1) {
-        if (!o->a0 && !(o->a0 = calloc((size_t)o->nm, sizeof(double)))) return DYN_ERR_NOMEM;
-        o->a0[im] = in->v[0];
-      }
-      if (in->nv >= 2) {
-        if (!o->lm0 && !(o->lm0 = calloc((size_t)o->nm, sizeof(double)))) return DYN_ERR_NOMEM;
-        o->lm0[im] = in->v[1];
-      }
-    } else {
-      return dyn_error_set(err, DYN_ERR_UNDEFINED, o->params_path, in->line,
-                           "\"%s\": not a gencoord or muscle of the model (optimize supports "
-                           "gencoord and muscle initialisation lines only)", in->name);
-    }
+  o->a0 = calloc((size_t)o->nm + 1, sizeof(double));
+  o->lm0 = calloc((size_t)o->nm + 1, sizeof(double));
+  if (!o->a0 || !o->lm0) return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  int has_a0 = 0, has_lm0 = 0;
+  dyn_status st = dyn_run_apply_inits(o->m, p, o->q0, o->u0, o->a0, &has_a0, o->lm0, &has_lm0, err);
+  if (!has_a0) {
+    free(o->a0);
+    o->a0 = NULL;
   }
-  return DYN_OK;
+  if (!has_lm0) {
+    free(o->lm0);
+    o->lm0 = NULL;
+  }
+  return st;
 }
 
 /* the muscle file's excitations of the muscles that are not optimized */

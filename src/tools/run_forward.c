@@ -39,23 +39,22 @@ static int user_exc(double t, int n, double *e, void *ud) {
 }
 
 /* params' `<name> <numbers>` lines -> initial q, u (SI) and muscle states */
-static dyn_status apply_inits(dyn_run_ctx *c, double *q, double *u, double *a0, int *has_a0,
-                              double *lm0, int *has_lm0, dyn_error *err) {
-  const dyn_model *m = c->m;
-  for (int k = 0; k < c->p->ninit; k++) {
-    const dyn_params_init *in = &c->p->inits[k];
+dyn_status dyn_run_apply_inits(const dyn_model *m, const dyn_params *p, double *q, double *u,
+                              double *a0, int *has_a0, double *lm0, int *has_lm0, dyn_error *err) {
+  for (int k = 0; k < p->ninit; k++) {
+    const dyn_params_init *in = &p->inits[k];
     int iq = dyn_model_find_q(m, in->name);
     int im = dyn_model_find_muscle(m, in->name);
     int is = dyn_model_find_segment(m, in->name);
     if (is >= 0 && (in->kind == 1 || in->kind == 2)) {
-      return dyn_error_set(err, DYN_ERR_UNSUPPORTED, c->params_path, in->line,
+      return dyn_error_set(err, DYN_ERR_UNSUPPORTED, p->path, in->line,
                            "\"%s %s\": overriding segment inertial properties from params is not "
                            "supported; edit the joint file", in->name,
                            in->kind == 1 ? "mass" : "inertia");
     }
     if (iq >= 0) {
       if (in->nv != 2) {
-        return dyn_error_set(err, DYN_ERR_VALUE, c->params_path, in->line,
+        return dyn_error_set(err, DYN_ERR_VALUE, p->path, in->line,
                              "gencoord \"%s\": expected \"<value> <velocity>\", found %d "
                              "number(s)", in->name, in->nv);
       }
@@ -74,7 +73,7 @@ static dyn_status apply_inits(dyn_run_ctx *c, double *q, double *u, double *a0, 
         *has_lm0 = 1;
       }
     } else {
-      return dyn_error_set(err, DYN_ERR_UNDEFINED, c->params_path, in->line,
+      return dyn_error_set(err, DYN_ERR_UNDEFINED, p->path, in->line,
                            "Unknown string (%s) found in params file: not a keyword, segment, "
                            "gencoord or muscle of the model", in->name);
     }
@@ -107,7 +106,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     u[i] = 0;
   }
   int has_a0 = 0, has_lm0 = 0;
-  st = apply_inits(c, q, u, a0, &has_a0, lm0, &has_lm0, err);
+  st = dyn_run_apply_inits(m, p, q, u, a0, &has_a0, lm0, &has_lm0, err);
   if (st) goto done;
   for (int i = 0; c->torque_span && i < nq; i++) {
     if (c->has_state0[i]) {

@@ -68,6 +68,12 @@ dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m, int with_exter
 int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,
                       const double *muscle_part, int with_external);
 
+/* params' `<name> <numbers>` lines (spec §7.4) -> initial q, u (SI, nq) and muscle states
+ * a0, lm0 (nmuscle; *has_a0 / *has_lm0 set when any line gives them); other names are
+ * errors naming the params file and line. */
+dyn_status dyn_run_apply_inits(const dyn_model *m, const dyn_params *p, double *q, double *u,
+                              double *a0, int *has_a0, double *lm0, int *has_lm0, dyn_error *err);
+
 int dyn_run_row_count(double start, double end, double step);
 double dyn_run_row_time(double start, double end, double step, int i, int n);
 dyn_status dyn_check_not_input(const char *out, const char *const *inputs, int n, dyn_error *err);
