@@ -42,21 +42,26 @@ find_package(Simbody 3.7 REQUIRED CONFIG)
 find_package(SUNDIALS 6 REQUIRED CONFIG COMPONENTS cvode)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
+include(GNUInstallDirs)
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
-# ---- plain C core: formats, functions, muscle math (no Simbody) ------------------------------
+# ---- the library: one set of objects, built shared and static ------------------------------
+# Every library source compiles with hidden visibility; only declarations marked DYN_API in
+# c_api/*.h (dynsim.h defines it) are exported from libdynsim.so (tests/install/symbols.sh).
+# dynsim_core: the plain C part (formats, functions, muscle math; no Simbody).
+# dynsim_engine: the C++ shim over Simbody and the C tools over the public API.
 file(GLOB DYN_CORE_SOURCES CONFIGURE_DEPENDS
-     src/common/*.c src/io/*.c src/muscle/*.c)
-add_library(dynsim_core STATIC ${DYN_CORE_SOURCES})
+     src/common/*.c src/io/*.c src/muscle/*.c src/model/*.c)
+add_library(dynsim_core OBJECT ${DYN_CORE_SOURCES})
 target_include_directories(dynsim_core PUBLIC c_api PRIVATE src)
-target_link_libraries(dynsim_core PUBLIC m)
 
 # ---- CVODE driver, isolated (simbody-notes.md, Build 4: SUNDIALS symbol clash) -------------
 file(GLOB DYN_CVODE_SOURCES CONFIGURE_DEPENDS c_api/shim/cvode/*.c)
 if(DYN_CVODE_SOURCES)
   add_library(dynsim_cvode SHARED ${DYN_CVODE_SOURCES})
   set_target_properties(dynsim_cvode PROPERTIES C_VISIBILITY_PRESET hidden
+                        VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
   target_include_directories(dynsim_cvode PRIVATE c_api/shim/cvode)
   target_link_libraries(dynsim_cvode PRIVATE SUNDIALS::cvode_static SUNDIALS::nvecserial_static
@@ -64,28 +69,76 @@ if(DYN_CVODE_SOURCES)
                         "-Wl,--exclude-libs,ALL")
 endif()
 
-# ---- the library: C++ shim over Simbody + C tools over the public API ----------------------
 file(GLOB DYN_SHIM_SOURCES CONFIGURE_DEPENDS c_api/shim/*.cpp)
 file(GLOB DYN_TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.c)
-add_library(dynsim SHARED ${DYN_SHIM_SOURCES} ${DYN_TOOL_SOURCES})
-set_target_properties(dynsim PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-target_include_directories(dynsim PUBLIC c_api PRIVATE src c_api/shim)
-target_link_libraries(dynsim PUBLIC dynsim_core PRIVATE SimTKsimbody Threads::Threads PkgConfig::NLOPT)
+add_library(dynsim_engine OBJECT ${DYN_SHIM_SOURCES} ${DYN_TOOL_SOURCES})
+target_include_directories(dynsim_engine PUBLIC c_api PRIVATE src c_api/shim c_api/shim/cvode)
+target_link_libraries(dynsim_engine PRIVATE SimTKsimbody PkgConfig::NLOPT)
+set_target_properties(dynsim_core dynsim_engine PROPERTIES C_VISIBILITY_PRESET hidden
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_compile_definitions(dynsim_core PRIVATE DYN_BUILDING_LIBRARY)
+target_compile_definitions(dynsim_engine PRIVATE DYN_BUILDING_LIBRARY)
+
+set(DYN_LIB_OBJECTS $<TARGET_OBJECTS:dynsim_core> $<TARGET_OBJECTS:dynsim_engine>)
+set(DYN_LIB_DEPS SimTKsimbody Threads::Threads PkgConfig::NLOPT m)
 if(TARGET dynsim_cvode)
-  target_link_libraries(dynsim PRIVATE dynsim_cvode)
-  target_include_directories(dynsim PRIVATE c_api/shim/cvode)
+  list(APPEND DYN_LIB_DEPS dynsim_cvode)
 endif()
+# the shared library users link (-ldynsim, dynsim::dynsim); Simbody & co. stay private
+add_library(dynsim SHARED ${DYN_LIB_OBJECTS})
+set_target_properties(dynsim PROPERTIES VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR} LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib
+                      INSTALL_RPATH "$ORIGIN")
+target_include_directories(dynsim INTERFACE $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/c_api>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/dynsim>)
+target_link_libraries(dynsim PRIVATE ${DYN_LIB_DEPS} "-Wl,--exclude-libs,ALL"
+                      "-Wl,--version-script=${CMAKE_SOURCE_DIR}/cmake/dynsim.map")
+set_property(TARGET dynsim APPEND PROPERTY LINK_DEPENDS ${CMAKE_SOURCE_DIR}/cmake/dynsim.map)
+# the same objects as libdynsim.a; its hidden symbols still link statically, so the white-box
+# tests of src/ internals link this one (tests/CMakeLists.txt)
+add_library(dynsim_static STATIC ${DYN_LIB_OBJECTS})
+set_target_properties(dynsim_static PROPERTIES OUTPUT_NAME dynsim
+                      ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+target_include_directories(dynsim_static INTERFACE $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/c_api>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/dynsim>)
+target_link_libraries(dynsim_static PUBLIC ${DYN_LIB_DEPS})
 
 # ---- the CLI: an ordinary client of c_api/*.h ------------------------------------------------
 file(GLOB DYN_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.c)
 add_executable(dynsim_cli ${DYN_CLI_SOURCES})
 set_target_properties(dynsim_cli PROPERTIES OUTPUT_NAME dynsim
-                      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-target_include_directories(dynsim_cli PRIVATE c_api)
+                      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
+                      INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 target_link_libraries(dynsim_cli PRIVATE dynsim PkgConfig::CAIRO Threads::Threads m)
 # giflib (Debian libgif-dev) encodes 'dynsim animate -o kick.gif' (src/cli/anim_gif.c)
 find_library(GIF_LIB gif REQUIRED)
 target_link_libraries(dynsim_cli PRIVATE ${GIF_LIB})
+
+# ---- install: lib, headers (include/dynsim/), CLI, dynsimConfig.cmake, dynsim.pc ----------
+file(GLOB DYN_PUBLIC_HEADERS CONFIGURE_DEPENDS c_api/*.h)
+# dynsim::dynsim is the shared library; libdynsim.a is for `pkg-config --static` users (its
+# Simbody, NLopt and libdynsim_cvode dependencies are in dynsim.pc's Libs.private)
+install(TARGETS dynsim EXPORT dynsimTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS dynsim_static ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+if(TARGET dynsim_cvode)
+  install(TARGETS dynsim_cvode EXPORT dynsimTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endif()
+install(TARGETS dynsim_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${DYN_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dynsim)
+set(DYN_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/dynsim)
+install(EXPORT dynsimTargets NAMESPACE dynsim:: DESTINATION ${DYN_CMAKE_DIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/dynsimConfig.cmake.in
+                              ${CMAKE_BINARY_DIR}/dynsimConfig.cmake INSTALL_DESTINATION ${DYN_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/dynsimConfigVersion.cmake
+                                 COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/dynsimConfig.cmake ${CMAKE_BINARY_DIR}/dynsimConfigVersion.cmake
+        DESTINATION ${DYN_CMAKE_DIR})
+# dynsim.pc finds its prefix from its own place (${pcfiledir}), so `cmake --install --prefix`
+# anywhere gives a working file
+file(RELATIVE_PATH DYN_PC_TO_PREFIX /p/${CMAKE_INSTALL_LIBDIR}/pkgconfig /p)
+configure_file(cmake/dynsim.pc.in ${CMAKE_BINARY_DIR}/dynsim.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/dynsim.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 # ---- tests -----------------------------------------------------------------------------------
 enable_testing()

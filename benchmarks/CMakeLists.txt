@@ -7,7 +7,7 @@ foreach(src ${benches})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/benchmarks)
-  target_link_libraries(${name} PRIVATE dynsim dynsim_core m)
+  target_link_libraries(${name} PRIVATE dynsim m)
   target_compile_definitions(${name} PRIVATE DYN_COMMIT="${DYN_GIT_COMMIT}"
                              DYN_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 endforeach()

@@ -13,6 +13,16 @@
 
 #include <stddef.h>
 
+/* DYN_API marks every function of the public API: the library is built with hidden symbol
+ * visibility and exports exactly the functions declared with it. For users it changes nothing. */
+#if defined(_WIN32)
+#define DYN_API
+#elif defined(__GNUC__) || defined(__clang__)
+#define DYN_API __attribute__((visibility("default")))
+#else
+#define DYN_API
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -27,9 +37,9 @@ extern "C" {
 #define DYN_VERSION_STRING "0.1.0"
 
 /* Version number of the library actually linked (compare with DYN_VERSION_NUMBER). */
-int dyn_version_number(void);
+DYN_API int dyn_version_number(void);
 /* Version string of the library actually linked, e.g. "0.1.0". Static storage. */
-const char *dyn_version_string(void);
+DYN_API const char *dyn_version_string(void);
 
 /* ---------------------------------------------------------------------------------------- */
 /* status codes: listed once; published values are never renumbered                         */
@@ -60,9 +70,9 @@ typedef enum dyn_status {
 } dyn_status;
 
 /* The sentence for a status code; "unknown status" for values not in the list. Static. */
-const char *dyn_status_string(dyn_status code);
+DYN_API const char *dyn_status_string(dyn_status code);
 /* The enum name of a status code, e.g. "DYN_ERR_PARSE". Static. */
-const char *dyn_status_name(dyn_status code);
+DYN_API const char *dyn_status_name(dyn_status code);
 
 /* Error detail: where and why. Filled by constructors (Nullable out-parameter) and kept on
  * handles for methods. file is "" and line 0 when they do not apply. */
@@ -74,7 +84,7 @@ typedef struct dyn_error {
 } dyn_error;
 
 /* Clear an error to DYN_OK. Nullable: err. */
-void dyn_error_clear(dyn_error *err);
+DYN_API void dyn_error_clear(dyn_error *err);
 
 /* Warning counters (A11): recoverable oddities counted per handle. */
 typedef enum dyn_warning {

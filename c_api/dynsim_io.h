@@ -58,16 +58,16 @@ typedef struct dyn_function {
  * n = 2 line, n = 3 parabola, n >= 4 end third derivatives from divided differences).
  * Returns DYN_ERR_VALUE if n < 2 or x is not strictly increasing. GCV functions are fitted by
  * dyn_function_fit_gcv (in the library, via Simbody's GCVSPL port). */
-dyn_status dyn_function_prepare(dyn_function *f);
+DYN_API dyn_status dyn_function_prepare(dyn_function *f);
 
 /* Evaluate f and its first two derivatives at x. Nullable: d1, d2. */
-double dyn_function_eval(const dyn_function *f, double x, double *d1, double *d2);
+DYN_API double dyn_function_eval(const dyn_function *f, double x, double *d1, double *d2);
 
 /* Deep copy; dst must be zeroed or freed. */
-dyn_status dyn_function_copy(dyn_function *dst, const dyn_function *src);
+DYN_API dyn_status dyn_function_copy(dyn_function *dst, const dyn_function *src);
 
 /* Free the arrays and zero the struct. Nullable: f. */
-void dyn_function_free(dyn_function *f);
+DYN_API void dyn_function_free(dyn_function *f);
 
 /* ======================================================================================== */
 /* joint file .jnt (spec §3)                                                                 */
@@ -143,14 +143,14 @@ typedef struct dyn_jnt_file {
 } dyn_jnt_file;
 
 /* Read a joint file (preprocessed, spec §1). On success *out owns everything. */
-dyn_status dyn_jnt_read(const char *path, dyn_jnt_file *out, dyn_error *err);
+DYN_API dyn_status dyn_jnt_read(const char *path, dyn_jnt_file *out, dyn_error *err);
 /* Write a joint file that dyn_jnt_read reads back equal (within %.10g). */
-dyn_status dyn_jnt_write(const char *path, const dyn_jnt_file *jnt, dyn_error *err);
-void dyn_jnt_free(dyn_jnt_file *jnt);
+DYN_API dyn_status dyn_jnt_write(const char *path, const dyn_jnt_file *jnt, dyn_error *err);
+DYN_API void dyn_jnt_free(dyn_jnt_file *jnt);
 /* Index of a name, or -1. */
-int dyn_jnt_find_segment(const dyn_jnt_file *jnt, const char *name);
-int dyn_jnt_find_gencoord(const dyn_jnt_file *jnt, const char *name);
-int dyn_jnt_find_function(const dyn_jnt_file *jnt, int id);
+DYN_API int dyn_jnt_find_segment(const dyn_jnt_file *jnt, const char *name);
+DYN_API int dyn_jnt_find_gencoord(const dyn_jnt_file *jnt, const char *name);
+DYN_API int dyn_jnt_find_function(const dyn_jnt_file *jnt, int id);
 
 /* ======================================================================================== */
 /* muscle file .msl (spec §4)                                                                */
@@ -209,10 +209,10 @@ typedef struct dyn_msl_file {
   int warnings[DYN_WARN_COUNT];
 } dyn_msl_file;
 
-dyn_status dyn_msl_read(const char *path, dyn_msl_file *out, dyn_error *err);
-dyn_status dyn_msl_write(const char *path, const dyn_msl_file *msl, dyn_error *err);
-void dyn_msl_free(dyn_msl_file *msl);
-int dyn_msl_find_muscle(const dyn_msl_file *msl, const char *name);
+DYN_API dyn_status dyn_msl_read(const char *path, dyn_msl_file *out, dyn_error *err);
+DYN_API dyn_status dyn_msl_write(const char *path, const dyn_msl_file *msl, dyn_error *err);
+DYN_API void dyn_msl_free(dyn_msl_file *msl);
+DYN_API int dyn_msl_find_muscle(const dyn_msl_file *msl, const char *name);
 
 /* ======================================================================================== */
 /* motion .mot (spec §5)                                                                     */
@@ -230,13 +230,14 @@ typedef struct dyn_motion {
   int line_of_first_row;    /* for data errors */
 } dyn_motion;
 
-dyn_status dyn_motion_read(const char *path, dyn_motion *out, dyn_error *err);
+DYN_API dyn_status dyn_motion_read(const char *path, dyn_motion *out, dyn_error *err);
 /* Write the Pipeline header of spec §5.4 (name sd_motion ... endheader) with the given
  * reporting step for calc_derivatives, range = first/last time (column "time" if present,
  * else range[] of the struct). Values %.10g class, TAB separated. */
-dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step_s, dyn_error *err);
-void dyn_motion_free(dyn_motion *mot);
-int dyn_motion_find_column(const dyn_motion *mot, const char *name);
+DYN_API dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step_s,
+                                    dyn_error *err);
+DYN_API void dyn_motion_free(dyn_motion *mot);
+DYN_API int dyn_motion_find_column(const dyn_motion *mot, const char *name);
 
 /* ======================================================================================== */
 /* kinetics .ktx (spec §6)                                                                   */
@@ -254,11 +255,11 @@ typedef struct dyn_ktx {
 
 /* Element widths need the segment names of the model (`<seg>_force` takes 6 numbers,
  * `<seg>_torque` 3); pass them (Nullable when the model has none). */
-dyn_status dyn_ktx_read(const char *path, const char *const *segment_names, int nsegment,
-                        dyn_ktx *out, dyn_error *err);
+DYN_API dyn_status dyn_ktx_read(const char *path, const char *const *segment_names, int nsegment,
+                                dyn_ktx *out, dyn_error *err);
 /* Write the output kinetics file of spec §6.4 layout (frames/elements/otherdata header). */
-dyn_status dyn_ktx_write(const char *path, const dyn_ktx *ktx, dyn_error *err);
-void dyn_ktx_free(dyn_ktx *ktx);
+DYN_API dyn_status dyn_ktx_write(const char *path, const dyn_ktx *ktx, dyn_error *err);
+DYN_API void dyn_ktx_free(dyn_ktx *ktx);
 
 /* Classification of a kinetics element name (spec §6.2). */
 typedef enum dyn_ktx_quantity {
@@ -274,8 +275,8 @@ typedef struct dyn_ktx_element {
   int decimal_cutoff; /* 1 if the cut-off had decimals (accepted with a warning) */
 } dyn_ktx_element;
 /* Classify `name` with the longest-prefix rule of spec §6.2. Never fails: unknown -> OTHER. */
-dyn_ktx_element dyn_ktx_classify(const char *name, const char *const *gencoord_names, int ngc,
-                                 const char *const *segment_names, int nseg);
+DYN_API dyn_ktx_element dyn_ktx_classify(const char *name, const char *const *gencoord_names,
+                                         int ngc, const char *const *segment_names, int nseg);
 
 /* ======================================================================================== */
 /* params.txt (spec §7)                                                                      */
@@ -311,8 +312,8 @@ typedef struct dyn_params {
 
 /* Read params.txt. Names that are not keywords are kept in `inits` (their lookup against the
  * model happens when the run starts; an unknown name is then an error naming this line). */
-dyn_status dyn_params_read(const char *path, dyn_params *out, dyn_error *err);
-void dyn_params_free(dyn_params *p);
+DYN_API dyn_status dyn_params_read(const char *path, dyn_params *out, dyn_error *err);
+DYN_API void dyn_params_free(dyn_params *p);
 
 #ifdef __cplusplus
 }

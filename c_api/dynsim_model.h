@@ -9,6 +9,8 @@
 #ifndef DYNSIM_MODEL_H
 #define DYNSIM_MODEL_H
 
+#include "dynsim.h" /* dyn_status, dyn_error, DYN_API; dynsim.h includes this file at its end */
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -22,22 +24,22 @@ typedef struct dyn_model dyn_model;
 /* CONSTRUCTOR. Load a SIMM joint file and (Nullable) muscle file and assemble the model.
  * Returns NULL on failure with err (Nullable) filled: file, line, message.
  * Destroy with dyn_model_destroy after every sim of it is destroyed. */
-dyn_model *dyn_model_load(const char *jnt_path, const char *msl_path, dyn_error *err);
+DYN_API dyn_model *dyn_model_load(const char *jnt_path, const char *msl_path, dyn_error *err);
 /* DESTRUCTOR. NULL is a no-op. */
-void dyn_model_destroy(dyn_model *m);
+DYN_API void dyn_model_destroy(dyn_model *m);
 
 /* METHODS: sizes and names. Names are owned by the model. */
-int dyn_model_nq(const dyn_model *m);
-int dyn_model_nsegment(const dyn_model *m);
-int dyn_model_njoint(const dyn_model *m);
-int dyn_model_nmuscle(const dyn_model *m);
-const char *dyn_model_q_name(const dyn_model *m, int iq);          /* NULL if out of range */
-const char *dyn_model_segment_name(const dyn_model *m, int iseg);
-const char *dyn_model_joint_name(const dyn_model *m, int ijoint);
-const char *dyn_model_muscle_name(const dyn_model *m, int imuscle);
-int dyn_model_find_q(const dyn_model *m, const char *name);        /* -1 if absent */
-int dyn_model_find_segment(const dyn_model *m, const char *name);
-int dyn_model_find_muscle(const dyn_model *m, const char *name);
+DYN_API int dyn_model_nq(const dyn_model *m);
+DYN_API int dyn_model_nsegment(const dyn_model *m);
+DYN_API int dyn_model_njoint(const dyn_model *m);
+DYN_API int dyn_model_nmuscle(const dyn_model *m);
+DYN_API const char *dyn_model_q_name(const dyn_model *m, int iq); /* NULL if out of range */
+DYN_API const char *dyn_model_segment_name(const dyn_model *m, int iseg);
+DYN_API const char *dyn_model_joint_name(const dyn_model *m, int ijoint);
+DYN_API const char *dyn_model_muscle_name(const dyn_model *m, int imuscle);
+DYN_API int dyn_model_find_q(const dyn_model *m, const char *name);        /* -1 if absent */
+DYN_API int dyn_model_find_segment(const dyn_model *m, const char *name);
+DYN_API int dyn_model_find_muscle(const dyn_model *m, const char *name);
 
 /* Gencoord facts. Nullable out-pointers. */
 typedef struct dyn_q_info {
@@ -50,7 +52,7 @@ typedef struct dyn_q_info {
   int locked, clamped;
   int joint;             /* joint whose mobilizer owns it */
 } dyn_q_info;
-dyn_status dyn_model_get_q_info(const dyn_model *m, int iq, dyn_q_info *info);
+DYN_API dyn_status dyn_model_get_q_info(const dyn_model *m, int iq, dyn_q_info *info);
 
 /* Segment inertial properties (patella mass handling: see models/README.md). */
 typedef struct dyn_segment_info {
@@ -61,7 +63,7 @@ typedef struct dyn_segment_info {
   int kinematic;        /* 1 if its pose is a function of another joint's gencoord only
                            (e.g. the patella): no mobilizer of its own */
 } dyn_segment_info;
-dyn_status dyn_model_get_segment_info(const dyn_model *m, int iseg, dyn_segment_info *info);
+DYN_API dyn_status dyn_model_get_segment_info(const dyn_model *m, int iseg, dyn_segment_info *info);
 
 typedef enum dyn_joint_kind {
   DYN_JOINT_WELD = 0, DYN_JOINT_PIN, DYN_JOINT_SLIDER, DYN_JOINT_CUSTOM, DYN_JOINT_KINEMATIC
@@ -72,18 +74,18 @@ typedef struct dyn_joint_info {
   int nmobility;        /* coordinates owned */
   int first_q;          /* index of its first coordinate, -1 if none */
 } dyn_joint_info;
-dyn_status dyn_model_get_joint_info(const dyn_model *m, int ijoint, dyn_joint_info *info);
+DYN_API dyn_status dyn_model_get_joint_info(const dyn_model *m, int ijoint, dyn_joint_info *info);
 /* Human-readable joint kind: "weld", "pin", "slider", "custom", "kinematic". */
-const char *dyn_joint_kind_name(dyn_joint_kind kind);
+DYN_API const char *dyn_joint_kind_name(dyn_joint_kind kind);
 
 typedef enum dyn_muscle_law {
   DYN_MUSCLE_SIMM4 = 0,   /* SIMM/Pipeline model 4 (and the lab's model 8), spec §4.4 */
   DYN_MUSCLE_THELEN2003 = 1 /* Thelen 2003, leg-model.md §6.3 */
 } dyn_muscle_law;
 /* "simm4", "thelen2003"; NULL if unknown. */
-const char *dyn_muscle_law_name(dyn_muscle_law law);
+DYN_API const char *dyn_muscle_law_name(dyn_muscle_law law);
 /* Parse a law name as above; -1 if unknown. */
-int dyn_muscle_law_from_name(const char *name);
+DYN_API int dyn_muscle_law_from_name(const char *name);
 
 typedef struct dyn_muscle_info {
   double max_force_N, opt_fiber_length_m, tendon_slack_length_m, pennation_rad;
@@ -94,25 +96,29 @@ typedef struct dyn_muscle_info {
   int has_pulse; double onset_s, offset_s, level;  /* onset/offset/level excitation */
   int npoint;
 } dyn_muscle_info;
-dyn_status dyn_model_get_muscle_info(const dyn_model *m, int imuscle, dyn_muscle_info *info);
+DYN_API dyn_status dyn_model_get_muscle_info(const dyn_model *m, int imuscle,
+                                             dyn_muscle_info *info);
 
 /* Gravity vector in ground, m/s^2 (3). */
-dyn_status dyn_model_get_gravity(const dyn_model *m, double g[3]);
+DYN_API dyn_status dyn_model_get_gravity(const dyn_model *m, double g[3]);
 
 /* METHOD. Muscle-tendon lengths (nmuscle, m) and moment arms r = -dL/dq (nmuscle x nq, m or
  * dimensionless for translational q) at pose q (nq). Nullable: r. Thread-safe. */
-dyn_status dyn_model_calc_muscle_geometry(const dyn_model *m, const double *q, int nq,
-                                          double *lmt, int nmuscle, double *r, dyn_error *err);
+DYN_API dyn_status dyn_model_calc_muscle_geometry(const dyn_model *m, const double *q, int nq,
+                                                  double *lmt, int nmuscle, double *r,
+                                                  dyn_error *err);
 
 /* METHOD. Pose of every segment in ground at q (nq): pos (nsegment x 3, m) of the segment
  * origin, rot (nsegment x 9, row-major R_ground_segment). Thread-safe. */
-dyn_status dyn_model_calc_segment_poses(const dyn_model *m, const double *q, int nq,
-                                        double *pos, double *rot, int nsegment, dyn_error *err);
+DYN_API dyn_status dyn_model_calc_segment_poses(const dyn_model *m, const double *q, int nq,
+                                                double *pos, double *rot, int nsegment,
+                                                dyn_error *err);
 
 /* METHOD. Active path points of muscle im at q, in ground (max_points x 3, m); *npoint gets
  * the count. DYN_ERR_BAD_ARG if max_points is too small. */
-dyn_status dyn_model_calc_muscle_path(const dyn_model *m, const double *q, int nq, int im,
-                                      double *pts, int max_points, int *npoint, dyn_error *err);
+DYN_API dyn_status dyn_model_calc_muscle_path(const dyn_model *m, const double *q, int nq, int im,
+                                              double *pts, int max_points, int *npoint,
+                                              dyn_error *err);
 
 /* ---------------------------------------------------------------------------------------- */
 /* external loads (spec §6.2: `<segment>_force` and `<segment>_torque` kinetics elements)     */
@@ -141,16 +147,16 @@ typedef struct dyn_inverse_def {
                                    with the torques tau applied as mobility forces */
   int internal_magic;
 } dyn_inverse_def;
-dyn_inverse_def dyn_inverse_def_default(void);
+DYN_API dyn_inverse_def dyn_inverse_def_default(void);
 
 struct dyn_reaction; /* below */
 /* METHOD. tau (nframe x nq) = M(q) udot + C(q,u) - applied generalized forces: the joint
  * torques (N m, N) that reproduce the motion q, u, udot (each nframe x nq, SI). Nullable: def
  * (defaults). Thread-safe (builds its own System). */
-dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse_def *def,
-                                           int nframe, const double *q, const double *u,
-                                           const double *udot, int nq, double *tau,
-                                           dyn_error *err);
+DYN_API dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse_def *def,
+                                                   int nframe, const double *q, const double *u,
+                                                   const double *udot, int nq, double *tau,
+                                                   dyn_error *err);
 
 /* ---------------------------------------------------------------------------------------- */
 /* GCV smoothing splines (Woltring's GCVSPL as ported in Simbody's SplineFitter; spec §8)     */
@@ -158,13 +164,13 @@ dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse
 /* The smoothing parameter of a quintic (M = 3) GCVSPL spline that acts as a -3 dB low-pass at
  * cutoff_hz for samples dt_s apart: p = (sqrt(2) - 1) / (dt_s (2 pi cutoff_hz)^6); 0 (an
  * interpolating spline) when cutoff_hz <= 0. */
-double dyn_gcv_smoothing_parameter(double cutoff_hz, double dt_s);
+DYN_API double dyn_gcv_smoothing_parameter(double cutoff_hz, double dt_s);
 
 /* METHOD. Fit the quintic smoothing spline to f->x, f->y (n >= 6, x strictly increasing) with
  * the cut-off of spec §8 (dt = x[1] - x[0]); fills f->coef (n x 6 Taylor coefficients), sets
  * f->kind = DYN_FUNC_GCV and f->cutoff_hz. dyn_function_eval then evaluates it (linear
  * extrapolation outside the knots). */
-dyn_status dyn_function_fit_gcv(struct dyn_function *f, double cutoff_hz, dyn_error *err);
+DYN_API dyn_status dyn_function_fit_gcv(struct dyn_function *f, double cutoff_hz, dyn_error *err);
 
 /* ======================================================================================== */
 /* simulation                                                                                */
@@ -185,9 +191,9 @@ typedef enum dyn_integrator {
   DYN_INTEGRATOR_CPODES = 2     /* Simbody's CPodes, BDF */
 } dyn_integrator;
 /* "cvode", "rk_merson", "cpodes"; NULL for an unknown value. */
-const char *dyn_integrator_name(dyn_integrator integ);
+DYN_API const char *dyn_integrator_name(dyn_integrator integ);
 /* Parse a name as above; returns -1 if unknown. */
-int dyn_integrator_from_name(const char *name);
+DYN_API int dyn_integrator_from_name(const char *name);
 
 typedef struct dyn_sim_def {
   dyn_integrator integrator;     /* default CVODE */
@@ -209,34 +215,34 @@ typedef struct dyn_sim_def {
                                     NULL = the muscle file's (SIMM model 4/8) */
   int internal_magic;
 } dyn_sim_def;
-dyn_sim_def dyn_sim_def_default(void);
+DYN_API dyn_sim_def dyn_sim_def_default(void);
 
 /* CONSTRUCTOR. Build a simulation (own Simbody System and State) of model m. Initial fiber
  * lengths come from static equilibrium. NULL on failure, err filled. The model must outlive
  * the sim. */
-dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *err);
+DYN_API dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *err);
 /* DESTRUCTOR. NULL is a no-op. */
-void dyn_sim_destroy(dyn_sim *s);
+DYN_API void dyn_sim_destroy(dyn_sim *s);
 
 /* METHOD. Advance by dt_s (> 0). On failure the sim stays at its last good time and
  * dyn_sim_error(s) tells the time and state that failed. */
-dyn_status dyn_sim_step(dyn_sim *s, double dt_s);
+DYN_API dyn_status dyn_sim_step(dyn_sim *s, double dt_s);
 /* Error detail of the last failing call on s; valid until the next call on s. */
-const dyn_error *dyn_sim_error(const dyn_sim *s);
+DYN_API const dyn_error *dyn_sim_error(const dyn_sim *s);
 /* Number of warnings of one kind since creation. */
-long dyn_sim_warning_count(const dyn_sim *s, dyn_warning w);
+DYN_API long dyn_sim_warning_count(const dyn_sim *s, dyn_warning w);
 
-double dyn_sim_time_s(const dyn_sim *s);
-dyn_status dyn_sim_get_q(const dyn_sim *s, double *q, int nq);    /* (nq) */
-dyn_status dyn_sim_get_u(const dyn_sim *s, double *u, int nq);    /* (nq) */
-dyn_status dyn_sim_get_udot(dyn_sim *s, double *udot, int nq);    /* (nq) realizes accel. */
+DYN_API double dyn_sim_time_s(const dyn_sim *s);
+DYN_API dyn_status dyn_sim_get_q(const dyn_sim *s, double *q, int nq);    /* (nq) */
+DYN_API dyn_status dyn_sim_get_u(const dyn_sim *s, double *u, int nq);    /* (nq) */
+DYN_API dyn_status dyn_sim_get_udot(dyn_sim *s, double *udot, int nq);    /* (nq) realizes accel. */
 /* Set state; invalidates derived quantities; fiber lengths are NOT re-equilibrated unless
  * dyn_sim_equilibrate_muscles is called. */
-dyn_status dyn_sim_set_q(dyn_sim *s, const double *q, int nq);
-dyn_status dyn_sim_set_u(dyn_sim *s, const double *u, int nq);
-dyn_status dyn_sim_set_activation(dyn_sim *s, const double *a, int nmuscle);
-dyn_status dyn_sim_set_fiber_length(dyn_sim *s, const double *lm, int nmuscle);
-dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s);
+DYN_API dyn_status dyn_sim_set_q(dyn_sim *s, const double *q, int nq);
+DYN_API dyn_status dyn_sim_set_u(dyn_sim *s, const double *u, int nq);
+DYN_API dyn_status dyn_sim_set_activation(dyn_sim *s, const double *a, int nmuscle);
+DYN_API dyn_status dyn_sim_set_fiber_length(dyn_sim *s, const double *lm, int nmuscle);
+DYN_API dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s);
 
 /* Per-muscle outputs at the current state, each (nmuscle). */
 typedef struct dyn_muscle_state {
@@ -247,12 +253,12 @@ typedef struct dyn_muscle_state {
   double lmt;    /* musculotendon length, m */
   double F;      /* tendon force, N */
 } dyn_muscle_state;
-dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int nmuscle);
+DYN_API dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int nmuscle);
 /* Moment arms at the current state (nmuscle x nq). */
-dyn_status dyn_sim_get_moment_arms(dyn_sim *s, double *r, int nmuscle, int nq);
+DYN_API dyn_status dyn_sim_get_moment_arms(dyn_sim *s, double *r, int nmuscle, int nq);
 
 /* Number of right-hand-side evaluations so far (benchmarks). */
-long dyn_sim_rhs_count(const dyn_sim *s);
+DYN_API long dyn_sim_rhs_count(const dyn_sim *s);
 
 /* ---------------------------------------------------------------------------------------- */
 /* joint reaction loads                                                                      */
@@ -275,12 +281,12 @@ typedef struct dyn_reaction {
   double external_part_N[3];     /* -(sum of external loads on the distal segments) */
 } dyn_reaction;
 /* 1 if muscle im has path points on both sides of joint ij (it can load the joint), else 0. */
-int dyn_model_muscle_crosses(const dyn_model *m, int im, int ij);
+DYN_API int dyn_model_muscle_crosses(const dyn_model *m, int im, int ij);
 
 /* muscle_part_N: Nullable (nmuscle x 3) force contribution of each muscle (zero for muscles
  * not crossing the joint). */
-dyn_status dyn_sim_calc_reaction(dyn_sim *s, int ijoint, dyn_reaction *out, double *muscle_part_N,
-                                 int nmuscle);
+DYN_API dyn_status dyn_sim_calc_reaction(dyn_sim *s, int ijoint, dyn_reaction *out,
+                                         double *muscle_part_N, int nmuscle);
 
 #ifdef __cplusplus
 }

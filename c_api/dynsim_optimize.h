@@ -103,7 +103,7 @@ typedef struct dyn_optimize_def {
 } dyn_optimize_def;
 
 /* The defaults listed in the field comments. */
-dyn_optimize_def dyn_optimize_def_default(void);
+DYN_API dyn_optimize_def dyn_optimize_def_default(void);
 
 /* Everything one evaluation tells. */
 typedef struct dyn_optimize_eval {
@@ -128,24 +128,24 @@ typedef struct dyn_optimizer dyn_optimizer;
  * and one column per compared gencoord, spec §5; rows before start_time are ignored) and
  * check the muscle names. Nullable: def (defaults), err. Returns NULL on failure with err
  * filled (file, line, message). Destroy with dyn_optimizer_destroy. */
-dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_mot,
-                                    const dyn_optimize_def *def, dyn_error *err);
+DYN_API dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_mot,
+                                            const dyn_optimize_def *def, dyn_error *err);
 /* DESTRUCTOR. NULL is a no-op. */
-void dyn_optimizer_destroy(dyn_optimizer *o);
+DYN_API void dyn_optimizer_destroy(dyn_optimizer *o);
 
 /* METHOD. Number of design variables, 3 * number of optimized muscles. */
-int dyn_optimizer_nx(const dyn_optimizer *o);
+DYN_API int dyn_optimizer_nx(const dyn_optimizer *o);
 /* METHOD. Name of optimized muscle i (owned by the optimizer), NULL if out of range. */
-const char *dyn_optimizer_muscle_name(const dyn_optimizer *o, int i);
+DYN_API const char *dyn_optimizer_muscle_name(const dyn_optimizer *o, int i);
 /* METHOD. Number and names of the compared coordinates. */
-int dyn_optimizer_ncoord(const dyn_optimizer *o);
-const char *dyn_optimizer_coord_name(const dyn_optimizer *o, int i);
+DYN_API int dyn_optimizer_ncoord(const dyn_optimizer *o);
+DYN_API const char *dyn_optimizer_coord_name(const dyn_optimizer *o, int i);
 /* METHOD. Time span of the comparison [t_start, t_end], s (params start_time .. last target
  * row): the bounds of onset and offset. */
-void dyn_optimizer_get_span(const dyn_optimizer *o, double *t_start_s, double *t_end_s);
+DYN_API void dyn_optimizer_get_span(const dyn_optimizer *o, double *t_start_s, double *t_end_s);
 /* METHOD. The pulses the muscle file gives the optimized muscles, as x (nx): (onset_s,
  * offset_s, level) per muscle; zeros for a muscle without a pulse. */
-dyn_status dyn_optimizer_get_initial_x(const dyn_optimizer *o, double *x, int nx);
+DYN_API dyn_status dyn_optimizer_get_initial_x(const dyn_optimizer *o, double *x, int nx);
 
 /* METHOD. Evaluate the objective at x (nx): (onset_s, offset_s, level) per optimized muscle,
  * in the order of dyn_optimizer_muscle_name. Any finite x is accepted: onset and offset are
@@ -154,8 +154,9 @@ dyn_status dyn_optimizer_get_initial_x(const dyn_optimizer *o, double *x, int nx
  * out->failed = 1 and out->objective = the penalty. Returns DYN_ERR_BAD_ARG (nx wrong, x not
  * finite, NULL pointers) or DYN_ERR_NOMEM with err (Nullable) filled. Thread-safe.
  * accuracy_final: 0 = the search tolerance (def.tolerance), 1 = the params' tolerance. */
-dyn_status dyn_optimizer_evaluate(const dyn_optimizer *o, const double *x, int nx,
-                                  int accuracy_final, dyn_optimize_eval *out, dyn_error *err);
+DYN_API dyn_status dyn_optimizer_evaluate(const dyn_optimizer *o, const double *x, int nx,
+                                          int accuracy_final, dyn_optimize_eval *out,
+                                          dyn_error *err);
 
 /* Result of dyn_optimizer_run. Plain data, nothing to free. */
 typedef struct dyn_optimize_result {
@@ -190,8 +191,8 @@ typedef struct dyn_optimize_result {
  * thread count. Nullable: def (the create def's run fields; NULL = those of create), out must
  * not be NULL. Returns DYN_OK, DYN_ERR_CALLBACK (progress asked to stop; out holds the best so
  * far), DYN_ERR_NOMEM or DYN_ERR_INTERNAL (thread or NLopt failure) with err filled. */
-dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
-                             dyn_optimize_result *out, dyn_error *err);
+DYN_API dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
+                                     dyn_optimize_result *out, dyn_error *err);
 
 /* METHOD. Write the outputs of a found x (nx, as dyn_optimizer_evaluate; clipped into the
  * span first): (1) msl_path, the params' muscle file with the optimized muscles' pulses set
@@ -203,16 +204,16 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
  * (DYN_ERR_BAD_ARG, nothing written) when an output resolves to one of the inputs (params,
  * joint, muscle or target file) or two outputs are the same path. Nullable: run (else the run
  * result, free with dyn_run_result_free), err. */
-dyn_status dyn_optimizer_save(const dyn_optimizer *o, const double *x, int nx,
-                              const char *msl_path, const char *mot_path,
-                              const char *params_copy_path, struct dyn_run_result *run,
-                              dyn_error *err);
+DYN_API dyn_status dyn_optimizer_save(const dyn_optimizer *o, const double *x, int nx,
+                                      const char *msl_path, const char *mot_path,
+                                      const char *params_copy_path, struct dyn_run_result *run,
+                                      dyn_error *err);
 
 /* METHOD. The check dyn_optimizer_save does first, on its own (call it before a long run):
  * DYN_ERR_BAD_ARG if an output path resolves to an input file or two outputs are equal. */
-dyn_status dyn_optimizer_check_outputs(const dyn_optimizer *o, const char *msl_path,
-                                       const char *mot_path, const char *params_copy_path,
-                                       dyn_error *err);
+DYN_API dyn_status dyn_optimizer_check_outputs(const dyn_optimizer *o, const char *msl_path,
+                                               const char *mot_path, const char *params_copy_path,
+                                               dyn_error *err);
 
 /* METHOD. Inverse-dynamics joint torques of the TARGET motion at times t_s (nt): tau
  * (nt x nq, N m; model coordinate order, with gravity and restraints, muscles off) that the
@@ -220,12 +221,12 @@ dyn_status dyn_optimizer_check_outputs(const dyn_optimizer *o, const char *msl_p
  * natural cubic splines through the target angles (coordinates not compared stay at their
  * initial value). For the lab's question of how r F of each muscle adds up to these moments.
  * Thread-safe. */
-dyn_status dyn_optimizer_calc_target_torques(const dyn_optimizer *o, const double *t_s, int nt,
-                                             double *tau, int nq, dyn_error *err);
+DYN_API dyn_status dyn_optimizer_calc_target_torques(const dyn_optimizer *o, const double *t_s,
+                                                     int nt, double *tau, int nq, dyn_error *err);
 
 /* METHOD. The model the optimizer simulates (owned by it; names, sizes) and its nq. */
-const dyn_model *dyn_optimizer_model(const dyn_optimizer *o);
-int dyn_optimizer_nq(const dyn_optimizer *o);
+DYN_API const dyn_model *dyn_optimizer_model(const dyn_optimizer *o);
+DYN_API int dyn_optimizer_nq(const dyn_optimizer *o);
 
 #ifdef __cplusplus
 }

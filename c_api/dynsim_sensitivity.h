@@ -65,7 +65,7 @@ typedef struct dyn_sensitivity_def {
   int internal_magic;
 } dyn_sensitivity_def;
 /* Defaults as documented above. */
-dyn_sensitivity_def dyn_sensitivity_def_default(void);
+DYN_API dyn_sensitivity_def dyn_sensitivity_def_default(void);
 
 /* Statistics of one coordinate's torque over the frames of one case. For NOISE cases the
  * values are means over the trials and *_sd the sample standard deviations (0 otherwise). */
@@ -91,7 +91,7 @@ typedef struct dyn_sensitivity_result {
   int nframe;             /* frames per evaluation (the nominal run's) */
 } dyn_sensitivity_result;
 /* DESTRUCTOR of the result's storage; zeroes it. Nullable. */
-void dyn_sensitivity_result_free(dyn_sensitivity_result *r);
+DYN_API void dyn_sensitivity_result_free(dyn_sensitivity_result *r);
 
 /* METHOD. Run the nominal case and every case of def (Nullable: defaults) on the
  * inverse-dynamics params file at params_path; fill res (freed with
@@ -100,13 +100,13 @@ void dyn_sensitivity_result_free(dyn_sensitivity_result *r);
  * DYN_ERR_UNSUPPORTED if the run is not inverse dynamics with position columns only (a
  * kinetics file with explicit _vel/_acc columns cannot be perturbed consistently) or names a
  * muscle file, DYN_ERR_BAD_ARG for a bad case (unknown gencoord, sigma <= 0, k <= 0, ...). */
-dyn_status dyn_sensitivity_run(const char *params_path, const dyn_sensitivity_def *def,
-                               dyn_sensitivity_result *res, dyn_error *err);
+DYN_API dyn_status dyn_sensitivity_run(const char *params_path, const dyn_sensitivity_def *def,
+                                       dyn_sensitivity_result *res, dyn_error *err);
 
 /* METHOD. Write res as CSV (one row per case and coordinate; header line first; values in file
  * units: degrees, Hz, s, N m), atomically. */
-dyn_status dyn_sensitivity_write_csv(const char *path, const dyn_sensitivity_result *res,
-                                     dyn_error *err);
+DYN_API dyn_status dyn_sensitivity_write_csv(const char *path, const dyn_sensitivity_result *res,
+                                             dyn_error *err);
 
 #ifdef __cplusplus
 }

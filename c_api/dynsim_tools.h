@@ -31,7 +31,7 @@ typedef struct dyn_run_def {
   void *user_data;
   int internal_magic;
 } dyn_run_def;
-dyn_run_def dyn_run_def_default(void);
+DYN_API dyn_run_def dyn_run_def_default(void);
 
 typedef struct dyn_run_result {
   int inverse;                /* 1 inverse-dynamics run, 0 forward */
@@ -43,14 +43,14 @@ typedef struct dyn_run_result {
   dyn_motion motion;          /* the output motion, SI-free file units (deg), owned by the
                                  result: free with dyn_run_result_free */
 } dyn_run_result;
-void dyn_run_result_free(dyn_run_result *r);
+DYN_API void dyn_run_result_free(dyn_run_result *r);
 
 /* Run a params file: inverse dynamics when every coordinate is prescribed by the kinetics
  * file (spec §6.3), else a forward simulation (muscle-driven and/or torque-driven by
  * `<q>_torque` kinetics columns). Writes the output files the params name (atomically; never
  * over one of the inputs). Nullable: def (defaults), result. */
-dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_run_result *result,
-                          dyn_error *err);
+DYN_API dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def,
+                                  dyn_run_result *result, dyn_error *err);
 
 #ifdef __cplusplus
 }

@@ -22,9 +22,9 @@ extern "C" {
  * exception, e.g. the visualizer program could not be started), err (Nullable) filled. Blocks
  * until the playback ends; the window closes when it does. Not thread-safe with respect to
  * other visualizer calls. */
-dyn_status dyn_model_view_motion(const dyn_model *m, int nframe, const double *t_s,
-                                 const double *q, int nq, const double *muscle_value,
-                                 int nmuscle, double slowdown, int loops, dyn_error *err);
+DYN_API dyn_status dyn_model_view_motion(const dyn_model *m, int nframe, const double *t_s,
+                                         const double *q, int nq, const double *muscle_value,
+                                         int nmuscle, double slowdown, int loops, dyn_error *err);
 
 #ifdef __cplusplus
 }

@@ -1,7 +1,9 @@
 # Every tests/<group>/*_test.c is one test program, run by ctest from the source tree root so
-# that tests can open models/ and data/ by relative path. Tests that need Simbody link the
-# whole library; pure-C tests (io, muscle) could link dynsim_core alone but linking dynsim
-# keeps one rule.
+# that tests can open models/ and data/ by relative path. A test that uses only the public
+# headers links the shared libdynsim, as users do (so a function missing from the .so fails to
+# link). A white-box test that includes src/ internals ("io/...", "muscle/...", "tools/...", ...)
+# or the shim's internal.hpp links dynsim_static instead: the same objects as an archive, where
+# the hidden (non-DYN_API) internal functions are still visible to the static linker.
 set(DYN_TEST_GROUPS unit io analytic regression)
 foreach(group ${DYN_TEST_GROUPS})
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${group}/*_test.c
@@ -11,7 +13,12 @@ foreach(group ${DYN_TEST_GROUPS})
     add_executable(${group}_${name} ${src})
     set_target_properties(${group}_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
     target_include_directories(${group}_${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/c_api)
-    target_link_libraries(${group}_${name} PRIVATE dynsim dynsim_core Threads::Threads m)
+    file(READ ${src} body)
+    if(body MATCHES "#include \"(common|io|muscle|model|tools)/|#include \"internal\\.hpp\"")
+      target_link_libraries(${group}_${name} PRIVATE dynsim_static Threads::Threads m)
+    else()
+      target_link_libraries(${group}_${name} PRIVATE dynsim Threads::Threads m)
+    endif()
     if(src MATCHES "\\.cpp$")
       # white-box shim tests (the FunctionBased oracle) see the shim internals and Simbody
       target_include_directories(${group}_${name} PRIVATE ${CMAKE_SOURCE_DIR}/c_api/shim)
@@ -29,3 +36,12 @@ foreach(src ${cli_tests})
   add_test(NAME cli/${name} COMMAND bash ${src} $<TARGET_FILE:dynsim_cli> WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(cli/${name} PROPERTIES ENVIRONMENT "DYN_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 600)
 endforeach()
+
+# Library-boundary tests: tests/install/symbols.sh (exported symbols = c_api/*.h declarations)
+# and tests/install/install.sh (cmake --install into a temporary prefix, then the README example
+# built against it with pkg-config and with find_package). Exit 77 = a tool is missing: skipped.
+add_test(NAME install/symbols COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/symbols.sh
+         $<TARGET_FILE:dynsim> WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME install/install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install.sh
+         ${CMAKE_BINARY_DIR} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(install/symbols install/install PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
