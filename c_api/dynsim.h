@@ -93,7 +93,8 @@ typedef enum dyn_warning {
   DYN_WARN_EXCITATION_CLAMP,    /* an excitation outside [0, 1] was clamped */
   DYN_WARN_PATH_SWITCH,         /* a conditional path point switched on or off */
   DYN_WARN_FIBER_CLAMP,         /* a fiber length was clamped to its minimum */
-  DYN_WARN_EXTRAPOLATION,       /* a function was evaluated outside its knots */
+  DYN_WARN_EXTRAPOLATION,       /* reserved, never counted so far: a function evaluated
+                                   outside its knots (kept so later values keep their numbers) */
   DYN_WARN_COUNT
 } dyn_warning;
 

@@ -283,7 +283,9 @@ DYN_API dyn_ktx_element dyn_ktx_classify(const char *name, const char *const *ge
 
 typedef struct dyn_params_init {
   char *name;       /* gencoord, segment or muscle name; owned */
-  int kind;         /* 0 gencoord value+velocity, 1 segment mass, 2 segment inertia, 3 muscle */
+  int kind;         /* -1: `<name> <numbers>`, a gencoord (value, velocity) or a muscle, told
+                       apart against the model when the run starts (spec §7.2); 1: `<name>
+                       mass <kg>` (nv 1); 2: `<name> inertia <9 numbers>`; 0 and 3 unused */
   double v[9]; int nv;  /* numbers as written (user units) */
   int line;
 } dyn_params_init;

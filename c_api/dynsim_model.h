@@ -65,6 +65,10 @@ typedef struct dyn_segment_info {
 } dyn_segment_info;
 DYN_API dyn_status dyn_model_get_segment_info(const dyn_model *m, int iseg, dyn_segment_info *info);
 
+/* WELD: no coordinate, constant transform; PIN: one rotation about a fixed axis, nothing else
+ * moving; CUSTOM: any other joint with own coordinates (SIMM joint kinematics); KINEMATIC: no
+ * own coordinate, moved by another joint's gencoord (e.g. the patella). SLIDER is reserved and
+ * never produced: a joint with one translational coordinate is CUSTOM. */
 typedef enum dyn_joint_kind {
   DYN_JOINT_WELD = 0, DYN_JOINT_PIN, DYN_JOINT_SLIDER, DYN_JOINT_CUSTOM, DYN_JOINT_KINEMATIC
 } dyn_joint_kind;
@@ -204,7 +208,7 @@ typedef struct dyn_sim_def {
   dyn_torque_fn torque;          /* Nullable: extra applied generalized forces */
   dyn_load_fn load;              /* Nullable: external segment loads ... */
   int nload;                     /* ... this many of them */
-  void *user_data;               /* passed to both callbacks */
+  void *user_data;               /* passed to the three callbacks above */
   const double *q0, *u0;         /* Nullable (nq): initial state, SI; NULL = defaults / 0 */
   const double *a0;              /* Nullable (nmuscle): initial activations; NULL = 0 or the
                                     excitation at t0 (model 4 rule: a = 0) */
@@ -213,6 +217,9 @@ typedef struct dyn_sim_def {
                                     restraint on that side (spec §3.4); default 1 */
   const dyn_muscle_law *muscle_law; /* Nullable (nmuscle): contraction dynamics per muscle;
                                     NULL = the muscle file's (SIMM model 4/8) */
+  int cvode_dq_jacobian;         /* CVODE only: 1 = CVODE's own difference-quotient Newton
+                                    matrix instead of the structured Jacobian; the solution is
+                                    the same, only convergence changes; default 0 */
   int internal_magic;
 } dyn_sim_def;
 DYN_API dyn_sim_def dyn_sim_def_default(void);
@@ -256,6 +263,20 @@ typedef struct dyn_muscle_state {
 DYN_API dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int nmuscle);
 /* Moment arms at the current state (nmuscle x nq). */
 DYN_API dyn_status dyn_sim_get_moment_arms(dyn_sim *s, double *r, int nmuscle, int nq);
+
+/* CVODE's counters since the integrator last started: at creation, or at the first step after
+ * a dyn_sim_set_* call. */
+typedef struct dyn_cvode_stats {
+  long steps;                /* internal steps taken */
+  long rhs;                  /* right-hand-side evaluations by the integrator */
+  long jacobian_rhs;         /* right-hand-side evaluations for difference-quotient Jacobians */
+  long jacobians;            /* Jacobian evaluations */
+  long convergence_failures; /* nonlinear (Newton) convergence failures */
+  long error_test_failures;  /* local error test failures */
+} dyn_cvode_stats;
+/* Fill out (not Nullable) for a sim integrated by CVODE; DYN_ERR_UNSUPPORTED (out zeroed) for
+ * the other integrators, DYN_ERR_BAD_ARG for NULL arguments. */
+DYN_API dyn_status dyn_sim_get_cvode_stats(const dyn_sim *s, dyn_cvode_stats *out);
 
 /* Number of right-hand-side evaluations so far (benchmarks). */
 DYN_API long dyn_sim_rhs_count(const dyn_sim *s);

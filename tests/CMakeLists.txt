@@ -45,3 +45,22 @@ add_test(NAME install/symbols COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/s
 add_test(NAME install/install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install.sh
          ${CMAKE_BINARY_DIR} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(install/symbols install/install PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# Each public header compiles on its own, as the first include of a C99 and of a C++ file
+# (-Wall -Wextra -Wpedantic -Werror): the files are generated over c_api/*.h, and the test
+# builds them (the target is not part of the normal build).
+file(GLOB dyn_public_headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/c_api/*.h)
+set(dyn_header_sources)
+foreach(h ${dyn_public_headers})
+  get_filename_component(hn ${h} NAME_WE)
+  foreach(ext c cpp)
+    set(f ${CMAKE_CURRENT_BINARY_DIR}/header_check/${hn}_alone.${ext})
+    file(CONFIGURE OUTPUT ${f} CONTENT "#include \"${hn}.h\"\nint ${hn}_alone_${ext} = 0;\n")
+    list(APPEND dyn_header_sources ${f})
+  endforeach()
+endforeach()
+add_library(dynsim_header_check OBJECT EXCLUDE_FROM_ALL ${dyn_header_sources})
+target_include_directories(dynsim_header_check PRIVATE ${CMAKE_SOURCE_DIR}/c_api)
+target_compile_options(dynsim_header_check PRIVATE -Wall -Wextra -Wpedantic -Werror)
+add_test(NAME unit/headers_alone COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR}
+         --target dynsim_header_check)

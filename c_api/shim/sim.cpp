@@ -50,15 +50,7 @@ struct dyn_sim {
   std::vector<double> exc;
   bool callback_failed = false;
   std::vector<int> active_points;  // per muscle, after the last step (DYN_WARN_PATH_SWITCH)
-  ~dyn_sim() {
-    if (cv && getenv("DYN_CV_STATS")) {
-      long st[6];
-      dyn_cv_stats(cv, st);
-      fprintf(stderr, "cvode: steps %ld rhs %ld jac-rhs %ld jacs %ld convfails %ld errfails %ld\n",
-              st[0], st[1], st[2], st[3], st[4], st[5]);
-    }
-    dyn_cv_destroy(cv);
-  }
+  ~dyn_sim() { dyn_cv_destroy(cv); }
 };
 
 namespace {
@@ -398,7 +390,7 @@ dyn_status start_integrator(dyn_sim *s) {
     s->cv = dyn_cv_create(n, S.state.getTime(), s->y.data(), s->def.accuracy, s->atol.data(),
                           s->def.max_step_s, cvode_rhs, s, buf, sizeof buf);
     if (!s->cv) return sim_fail(s, DYN_ERR_STEP, "%s", buf);
-    if (!getenv("DYN_CVODE_DQ_JACOBIAN")) dyn_cv_set_jac(s->cv, cvode_jac);
+    if (!s->def.cvode_dq_jacobian) dyn_cv_set_jac(s->cv, cvode_jac);
     return DYN_OK;
   }
   if (s->def.integrator == DYN_INTEGRATOR_RK_MERSON) {
@@ -552,13 +544,13 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
       Vector &z = s->S->forces.updZ(st);
       for (int im = 0; im < nm; im++) z[s->zix[im]] = d.a0 ? d.a0[im] : 0.0;
       if (dyn_sim_equilibrate_muscles(s) != DYN_OK) {
-        *err = s->err;
+        dyn_error_copy(err, &s->err);
         delete s;
         return nullptr;
       }
     }
     if (start_integrator(s) != DYN_OK) {
-      *err = s->err;
+      dyn_error_copy(err, &s->err);
       delete s;
       return nullptr;
     }
@@ -582,6 +574,21 @@ long dyn_sim_warning_count(const dyn_sim *s, dyn_warning w) {
 }
 
 double dyn_sim_time_s(const dyn_sim *s) { return s ? s->S->state.getTime() : NAN; }
+
+dyn_status dyn_sim_get_cvode_stats(const dyn_sim *s, dyn_cvode_stats *out) {
+  if (!s || !out) return DYN_ERR_BAD_ARG;
+  std::memset(out, 0, sizeof *out);
+  if (!s->cv) return DYN_ERR_UNSUPPORTED;
+  long st[6];
+  dyn_cv_stats(s->cv, st);
+  out->steps = st[0];
+  out->rhs = st[1];
+  out->jacobian_rhs = st[2];
+  out->jacobians = st[3];
+  out->convergence_failures = st[4];
+  out->error_test_failures = st[5];
+  return DYN_OK;
+}
 
 long dyn_sim_rhs_count(const dyn_sim *s) {
   if (!s) return 0;

@@ -23,6 +23,10 @@ dyn_status dyn_error_set(dyn_error *err, dyn_status code, const char *file, int 
 dyn_status dyn_error_vset(dyn_error *err, dyn_status code, const char *file, int line,
                           const char *fmt, va_list ap);
 
+/* Copy an error detail into a Nullable out-parameter: every place that hands a stored error
+ * (a sim's, a worker's) to the caller goes through this. dst NULL: no-op; src NULL: clears. */
+void dyn_error_copy(dyn_error *dst, const dyn_error *src);
+
 /* strdup that returns NULL on NULL. */
 char *dyn_strdup(const char *s);
 

@@ -1,10 +1,12 @@
 /* error.c -- status strings, error filling, version, atomic output. */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <fcntl.h>
 #include <locale.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "dyn_internal.h"
@@ -42,6 +44,15 @@ void dyn_error_clear(dyn_error *err) {
   err->message[0] = '\0';
 }
 
+void dyn_error_copy(dyn_error *dst, const dyn_error *src) {
+  if (!dst) return;
+  if (!src) {
+    dyn_error_clear(dst);
+    return;
+  }
+  if (dst != src) memcpy(dst, src, sizeof *dst);
+}
+
 dyn_status dyn_error_vset(dyn_error *err, dyn_status code, const char *file, int line,
                           const char *fmt, va_list ap) {
   if (!err) return code;
@@ -75,9 +86,22 @@ dyn_status dyn_atomic_open(dyn_atomic_file *af, const char *path, dyn_error *err
     return dyn_error_set(err, DYN_ERR_IO, path, 0, "output path too long");
   }
   snprintf(af->path, sizeof af->path, "%s", path);
-  snprintf(af->tmp_path, sizeof af->tmp_path, "%s.tmpXXXXXX", path);
-  int fd = mkstemp(af->tmp_path);
+  /* a fresh name next to the target, created with O_EXCL (never an existing file) and mode
+     0666 less the process umask, which the kernel applies (no umask() calls: they would race
+     with other threads creating files) */
+  static __thread unsigned long counter = 0;
+  int fd = -1;
+  for (int attempt = 0; attempt < 100 && fd < 0; attempt++) {
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    unsigned long tag = (unsigned long)ts.tv_nsec ^ ((unsigned long)(size_t)af << 8) ^ ++counter;
+    snprintf(af->tmp_path, sizeof af->tmp_path, "%s.tmp%ld.%08lx", path, (long)getpid(),
+             tag & 0xffffffffUL);
+    fd = open(af->tmp_path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno != EEXIST) break;
+  }
   if (fd < 0) {
+    af->tmp_path[0] = '\0';
     return dyn_error_set(err, DYN_ERR_IO, path, 0, "cannot create output file: %s",
                          strerror(errno));
   }
@@ -101,10 +125,6 @@ dyn_status dyn_atomic_commit(dyn_atomic_file *af, dyn_error *err) {
     unlink(af->tmp_path);
     return dyn_error_set(err, DYN_ERR_IO, af->path, 0, "write failed: %s", strerror(errno));
   }
-  /* mkstemp makes 0600; outputs get the usual 0644 less the umask */
-  mode_t um = umask(0);
-  umask(um);
-  chmod(af->tmp_path, 0666 & ~um);
   if (rename(af->tmp_path, af->path) != 0) {
     int e = errno;
     unlink(af->tmp_path);

@@ -228,6 +228,8 @@ done:
 
 dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_mot,
                                     const dyn_optimize_def *def, dyn_error *err) {
+  dyn_error local_err; /* err is Nullable; inner calls' codes are read back from it */
+  if (!err) err = &local_err;
   dyn_error_clear(err);
   dyn_optimize_def d = def ? *def : dyn_optimize_def_default();
   if (!params_path || !target_mot) {

@@ -127,7 +127,7 @@ dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, lo
   (*evals)++;
   if (t[0].st != DYN_OK) {
     st = t[0].st;
-    if (err) *err = t[0].err;
+    dyn_error_copy(err, &t[0].err);
     goto done;
   }
   if (t[0].ev.failed) {
@@ -149,7 +149,7 @@ dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, lo
     for (int j = 0; j < nx; j++) {
       if (t[j].st != DYN_OK) {
         st = t[j].st;
-        if (err) *err = t[j].err;
+        dyn_error_copy(err, &t[j].err);
         goto done;
       }
       if (t[j].ev.failed) {
@@ -195,7 +195,7 @@ dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, lo
         lm_task *tc = &t[nx + c];
         if (tc->st != DYN_OK) {
           st = tc->st;
-          if (err) *err = tc->err;
+          dyn_error_copy(err, &tc->err);
           goto done;
         }
         if (tc->ev.failed) {

@@ -517,7 +517,7 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   goto done;
 worker_failed:
   st = rs.worker_status;
-  if (err) *err = rs.worker_err;
+  dyn_error_copy(err, &rs.worker_err);
 done:
   out->wall_s = dyn_now_s() - t_start;
   free(rs.gu);

@@ -44,22 +44,31 @@ void dyn_run_result_free(dyn_run_result *r) {
 /* output table                                                                                */
 
 dyn_status dyn_table_add_column(dyn_table *t, const char *fmt, ...) {
+  if (t->status) return t->status;
   if (t->ncol == t->capcol) {
     int cap = t->capcol ? 2 * t->capcol : 16;
     char **n = realloc(t->names, sizeof(char *) * (size_t)cap);
-    if (!n) return DYN_ERR_NOMEM;
+    if (!n) return t->status = DYN_ERR_NOMEM;
     t->names = n;
     t->capcol = cap;
   }
   char buf[256];
   va_list ap;
   va_start(ap, fmt);
-  vsnprintf(buf, sizeof buf, fmt, ap);
+  int len = vsnprintf(buf, sizeof buf, fmt, ap);
   va_end(ap);
+  if (len < 0 || (size_t)len >= sizeof buf) return t->status = DYN_ERR_LIMIT;
   t->names[t->ncol] = dyn_strdup(buf);
-  if (!t->names[t->ncol]) return DYN_ERR_NOMEM;
+  if (!t->names[t->ncol]) return t->status = DYN_ERR_NOMEM;
   t->ncol++;
   return DYN_OK;
+}
+
+dyn_status dyn_table_check(const dyn_table *t, dyn_error *err) {
+  if (t->status == DYN_OK) return DYN_OK;
+  return dyn_error_set(err, t->status, NULL, 0, "output columns: %s",
+                       t->status == DYN_ERR_LIMIT ? "a column name is longer than 255 characters"
+                                                  : "out of memory");
 }
 
 double *dyn_table_new_row(dyn_table *t) {
@@ -428,6 +437,8 @@ double dyn_now_s(void) {
 
 dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_run_result *result,
                           dyn_error *err) {
+  dyn_error local_err; /* err is Nullable; inner calls' codes are read back from it */
+  if (!err) err = &local_err;
   dyn_error_clear(err);
   dyn_run_def d = def ? *def : dyn_run_def_default();
   if (d.internal_magic != RUN_MAGIC) {

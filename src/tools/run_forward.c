@@ -184,6 +184,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   }
 
   if (p->output_joint_reaction_forces) dyn_reaction_columns(&t, m, c->kin.nload > 0);
+  if ((st = dyn_table_check(&t, err)) != DYN_OK) goto done;
   const int nj = dyn_model_njoint(m);
   reac = calloc((size_t)nj + 1, sizeof *reac);
   mpart = calloc((size_t)nj * nm * 3 + 1, sizeof(double));
@@ -200,7 +201,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     if (row > 0) {
       st = dyn_sim_step(s, tr - dyn_sim_time_s(s));
       if (st) {
-        *err = *dyn_sim_error(s);
+        dyn_error_copy(err, dyn_sim_error(s));
         goto done;
       }
     }
@@ -212,7 +213,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     dyn_sim_get_q(s, q, nq);
     dyn_sim_get_u(s, u, nq);
     if ((st = dyn_sim_get_udot(s, qd, nq)) != DYN_OK) {
-      *err = *dyn_sim_error(s);
+      dyn_error_copy(err, dyn_sim_error(s));
       goto done;
     }
     if (nm > 0) {
@@ -253,7 +254,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     if (p->output_joint_reaction_forces) {
       for (int ij = 0; ij < nj; ij++) {
         if ((st = dyn_sim_calc_reaction(s, ij, &reac[ij], nm ? mpart + (size_t)ij * nm * 3 : NULL, nm)) != DYN_OK) {
-          *err = *dyn_sim_error(s);
+          dyn_error_copy(err, dyn_sim_error(s));
           goto done;
         }
       }

@@ -86,6 +86,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_acc", dyn_model_q_name(m, i));
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_torque", dyn_model_q_name(m, i));
   if (want_reac) dyn_reaction_columns(&t, m, nl > 0);
+  if ((st = dyn_table_check(&t, err)) != DYN_OK) goto done;
   for (int r = 0; r < n; r++) {
     double *row = dyn_table_new_row(&t);
     if (!row) {

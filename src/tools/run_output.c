@@ -139,7 +139,7 @@ dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m, int with_exter
       dyn_table_add_column(t, "%s_reaction_%s_y", j, dyn_model_muscle_name(m, im));
     }
   }
-  return DYN_OK;
+  return t->status;
 }
 
 int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,

@@ -385,6 +385,8 @@ static dyn_status run_cases(const sens_ctx *c, const dyn_sensitivity_def *d,
 
 dyn_status dyn_sensitivity_run(const char *params_path, const dyn_sensitivity_def *def,
                                dyn_sensitivity_result *res, dyn_error *err) {
+  dyn_error local_err; /* err is Nullable; inner calls' codes are read back from it */
+  if (!err) err = &local_err;
   dyn_error_clear(err);
   if (!params_path || !res) {
     return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "NULL params path or result");

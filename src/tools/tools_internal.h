@@ -4,14 +4,19 @@
 
 #include "dynsim_tools.h"
 
-/* a growing output table (column names + rows), turned into a dyn_motion at the end */
+/* a growing output table (column names + rows), turned into a dyn_motion at the end. The first
+ * failure of dyn_table_add_column sticks in `status` (later adds do nothing), so a caller adds
+ * its columns and checks t.status once. */
 typedef struct dyn_table {
   char **names;
   int ncol, capcol;
   double *data;
   int nrow, caprow;
+  dyn_status status; /* DYN_OK, DYN_ERR_NOMEM, or DYN_ERR_LIMIT (a name of 256+ chars) */
 } dyn_table;
 dyn_status dyn_table_add_column(dyn_table *t, const char *fmt, ...);
+/* t->status as an error in err (Nullable): what failed while naming the output columns */
+dyn_status dyn_table_check(const dyn_table *t, dyn_error *err);
 double *dyn_table_new_row(dyn_table *t); /* zeroed row of ncol, NULL if out of memory */
 void dyn_table_to_motion(dyn_table *t, dyn_motion *mot); /* moves the storage */
 void dyn_table_free(dyn_table *t);

@@ -240,20 +240,37 @@ int main(void) {
     /* CVODE with its own difference-quotient Jacobian instead of the structured one
        (sim.cpp cvode_jac): the Newton matrix only changes convergence, not the solution, so
        both solve the same ODE to 1e-8: 0.01 deg as above */
-    setenv("DYN_CVODE_DQ_JACOBIAN", "1", 1);
     dyn_sim_def d = dyn_sim_def_default();
     d.accuracy = 1e-8;
     d.max_step_s = 0.01;
     d.q0 = q0;
+    d.cvode_dq_jacobian = 1;
     dyn_sim *s = mk ? dyn_sim_create(mk, &d, &err) : NULL;
-    unsetenv("DYN_CVODE_DQ_JACOBIAN");
     double wj = 0, qq[2];
     for (int k = 0; s && k < 100; k++) {
       CHECK_STATUS(dyn_sim_step(s, 0.01), DYN_OK);
       dyn_sim_get_q(s, qq, 2);
       for (int j = 0; j < 2; j++) wj = fmax(wj, fabs(qq[j] - traj[0][k][j]) * DEG);
     }
+    /* the switch took effect: a dense difference-quotient Jacobian costs one extra rhs call per
+       state per Jacobian, so jacobian_rhs is a positive multiple of jacobians; the structured
+       Jacobian (the default, checked below) costs none */
+    dyn_cvode_stats cs;
+    CHECK_STATUS(s ? dyn_sim_get_cvode_stats(s, &cs) : DYN_ERR_BAD_ARG, DYN_OK);
+    CHECK(s && cs.jacobians > 0 && cs.jacobian_rhs > 0 && cs.jacobian_rhs % cs.jacobians == 0);
+    CHECK(s && cs.steps > 0 && cs.rhs > 0);
     dyn_sim_destroy(s);
+    d.cvode_dq_jacobian = 0;
+    s = mk ? dyn_sim_create(mk, &d, &err) : NULL;
+    for (int k = 0; s && k < 10; k++) CHECK_STATUS(dyn_sim_step(s, 0.01), DYN_OK);
+    CHECK_STATUS(s ? dyn_sim_get_cvode_stats(s, &cs) : DYN_ERR_BAD_ARG, DYN_OK);
+    CHECK(s && cs.jacobians > 0 && cs.jacobian_rhs == 0);
+    dyn_sim_destroy(s);
+    d.integrator = DYN_INTEGRATOR_RK_MERSON;
+    s = mk ? dyn_sim_create(mk, &d, &err) : NULL;
+    CHECK_STATUS(s ? dyn_sim_get_cvode_stats(s, &cs) : DYN_ERR_BAD_ARG, DYN_ERR_UNSUPPORTED);
+    dyn_sim_destroy(s);
+    d.integrator = DYN_INTEGRATOR_CVODE;
     printf("CVODE structured vs difference-quotient Jacobian: max difference %.3g deg\n", wj);
     /* the nominal kick extends the knee from 70 to 22 deg in its first 0.3 s, through 44.12 deg,
        where med_gas's conditional femur point (active for knee_flexion in [-5.73, 44.12],

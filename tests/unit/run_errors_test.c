@@ -62,6 +62,11 @@ static const bad_case cases[] = {
      "the params file names no joint_file", "run_nojoint.mot"},
     /* a kinetics file that does not exist */
     {B "run_nokin.txt", DYN_ERR_IO, B "run_missing.ktx", 0, "cannot open file", "run_nokin.mot"},
+    /* a forward run whose q1 leaves its range where it has no restraint (spec §3.4): the sim's
+       error (a time, not a file line); 85 deg + 600 deg/s * 0.01 s = 91 deg > 90 in step 1
+       (gravity on the two links changes that by well under 1 deg in 0.01 s) */
+    {B "run_range.txt", DYN_ERR_STEP, NULL, 0,
+     "t = 0.01 s: q1 = 91.", "run_range.mot"},
 };
 
 int main(void) {
@@ -106,6 +111,13 @@ int main(void) {
   CHECK(same);
   dyn_run_result_free(&good);
   dyn_run_result_free(&extra);
+
+  /* err, result (and the sim error copied into err) are Nullable: the same failing runs with
+   * neither give the same status and leave nothing behind */
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    CHECK_STATUS(dyn_run_params(cases[i].params, &def, NULL, NULL), cases[i].code);
+    CHECK(!exists(cases[i].out));
+  }
 
   /* an uninitialised def is refused */
   dyn_run_def raw;
