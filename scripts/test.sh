@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # README command 2: install dependencies, build, run the whole test suite (ctest).
-#   bash scripts/test.sh              normal build in build/
+#   bash scripts/test.sh              normal build in build/, every test
+#   bash scripts/test.sh --fast       normal build in build/, only the tests labelled fast
 #   bash scripts/test.sh --sanitize   ASan + UBSan build in build-asan/ (CI runs both)
 #   bash scripts/test.sh --tsan       ThreadSanitizer build in build-tsan/, thread test only
 set -euo pipefail
@@ -17,6 +18,9 @@ elif [ "${1:-}" = "--tsan" ]; then
   bash scripts/build.sh build-tsan -DDYN_TSAN=ON -DDYN_BENCHMARKS=OFF --target unit_thread_test
   export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
   ctest --test-dir build-tsan --output-on-failure -R '^unit/thread_test$'
+elif [ "${1:-}" = "--fast" ]; then
+  bash scripts/build.sh build
+  ctest --test-dir build --output-on-failure -j 2 -L fast
 else
   bash scripts/build.sh build
   ctest --test-dir build --output-on-failure -j 2

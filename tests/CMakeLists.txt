@@ -29,12 +29,14 @@ foreach(group ${DYN_TEST_GROUPS})
   endforeach()
 endforeach()
 
-# CLI tests: tests/cli/*.sh run the built binary (exit codes, stderr, outputs).
+# CLI tests: tests/cli/*.sh run the built binary (exit codes, stderr, outputs). A script whose
+# tool is missing (ImageMagick, Xvfb, gnuplot) exits 77 and ctest shows it as skipped.
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(src ${cli_tests})
   get_filename_component(name ${src} NAME_WE)
   add_test(NAME cli/${name} COMMAND bash ${src} $<TARGET_FILE:dynsim_cli> WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(cli/${name} PROPERTIES ENVIRONMENT "DYN_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 600)
+  set_tests_properties(cli/${name} PROPERTIES ENVIRONMENT "DYN_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 600
+                       SKIP_RETURN_CODE 77)
 endforeach()
 
 # Library-boundary tests: tests/install/symbols.sh (exported symbols = c_api/*.h declarations)
@@ -45,6 +47,11 @@ add_test(NAME install/symbols COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/s
 add_test(NAME install/install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install.sh
          ${CMAKE_BINARY_DIR} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(install/symbols install/install PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+if(DYN_SANITIZE OR DYN_TSAN)
+  # an instrumented libdynsim cannot be loaded by the uninstrumented example program (the
+  # sanitizer runtime must come first); the normal build runs this test
+  set_tests_properties(install/install PROPERTIES DISABLED TRUE)
+endif()
 
 # Each public header compiles on its own, as the first include of a C99 and of a C++ file
 # (-Wall -Wextra -Wpedantic -Werror): the files are generated over c_api/*.h, and the test
@@ -64,3 +71,17 @@ target_include_directories(dynsim_header_check PRIVATE ${CMAKE_SOURCE_DIR}/c_api
 target_compile_options(dynsim_header_check PRIVATE -Wall -Wextra -Wpedantic -Werror)
 add_test(NAME unit/headers_alone COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR}
          --target dynsim_header_check)
+
+# Labels: every test is `fast` or `slow` (`ctest -L fast`, `bash scripts/test.sh --fast`).
+# slow = more than about 5 s on this 2-core machine, or heavy (compiles, installs, Xvfb).
+set(DYN_SLOW_TESTS analytic/forward_test regression/optimize_recovery_test unit/optimize_test
+    unit/geometry_test unit/muscle_equilibrium_test cli/view cli/geometry cli/plot cli/animate
+    install/install unit/headers_alone)
+get_property(dyn_all_tests DIRECTORY PROPERTY TESTS)
+foreach(t ${dyn_all_tests})
+  if(t IN_LIST DYN_SLOW_TESTS)
+    set_tests_properties(${t} PROPERTIES LABELS slow)
+  else()
+    set_tests_properties(${t} PROPERTIES LABELS fast)
+  endif()
+endforeach()

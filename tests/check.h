@@ -1,7 +1,8 @@
 /* check.h -- the plain-C test macros shared by every test program (STYLE T1).
  * CHECK(c): the condition must hold. CHECK_NEAR(x, ref, abs_tol, rel_tol): |x - ref| <=
  * abs_tol + rel_tol * |ref|; each prints the expression, the values and the tolerance.
- * A test's main returns check_summary(): 0 when every check passed. */
+ * A test's main returns check_summary(): 0 when every check passed and at least one ran (a
+ * program that checked nothing has tested nothing, and fails). */
 #ifndef DYN_TESTS_CHECK_H
 #define DYN_TESTS_CHECK_H
 
@@ -57,6 +58,10 @@ static int check_count_ = 0;
 
 static int check_summary(void) {
   printf("%d checks, %d failed\n", check_count_, check_failures_);
+  if (check_count_ == 0) {
+    fprintf(stderr, "no check ran: a test that checks nothing fails\n");
+    return 1;
+  }
   return check_failures_ ? 1 : 0;
 }
 

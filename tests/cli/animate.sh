@@ -11,7 +11,7 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 for tool in identify compare; do
-  command -v $tool >/dev/null || { echo "skipped: $tool (Debian imagemagick) is not installed"; exit 0; }
+  command -v $tool >/dev/null || { echo "skipped: $tool (Debian imagemagick) is not installed"; exit 77; }
 done
 
 jnt="$PWD/models/kick/kick.jnt"

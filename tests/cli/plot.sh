@@ -9,6 +9,7 @@ fails=0
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+command -v gnuplot >/dev/null || { echo "skipped: gnuplot (Debian gnuplot-nox) is not installed"; exit 77; }
 
 # inputs: an inverse run of the lab data and a forward run of the nominal excitations, both
 # written into the temp dir (absolute paths from the repo root, where ctest runs us)

@@ -27,7 +27,8 @@ rc=$?
 grep -qx "dynsim: view: no display (DISPLAY is not set); use 'dynsim animate JNT MSL MOT -o kick.gif' for a headless animation" "$tmp/err" ||
   fail "no DISPLAY message: $(cat "$tmp/err")"
 
-skip() { [ $fails = 0 ] && echo "skipped: $*"; exit $((fails > 0)); }
+# 77: ctest's SKIP_RETURN_CODE (tests/CMakeLists.txt), when the checks above all passed
+skip() { [ $fails = 0 ] && { echo "skipped: $*"; exit 77; }; exit 1; }
 for tool in xvfb-run import stream python3; do
   command -v $tool >/dev/null || skip "the Xvfb screenshot part needs $tool (Debian xvfb, imagemagick, python3)"
 done
