@@ -76,8 +76,6 @@ target_include_directories(dynsim_engine PUBLIC c_api PRIVATE src c_api/shim c_a
 target_link_libraries(dynsim_engine PRIVATE SimTKsimbody PkgConfig::NLOPT)
 set_target_properties(dynsim_core dynsim_engine PROPERTIES C_VISIBILITY_PRESET hidden
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-target_compile_definitions(dynsim_core PRIVATE DYN_BUILDING_LIBRARY)
-target_compile_definitions(dynsim_engine PRIVATE DYN_BUILDING_LIBRARY)
 
 set(DYN_LIB_OBJECTS $<TARGET_OBJECTS:dynsim_core> $<TARGET_OBJECTS:dynsim_engine>)
 set(DYN_LIB_DEPS SimTKsimbody Threads::Threads PkgConfig::NLOPT m)
