@@ -568,7 +568,10 @@ dyn_status dyn_lex_read_function_block(dyn_lexer *lx, const char *begin_tok, dyn
                                        dyn_error *err) {
   dyn_function_kind kind;
   const char *end_kw;
-  dyn_function_begin_kind(begin_tok, &kind, &end_kw);
+  if (!dyn_function_begin_kind(begin_tok, &kind, &end_kw)) { /* callers pass a begin keyword */
+    return dyn_error_set(err, DYN_ERR_INTERNAL, dyn_lex_file(lx), dyn_lex_line(lx),
+                         "'%s' does not begin a function", begin_tok);
+  }
   char bkw[64], qb[72];
   snprintf(bkw, sizeof bkw, "%s", begin_tok);
   int line = dyn_lex_line(lx);
