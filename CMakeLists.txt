@@ -87,6 +87,9 @@ target_link_libraries(dynsim_cli PRIVATE dynsim PkgConfig::CAIRO Threads::Thread
 find_library(GIF_LIB gif REQUIRED)
 target_link_libraries(dynsim_cli PRIVATE ${GIF_LIB})
 
+# ---- Octave/MATLAB MEX interface (octave/, built when mkoctfile is found) ----------------------
+add_subdirectory(octave)
+
 # ---- tests -----------------------------------------------------------------------------------
 enable_testing()
 add_subdirectory(tests)
