@@ -13,6 +13,7 @@
  *   dynsim_mex('evaluate_init', params, target, name, value, ...) -> x0, muscle names, span
  *   dynsim_mex('evaluate', x [, final])                 -> objective, info struct
  *   dynsim_mex('evaluate_close')
+ *   dynsim_mex('read_mot', path)                        -> struct of columns (file units)
  *
  * Arrays are column-major here and row-major in the C API; frames are rows. Errors are raised
  * with identifier dynsim:<DYN_STATUS_NAME> and message "file:line: message" (as the CLI
@@ -184,6 +185,16 @@ static void cmd_run(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) 
     plhs[1] = info;
   }
   dyn_run_result_free(&r);
+}
+
+static void cmd_read_mot(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
+  if (nrhs != 1) throw_arg("%s: expected (PATH)", "dynsim_read_mot");
+  char *path = str_arg(prhs[0], "path", 0);
+  dyn_motion mot;
+  dyn_error err;
+  if (dyn_motion_read(path, &mot, &err) != DYN_OK) throw_error(&err);
+  plhs[0] = columns_struct(mot.nrow, mot.ncol, mot.colnames, mot.data);
+  dyn_motion_free(&mot);
 }
 
 /* ---- models --------------------------------------------------------------------------------- */
@@ -468,6 +479,7 @@ void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
   else if (!strcmp(cmd, "evaluate_init")) cmd_evaluate_init(nlhs, plhs, nrhs, prhs);
   else if (!strcmp(cmd, "evaluate")) cmd_evaluate(nlhs, plhs, nrhs, prhs);
   else if (!strcmp(cmd, "evaluate_close")) close_opt();
+  else if (!strcmp(cmd, "read_mot")) cmd_read_mot(nlhs, plhs, nrhs, prhs);
   else if (!strcmp(cmd, "version")) plhs[0] = mxCreateString(dyn_version_string());
   else throw_arg("dynsim_mex: unknown command '%s'", cmd);
 }

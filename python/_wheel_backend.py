@@ -1,6 +1,7 @@
 """A minimal PEP 517 / PEP 660 build backend for the pure-Python dynsim package.
 
-It writes a py3-none-any wheel of dynsim/*.py with the metadata of pyproject.toml ([project]
+It writes a py3-none-any wheel of dynsim/*.py (plus dynsim/_build_tree.py: the build/lib of
+the checkout it was built from, a fallback for finding libdynsim) with the metadata of pyproject.toml ([project]
 name, version, description, requires-python, dependencies), so that installing needs no
 third-party build tool and no network. Editable installs put a .pth file on the path.
 """
@@ -11,7 +12,7 @@ import re
 import tarfile
 import zipfile
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+HERE = os.path.dirname(os.path.realpath(__file__))
 
 
 def _project():
@@ -85,7 +86,12 @@ def get_requires_for_build_sdist(config_settings=None):
 
 
 def build_wheel(wheel_directory, config_settings=None, metadata_directory=None):
-    return _write_wheel(wheel_directory, _package_files())
+    # remember the build tree of this checkout (if built), so that the installed package finds
+    # the library there when neither DYNSIM_LIB nor pkg-config name one (dynsim/_lib.py)
+    libdir = os.path.join(os.path.dirname(HERE), "build", "lib")
+    hint = "BUILD_LIBDIR = %r\n" % (libdir if os.path.isdir(libdir) else None)
+    return _write_wheel(wheel_directory, _package_files() + [("dynsim/_build_tree.py",
+                                                              hint.encode())])
 
 
 def build_editable(wheel_directory, config_settings=None, metadata_directory=None):

@@ -35,7 +35,8 @@ def _pkg_config_libdir():
 def find_library():
     """Path of libdynsim: $DYNSIM_LIB (the .so or its directory), else the libdir of the
     pkg-config file dynsim.pc, else the build tree next to this package (build/lib of the
-    source checkout), else the system loader's search path. Raises OSError if none."""
+    source checkout), else the build/lib of the checkout `pip install ./python` was run from,
+    else the system loader's search path. Raises OSError if none."""
     tried = []
     env = os.environ.get("DYNSIM_LIB")
     if env:
@@ -57,6 +58,15 @@ def find_library():
     if found:
         return found[0]
     tried.append(build)
+    try:  # written into the wheel by python/_wheel_backend.py: the checkout's build/lib
+        from ._build_tree import BUILD_LIBDIR
+    except ImportError:
+        BUILD_LIBDIR = None
+    if BUILD_LIBDIR:
+        found = _candidates_in(BUILD_LIBDIR)
+        if found:
+            return found[0]
+        tried.append(BUILD_LIBDIR)
     sys_name = ctypes.util.find_library("dynsim")
     if sys_name:
         return sys_name

@@ -11,4 +11,8 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 "$1" results "$tmp" > "$tmp/ref.json"
 export DYN_REF_JSON="$tmp/ref.json" DYN_TMP="$tmp" DYN_OCTAVE_DIR="$bdir/octave"
-exec octave-cli --no-gui --norc --no-history -q tests/octave/test_dynsim.m
+oct=(octave-cli --no-gui --norc --no-history -q)
+"${oct[@]}" tests/octave/test_dynsim.m
+# the README's snippet uses addpath('build/octave') as written: run it against this build
+"${oct[@]}" --eval "addpath('$bdir/octave'); source('tests/octave/test_readme.m')"
+"${oct[@]}" tests/octave/test_kick_lab.m
