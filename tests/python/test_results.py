@@ -105,7 +105,8 @@ def test_sim_equals_c_readme_example(ref):
         assert np.array(qs).reshape(-1).tolist() == ref["sim_q"]
         s2 = dynsim.Sim(m, q0=ref["sim_q0"])
         tab = s2.run(0.4, 0.01)
-        assert len(tab["time"]) == 41 and abs(tab["time"].iloc[-1] - 0.4) < 1e-9
+        t = np.asarray(tab["time"])
+        assert len(t) == 41 and abs(t[-1] - 0.4) < 1e-9
         assert np.column_stack([tab["hip_flexion"], tab["knee_flexion"]])[1:].reshape(-1) \
             .tolist() == ref["sim_q"]
 
@@ -123,7 +124,8 @@ def test_sim_pulses_equal_callable_and_muscle_file():
         c = dynsim.Sim(m, q0=q0).run(0.3, 0.01)
         assert np.array_equal(table_array(a), table_array(b))
         assert np.allclose(table_array(a)[:, 1:3], table_array(c)[:, 1:3], atol=1e-6)
-        assert abs(a["knee_flexion"].iloc[-1] - a["knee_flexion"].iloc[0]) > 0.1  # it kicks
+        knee = np.asarray(a["knee_flexion"])
+        assert abs(knee[-1] - knee[0]) > 0.1  # it kicks
 
 
 def test_evaluator_equals_c_and_is_thread_safe(ref):
@@ -155,7 +157,7 @@ def test_mot_and_ktx_round_trip(ref, tmp_path):
     assert filecmp.cmp(tmp_path / "again.mot", os.path.join(ref["outdir"], "inverse.mot"),
                        shallow=False)
     k = dynsim.read_ktx("data/inverse.ktx")
-    assert k.shape == (100, 7) and k.columns[1] == "hip_flexion_gcv_10"
+    assert table_array(k).shape == (100, 7) and list(k.keys())[1] == "hip_flexion_gcv_10"
     dynsim.write_ktx(tmp_path / "k.ktx", k, otherdata=4)
     assert np.array_equal(table_array(dynsim.read_ktx(tmp_path / "k.ktx")), table_array(k))
 
