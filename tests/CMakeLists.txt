@@ -22,14 +22,6 @@ foreach(group ${DYN_TEST_GROUPS})
   endforeach()
 endforeach()
 
-# CLI tests: tests/cli/*.sh run the built binary (exit codes, stderr, outputs).
-file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
-foreach(src ${cli_tests})
-  get_filename_component(name ${src} NAME_WE)
-  add_test(NAME cli/${name} COMMAND bash ${src} $<TARGET_FILE:dynsim_cli> WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(cli/${name} PROPERTIES ENVIRONMENT "DYN_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 600)
-endforeach()
-
 # Front ends: tests/python (pytest over the ctypes package python/dynsim) and tests/octave (the
 # MEX interface in octave/), both against c_reference, a C program over the same public API.
 # They return 77 (skipped) when pytest/numpy or Octave are missing; scripts/deps.sh installs them.
@@ -42,4 +34,12 @@ foreach(fe python octave)
            $<TARGET_FILE:c_reference> $<TARGET_FILE_DIR:dynsim> WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(${fe}/frontend PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
                        ENVIRONMENT "DYN_BUILD_DIR=${CMAKE_BINARY_DIR}")
+endforeach()
+
+# CLI tests: tests/cli/*.sh run the built binary (exit codes, stderr, outputs).
+file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(src ${cli_tests})
+  get_filename_component(name ${src} NAME_WE)
+  add_test(NAME cli/${name} COMMAND bash ${src} $<TARGET_FILE:dynsim_cli> WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cli/${name} PROPERTIES ENVIRONMENT "DYN_BUILD_DIR=${CMAKE_BINARY_DIR}" TIMEOUT 600)
 endforeach()
