@@ -87,9 +87,6 @@ target_link_libraries(dynsim_cli PRIVATE dynsim PkgConfig::CAIRO Threads::Thread
 find_library(GIF_LIB gif REQUIRED)
 target_link_libraries(dynsim_cli PRIVATE ${GIF_LIB})
 
-# ---- Octave/MATLAB MEX interface (octave/, built when mkoctfile is found) ----------------------
-add_subdirectory(octave)
-
 # ---- tests -----------------------------------------------------------------------------------
 enable_testing()
 add_subdirectory(tests)
@@ -97,6 +94,8 @@ add_subdirectory(tests)
 if(DYN_BENCHMARKS AND EXISTS ${CMAKE_SOURCE_DIR}/benchmarks/CMakeLists.txt)
   add_subdirectory(benchmarks)
 endif()
+# Octave/MATLAB MEX interface (octave/, built when mkoctfile is found)
+add_subdirectory(octave)
 if(DYN_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()

@@ -29,7 +29,7 @@ def _pkg_config_libdir():
     except (OSError, subprocess.SubprocessError):
         return None
     d = out.stdout.strip()
-    return d if out.returncode == 0 and d else None
+    return os.path.normpath(d) if out.returncode == 0 and d else None
 
 
 def find_library():

@@ -20,6 +20,7 @@ def section(title):
 
 
 def test_readme_python_section(tmp_path):
+    pytest.importorskip("pandas")  # the snippet prints a DataFrame
     if subprocess.run(["/usr/bin/python3", "-c", "import ensurepip"]).returncode != 0:
         pytest.skip("python3-venv missing (bash scripts/deps.sh installs it)")
     blocks = section("From Python")
