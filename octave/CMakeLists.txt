@@ -1,8 +1,9 @@
 # The Octave MEX interface, built into build/octave when mkoctfile (Debian liboctave-dev) is
 # found: dynsim_mex.mex plus the documented M-files (copied beside it), so that
 # addpath('build/octave') is all a user needs. MATLAB users build dynsim_mex.c with `mex`.
+# Not in sanitizer builds (Octave cannot load an instrumented library).
 find_program(DYN_MKOCTFILE mkoctfile)
-if(DYN_MKOCTFILE)
+if(DYN_MKOCTFILE AND NOT DYN_SANITIZE AND NOT DYN_TSAN)
   set(out_dir ${CMAKE_BINARY_DIR}/octave)
   file(GLOB mfiles CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.m)
   file(GLOB headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/c_api/*.h)

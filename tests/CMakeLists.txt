@@ -29,12 +29,16 @@ add_executable(c_reference python/c_reference.c)
 set_target_properties(c_reference PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 target_include_directories(c_reference PRIVATE ${CMAKE_SOURCE_DIR}/c_api)
 target_link_libraries(c_reference PRIVATE dynsim m)
-foreach(fe python octave)
-  add_test(NAME ${fe}/frontend COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${fe}/run.sh
-           $<TARGET_FILE:c_reference> $<TARGET_FILE_DIR:dynsim> WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(${fe}/frontend PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
-                       ENVIRONMENT "DYN_BUILD_DIR=${CMAKE_BINARY_DIR}")
-endforeach()
+# Not in sanitizer builds: an instrumented libdynsim cannot be loaded into /usr/bin/python3 or
+# Octave, which are not linked with the sanitizer runtime.
+if(NOT DYN_SANITIZE AND NOT DYN_TSAN)
+  foreach(fe python octave)
+    add_test(NAME ${fe}/frontend COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${fe}/run.sh
+             $<TARGET_FILE:c_reference> $<TARGET_FILE_DIR:dynsim> WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+    set_tests_properties(${fe}/frontend PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+                         ENVIRONMENT "DYN_BUILD_DIR=${CMAKE_BINARY_DIR}")
+  endforeach()
+endif()
 
 # CLI tests: tests/cli/*.sh run the built binary (exit codes, stderr, outputs).
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)

@@ -254,13 +254,17 @@ class Model:
         """Reaction load of one joint (name or index) per frame, with the inverse-dynamics
         torques applied. Returns a dict of arrays, each (nframe x 3) in the PARENT segment
         frame, N or N m: contact_force, contact_moment, resultant_force, gravity_part,
-        inertial_part, external_part (contact = inertial + gravity + external + muscles), plus
-        time (nframe) and tau (nframe x nq)."""
+        inertial_part, external_part, muscle_part (contact = inertial + gravity + external +
+        muscles), plus time (nframe) and tau (nframe x nq)."""
         tau, reac = self._inverse(q, qd, qdd, muscle_force, gravity, restraints, joint)
         out = {"time": np.asarray(t, dtype=float), "tau": tau}
         for f, _ in L.Reaction._fields_:
             key = f.rsplit("_", 1)[0]
             out[key] = np.array([list(getattr(r, f)) for r in reac])
+        # the muscles' share, by the decomposition contact = inertial + gravity + external +
+        # muscles (dynsim_model.h); zero when muscle_force is not given
+        out["muscle_part"] = (out["contact_force"] - out["inertial_part"] - out["gravity_part"]
+                              - out["external_part"])
         return out
 
 

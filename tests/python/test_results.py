@@ -86,6 +86,7 @@ def test_reactions_decompose_by_newton(ref):
     # no muscles, no external loads: contact = inertial + gravity (round-off, 1e-9 N), and the
     # gravity part is minus the weight of the leg distal to the hip, -sum(m) g
     assert np.allclose(r["contact_force"], r["inertial_part"] + r["gravity_part"], atol=1e-9)
+    assert np.abs(r["muscle_part"]).max() < 1e-9
     assert np.allclose(r["gravity_part"][:, :2], -distal * g[:2], rtol=1e-12, atol=1e-9)
     # the run's columns hip_reaction_x/y are the same load, from the run's own rad splines (our
     # q went through deg and back): round-off, 1e-12 of the peak load
