@@ -142,19 +142,27 @@ static mxArray *cellstr(int n, const char *(*get)(const void *, int), const void
 
 /* ---- run ------------------------------------------------------------------------------------ */
 static void cmd_run(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
-  if (nrhs < 1 || nrhs % 2 == 0) throw_arg("%s: expected PARAMS then name/value pairs", "dynsim_run");
+  if (nrhs < 1 || nrhs % 2 == 0)
+    throw_arg("%s: expected PARAMS then name/value pairs", "dynsim_run");
   char *params = str_arg(prhs[0], "params", 0);
   dyn_run_def def = dyn_run_def_default();
   for (int i = 1; i + 1 < nrhs; i += 2) {
     char *k = str_arg(prhs[i], "option name", 0);
     const mxArray *v = prhs[i + 1];
-    if (!strcmp(k, "output_dir")) def.output_dir = str_arg(v, k, 1);
-    else if (!strcmp(k, "model_jnt")) def.model_jnt = str_arg(v, k, 1);
-    else if (!strcmp(k, "muscle_file")) def.muscle_file = str_arg(v, k, 1);
-    else if (!strcmp(k, "torque_file")) def.torque_file = str_arg(v, k, 1);
-    else if (!strcmp(k, "tolerance")) def.tolerance = scalar_arg(v, k);
-    else if (!strcmp(k, "lowpass")) def.lowpass = (int)scalar_arg(v, k);
-    else if (!strcmp(k, "no_muscles")) def.no_muscles = (int)scalar_arg(v, k);
+    if (!strcmp(k, "output_dir"))
+      def.output_dir = str_arg(v, k, 1);
+    else if (!strcmp(k, "model_jnt"))
+      def.model_jnt = str_arg(v, k, 1);
+    else if (!strcmp(k, "muscle_file"))
+      def.muscle_file = str_arg(v, k, 1);
+    else if (!strcmp(k, "torque_file"))
+      def.torque_file = str_arg(v, k, 1);
+    else if (!strcmp(k, "tolerance"))
+      def.tolerance = scalar_arg(v, k);
+    else if (!strcmp(k, "lowpass"))
+      def.lowpass = (int)scalar_arg(v, k);
+    else if (!strcmp(k, "no_muscles"))
+      def.no_muscles = (int)scalar_arg(v, k);
     else if (!strcmp(k, "integrator")) {
       char *s = str_arg(v, k, 0);
       def.integrator = dyn_integrator_from_name(s);
@@ -180,7 +188,8 @@ static void cmd_run(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) 
     set_field(info, "rhs_evaluations", mxCreateDoubleScalar((double)r.rhs_evaluations));
     set_field(info, "wall_s", mxCreateDoubleScalar(r.wall_s));
     mxArray *cols = mxCreateCellMatrix(1, r.motion.ncol);
-    for (int c = 0; c < r.motion.ncol; c++) mxSetCell(cols, c, mxCreateString(r.motion.colnames[c]));
+    for (int c = 0; c < r.motion.ncol; c++)
+      mxSetCell(cols, c, mxCreateString(r.motion.colnames[c]));
     set_field(info, "columns", cols);
     plhs[1] = info;
   }
@@ -238,7 +247,8 @@ static void cmd_inverse(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs
   const char *bad = NULL;
   for (int k = 0; k < 3 && !bad; k++) {
     if (!mxIsDouble(prhs[2 + k]) || (int)mxGetN(prhs[2 + k]) != nq ||
-        mxGetM(prhs[2 + k]) != mxGetM(prhs[2])) bad = k == 0 ? "q" : k == 1 ? "qd" : "qdd";
+        mxGetM(prhs[2 + k]) != mxGetM(prhs[2]))
+      bad = k == 0 ? "q" : k == 1 ? "qd" : "qdd";
   }
   if (bad) {
     dyn_model_destroy(m);
@@ -257,13 +267,13 @@ static void cmd_inverse(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs
 
 /* ---- simulate ------------------------------------------------------------------------------- */
 typedef struct exc_ctx {
-  int kind;              /* 0 none, 1 pulses (nm x 3: onset, offset, level), 2 table, 3 handle */
-  const double *tab;     /* kind 1: (nm x 3) row-major; kind 2: (nrow x (1 + nm)) row-major */
+  int kind;          /* 0 none, 1 pulses (nm x 3: onset, offset, level), 2 table, 3 handle */
+  const double *tab; /* kind 1: (nm x 3) row-major; kind 2: (nrow x (1 + nm)) row-major */
   int nrow, nm;
   const mxArray *fn;
-  int failed;            /* the function handle raised an error ... */
-  double t_failed;       /* ... at this time */
-  char msg[1024];        /* ... with this message */
+  int failed;      /* the function handle raised an error ... */
+  double t_failed; /* ... at this time */
+  char msg[1024];  /* ... with this message */
 } exc_ctx;
 
 static int excite(double t, int nm, double *e, void *user) {
@@ -312,8 +322,10 @@ static void cmd_simulate(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prh
   const mxArray *x = nrhs == 7 ? prhs[6] : NULL;
   const char *bad = NULL;
   double *tab = NULL;
-  if (!mxIsEmpty(prhs[2]) && (int)mxGetNumberOfElements(prhs[2]) != nq) bad = "q0: expected nq values";
-  if (!mxIsEmpty(prhs[3]) && (int)mxGetNumberOfElements(prhs[3]) != nq) bad = "u0: expected nq values";
+  if (!mxIsEmpty(prhs[2]) && (int)mxGetNumberOfElements(prhs[2]) != nq)
+    bad = "q0: expected nq values";
+  if (!mxIsEmpty(prhs[3]) && (int)mxGetNumberOfElements(prhs[3]) != nq)
+    bad = "u0: expected nq values";
   if (!bad && x && !mxIsEmpty(x)) {
     if (mxIsClass(x, "function_handle")) {
       ctx.kind = 3;
@@ -325,16 +337,20 @@ static void cmd_simulate(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prh
         const char *name = mxGetFieldNameByNumber(x, f);
         int im = dyn_model_find_muscle(m, name);
         const mxArray *v = mxGetFieldByNumber(x, 0, f);
-        if (im < 0) bad = "excitation: a pulse field names no muscle of the model";
+        if (im < 0)
+          bad = "excitation: a pulse field names no muscle of the model";
         else if (!mxIsDouble(v) || mxGetNumberOfElements(v) != 3)
           bad = "excitation: a pulse is [onset_s offset_s level]";
-        else memcpy(tab + 3 * im, mxGetPr(v), 3 * sizeof(double));
+        else
+          memcpy(tab + 3 * im, mxGetPr(v), 3 * sizeof(double));
       }
     } else if (mxIsDouble(x) && (int)mxGetN(x) == 1 + nm && mxGetM(x) >= 1) {
       ctx.kind = 2;
       tab = rows_arg(x, 1 + nm, &ctx.nrow, "excitation");
     } else {
-      bad = "excitation: expected [], a pulse struct, an [t e1..e_nmuscle] matrix or a function handle";
+      bad =
+          "excitation: expected [], a pulse struct, an [t e1..e_nmuscle] matrix or a function "
+          "handle";
     }
   }
   if (bad) {
@@ -377,11 +393,16 @@ static void cmd_simulate(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prh
   char *buf = mxMalloc((size_t)w * 300);
   for (int c = 0; c < w; c++) {
     names[c] = buf + (size_t)c * 300;
-    if (c == 0) snprintf(names[c], 300, "time");
-    else if (c <= nq) snprintf(names[c], 300, "%s", dyn_model_q_name(m, c - 1));
-    else if (c <= 2 * nq) snprintf(names[c], 300, "%s_vel", dyn_model_q_name(m, c - 1 - nq));
-    else if (c <= 2 * nq + nm) snprintf(names[c], 300, "%s_act", dyn_model_muscle_name(m, c - 1 - 2 * nq));
-    else snprintf(names[c], 300, "%s_frc", dyn_model_muscle_name(m, c - 1 - 2 * nq - nm));
+    if (c == 0)
+      snprintf(names[c], 300, "time");
+    else if (c <= nq)
+      snprintf(names[c], 300, "%s", dyn_model_q_name(m, c - 1));
+    else if (c <= 2 * nq)
+      snprintf(names[c], 300, "%s_vel", dyn_model_q_name(m, c - 1 - nq));
+    else if (c <= 2 * nq + nm)
+      snprintf(names[c], 300, "%s_act", dyn_model_muscle_name(m, c - 1 - 2 * nq));
+    else
+      snprintf(names[c], 300, "%s_frc", dyn_model_muscle_name(m, c - 1 - 2 * nq - nm));
   }
   dyn_sim_destroy(s);
   dyn_model_destroy(m);
@@ -405,7 +426,8 @@ static void close_opt(void) {
 static const char *opt_muscle(const void *o, int i) { return dyn_optimizer_muscle_name(o, i); }
 
 static void cmd_evaluate_init(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
-  if (nrhs < 2 || nrhs % 2) throw_arg("%s: expected ('init', PARAMS, TARGET, name, value, ...)", "dynsim_evaluate");
+  if (nrhs < 2 || nrhs % 2)
+    throw_arg("%s: expected ('init', PARAMS, TARGET, name, value, ...)", "dynsim_evaluate");
   char *params = str_arg(prhs[0], "params", 0), *target = str_arg(prhs[1], "target", 0);
   dyn_optimize_def def = dyn_optimize_def_default();
   const char *muscles[DYN_OPTIMIZE_MAX_MUSCLES], *coords[DYN_OPTIMIZE_MAX_COORDS];
@@ -413,18 +435,29 @@ static void cmd_evaluate_init(int nlhs, mxArray *plhs[], int nrhs, const mxArray
     char *k = str_arg(prhs[i], "option name", 0);
     const mxArray *v = prhs[i + 1];
     if (!strcmp(k, "muscles") || !strcmp(k, "coords")) {
-      int is_m = !strcmp(k, "muscles"), max = is_m ? DYN_OPTIMIZE_MAX_MUSCLES : DYN_OPTIMIZE_MAX_COORDS;
+      int is_m = !strcmp(k, "muscles"),
+          max = is_m ? DYN_OPTIMIZE_MAX_MUSCLES : DYN_OPTIMIZE_MAX_COORDS;
       if (!mxIsCell(v) || (int)mxGetNumberOfElements(v) > max || mxIsEmpty(v))
         throw_arg("%s: expected a non-empty cell array of names", k);
       int n = (int)mxGetNumberOfElements(v);
       for (int j = 0; j < n; j++) (is_m ? muscles : coords)[j] = str_arg(mxGetCell(v, j), k, 0);
-      if (is_m) { def.muscles = muscles; def.nmuscle = n; }
-      else { def.coords = coords; def.ncoord = n; }
-    } else if (!strcmp(k, "weight_vel")) def.weight_vel = scalar_arg(v, k);
-    else if (!strcmp(k, "effort")) def.effort = scalar_arg(v, k);
-    else if (!strcmp(k, "failure_penalty_deg")) def.failure_penalty_deg = scalar_arg(v, k);
-    else if (!strcmp(k, "tolerance")) def.tolerance = scalar_arg(v, k);
-    else throw_arg("dynsim_evaluate: unknown option '%s'", k);
+      if (is_m) {
+        def.muscles = muscles;
+        def.nmuscle = n;
+      } else {
+        def.coords = coords;
+        def.ncoord = n;
+      }
+    } else if (!strcmp(k, "weight_vel"))
+      def.weight_vel = scalar_arg(v, k);
+    else if (!strcmp(k, "effort"))
+      def.effort = scalar_arg(v, k);
+    else if (!strcmp(k, "failure_penalty_deg"))
+      def.failure_penalty_deg = scalar_arg(v, k);
+    else if (!strcmp(k, "tolerance"))
+      def.tolerance = scalar_arg(v, k);
+    else
+      throw_arg("dynsim_evaluate: unknown option '%s'", k);
   }
   close_opt();
   dyn_error err;
@@ -441,14 +474,17 @@ static void cmd_evaluate_init(int nlhs, mxArray *plhs[], int nrhs, const mxArray
 }
 
 static void cmd_evaluate(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
-  if (!g_opt) throw_arg("%s: call dynsim_evaluate('init', PARAMS, TARGET) first", "dynsim_evaluate");
+  if (!g_opt)
+    throw_arg("%s: call dynsim_evaluate('init', PARAMS, TARGET) first", "dynsim_evaluate");
   if (nrhs < 1 || !mxIsDouble(prhs[0]) || mxIsComplex(prhs[0]))
-    throw_arg("%s: expected x, a real vector (onset_s, offset_s, level per muscle)", "dynsim_evaluate");
+    throw_arg("%s: expected x, a real vector (onset_s, offset_s, level per muscle)",
+              "dynsim_evaluate");
   int fin = nrhs > 1 ? (int)scalar_arg(prhs[1], "final") : 0;
   dyn_optimize_eval ev;
   dyn_error err;
-  if (dyn_optimizer_evaluate(g_opt, mxGetPr(prhs[0]), (int)mxGetNumberOfElements(prhs[0]), fin,
-                             &ev, &err) != DYN_OK) throw_error(&err);
+  if (dyn_optimizer_evaluate(g_opt, mxGetPr(prhs[0]), (int)mxGetNumberOfElements(prhs[0]), fin, &ev,
+                             &err) != DYN_OK)
+    throw_error(&err);
   plhs[0] = mxCreateDoubleScalar(ev.objective);
   if (nlhs > 1) {
     mxArray *s = mxCreateStructMatrix(1, 1, 0, NULL);
@@ -472,14 +508,24 @@ void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
   mxGetString(prhs[0], cmd, sizeof cmd);
   nrhs--;
   prhs++;
-  if (!strcmp(cmd, "run")) cmd_run(nlhs, plhs, nrhs, prhs);
-  else if (!strcmp(cmd, "geometry")) cmd_geometry(nlhs, plhs, nrhs, prhs);
-  else if (!strcmp(cmd, "inverse")) cmd_inverse(nlhs, plhs, nrhs, prhs);
-  else if (!strcmp(cmd, "simulate")) cmd_simulate(nlhs, plhs, nrhs, prhs);
-  else if (!strcmp(cmd, "evaluate_init")) cmd_evaluate_init(nlhs, plhs, nrhs, prhs);
-  else if (!strcmp(cmd, "evaluate")) cmd_evaluate(nlhs, plhs, nrhs, prhs);
-  else if (!strcmp(cmd, "evaluate_close")) close_opt();
-  else if (!strcmp(cmd, "read_mot")) cmd_read_mot(nlhs, plhs, nrhs, prhs);
-  else if (!strcmp(cmd, "version")) plhs[0] = mxCreateString(dyn_version_string());
-  else throw_arg("dynsim_mex: unknown command '%s'", cmd);
+  if (!strcmp(cmd, "run"))
+    cmd_run(nlhs, plhs, nrhs, prhs);
+  else if (!strcmp(cmd, "geometry"))
+    cmd_geometry(nlhs, plhs, nrhs, prhs);
+  else if (!strcmp(cmd, "inverse"))
+    cmd_inverse(nlhs, plhs, nrhs, prhs);
+  else if (!strcmp(cmd, "simulate"))
+    cmd_simulate(nlhs, plhs, nrhs, prhs);
+  else if (!strcmp(cmd, "evaluate_init"))
+    cmd_evaluate_init(nlhs, plhs, nrhs, prhs);
+  else if (!strcmp(cmd, "evaluate"))
+    cmd_evaluate(nlhs, plhs, nrhs, prhs);
+  else if (!strcmp(cmd, "evaluate_close"))
+    close_opt();
+  else if (!strcmp(cmd, "read_mot"))
+    cmd_read_mot(nlhs, plhs, nrhs, prhs);
+  else if (!strcmp(cmd, "version"))
+    plhs[0] = mxCreateString(dyn_version_string());
+  else
+    throw_arg("dynsim_mex: unknown command '%s'", cmd);
 }

@@ -23,9 +23,13 @@
 
 /* ---- layout --------------------------------------------------------------------------------- */
 static int first_field;
-#define S_BEGIN(T) printf("%s\"%s\": {\"sizeof\": %zu, \"fields\": {", \
-                          first_struct ? "" : ",\n", #T, sizeof(T)); first_struct = 0; first_field = 1
-#define F(T, f) printf("%s\"%s\": %zu", first_field ? "" : ", ", #f, offsetof(T, f)); first_field = 0
+#define S_BEGIN(T)                                                                         \
+  printf("%s\"%s\": {\"sizeof\": %zu, \"fields\": {", first_struct ? "" : ",\n", #T, sizeof(T)); \
+  first_struct = 0;                                                                        \
+  first_field = 1
+#define F(T, f)                                                                       \
+  printf("%s\"%s\": %zu", first_field ? "" : ", ", #f, offsetof(T, f));             \
+  first_field = 0
 #define S_END() printf("}}")
 
 static void layout(void) {
