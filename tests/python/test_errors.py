@@ -110,3 +110,18 @@ def test_callback_exception_comes_back():
     with dynsim.Model(JNT, MSL) as m:
         with pytest.raises(ValueError):   # wrong length: 3 values for 7 muscles
             dynsim.Sim(m, excitations=lambda t: [0, 0, 0]).run(0.02, 0.01)
+
+
+def test_optimizer_progress_can_stop_the_run():
+    seen = []
+
+    def progress(p):
+        seen.append(p)
+        return p["evaluations"] > 0        # stop at the first report after any evaluation
+    with dynsim.Evaluator("data/params_forward.txt", "data/kick.mot", max_evals=200, stages=1,
+                          threads=1, progress=progress) as ev:
+        with pytest.raises(dynsim.Error) as e:
+            ev.run()
+    assert e.value.code == Status.DYN_ERR_CALLBACK
+    assert seen and {"phase", "evaluations", "best_objective"} <= set(seen[0])
+    assert seen[-1]["evaluations"] < 200
