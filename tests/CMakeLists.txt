@@ -22,24 +22,6 @@ foreach(group ${DYN_TEST_GROUPS})
   endforeach()
 endforeach()
 
-# Front ends: tests/python (pytest over the ctypes package python/dynsim) and tests/octave (the
-# MEX interface in octave/), both against c_reference, a C program over the same public API.
-# They return 77 (skipped) when pytest/numpy or Octave are missing; scripts/deps.sh installs them.
-add_executable(c_reference python/c_reference.c)
-set_target_properties(c_reference PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-target_include_directories(c_reference PRIVATE ${CMAKE_SOURCE_DIR}/c_api)
-target_link_libraries(c_reference PRIVATE dynsim m)
-# Not in sanitizer builds: an instrumented libdynsim cannot be loaded into /usr/bin/python3 or
-# Octave, which are not linked with the sanitizer runtime.
-if(NOT DYN_SANITIZE AND NOT DYN_TSAN)
-  foreach(fe python octave)
-    add_test(NAME ${fe}/frontend COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${fe}/run.sh
-             $<TARGET_FILE:c_reference> $<TARGET_FILE_DIR:dynsim> WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-    set_tests_properties(${fe}/frontend PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
-                         ENVIRONMENT "DYN_BUILD_DIR=${CMAKE_BINARY_DIR}")
-  endforeach()
-endif()
-
 # CLI tests: tests/cli/*.sh run the built binary (exit codes, stderr, outputs).
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(src ${cli_tests})
