@@ -189,17 +189,14 @@ class OptProgress(C.Structure):
 PROGRESS_FN = C.CFUNCTYPE(C.c_int, C.POINTER(OptProgress), C.c_void_p)
 
 
-class OptDef(C.Structure):
-    _fields_ = [("muscles", C.POINTER(C.c_char_p)), ("nmuscle", C.c_int),
-                ("coords", C.POINTER(C.c_char_p)), ("ncoord", C.c_int),
-                ("weight_vel", C.c_double), ("effort", C.c_double),
-                ("failure_penalty_deg", C.c_double), ("integrator", C.c_int),
-                ("tolerance", C.c_double), ("threads", C.c_int), ("seed", C.c_ulong),
-                ("max_evals", C.c_long), ("global_fraction", C.c_double), ("starts", C.c_int),
-                ("stages", C.c_int), ("local", C.c_int), ("local_step", C.c_double),
-                ("ftol_abs_deg", C.c_double), ("progress", PROGRESS_FN),
-                ("user_data", C.c_void_p), ("progress_interval_s", C.c_double),
-                ("internal_magic", C.c_int)]
+_OPT_DEF_FIELDS = [
+    ("muscles", C.POINTER(C.c_char_p)), ("nmuscle", C.c_int), ("coords", C.POINTER(C.c_char_p)),
+    ("ncoord", C.c_int), ("weight_vel", C.c_double), ("effort", C.c_double),
+    ("failure_penalty_deg", C.c_double), ("integrator", C.c_int), ("tolerance", C.c_double),
+    ("threads", C.c_int), ("seed", C.c_ulong), ("max_evals", C.c_long),
+    ("global_fraction", C.c_double), ("starts", C.c_int), ("stages", C.c_int),
+    ("local", C.c_int), ("local_step", C.c_double), ("ftol_abs_deg", C.c_double),
+    ("progress", PROGRESS_FN), ("user_data", C.c_void_p), ("progress_interval_s", C.c_double)]
 
 
 class OptEval(C.Structure):
@@ -210,12 +207,33 @@ class OptEval(C.Structure):
                 ("t_reached_s", C.c_double)]
 
 
-class OptResult(C.Structure):
-    _fields_ = [("nmuscle", C.c_int), ("x", C.c_double * (3 * OPT_MAX_MUSCLES)),
-                ("best", OptEval), ("best_search", OptEval), ("evaluations", C.c_long),
-                ("global_evaluations", C.c_long), ("local_evaluations", C.c_long),
-                ("failures", C.c_long), ("threads", C.c_int), ("starts", C.c_int),
-                ("best_start", C.c_int), ("wall_s", C.c_double)]
+_OPT_RESULT_FIELDS = [
+    ("nmuscle", C.c_int), ("x", C.c_double * (3 * OPT_MAX_MUSCLES)), ("best", OptEval),
+    ("best_search", OptEval), ("evaluations", C.c_long), ("global_evaluations", C.c_long),
+    ("local_evaluations", C.c_long), ("failures", C.c_long), ("threads", C.c_int),
+    ("starts", C.c_int), ("best_start", C.c_int), ("wall_s", C.c_double)]
+
+# The CMA-ES search adds fields at the end of both structs (dyn_optimize_def before
+# internal_magic). A library that has it exports dyn_optimizer_static; _optimizer_layout picks
+# the matching layout when the library is loaded (test_layout.py checks it against the C one).
+_OPT_DEF_CMAES = [("method", C.c_int), ("use_static", C.c_int), ("sigma0", C.c_double),
+                  ("polish_tolerance", C.c_double), ("handover_deg", C.c_double),
+                  ("done_deg", C.c_double), ("polish_evals", C.c_long),
+                  ("time_limit_s", C.c_double)]
+_OPT_RESULT_CMAES = [("has_static", C.c_int), ("static_x", C.c_double * (3 * OPT_MAX_MUSCLES)),
+                     ("static_eval", OptEval), ("static_max_residual_Nm", C.c_double),
+                     ("static_nfeasible", C.c_int), ("static_nframe", C.c_int),
+                     ("cmaes_runs", C.c_int), ("cmaes_evaluations", C.c_long),
+                     ("cmaes_best", OptEval), ("time_limited", C.c_int)]
+
+
+def _optimizer_layout(cmaes):
+    global OptDef, OptResult
+    OptDef = type("OptDef", (C.Structure,), {"_fields_": _OPT_DEF_FIELDS + (
+        _OPT_DEF_CMAES if cmaes else []) + [("internal_magic", C.c_int)]})
+    OptResult = type("OptResult", (C.Structure,), {"_fields_": _OPT_RESULT_FIELDS + (
+        _OPT_RESULT_CMAES if cmaes else [])})
+    STRUCTS["dyn_optimize_def"], STRUCTS["dyn_optimize_result"] = OptDef, OptResult
 
 
 STRUCTS = {"dyn_error": Error_t, "dyn_q_info": QInfo, "dyn_segment_info": SegmentInfo,
@@ -224,8 +242,8 @@ STRUCTS = {"dyn_error": Error_t, "dyn_q_info": QInfo, "dyn_segment_info": Segmen
            "dyn_inverse_def": InverseDef, "dyn_sim_def": SimDef,
            "dyn_muscle_state": MuscleState, "dyn_motion": Motion, "dyn_ktx": Ktx,
            "dyn_run_def": RunDef, "dyn_run_result": RunResult,
-           "dyn_optimize_progress": OptProgress, "dyn_optimize_def": OptDef,
-           "dyn_optimize_eval": OptEval, "dyn_optimize_result": OptResult}
+           "dyn_optimize_progress": OptProgress, "dyn_optimize_eval": OptEval}
+_optimizer_layout(False)
 
 # ---- prototypes ------------------------------------------------------------------------------
 P = C.POINTER
@@ -276,8 +294,7 @@ _PROTOS = {
     "dyn_run_def_default": (RunDef, []),
     "dyn_run_params": (ip, [cp, P(RunDef), P(RunResult), E]),
     "dyn_run_result_free": (None, [P(RunResult)]),
-    "dyn_optimize_def_default": (OptDef, []),
-    "dyn_optimizer_create": (vp, [cp, cp, P(OptDef), E]),
+    "dyn_optimizer_create": (vp, [cp, cp, vp, E]),
     "dyn_optimizer_destroy": (None, [vp]),
     "dyn_optimizer_nx": (ip, [vp]),
     "dyn_optimizer_muscle_name": (cp, [vp, ip]),
@@ -286,7 +303,7 @@ _PROTOS = {
     "dyn_optimizer_get_span": (None, [vp, dp, dp]),
     "dyn_optimizer_get_initial_x": (ip, [vp, dp, ip]),
     "dyn_optimizer_evaluate": (ip, [vp, dp, ip, ip, P(OptEval), E]),
-    "dyn_optimizer_run": (ip, [vp, P(OptDef), P(OptResult), E]),
+    "dyn_optimizer_run": (ip, [vp, vp, vp, E]),
     "dyn_optimizer_save": (ip, [vp, dp, ip, cp, cp, cp, P(RunResult), E]),
     "dyn_optimizer_check_outputs": (ip, [vp, cp, cp, cp, E]),
 }
@@ -300,7 +317,9 @@ def lib():
     if _lib is None:
         path = find_library()
         L = C.CDLL(path)
-        for name, (res, args) in _PROTOS.items():
+        _optimizer_layout(hasattr(L, "dyn_optimizer_static"))
+        protos = dict(_PROTOS, dyn_optimize_def_default=(OptDef, []))
+        for name, (res, args) in protos.items():
             f = getattr(L, name)
             f.restype = res
             f.argtypes = args

@@ -41,6 +41,8 @@ def _opt_def(lib, opts, keep):
             d.progress = keep["progress"]
         elif key == "local" and isinstance(v, str):
             d.local = {"bobyqa": 0, "sbplx": 1, "none": 2}[v.lower()]
+        elif key == "method" and isinstance(v, str):
+            d.method = {"cmaes": 0, "sampling": 1}[v.lower()]
         elif key in ("internal_magic", "user_data", "nmuscle", "ncoord") or \
                 key not in dict(L.OptDef._fields_):
             raise TypeError("unknown optimizer option %r" % key)
@@ -121,10 +123,14 @@ class Evaluator:
             if "exc" in keep or "exc" in self._keep:
                 raise keep.get("exc") or self._keep.pop("exc")
             _raise(err, st)
-        out = {f: getattr(r, f) for f, _ in L.OptResult._fields_}
-        out["x"] = np.array(r.x[:3 * r.nmuscle])
-        out["best"] = _eval_dict(r.best, len(self.coords))
-        out["best_search"] = _eval_dict(r.best_search, len(self.coords))
+        out = {}
+        for f, _ in L.OptResult._fields_:   # whatever fields this library's result has
+            v = getattr(r, f)
+            if isinstance(v, L.OptEval):
+                v = _eval_dict(v, len(self.coords))
+            elif isinstance(v, C.Array):
+                v = np.array(v[:3 * r.nmuscle])
+            out[f] = v
         return out
 
     def save(self, x, msl, mot, params_copy):
