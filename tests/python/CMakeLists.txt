@@ -12,7 +12,7 @@ if(NOT DYN_SANITIZE AND NOT DYN_TSAN)
   foreach(fe python octave)
     add_test(NAME ${fe}/frontend COMMAND bash ${CMAKE_SOURCE_DIR}/tests/${fe}/run.sh
              $<TARGET_FILE:c_reference> $<TARGET_FILE_DIR:dynsim> WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-    set_tests_properties(${fe}/frontend PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+    set_tests_properties(${fe}/frontend PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS slow
                          ENVIRONMENT "DYN_BUILD_DIR=${CMAKE_BINARY_DIR}")
   endforeach()
 endif()
