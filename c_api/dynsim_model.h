@@ -207,6 +207,14 @@ typedef struct dyn_sim_def {
                                     restraint on that side (spec §3.4); default 1 */
   const dyn_muscle_law *muscle_law; /* Nullable (nmuscle): contraction dynamics per muscle;
                                     NULL = the muscle file's (SIMM model 4/8) */
+  const double *discontinuity_s; /* Nullable (ndiscontinuity): times, s, at which the callbacks'
+                                    outputs jump (pulse edges of an excitation callback, rows of
+                                    step-interpolated torques); the integrator stops exactly at
+                                    each, evaluating the inputs as their left limit on the way,
+                                    and restarts from the same state. The muscle file's pulse
+                                    edges and time step-function knots are added by the sim when
+                                    `excitation` is NULL. Copied at create; any order. */
+  int ndiscontinuity;
   int internal_magic;
 } dyn_sim_def;
 dyn_sim_def dyn_sim_def_default(void);

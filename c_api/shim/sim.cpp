@@ -1,6 +1,7 @@
 // sim.cpp -- dyn_sim: one Simbody system per simulation with a muscle force element per muscle
 // (states a and lm as Simbody z variables), excitations, applied-torque callbacks, and three
 // integrators (CVODE in its own library, Simbody's RK-Merson and CPodes).
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -50,6 +51,11 @@ struct dyn_sim {
   std::vector<double> exc;
   bool callback_failed = false;
   std::vector<int> active_points;  // per muscle, after the last step (DYN_WARN_PATH_SWITCH)
+  // known discontinuity times of the inputs (sorted, merged), and the time at which inputs are
+  // evaluated as their left limit while the integrator approaches the next one
+  std::vector<double> breaks;
+  double clamp_t = INFINITY;
+  long rhs_extra = 0;  // Simbody integrators: realizations of the integrators replaced so far
   ~dyn_sim() {
     if (cv && getenv("DYN_CV_STATS")) {
       long st[6];
@@ -63,9 +69,16 @@ struct dyn_sim {
 
 namespace {
 
+// Time at which the inputs (excitations, torque and load callbacks) are evaluated for an
+// integrator time t: t itself, except at and just before the next known discontinuity b, where
+// it is b - break_delta(b), so every evaluation of the step that ends at b sees the value the
+// input has before its jump (the left limit; piecewise-constant inputs are exact there).
+double input_time(const dyn_sim *s, double t) { return t < s->clamp_t ? t : s->clamp_t; }
+
 // excitation of every muscle at time t (and q for gencoord abscissas), clamped to [0, 1]
 const double *excitations(dyn_sim *s, double t, const double *q) {
   const dyn_model *m = s->m;
+  t = input_time(s, t);
   const int nm = (int)m->muscles.size();
   if (s->def.excitation) {
     if (t == s->exc_t) return s->exc.data();
@@ -200,7 +213,7 @@ class TorqueForce : public Force::Custom::Implementation {
       u[i] = st.getU()[S.q_uindex[i]];
       tau[i] = 0;
     }
-    if (s_->def.torque(st.getTime(), nq, q, u, tau, s_->def.user_data) != 0) {
+    if (s_->def.torque(input_time(s_, st.getTime()), nq, q, u, tau, s_->def.user_data) != 0) {
       s_->callback_failed = true;
       throw CallbackFailure();
     }
@@ -222,7 +235,8 @@ class LoadForce : public Force::Custom::Implementation {
     double q[64];
     for (int i = 0; i < nq; i++) q[i] = st.getQ()[S.q_uindex[i]];
     for (auto &L : loads_) memset(&L, 0, sizeof L);
-    if (s_->def.load(st.getTime(), (int)loads_.size(), loads_.data(), s_->def.user_data) != 0) {
+    if (s_->def.load(input_time(s_, st.getTime()), (int)loads_.size(), loads_.data(),
+                     s_->def.user_data) != 0) {
       s_->callback_failed = true;
       throw CallbackFailure();
     }
@@ -375,6 +389,7 @@ void describe_state(dyn_sim *s, char *buf, size_t n) {
 // (re)start the chosen integrator from S->state
 dyn_status start_integrator(dyn_sim *s) {
   dyn::System &S = *s->S;
+  if (s->integ) s->rhs_extra += s->integ->getNumRealizations();  // counts survive restarts
   s->ts.reset();
   s->integ.reset();
   if (s->def.integrator == DYN_INTEGRATOR_CVODE) {
@@ -413,6 +428,69 @@ dyn_status start_integrator(dyn_sim *s) {
   s->ts = std::make_unique<TimeStepper>(S.sys, *s->integ);
   s->ts->initialize(S.state);
   return DYN_OK;
+}
+
+// Half-width of a discontinuity, s: while approaching b, inputs are evaluated at
+// b - break_delta(b) (their left limit). Wider than the round-off allowance of step functions
+// (1e-12 of the knot span, src/io/function.c) for spans up to 100 s; a smooth input moves by a
+// negligible amount over it. Discontinuities closer than twice this are merged.
+double break_delta(double b) { return 1e-10 * (1 + std::fabs(b)); }
+
+// first known discontinuity after t (INFINITY if none); one within 2 break_delta of t counts
+// as reached
+double next_break(const dyn_sim *s, double t) {
+  for (double b : s->breaks) {
+    if (b > t + 2 * break_delta(b)) return b;
+  }
+  return INFINITY;
+}
+
+// The discontinuity times of a sim: the def's (those of its callbacks) and, when the muscle
+// file's excitations drive the muscles, their pulse edges (spec §4.7) and the knots of
+// time-abscissa step functions where the value changes (spec §4.6: 0 before the first knot).
+// Gencoord-abscissa excitations are not included: their jump times depend on the motion (see
+// docs/muscle-laws.md).
+void collect_breaks(dyn_sim *s) {
+  const dyn_sim_def &d = s->def;
+  std::vector<double> b;
+  for (int i = 0; d.discontinuity_s && i < d.ndiscontinuity; i++) {
+    if (std::isfinite(d.discontinuity_s[i])) b.push_back(d.discontinuity_s[i]);
+  }
+  for (size_t im = 0; d.muscles && !d.excitation && im < s->m->muscles.size(); im++) {
+    const dyn::ModelMuscle &M = s->m->muscles[im];
+    if (M.info.has_pulse) {
+      if (M.info.level != 0 && M.info.offset_s > M.info.onset_s) {
+        b.push_back(M.info.onset_s);
+        b.push_back(M.info.offset_s);
+      }
+    } else if (M.excitation && M.excitation_iq < 0 && M.excitation->kind == DYN_FUNC_STEP) {
+      double prev = 0;
+      for (int k = 0; k < M.excitation->n; k++) {
+        if (M.excitation->y[k] != prev) b.push_back(M.excitation->x[k]);
+        prev = M.excitation->y[k];
+      }
+    }
+  }
+  std::sort(b.begin(), b.end());
+  s->breaks.clear();
+  for (double x : b) {
+    if (s->breaks.empty() || x - s->breaks.back() > 2 * break_delta(x)) s->breaks.push_back(x);
+  }
+}
+
+// Simbody integrators: advance to te exactly, never past `limit` (>= te)
+void simbody_advance(dyn_sim *s, double te, double limit) {
+  dyn::System &S = *s->S;
+  for (int guard = 0; guard < 100000000; guard++) {
+    if (s->integ->getTime() >= te) break;
+    Integrator::SuccessfulStepStatus st = s->integ->stepTo(te, limit);
+    if (st == Integrator::EndOfSimulation) throw std::runtime_error("integrator ended early");
+    if (st == Integrator::ReachedReportTime || st == Integrator::ReachedScheduledEvent) break;
+  }
+  S.state = s->integ->getState();
+  if (std::fabs(S.state.getTime() - te) > 1e-12 * (1 + std::fabs(te))) {
+    throw std::runtime_error("integrator stopped early");
+  }
 }
 
 // spec §3.4: leaving the range on a side without a restraint stops the run
@@ -557,6 +635,9 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
         return nullptr;
       }
     }
+    collect_breaks(s);
+    s->def.discontinuity_s = nullptr;  // copied; the caller's array need not outlive create
+    s->def.ndiscontinuity = 0;
     if (start_integrator(s) != DYN_OK) {
       *err = s->err;
       delete s;
@@ -586,7 +667,7 @@ double dyn_sim_time_s(const dyn_sim *s) { return s ? s->S->state.getTime() : NAN
 long dyn_sim_rhs_count(const dyn_sim *s) {
   if (!s) return 0;
   if (s->cv) return dyn_cv_nrhs(s->cv);
-  return s->integ ? s->integ->getNumRealizations() : 0;  /* realizations ~ rhs evaluations */
+  return s->rhs_extra + (s->integ ? s->integ->getNumRealizations() : 0);  /* realizations ~ rhs evaluations */
 }
 
 dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
@@ -600,33 +681,48 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
   s->exc_t = NAN;  // the caller may have changed what the excitation callback returns
   char buf[1024];
   try {
-    if (s->cv) {
-      double treached = t0;
-      std::vector<double> y(s->y.size());
-      int flag = dyn_cv_advance(s->cv, tout, &treached, y.data(), buf, sizeof buf);
-      if (flag != 0) {
-        S.state = saved;
-        start_integrator(s);
-        char st[512];
-        describe_state(s, st, sizeof st);
-        return sim_fail(s, s->callback_failed ? DYN_ERR_CALLBACK : DYN_ERR_STEP,
-                        "%s; last good state t = %.9g s: %s (deg, deg/s)", buf, t0, st);
+    // one segment per known discontinuity inside (t0, tout]: the integrator stops exactly at
+    // each and restarts from the same state, so no step spans a jump (with none: one segment)
+    double t = t0;
+    for (;;) {
+      const double b = next_break(s, t);
+      const bool near_end = std::fabs(b - tout) <= 2 * break_delta(b);
+      const bool at_break = b < tout || near_end;
+      const double te = (at_break && !near_end) ? b : tout;
+      s->clamp_t = std::isfinite(b) ? b - break_delta(b) : INFINITY;
+      if (s->cv) {
+        double treached = t;
+        std::vector<double> y(s->y.size());
+        int flag = dyn_cv_advance(s->cv, te, &treached, y.data(), buf, sizeof buf);
+        if (flag != 0) {
+          s->clamp_t = INFINITY;
+          S.state = saved;
+          start_integrator(s);
+          char st[512];
+          describe_state(s, st, sizeof st);
+          return sim_fail(s, s->callback_failed ? DYN_ERR_CALLBACK : DYN_ERR_STEP,
+                          "%s; last good state t = %.9g s: %s (deg, deg/s)", buf, t0, st);
+        }
+        S.state.setTime(te);
+        Vector &Y = S.state.updY();
+        for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
+        s->y = y;
+      } else {
+        // never past the next discontinuity (nor past te when te is one)
+        simbody_advance(s, te, at_break ? te : b);
       }
-      S.state.setTime(tout);
-      Vector &Y = S.state.updY();
-      for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
-      s->y = y;
-    } else {
-      Integrator::SuccessfulStepStatus st = s->ts->stepTo(tout);
-      (void)st;
-      S.state = s->integ->getState();
-      if (std::fabs(S.state.getTime() - tout) > 1e-12 * (1 + std::fabs(tout))) {
-        throw std::runtime_error("integrator stopped early");
+      if (at_break) {
+        s->clamp_t = INFINITY;
+        if (start_integrator(s) != DYN_OK) throw std::runtime_error(s->err.message);
       }
+      if (te == tout) break;
+      t = te;
     }
+    s->clamp_t = INFINITY;
     S.sys.realize(S.state, Stage::Acceleration);
   } catch (const std::exception &e) {
     bool cb = s->callback_failed;
+    s->clamp_t = INFINITY;
     S.state = saved;
     start_integrator(s);
     char st[512];

@@ -27,6 +27,33 @@ static int kin_loads(double t, int nload, dyn_segment_load *loads, void *ud) {
   return 0;
 }
 
+/* knots of the step-interpolated torque and load functions where the value changes (the sim
+ * merges duplicates); -1 if out of memory, else the count in *out (malloc'd, Nullable) */
+static int kin_step_times(const dyn_kin *k, double **out) {
+  size_t n = 0;
+  *out = NULL;
+  for (int pass = 0; pass < 2; pass++) {
+    size_t j = 0;
+    for (int i = 0; i < k->nq + 6 * k->nload; i++) {
+      const dyn_function *f = i < k->nq ? (k->torque ? &k->torque[i] : NULL)
+                                        : &k->ext[(i - k->nq) / 6].comp[(i - k->nq) % 6];
+      if (!f || !f->x || f->kind != DYN_FUNC_STEP) continue;
+      for (int r = 1; r < f->n; r++) {
+        if (f->y[r] == f->y[r - 1]) continue;
+        if (pass) (*out)[j] = f->x[r];
+        j++;
+      }
+    }
+    if (!pass) {
+      n = j;
+      if (n == 0) return 0;
+      *out = malloc(sizeof **out * n);
+      if (!*out) return -1;
+    }
+  }
+  return (int)n;
+}
+
 typedef struct both_src {
   torque_src ts;
   dyn_excitation_fn exc;
@@ -145,7 +172,19 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   }
   if (c->def->excitation) sd.excitation = user_exc;
   sd.user_data = &src;
+  /* the rows of step-interpolated kinetics torques and loads are jumps of the applied forces:
+     the integrator stops at each (dyn_sim_def.discontinuity_s) */
+  double *jumps = NULL;
+  int njump = kin_step_times(&c->kin, &jumps);
+  if (njump < 0) {
+    free(laws);
+    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    goto done;
+  }
+  sd.discontinuity_s = jumps;
+  sd.ndiscontinuity = njump;
   s = dyn_sim_create(m, &sd, err);
+  free(jumps);
   free(laws);
   laws = NULL;
   if (!s) {
