@@ -78,9 +78,12 @@ const char *dyn_joint_kind_name(dyn_joint_kind kind);
 
 typedef enum dyn_muscle_law {
   DYN_MUSCLE_SIMM4 = 0,   /* SIMM/Pipeline model 4 (and the lab's model 8), spec §4.4 */
-  DYN_MUSCLE_THELEN2003 = 1 /* Thelen 2003, leg-model.md §6.3 */
+  DYN_MUSCLE_THELEN2003 = 1, /* Thelen 2003 with the paper's / OpenSim Thelen2003Muscle class
+                                constants (docs/muscle-laws.md) */
+  DYN_MUSCLE_THELEN2003_GAIT2392 = 2 /* the same equations with the constants written in the
+                                OpenSim gait2392 model files */
 } dyn_muscle_law;
-/* "simm4", "thelen2003"; NULL if unknown. */
+/* "simm4", "thelen2003", "thelen2003-gait2392"; NULL if unknown. */
 const char *dyn_muscle_law_name(dyn_muscle_law law);
 /* Parse a law name as above; -1 if unknown. */
 int dyn_muscle_law_from_name(const char *name);

@@ -258,7 +258,28 @@ class LoadForce : public Force::Custom::Implementation {
   mutable std::vector<dyn_segment_load> loads_;
 };
 
-dyn_muscle_params muscle_params(const dyn::ModelMuscle &M, dyn_muscle_law law) {
+// Thelen 2003 constants a muscle file may set per muscle as dynamic parameters (declared in
+// begindynamicparameters, inherited from defaultmuscle like any other; docs/muscle-laws.md).
+// The names are OpenSim's Thelen2003Muscle property names.
+struct ThelenKey {
+  const char *name;
+  double dyn_thelen_params::*field;
+};
+const ThelenKey kThelenKeys[] = {
+    {"activation_time_constant", &dyn_thelen_params::tau_act_s},
+    {"deactivation_time_constant", &dyn_thelen_params::tau_deact_s},
+    {"FmaxTendonStrain", &dyn_thelen_params::tendon_strain_F0},
+    {"FmaxMuscleStrain", &dyn_thelen_params::muscle_strain_F0},
+    {"KshapeActive", &dyn_thelen_params::k_active},
+    {"KshapePassive", &dyn_thelen_params::k_passive},
+    {"Af", &dyn_thelen_params::Af},
+    {"Flen", &dyn_thelen_params::Flen},
+    {"minimum_activation", &dyn_thelen_params::a_min},
+    {"fv_linear_extrap_threshold", &dyn_thelen_params::fv_extrap},
+};
+
+dyn_muscle_params muscle_params(const dyn_model *m, const dyn::ModelMuscle &M,
+                                dyn_muscle_law law) {
   dyn_muscle_params p = dyn_muscle_params_default(law);
   p.F0_N = M.info.max_force_N;
   p.L0_m = M.info.opt_fiber_length_m;
@@ -273,6 +294,13 @@ dyn_muscle_params muscle_params(const dyn::ModelMuscle &M, dyn_muscle_law law) {
   p.active = M.active;
   p.passive = M.passive;
   p.fv = M.fv;
+  for (int k = 0; M.src && M.src->dyn_params && k < m->msl.ndynamic; k++) {
+    double v = M.src->dyn_params[k];
+    if (std::isnan(v)) continue;
+    for (const ThelenKey &key : kThelenKeys) {
+      if (!strcmp(m->msl.dynamic_params[k], key.name)) p.thelen.*key.field = v;
+    }
+  }
   return p;
 }
 
@@ -536,13 +564,14 @@ const char *dyn_muscle_law_name(dyn_muscle_law law) {
   switch (law) {
     case DYN_MUSCLE_SIMM4: return "simm4";
     case DYN_MUSCLE_THELEN2003: return "thelen2003";
+    case DYN_MUSCLE_THELEN2003_GAIT2392: return "thelen2003-gait2392";
   }
   return nullptr;
 }
 
 int dyn_muscle_law_from_name(const char *name) {
   if (!name) return -1;
-  for (int i = 0; i < 2; i++) {
+  for (int i = 0; i < 3; i++) {
     if (!strcmp(name, dyn_muscle_law_name((dyn_muscle_law)i))) return i;
   }
   return -1;
@@ -605,7 +634,7 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
           delete s;
           return nullptr;
         }
-        s->params.push_back(muscle_params(m->muscles[im], law));
+        s->params.push_back(muscle_params(m, m->muscles[im], law));
         dyn_status st = dyn_muscle_params_check(&s->params[im], m->muscles[im].name.c_str(), err);
         if (st != DYN_OK) {
           delete s;

@@ -11,7 +11,8 @@ static void help(FILE *out) {
   fprintf(out,
           "usage: dynsim run PARAMS [--model FILE.jnt] [--muscles FILE.msl]\n"
           "                  [--integrator cvode|rk_merson|cpodes] [--tolerance X]\n"
-          "                  [--lowpass gcv|butterworth] [--muscle-law simm4|thelen2003]\n"
+          "                  [--lowpass gcv|butterworth]\n"
+          "                  [--muscle-law simm4|thelen2003|thelen2003-gait2392]\n"
           "                  [--apply-torques FILE.mot] [--out-dir DIR] [--quiet]\n\n"
           "Runs the simulation a Dynamics Pipeline params file describes (spec §7):\n"
           "  inverse dynamics when the kinetics_file prescribes every gencoord (e.g. the lab's\n"
@@ -36,8 +37,10 @@ static void help(FILE *out) {
           "  --lowpass KIND       _gcv_N columns: gcv (default, spec §8) or butterworth (zero-lag\n"
           "                       3rd order at N Hz, then an interpolating spline; as OpenSim)\n"
           "  --muscle-law LAW     contraction dynamics of every muscle: simm4 (default: SIMM\n"
-          "                       muscle model 4/8 with the file's curves) or thelen2003\n"
-          "                       (Thelen 2003 with its published parameters)\n"
+          "                       muscle model 4/8 with the file's curves), thelen2003\n"
+          "                       (Thelen 2003 with the paper's / OpenSim class constants)\n"
+          "                       or thelen2003-gait2392 (the gait2392 model files' values);\n"
+          "                       see docs/muscle-laws.md\n"
           "  --apply-torques F    the lab's check: a forward run driven by the <q>_torque columns\n"
           "                       of F (e.g. an inverse run's inverse.mot; untagged columns are\n"
           "                       quintic-interpolated), from F's first q and q_vel, over F's\n"
@@ -95,7 +98,7 @@ int cmd_run(int argc, char **argv) {
     } else if (!strcmp(a, "--muscle-law") && v) {
       def.muscle_law = dyn_muscle_law_from_name(v);
       if (def.muscle_law < 0) {
-        cli_errorf("--muscle-law expects simm4 or thelen2003, found '%s'", v);
+        cli_errorf("--muscle-law expects simm4, thelen2003 or thelen2003-gait2392, found '%s'", v);
         return EXIT_USAGE;
       }
       i++;

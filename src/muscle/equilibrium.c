@@ -45,7 +45,7 @@ double dyn_muscle_eq_residual(const dyn_muscle_params *p, double lmt, double a, 
   double ca = alpha >= 0.5 * M_PI ? 0.0 : cos(alpha);
   double strain = (lmt - lm * ca - p->Ls_m) / p->Ls_m;
   double fT, fiber;
-  if (p->law == DYN_MUSCLE_THELEN2003) {
+  if (DYN_MUSCLE_IS_THELEN(p->law)) {
     const dyn_thelen_params *t = &p->thelen;
     double aa = a > t->a_min ? a : t->a_min;
     fT = dyn_thelen_tendon_fl(t, strain);

@@ -22,17 +22,30 @@ dyn_muscle_params dyn_muscle_params_default(dyn_muscle_law law) {
   p.tendon = p.active = p.passive = p.fv = NULL;
   p.eq_file_passive = 0;
   p.lm_min_norm = 0.01;
-  /* Thelen 2003 values used by the S1-S4 OpenSim models (legref §6.3) */
-  p.thelen.tendon_strain_F0 = 0.033;
-  p.thelen.muscle_strain_F0 = 0.6;
-  p.thelen.k_active = 0.5;
-  p.thelen.k_passive = 4.0;
-  p.thelen.Af = 0.3;
-  p.thelen.Flen = 1.8;
-  p.thelen.tau_act_s = 0.01;
-  p.thelen.tau_deact_s = 0.04;
-  p.thelen.a_min = 0.01;
-  p.thelen.fv_extrap = 0.95;
+  if (law == DYN_MUSCLE_THELEN2003_GAIT2392) {
+    /* the values written in the OpenSim gait2392 model files (legref §6.3) */
+    p.thelen.tendon_strain_F0 = 0.033;
+    p.thelen.muscle_strain_F0 = 0.6;
+    p.thelen.k_active = 0.5;
+    p.thelen.k_passive = 4.0;
+    p.thelen.Af = 0.3;
+    p.thelen.Flen = 1.8;
+    p.thelen.tau_act_s = 0.01;
+    p.thelen.tau_deact_s = 0.04;
+  } else {
+    /* Thelen 2003 (J. Biomech. Eng. 125:70-77), young adults, as the defaults of OpenSim's
+       Thelen2003Muscle class (constructProperties): docs/muscle-laws.md */
+    p.thelen.tendon_strain_F0 = 0.04;
+    p.thelen.muscle_strain_F0 = 0.6;
+    p.thelen.k_active = 0.45;
+    p.thelen.k_passive = 5.0;
+    p.thelen.Af = 0.25;
+    p.thelen.Flen = 1.4;
+    p.thelen.tau_act_s = 0.015;
+    p.thelen.tau_deact_s = 0.05;
+  }
+  p.thelen.a_min = 0.01;     /* both: OpenSim minimum_activation */
+  p.thelen.fv_extrap = 0.95; /* both: OpenSim fv_linear_extrap_threshold */
   return p;
 }
 
@@ -95,7 +108,7 @@ dyn_status dyn_muscle_params_check(const dyn_muscle_params *p, const char *name,
                            "initial equilibrium, found none",
                            nm);
     }
-  } else if (p->law == DYN_MUSCLE_THELEN2003) {
+  } else if (DYN_MUSCLE_IS_THELEN(p->law)) {
     const dyn_thelen_params *t = &p->thelen;
     struct {
       const char *what;
@@ -131,7 +144,8 @@ dyn_status dyn_muscle_params_check(const dyn_muscle_params *p, const char *name,
     }
   } else {
     return dyn_error_set(err, DYN_ERR_VALUE, NULL, 0,
-                         "muscle %s: expected muscle law 0 (model 4) or 1 (Thelen), found %d", nm,
+                         "muscle %s: expected muscle law 0 (model 4), 1 or 2 (Thelen), found %d",
+                         nm,
                          (int)p->law);
   }
   return DYN_OK;
@@ -149,7 +163,7 @@ double dyn_muscle_pennation(double lm_norm, double alpha0_rad) {
 
 double dyn_muscle_derivs(const dyn_muscle_params *p, double e, double a, double lm, double lmt,
                          double vmt, double *adot, double *lmdot, dyn_muscle_out *out) {
-  if (p->law == DYN_MUSCLE_THELEN2003) {
+  if (DYN_MUSCLE_IS_THELEN(p->law)) {
     return dyn_thelen_derivs(p, e, a, lm, lmt, vmt, adot, lmdot, out);
   }
   return dyn_muscle_simm4_derivs(p, e, a, lm, lmt, vmt, adot, lmdot, out);

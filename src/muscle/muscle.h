@@ -32,17 +32,22 @@ extern "C" {
 /* Which equations a muscle uses: dyn_muscle_law (DYN_MUSCLE_SIMM4, DYN_MUSCLE_THELEN2003) is
  * public, in c_api/dynsim_model.h. */
 
-/* Thelen 2003 constants (legref §6.3; defaults = the S1-S4 muscle values, not OpenSim's class
- * defaults). All dimensionless unless a unit is given. */
+/* 1 for both Thelen 2003 constant sets (the equations are the same) */
+#define DYN_MUSCLE_IS_THELEN(law) \
+  ((law) == DYN_MUSCLE_THELEN2003 || (law) == DYN_MUSCLE_THELEN2003_GAIT2392)
+
+/* Thelen 2003 constants; the defaults of each set and their sources are in
+ * dyn_muscle_params_default and docs/muscle-laws.md (values in brackets: thelen2003 /
+ * thelen2003-gait2392). All dimensionless unless a unit is given. */
 typedef struct dyn_thelen_params {
-  double tendon_strain_F0;  /* FmaxTendonStrain: tendon strain at F0 (0.033) */
-  double muscle_strain_F0;  /* FmaxMuscleStrain: passive fibre strain at F0 (0.6) */
-  double k_active;          /* KshapeActive: Gaussian width of active FL (0.5) */
-  double k_passive;         /* KshapePassive: exponential shape of passive FL (4.0) */
-  double Af;                /* force-velocity shape factor (0.3) */
-  double Flen;              /* max normalised eccentric force (1.8), > 1 */
-  double tau_act_s;         /* activation time constant, s (0.01) */
-  double tau_deact_s;       /* deactivation time constant, s (0.04) */
+  double tendon_strain_F0;  /* FmaxTendonStrain: tendon strain at F0 (0.04 / 0.033) */
+  double muscle_strain_F0;  /* FmaxMuscleStrain: passive fibre strain at F0 (0.6 / 0.6) */
+  double k_active;          /* KshapeActive: Gaussian width of active FL (0.45 / 0.5) */
+  double k_passive;         /* KshapePassive: exponential shape of passive FL (5 / 4) */
+  double Af;                /* force-velocity shape factor (0.25 / 0.3) */
+  double Flen;              /* max normalised eccentric force (1.4 / 1.8), > 1 */
+  double tau_act_s;         /* activation time constant, s (0.015 / 0.01) */
+  double tau_deact_s;       /* deactivation time constant, s (0.05 / 0.04) */
   double a_min;             /* activation floor inside the inverse force-velocity law (0.01,
                                OpenSim Thelen2003Muscle minimum_activation); the activation
                                state itself is not clamped here */

@@ -65,7 +65,7 @@ static void test_simm4_activation(void) {
  * RK4 with h = 1e-5 s (fastest rate 1/(0.5 tau_a) = 200/s, h rate = 2e-3): error ~1e-13;
  * tolerance 1e-9. */
 static void test_thelen_activation(void) {
-  dyn_muscle_params p = dyn_muscle_params_default(DYN_MUSCLE_THELEN2003);
+  dyn_muscle_params p = dyn_muscle_params_default(DYN_MUSCLE_THELEN2003_GAIT2392);
   const double ta = p.thelen.tau_act_s, td = p.thelen.tau_deact_s, h = 1e-5;
   act_ctx up = {1.0, &p}, down = {0.0, &p};
   const double times[] = {0.002, 0.01, 0.04};
@@ -143,7 +143,7 @@ static void test_simm4_isometric(void) {
 static void test_thelen_isometric(void) {
   const double alphas[] = {0.0, 10.0 * M_PI / 180.0};
   for (int i = 0; i < 2; i++) {
-    dyn_muscle_params p = dyn_muscle_params_default(DYN_MUSCLE_THELEN2003);
+    dyn_muscle_params p = dyn_muscle_params_default(DYN_MUSCLE_THELEN2003_GAIT2392);
     p.F0_N = 1000.0;
     p.L0_m = 0.1;
     p.Ls_m = 0.25;
@@ -195,7 +195,7 @@ static void test_fv_continuity(void) {
  * shortening velocity (vmax at a = 1). At the eccentric asymptote F -> Flen a fL the velocity
  * grows without bound; the linear extrapolation keeps it finite and increasing. */
 static void test_thelen_fv(void) {
-  dyn_muscle_params p = dyn_muscle_params_default(DYN_MUSCLE_THELEN2003);
+  dyn_muscle_params p = dyn_muscle_params_default(DYN_MUSCLE_THELEN2003_GAIT2392);
   const dyn_thelen_params *t = &p.thelen;
   const double as[] = {0.05, 0.5, 1.0};
   for (int i = 0; i < 3; i++) {

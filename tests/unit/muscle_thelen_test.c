@@ -1,7 +1,7 @@
 /* muscle_thelen_test.c -- unit tests of src/muscle/thelen2003.c against values worked out by
  * hand from the Thelen 2003 equations of leg-model.md §6.3/§6.4 with its parameters
  * (FmaxTendonStrain 0.033, FmaxMuscleStrain 0.6, KshapeActive 0.5, KshapePassive 4, Af 0.3,
- * Flen 1.8, tau_act 0.01 s, tau_deact 0.04 s). */
+ * Flen 1.8, tau_act 0.01 s, tau_deact 0.04 s: the thelen2003-gait2392 set). */
 #include <math.h>
 
 #include "check.h"
@@ -107,7 +107,7 @@ static void test_fv(const dyn_thelen_params *t) {
 }
 
 static void test_derivs(void) {
-  dyn_muscle_params p = dyn_muscle_params_default(DYN_MUSCLE_THELEN2003);
+  dyn_muscle_params p = dyn_muscle_params_default(DYN_MUSCLE_THELEN2003_GAIT2392);
   p.F0_N = 1000.0;
   p.L0_m = 0.1;
   p.Ls_m = 0.2;
@@ -149,7 +149,7 @@ static void test_derivs(void) {
 }
 
 int main(void) {
-  dyn_muscle_params p = dyn_muscle_params_default(DYN_MUSCLE_THELEN2003);
+  dyn_muscle_params p = dyn_muscle_params_default(DYN_MUSCLE_THELEN2003_GAIT2392);
   test_activation(&p.thelen);
   test_force_length(&p.thelen);
   test_tendon(&p.thelen);
