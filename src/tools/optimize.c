@@ -450,29 +450,6 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
   sd.muscles = 1;
   sd.excitation = excitation;
   sd.user_data = &ctx;
-  /* the pulse edges and the base excitations' step knots: the integrator stops exactly there,
-     so the objective is smooth in the pulse times (issue 18); base knots beyond the buffer's
-     256 are stepped over (accurate to the tolerance, not exact) */
-  double jumps[2 * DYN_OPTIMIZE_MAX_MUSCLES + 256];
-  const int jmax = (int)(sizeof jumps / sizeof *jumps);
-  int nj = 0;
-  for (int j = 0; j < o->nopt; j++) {
-    if (ctx.pulse[3 * j + 2] != 0 && ctx.pulse[3 * j + 1] > ctx.pulse[3 * j]) {
-      jumps[nj++] = ctx.pulse[3 * j];
-      jumps[nj++] = ctx.pulse[3 * j + 1];
-    }
-  }
-  for (int im = 0; im < o->nm; im++) {
-    const opt_base_exc *b = &o->base[im];
-    if (b->kind == 1 && b->level != 0 && b->offset_s > b->onset_s && nj + 2 <= jmax) {
-      jumps[nj++] = b->onset_s;
-      jumps[nj++] = b->offset_s;
-    } else if (b->kind == 2 && b->f.kind == DYN_FUNC_STEP) {
-      for (int k = 0; k < b->f.n && nj < jmax; k++) jumps[nj++] = b->f.x[k];
-    }
-  }
-  sd.discontinuity_s = jumps;
-  sd.ndiscontinuity = nj;
   double q[64], u[64];
   if (o->nq > 64) return dyn_error_set(err, DYN_ERR_LIMIT, NULL, 0, "more than 64 gencoords");
   dyn_sim *s = dyn_sim_create(o->m, &sd, NULL);
