@@ -84,6 +84,8 @@ typedef enum dyn_warning {
   DYN_WARN_PATH_SWITCH,         /* a conditional path point switched on or off */
   DYN_WARN_FIBER_CLAMP,         /* a fiber length was clamped to its minimum */
   DYN_WARN_EXTRAPOLATION,       /* a function was evaluated outside its knots */
+  DYN_WARN_EQUILIBRIUM_FALLBACK, /* a muscle's initial equilibrium had no clean root under the
+                                   chosen rule (dyn_sim_def.equilibrium); the other was used */
   DYN_WARN_COUNT
 } dyn_warning;
 

@@ -305,6 +305,7 @@ typedef struct dyn_params {
   /* dynsim extensions (documented in the README): integrator name, tolerance */
   char *integrator;           /* "cvode" (default), "rk_merson", "cpodes"; owned or NULL */
   double tolerance;           /* integrator accuracy, default 1e-6 */
+  int equilibrium;            /* `equilibrium model|pipeline`: a dyn_equilibrium, -1 unset */
   dyn_params_init *inits; int ninit;  /* <name> <numbers...> lines in file order */
   int warnings[DYN_WARN_COUNT];
 } dyn_params;

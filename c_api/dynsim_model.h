@@ -192,6 +192,16 @@ const char *dyn_integrator_name(dyn_integrator integ);
 /* Parse a name as above; returns -1 if unknown. */
 int dyn_integrator_from_name(const char *name);
 
+/* Which passive fibre force balances the tendon in the initial static equilibrium of SIMM
+ * model-4 muscles (Thelen muscles always use their own law). */
+typedef enum dyn_equilibrium {
+  DYN_EQUILIBRIUM_MODEL = 0,    /* the dynamics' own passive law e^{8(l-1)}/e^4: the initial state
+                                   is a rest point of the fibre dynamics (default) */
+  DYN_EQUILIBRIUM_PIPELINE = 1  /* the muscle file's passive curve, as the Pipeline's inits.c
+                                   (spec §4.4 item 7); a muscle without a clean root there falls
+                                   back to MODEL and counts DYN_WARN_EQUILIBRIUM_FALLBACK */
+} dyn_equilibrium;
+
 typedef struct dyn_sim_def {
   dyn_integrator integrator;     /* default CVODE */
   double accuracy;               /* relative tolerance, default 1e-6 */
@@ -218,6 +228,8 @@ typedef struct dyn_sim_def {
                                     edges and time step-function knots are added by the sim when
                                     `excitation` is NULL. Copied at create; any order. */
   int ndiscontinuity;
+  dyn_equilibrium equilibrium;   /* initial fibre lengths of SIMM model-4 muscles, default
+                                    DYN_EQUILIBRIUM_MODEL (docs/muscle-laws.md) */
   int internal_magic;
 } dyn_sim_def;
 dyn_sim_def dyn_sim_def_default(void);

@@ -27,6 +27,8 @@ typedef struct dyn_run_def {
   int no_muscles;             /* 1 = ignore the muscle file (torque-driven runs) */
   int muscle_law;             /* -1 = the muscle file's (SIMM model 4/8); else a dyn_muscle_law
                                  for every muscle (e.g. DYN_MUSCLE_THELEN2003) */
+  int equilibrium;            /* -1 = params/default; else a dyn_equilibrium (initial fibre
+                                 lengths of SIMM model-4 muscles) */
   dyn_excitation_fn excitation; /* Nullable: excitations from code (forward runs) */
   void *user_data;
   int internal_magic;

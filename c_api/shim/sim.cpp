@@ -843,7 +843,24 @@ dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s) {
     double lm = 0;
     dyn_muscle_eq_info info;
     double a = std::min(1.0, std::max(0.0, (double)z[s->zix[im]]));
-    dyn_status st = dyn_muscle_calc_equilibrium(&s->params[im], pe.length, a, &lm, &info, &s->err);
+    // DYN_EQUILIBRIUM_PIPELINE: balance with the file's passive curve where that has a clean
+    // root (a taut tendon and |residual| <= 1e-8 F0), else fall back to the dynamics' own law
+    dyn_muscle_params &p = s->params[im];
+    const bool want_file = s->def.equilibrium == DYN_EQUILIBRIUM_PIPELINE && p.law == DYN_MUSCLE_SIMM4;
+    p.eq_file_passive = want_file && p.passive;
+    dyn_status st = DYN_OK;
+    if (p.eq_file_passive) {
+      dyn_error e2;
+      st = dyn_muscle_calc_equilibrium(&p, pe.length, a, &lm, &info, &e2);
+      if (st != DYN_OK || info.kind != DYN_EQ_TAUT ||
+          !(std::fabs(info.residual_N) <= 1e-8 * p.F0_N)) {
+        p.eq_file_passive = 0;
+      }
+    }
+    if (want_file && !p.eq_file_passive) s->warnings[DYN_WARN_EQUILIBRIUM_FALLBACK]++;
+    if (!p.eq_file_passive) {
+      st = dyn_muscle_calc_equilibrium(&p, pe.length, a, &lm, &info, &s->err);
+    }
     if (st != DYN_OK) return st;
     if (info.kind != DYN_EQ_TAUT) s->warnings[DYN_WARN_FIBER_CLAMP]++;
     z[s->zix[im] + 1] = lm;

@@ -13,6 +13,7 @@ static void help(FILE *out) {
           "                  [--integrator cvode|rk_merson|cpodes] [--tolerance X]\n"
           "                  [--lowpass gcv|butterworth]\n"
           "                  [--muscle-law simm4|thelen2003|thelen2003-gait2392]\n"
+          "                  [--equilibrium model|pipeline]\n"
           "                  [--apply-torques FILE.mot] [--out-dir DIR] [--quiet]\n\n"
           "Runs the simulation a Dynamics Pipeline params file describes (spec §7):\n"
           "  inverse dynamics when the kinetics_file prescribes every gencoord (e.g. the lab's\n"
@@ -41,6 +42,11 @@ static void help(FILE *out) {
           "                       (Thelen 2003 with the paper's / OpenSim class constants)\n"
           "                       or thelen2003-gait2392 (the gait2392 model files' values);\n"
           "                       see docs/muscle-laws.md\n"
+          "  --equilibrium RULE   initial fibre lengths of model-4 muscles: model (default: the\n"
+          "                       dynamics' own passive force, a rest point of the fibre) or\n"
+          "                       pipeline (the muscle file's passive curve, as the Pipeline;\n"
+          "                       a muscle with no clean root there uses model, with a\n"
+          "                       warning); default: params 'equilibrium', else model\n"
           "  --apply-torques F    the lab's check: a forward run driven by the <q>_torque columns\n"
           "                       of F (e.g. an inverse run's inverse.mot; untagged columns are\n"
           "                       quintic-interpolated), from F's first q and q_vel, over F's\n"
@@ -71,6 +77,13 @@ int cmd_run(int argc, char **argv) {
       i++;
     } else if (!strcmp(a, "--out-dir") && v) {
       def.output_dir = v;
+      i++;
+    } else if (!strcmp(a, "--equilibrium") && v) {
+      if (strcmp(v, "model") && strcmp(v, "pipeline")) {
+        cli_errorf("--equilibrium expects model or pipeline, found '%s'", v);
+        return EXIT_USAGE;
+      }
+      def.equilibrium = strcmp(v, "model") ? DYN_EQUILIBRIUM_PIPELINE : DYN_EQUILIBRIUM_MODEL;
       i++;
     } else if (!strcmp(a, "--integrator") && v) {
       def.integrator = dyn_integrator_from_name(v);

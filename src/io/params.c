@@ -22,7 +22,8 @@
  *   * contact definitions (spring, spring_floor, force_matte, object, begin_group, end_group,
  *     contact_pair): DYN_ERR_UNSUPPORTED.
  *   * dynsim extensions: `integrator cvode|rk_merson|cpodes` (else DYN_ERR_VALUE),
- *     `tolerance <x>` (default 1e-6), `joint_file` (spec §7.5; checked by the run, not here).
+ *     `tolerance <x>` (default 1e-6), `joint_file` (spec §7.5; checked by the run, not here),
+ *     `equilibrium model|pipeline` (docs/muscle-laws.md; else DYN_ERR_VALUE).
  * - Any other token is a name (segment, gencoord or muscle; looked up by the engine):
  *   `<name> mass <kg>` -> kind 1 (one number), `<name> inertia <9 numbers>` -> kind 2, else
  *   `<name> <numbers...>` (all following tokens that are numbers, at least one, at most 9) ->
@@ -249,6 +250,7 @@ static void set_defaults(dyn_params *p) {
   p->output_muscle_activations = 1;
   p->output_muscle_forces = 1;
   p->tolerance = 1e-6;
+  p->equilibrium = -1;
 }
 
 /* `<name> ...` line: mass, inertia or a list of numbers */
@@ -343,6 +345,21 @@ static dyn_status read_key(scan *s, dyn_params *p, const char *tok, int line) {
     return DYN_OK;
   }
   if (!strcmp(tok, "num_output_spring_forces")) return read_number(s, tok, &v);
+  if (!strcmp(tok, "equilibrium")) {
+    char name[128];
+    int l;
+    if (!next_token(s, name, sizeof name, &l)) {
+      return dyn_error_set(s->err, DYN_ERR_MISSING, s->path, line,
+                           "expected model or pipeline after \"equilibrium\", found end of file");
+    }
+    if (strcmp(name, "model") && strcmp(name, "pipeline")) {
+      return dyn_error_set(s->err, DYN_ERR_VALUE, s->path, l,
+                           "expected model or pipeline after \"equilibrium\", found \"%s\"",
+                           name);
+    }
+    p->equilibrium = strcmp(name, "model") ? 1 : 0;
+    return DYN_OK;
+  }
   if (!strcmp(tok, "integrator")) {
     char name[128];
     int l;

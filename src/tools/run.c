@@ -30,6 +30,7 @@ dyn_run_def dyn_run_def_default(void) {
   d.integrator = -1;
   d.tolerance = 0;
   d.muscle_law = -1;
+  d.equilibrium = -1;
   d.internal_magic = RUN_MAGIC;
   return d;
 }

@@ -154,6 +154,11 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   sd.a0 = has_a0 ? a0 : NULL;
   sd.t0_s = c->torque_span ? c->kin.t0 : p->start_time_s;
   sd.muscles = nm > 0;
+  {
+    int eq = c->def->equilibrium >= 0 ? c->def->equilibrium : p->equilibrium;
+    sd.equilibrium = eq == DYN_EQUILIBRIUM_PIPELINE ? DYN_EQUILIBRIUM_PIPELINE
+                                                     : DYN_EQUILIBRIUM_MODEL;
+  }
   dyn_muscle_law *laws = NULL;
   if (c->def->muscle_law >= 0 && nm > 0) {
     laws = malloc(sizeof *laws * (size_t)nm);
