@@ -23,6 +23,7 @@ static void test_defaults(void) {
   CHECK(!p.joint_file && !p.muscle_file && !p.kinetics_file && !p.output_motion_file &&
         !p.output_kinetics_file);
   CHECK(p.integrator == NULL);
+  CHECK(p.equilibrium == -1); /* unset: the run's default (model) */
   CHECK_NEAR(p.tolerance, 1e-6, 0, TOL);
   CHECK(p.ninit == 0);
   CHECK_STR_CONTAINS(p.dir, "tests/io/good");
@@ -57,13 +58,14 @@ static void test_full(void) {
         p.output_mass_center_velocities && p.output_system_energy);
   CHECK(p.warnings[DYN_WARN_UNKNOWN_KEYWORD] == 1); /* output_contact_forces yes only */
   CHECK(p.integrator && !strcmp(p.integrator, "rk_merson"));
+  CHECK(p.equilibrium == 1); /* equilibrium pipeline */
   CHECK_NEAR(p.tolerance, 1e-8, 0, TOL);
   CHECK(p.ninit == 5);
   if (p.ninit == 5) {
     CHECK(!strcmp(p.inits[0].name, "hip_flexion") && p.inits[0].nv == 2 &&
-          p.inits[0].kind == -1 && p.inits[0].line == 37);
+          p.inits[0].kind == -1 && p.inits[0].line == 38);
     CHECK_NEAR(p.inits[0].v[0], -20.0, 0, TOL);
-    CHECK(!strcmp(p.inits[1].name, "knee_flexion") && p.inits[1].line == 39);
+    CHECK(!strcmp(p.inits[1].name, "knee_flexion") && p.inits[1].line == 40);
     CHECK_NEAR(p.inits[1].v[1], 15.0, 0, TOL);
     CHECK(!strcmp(p.inits[2].name, "thigh") && p.inits[2].kind == 1 && p.inits[2].nv == 1);
     CHECK_NEAR(p.inits[2].v[0], 7.5, 0, TOL);
@@ -98,6 +100,8 @@ static const bad_case bad[] = {
     {"params_badbool.txt", DYN_ERR_VALUE, 1, "expected yes or no after \"verbose\", found \"maybe\""},
     {"params_unknown.txt", DYN_ERR_PARSE, 2, "unknown string \"foo_bar\""},
     {"params_integrator.txt", DYN_ERR_VALUE, 3, "found \"euler\""},
+    {"params_equilibrium.txt", DYN_ERR_VALUE, 3,
+     "expected model or pipeline after \"equilibrium\", found \"file_curve\""},
     {"params_step0.txt", DYN_ERR_VALUE, 1, "expected \"step_size\" > 0, found 0"},
     {"params_order.txt", DYN_ERR_VALUE, 2, "expected end_time >= start_time"},
     {"params_nofile.txt", DYN_ERR_MISSING, 2, "expected a file name (or none) after \"muscle_file\""},
