@@ -696,7 +696,8 @@ double dyn_sim_time_s(const dyn_sim *s) { return s ? s->S->state.getTime() : NAN
 long dyn_sim_rhs_count(const dyn_sim *s) {
   if (!s) return 0;
   if (s->cv) return dyn_cv_nrhs(s->cv);
-  return s->rhs_extra + (s->integ ? s->integ->getNumRealizations() : 0);  /* realizations ~ rhs evaluations */
+  /* realizations ~ rhs evaluations, summed over the integrators replaced at restarts */
+  return s->rhs_extra + (s->integ ? s->integ->getNumRealizations() : 0);
 }
 
 dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
@@ -846,7 +847,8 @@ dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s) {
     // DYN_EQUILIBRIUM_PIPELINE: balance with the file's passive curve where that has a clean
     // root (a taut tendon and |residual| <= 1e-8 F0), else fall back to the dynamics' own law
     dyn_muscle_params &p = s->params[im];
-    const bool want_file = s->def.equilibrium == DYN_EQUILIBRIUM_PIPELINE && p.law == DYN_MUSCLE_SIMM4;
+    const bool want_file =
+        s->def.equilibrium == DYN_EQUILIBRIUM_PIPELINE && p.law == DYN_MUSCLE_SIMM4;
     p.eq_file_passive = want_file && p.passive;
     dyn_status st = DYN_OK;
     if (p.eq_file_passive) {

@@ -17,7 +17,8 @@
 
 static const double TAU = 0.1, C1 = 7.667, C2 = 1.459854; /* tests/unit/fixtures/pulse.msl */
 
-/* closed-form a(t) from a(0) = 0 for e = ev[k] on [tk[k], tk[k+1]) (tk[0] = 0, e = ev[nk-1] after) */
+/* closed-form a(t) from a(0) = 0 for e = ev[k] on [tk[k], tk[k+1]) (tk[0] = 0; e = ev[nk-1]
+   after the last) */
 static double a_closed(const double *tk, const double *ev, int nk, double t) {
   double a = 0;
   for (int k = 0; k < nk; k++) {

@@ -3,16 +3,17 @@
  *
  * 1. Each set's defaults are the numbers docs/muscle-laws.md cites (typed here independently).
  * 2. At 20 states per set, the library's activation derivative, tendon force and fibre velocity
- *    equal an evaluation written here from Thelen 2003 (J. Biomech. Eng. 125:70-77):
+ *    equal an evaluation written here from Thelen 2003 (J. Biomech. Eng. 125:70-77), in the
+ *    form OpenSim's Thelen2003Muscle uses (equation numbers not checked against the paper):
  *      activation  da/dt = (e - a)/tau, tau = tau_act (0.5 + 1.5 a) (e > a),
- *                                          tau_deact / (0.5 + 1.5 a) (otherwise)        (eq. 1-2)
- *      passive     fPE = (exp(kPE (l - 1)/e0M) - 1)/(exp(kPE) - 1)                       (eq. 3)
- *      active      fL = exp(-(l - 1)^2 / gamma)                                          (eq. 4)
+ *                                          tau_deact / (0.5 + 1.5 a) (otherwise)
+ *      passive     fPE = (exp(kPE (l - 1)/e0M) - 1)/(exp(kPE) - 1)
+ *      active      fL = exp(-(l - 1)^2 / gamma)
  *      tendon      fT = Ftoe/(exp(ktoe) - 1) (exp(ktoe e/etoe) - 1) for e <= etoe,
  *                  klin (e - etoe) + Ftoe above, Ftoe = 0.33, ktoe = 3, klin = 0.67/(e0T - etoe),
- *                  etoe = 99 e0T e^3/(166 e^3 - 67) (continuity of value and slope at etoe)  (eq. 5)
+ *                  etoe = 99 e0T e^3/(166 e^3 - 67) (continuity of value and slope at etoe)
  *      velocity    vM = (0.25 + 0.75 a) vmax (F - a fL)/b, F = fT/cos(alpha) - fPE,
- *                  b = a fL + F/Af (F <= a fL), (2 + 2/Af)(a fL Flen - F)/(Flen - 1) else  (eq. 6-7)
+ *                  b = a fL + F/Af (F <= a fL), (2 + 2/Af)(a fL Flen - F)/(Flen - 1) else
  *    States are drawn (fixed LCG) inside the region where these formulas apply unmodified:
  *    a in [0.05, 1] (above the 0.01 floor), 0 < F < 0.95 Flen a fL (below the linear
  *    extrapolation), l > 1 where fPE is used. Tolerance 1e-10 relative: the two evaluations
