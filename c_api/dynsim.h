@@ -95,6 +95,8 @@ typedef enum dyn_warning {
   DYN_WARN_FIBER_CLAMP,         /* a fiber length was clamped to its minimum */
   DYN_WARN_EXTRAPOLATION,       /* reserved, never counted so far: a function evaluated
                                    outside its knots (kept so later values keep their numbers) */
+  DYN_WARN_EQUILIBRIUM_FALLBACK, /* a muscle's initial equilibrium had no clean root under the
+                                   chosen rule (dyn_sim_def.equilibrium); the other was used */
   DYN_WARN_COUNT
 } dyn_warning;
 

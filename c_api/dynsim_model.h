@@ -84,9 +84,12 @@ DYN_API const char *dyn_joint_kind_name(dyn_joint_kind kind);
 
 typedef enum dyn_muscle_law {
   DYN_MUSCLE_SIMM4 = 0,   /* SIMM/Pipeline model 4 (and the lab's model 8), spec §4.4 */
-  DYN_MUSCLE_THELEN2003 = 1 /* Thelen 2003, leg-model.md §6.3 */
+  DYN_MUSCLE_THELEN2003 = 1, /* Thelen 2003 with the paper's / OpenSim Thelen2003Muscle class
+                                constants (docs/muscle-laws.md) */
+  DYN_MUSCLE_THELEN2003_GAIT2392 = 2 /* the same equations with the constants written in the
+                                OpenSim gait2392 model files */
 } dyn_muscle_law;
-/* "simm4", "thelen2003"; NULL if unknown. */
+/* "simm4", "thelen2003", "thelen2003-gait2392"; NULL if unknown. */
 DYN_API const char *dyn_muscle_law_name(dyn_muscle_law law);
 /* Parse a law name as above; -1 if unknown. */
 DYN_API int dyn_muscle_law_from_name(const char *name);
@@ -199,6 +202,16 @@ DYN_API const char *dyn_integrator_name(dyn_integrator integ);
 /* Parse a name as above; returns -1 if unknown. */
 DYN_API int dyn_integrator_from_name(const char *name);
 
+/* Which passive fibre force balances the tendon in the initial static equilibrium of SIMM
+ * model-4 muscles (Thelen muscles always use their own law). */
+typedef enum dyn_equilibrium {
+  DYN_EQUILIBRIUM_MODEL = 0,    /* the dynamics' own passive law e^{8(l-1)}/e^4: the initial state
+                                   is a rest point of the fibre dynamics (default) */
+  DYN_EQUILIBRIUM_PIPELINE = 1  /* the muscle file's passive curve, as the Pipeline's inits.c
+                                   (spec §4.4 item 7); a muscle without a clean root there falls
+                                   back to MODEL and counts DYN_WARN_EQUILIBRIUM_FALLBACK */
+} dyn_equilibrium;
+
 typedef struct dyn_sim_def {
   dyn_integrator integrator;     /* default CVODE */
   double accuracy;               /* relative tolerance, default 1e-6 */
@@ -220,6 +233,16 @@ typedef struct dyn_sim_def {
   int cvode_dq_jacobian;         /* CVODE only: 1 = CVODE's own difference-quotient Newton
                                     matrix instead of the structured Jacobian; the solution is
                                     the same, only convergence changes; default 0 */
+  const double *discontinuity_s; /* Nullable (ndiscontinuity): times, s, at which the callbacks'
+                                    outputs jump (pulse edges of an excitation callback, rows of
+                                    step-interpolated torques); the integrator stops exactly at
+                                    each, evaluating the inputs as their left limit on the way,
+                                    and restarts from the same state. The muscle file's pulse
+                                    edges and time step-function knots are added by the sim when
+                                    `excitation` is NULL. Copied at create; any order. */
+  int ndiscontinuity;
+  dyn_equilibrium equilibrium;   /* initial fibre lengths of SIMM model-4 muscles, default
+                                    DYN_EQUILIBRIUM_MODEL (docs/muscle-laws.md) */
   int internal_magic;
 } dyn_sim_def;
 DYN_API dyn_sim_def dyn_sim_def_default(void);

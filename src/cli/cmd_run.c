@@ -11,7 +11,9 @@ static void help(FILE *out) {
   fprintf(out,
           "usage: dynsim run PARAMS [--model FILE.jnt] [--muscles FILE.msl]\n"
           "                  [--integrator cvode|rk_merson|cpodes] [--tolerance X]\n"
-          "                  [--lowpass gcv|butterworth] [--muscle-law simm4|thelen2003]\n"
+          "                  [--lowpass gcv|butterworth]\n"
+          "                  [--muscle-law simm4|thelen2003|thelen2003-gait2392]\n"
+          "                  [--equilibrium model|pipeline]\n"
           "                  [--apply-torques FILE.mot] [--out-dir DIR] [--quiet]\n\n"
           "Runs the simulation a Dynamics Pipeline params file describes (spec §7):\n"
           "  inverse dynamics when the kinetics_file prescribes every gencoord (e.g. the lab's\n"
@@ -36,8 +38,15 @@ static void help(FILE *out) {
           "  --lowpass KIND       _gcv_N columns: gcv (default, spec §8) or butterworth (zero-lag\n"
           "                       3rd order at N Hz, then an interpolating spline; as OpenSim)\n"
           "  --muscle-law LAW     contraction dynamics of every muscle: simm4 (default: SIMM\n"
-          "                       muscle model 4/8 with the file's curves) or thelen2003\n"
-          "                       (Thelen 2003 with its published parameters)\n"
+          "                       muscle model 4/8 with the file's curves), thelen2003\n"
+          "                       (Thelen 2003 with the paper's / OpenSim class constants)\n"
+          "                       or thelen2003-gait2392 (the gait2392 model files' values);\n"
+          "                       see docs/muscle-laws.md\n"
+          "  --equilibrium RULE   initial fibre lengths of model-4 muscles: model (default: the\n"
+          "                       dynamics' own passive force, a rest point of the fibre) or\n"
+          "                       pipeline (the muscle file's passive curve, as the Pipeline;\n"
+          "                       a muscle with no clean root there uses model, with a\n"
+          "                       warning); default: params 'equilibrium', else model\n"
           "  --apply-torques F    the lab's check: a forward run driven by the <q>_torque columns\n"
           "                       of F (e.g. an inverse run's inverse.mot; untagged columns are\n"
           "                       quintic-interpolated), from F's first q and q_vel, over F's\n"
@@ -69,6 +78,13 @@ int cmd_run(int argc, char **argv) {
     } else if (!strcmp(a, "--out-dir") && v) {
       def.output_dir = v;
       i++;
+    } else if (!strcmp(a, "--equilibrium") && v) {
+      if (strcmp(v, "model") && strcmp(v, "pipeline")) {
+        cli_errorf("--equilibrium expects model or pipeline, found '%s'", v);
+        return EXIT_USAGE;
+      }
+      def.equilibrium = strcmp(v, "model") ? DYN_EQUILIBRIUM_PIPELINE : DYN_EQUILIBRIUM_MODEL;
+      i++;
     } else if (!strcmp(a, "--integrator") && v) {
       def.integrator = dyn_integrator_from_name(v);
       if (def.integrator < 0) {
@@ -95,7 +111,7 @@ int cmd_run(int argc, char **argv) {
     } else if (!strcmp(a, "--muscle-law") && v) {
       def.muscle_law = dyn_muscle_law_from_name(v);
       if (def.muscle_law < 0) {
-        cli_errorf("--muscle-law expects simm4 or thelen2003, found '%s'", v);
+        cli_errorf("--muscle-law expects simm4, thelen2003 or thelen2003-gait2392, found '%s'", v);
         return EXIT_USAGE;
       }
       i++;
