@@ -3,11 +3,13 @@
  * write the muscle file, a params copy and the forward run of the result, and print how the
  * result compares with the target (kinematics, and muscle moments r*F against the target's
  * inverse-dynamics torques). */
-#define _POSIX_C_SOURCE 200809L
+#define _DEFAULT_SOURCE
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <errno.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "cli.h"
@@ -44,8 +46,8 @@ static void help(FILE *out) {
           "                       and optimized_params.txt (the params copy that made it).\n"
           "                       Outputs never replace an input file.\n"
           "  --quiet              no progress on stderr, no tables on stdout\n\n"
-          "exit codes: 0 ok, 1 usage error (also: an output would overwrite an input),\n"
-          "            2 input error, 3 simulation failure, 4 internal error.\n",
+          "exit codes: 0 ok, 1 usage error, 2 input error (also: an output would overwrite an\n"
+          "            input), 3 simulation failure, 4 internal error.\n",
           d.seed, d.max_evals, d.stages, d.starts, d.tolerance);
 }
 
@@ -259,7 +261,7 @@ int cmd_optimize(int argc, char **argv) {
 
   /* output names: OUT.msl (default next to the params), optimized.mot and the params copy
      next to it */
-  char dir[2048], msl_path[4096], mot_path[4096], copy_path[4096];
+  char dir[2048], msl_path[4096], mot_path[4200], copy_path[4096];
   if (out_msl) {
     snprintf(msl_path, sizeof msl_path, "%s", out_msl);
   } else {
@@ -267,8 +269,19 @@ int cmd_optimize(int argc, char **argv) {
     snprintf(msl_path, sizeof msl_path, "%s/optimized.msl", dir);
   }
   dir_of(msl_path, dir, sizeof dir);
-  snprintf(mot_path, sizeof mot_path, "%s/optimized.mot", dir);
+  /* the params copy names optimized.mot relative to itself: give it the absolute path, or
+     -o sub/opt.msl would put the motion in sub/sub/ */
+  char absdir[4096];
+  if (!realpath(dir, absdir)) {
+    cli_errorf("%s: cannot write: %s", msl_path, strerror(errno));
+    return EXIT_INPUT;
+  }
+  snprintf(mot_path, sizeof mot_path, "%s/optimized.mot", absdir);
   snprintf(copy_path, sizeof copy_path, "%s/optimized_params.txt", dir);
+  /* all or nothing: outputs this command creates are removed again if a later one fails */
+  const char *outs[] = {msl_path, copy_path, mot_path};
+  int existed[3];
+  for (int i = 0; i < 3; i++) existed[i] = access(outs[i], F_OK) == 0;
 
   progress_ctx pc = {isatty(2), -1e9};
   if (!quiet) {
@@ -296,8 +309,12 @@ int cmd_optimize(int argc, char **argv) {
       printf("\nwrote %s\nwrote %s\nwrote %s\n", msl_path, copy_path, mot_path);
     }
     dyn_run_result_free(&run);
-  } else if (err.code != DYN_OK) {
-    cli_print_error(&err);
+  } else {
+    for (int i = 0; i < 3; i++) {
+      struct stat sb;
+      if (!existed[i] && stat(outs[i], &sb) == 0 && S_ISREG(sb.st_mode)) unlink(outs[i]);
+    }
+    if (err.code != DYN_OK) cli_print_error(&err);
   }
   dyn_optimizer_destroy(o);
   return cli_exit_code(st);

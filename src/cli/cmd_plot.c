@@ -218,14 +218,23 @@ done:
 
 /* ---- gnuplot script -------------------------------------------------------------------- */
 
-/* a gnuplot single-quoted string: only ' needs escaping, as '' */
+/* a gnuplot single-quoted string: ' is escaped as ''; a control character (a newline would
+ * end the string and start a command) becomes '?', so no user text reaches gnuplot as code */
 static void put_quoted(FILE *f, const char *s) {
   fputc('\'', f);
   for (; *s; s++) {
-    if (*s == '\'') fputc('\'', f);
-    fputc(*s, f);
+    unsigned char c = (unsigned char)*s;
+    if (c == '\'') fputc('\'', f);
+    fputc(c < 0x20 || c == 0x7f ? '?' : c, f);
   }
   fputc('\'', f);
+}
+
+static int has_control(const char *s) {
+  for (; *s; s++) {
+    if ((unsigned char)*s < 0x20 || *s == 0x7f) return 1;
+  }
+  return 0;
 }
 
 static const char *panel_label(const series *s, int ns, int panel, const plot_table *t,
@@ -263,7 +272,7 @@ static int write_data(const char *dir, int f, const plot_table *t, const series 
   snprintf(path, sizeof path, "%s/data%d.txt", dir, f);
   FILE *fp = fopen(path, "w");
   if (!fp) return -1;
-  fprintf(fp, "# %s: time", t->path);
+  fprintf(fp, "# time");
   for (int i = 0; i < ns; i++) {
     if (s[i].file == f) fprintf(fp, " %s", t->names[s[i].col]);
   }
@@ -436,6 +445,10 @@ static int parse(int argc, char **argv, plot_opts *o) {
       o->out = v;
       i++;
     } else if (!strcmp(a, "--title") && v) {
+      if (has_control(v)) {
+        cli_errorf("plot: --title expects printable text, found a control character");
+        return EXIT_USAGE;
+      }
       o->title = v;
       i++;
     } else if (!strcmp(a, "--joint") && v) {
@@ -513,12 +526,19 @@ static int render(const plot_opts *o, const char *out, const char *ext, plot_tab
     rc = EXIT_INTERNAL;
     goto cleanup;
   }
+  /* gnuplot exits 0 on a full disk: the file must be complete before it is renamed */
+  if (cli_output_complete(tmp_out, ext) != 0 ||
+      (!strcmp(ext, "pdf") && cli_pdf_fixed_dates(tmp_out) != 0)) {
+    cli_errorf("%s: cannot write: the plot file is incomplete (disk full?)", out);
+    rc = EXIT_INPUT;
+    goto cleanup;
+  }
   if (cli_commit_output(tmp_out, out) != 0) {
     cli_errorf("%s: cannot write: %s", out, strerror(errno));
     rc = EXIT_INPUT;
   }
 cleanup:
-  unlink(tmp_out);
+  cli_discard_output(tmp_out);
   for (int f = 0; f < nt; f++) {
     char p[4096];
     snprintf(p, sizeof p, "%s/data%d.txt", dir, f);
@@ -550,9 +570,10 @@ int cmd_plot(int argc, char **argv) {
     cli_errorf("plot: output '%s': expected a .png, .svg or .pdf name", out);
     return EXIT_USAGE;
   }
-  for (int f = 0; f < o.nfile; f++) {
-    if (cli_same_file(out, o.files[f])) {
-      cli_errorf("plot: output '%s' is an input file; refusing to overwrite it", out);
+  {
+    dyn_error gerr;
+    if (dyn_output_check(out, o.files, o.nfile, &gerr) != DYN_OK) {
+      cli_print_error(&gerr);
       return EXIT_INPUT;
     }
   }

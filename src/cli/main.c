@@ -1,9 +1,14 @@
 /* main.c -- dynsim CLI entry: version check, global options, subcommand dispatch. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
+#include "plot_util.h"
 
 typedef struct command {
   const char *name;
@@ -27,7 +32,10 @@ static const int ncommand = (int)(sizeof commands / sizeof commands[0]);
 int cli_exit_code(dyn_status st) {
   switch (st) {
     case DYN_OK: return EXIT_OK;
-    case DYN_ERR_BAD_ARG: return EXIT_USAGE;
+    /* the CLI checks its own arguments (exit 1) before calling the library, so a library
+       DYN_ERR_BAD_ARG is about what the inputs asked for (an output that is an input, a
+       value a params file gave): an input error */
+    case DYN_ERR_BAD_ARG: return EXIT_INPUT;
     case DYN_ERR_STEP:
     case DYN_ERR_CALLBACK: return EXIT_SIM;
     case DYN_ERR_INTERNAL:
@@ -69,7 +77,39 @@ static void usage(FILE *out) {
           "            3 simulation failure, 4 internal error.\n");
 }
 
+/* SIGINT, SIGTERM, SIGHUP, SIGPIPE: remove every temporary output, exit 128+n (no partial
+ * file is ever left behind, nothing complete is replaced) */
+static void on_signal(int sig) {
+  dyn_output_remove_temporaries();
+  cli_remove_temporaries();
+  _exit(128 + sig);
+}
+
+static void install_signal_handlers(void) {
+  const int sigs[] = {SIGINT, SIGTERM, SIGHUP, SIGPIPE};
+  for (int i = 0; i < 4; i++) {
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(sigs[i], &sa, NULL);
+  }
+}
+
+/* a command's stdout must have reached its destination (describe --json > /dev/full) */
+static int finish_stdout(int rc) {
+  int bad = fflush(stdout) != 0 || ferror(stdout);
+  int e = errno;
+  if (fclose(stdout) != 0 && !bad) bad = 1, e = errno;
+  if (bad) {
+    cli_errorf("cannot write standard output: %s", strerror(e));
+    return rc == EXIT_OK ? EXIT_INPUT : rc;
+  }
+  return rc;
+}
+
 int main(int argc, char **argv) {
+  install_signal_handlers();
   /* header and library must match (A12) */
   if (dyn_version_number() != DYN_VERSION_NUMBER) {
     fprintf(stderr, "dynsim: library version %s does not match header version %s\n",
@@ -82,15 +122,17 @@ int main(int argc, char **argv) {
   }
   if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
     usage(stdout);
-    return EXIT_OK;
+    return finish_stdout(EXIT_OK);
   }
   if (!strcmp(argv[1], "--version")) {
     printf("dynsim %s (library %s, header %s)\n", DYN_VERSION_STRING, dyn_version_string(),
            DYN_VERSION_STRING);
-    return EXIT_OK;
+    return finish_stdout(EXIT_OK);
   }
   for (int i = 0; i < ncommand; i++) {
-    if (!strcmp(argv[1], commands[i].name)) return commands[i].fn(argc - 1, argv + 1);
+    if (!strcmp(argv[1], commands[i].name)) {
+      return finish_stdout(commands[i].fn(argc - 1, argv + 1));
+    }
   }
   cli_errorf("unknown command '%s' (see dynsim --help)", argv[1]);
   return EXIT_USAGE;

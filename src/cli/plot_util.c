@@ -296,14 +296,53 @@ int cli_pclose_wait(FILE *f, int pid) {
 
 /* ---- atomic outputs -------------------------------------------------------------------- */
 
+/* the CLI's own temporaries (gnuplot's and ffmpeg's outputs), for the signal handler; the
+ * library keeps its own (dyn_output_remove_temporaries) */
+#define CLI_TMP_SLOTS 8
+static char cli_tmp_path[CLI_TMP_SLOTS][4096];
+static volatile int cli_tmp_used[CLI_TMP_SLOTS];
+
+static void cli_track(const char *tmp) {
+  for (int i = 0; i < CLI_TMP_SLOTS; i++) {
+    if (!cli_tmp_used[i]) {
+      snprintf(cli_tmp_path[i], sizeof cli_tmp_path[i], "%s", tmp);
+      cli_tmp_used[i] = 1;
+      return;
+    }
+  }
+}
+
+static void cli_untrack(const char *tmp) {
+  for (int i = 0; i < CLI_TMP_SLOTS; i++) {
+    if (cli_tmp_used[i] && !strcmp(cli_tmp_path[i], tmp)) cli_tmp_used[i] = 0;
+  }
+}
+
+void cli_remove_temporaries(void) {
+  for (int i = 0; i < CLI_TMP_SLOTS; i++) {
+    if (cli_tmp_used[i]) unlink(cli_tmp_path[i]);
+  }
+}
+
+static int is_char_device(const char *path) {
+  struct stat s;
+  return stat(path, &s) == 0 && S_ISCHR(s.st_mode);
+}
+
 int cli_tmp_output(const char *out, char *tmp, size_t n) {
   const char *slash = strrchr(out, '/');
   size_t ndir = slash ? (size_t)(slash - out) + 1 : 0;
   const char *base = out + ndir;
-  char ext[16];
+  char ext[16], dir[4096];
   cli_extension(out, ext, sizeof ext);
+  snprintf(dir, sizeof dir, "%.*s", (int)ndir, out);
+  if (is_char_device(out)) { /* /dev/null: the temporary goes to TMPDIR, then is copied */
+    const char *td = getenv("TMPDIR");
+    snprintf(dir, sizeof dir, "%s/", td && td[0] ? td : "/tmp");
+    base = "dynsim-out";
+  }
   for (int k = 0; k < 100; k++) {
-    int len = snprintf(tmp, n, "%.*s.%s.tmp%ld-%d%s%s", (int)ndir, out, base, (long)getpid(), k,
+    int len = snprintf(tmp, n, "%s.%s.tmp%ld-%d%s%s", dir, base, (long)getpid(), k,
                        ext[0] ? "." : "", ext);
     if (len < 0 || (size_t)len >= n) {
       errno = ENAMETOOLONG;
@@ -312,6 +351,7 @@ int cli_tmp_output(const char *out, char *tmp, size_t n) {
     int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL, 0644);
     if (fd >= 0) {
       close(fd);
+      cli_track(tmp);
       return 0;
     }
     if (errno != EEXIST) return -1;
@@ -319,16 +359,99 @@ int cli_tmp_output(const char *out, char *tmp, size_t n) {
   return -1;
 }
 
+/* copy tmp into the device out (never rename over a device node) */
+static int copy_to_device(const char *tmp, const char *out) {
+  FILE *in = fopen(tmp, "rb"), *o = in ? fopen(out, "wb") : NULL;
+  int bad = !in || !o;
+  char buf[65536];
+  size_t k;
+  while (!bad && (k = fread(buf, 1, sizeof buf, in)) > 0) bad = fwrite(buf, 1, k, o) != k;
+  if (in && ferror(in)) bad = 1;
+  if (in) fclose(in);
+  if (o && fclose(o) != 0) bad = 1;
+  return bad ? -1 : 0;
+}
+
 int cli_commit_output(const char *tmp, const char *out) {
-  if (rename(tmp, out) == 0) return 0;
+  int rc = is_char_device(out) ? copy_to_device(tmp, out) : rename(tmp, out);
   int e = errno;
-  unlink(tmp);
+  if (rc != 0 || is_char_device(out)) unlink(tmp);
+  cli_untrack(tmp);
   errno = e;
-  return -1;
+  return rc;
+}
+
+void cli_discard_output(const char *tmp) {
+  unlink(tmp);
+  cli_untrack(tmp);
 }
 
 int cli_same_file(const char *a, const char *b) {
   struct stat sa, sb;
   if (stat(a, &sa) != 0 || stat(b, &sb) != 0) return 0;
   return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+int cli_output_complete(const char *path, const char *ext) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return -1;
+  unsigned char tail[64];
+  size_t n = 0;
+  if (fseek(f, 0, SEEK_END) == 0) {
+    long size = ftell(f);
+    long from = size > (long)sizeof tail ? size - (long)sizeof tail : 0;
+    if (size > 0 && fseek(f, from, SEEK_SET) == 0) n = fread(tail, 1, sizeof tail, f);
+  }
+  fclose(f);
+  if (n == 0) return -1;
+  const char *want = NULL;
+  size_t wn = 0;
+  static const unsigned char png_end[] = {'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
+  if (!strcmp(ext, "png")) {
+    return n >= 8 && !memcmp(tail + n - 8, png_end, 8) ? 0 : -1;
+  } else if (!strcmp(ext, "gif")) {
+    return tail[n - 1] == 0x3b ? 0 : -1;
+  } else if (!strcmp(ext, "svg")) {
+    want = "</svg>";
+  } else if (!strcmp(ext, "pdf")) {
+    want = "%%EOF";
+  } else {
+    return 0;
+  }
+  wn = strlen(want);
+  while (n > 0 && (tail[n - 1] == '\n' || tail[n - 1] == '\r' || tail[n - 1] == ' ')) n--;
+  return n >= wn && !memcmp(tail + n - wn, want, wn) ? 0 : -1;
+}
+
+int cli_pdf_fixed_dates(const char *path) {
+  /* cairo stamps /CreationDate (D:YYYYMMDDHHmmSS...) with the wall clock: overwrite the
+     digits in place (same length, so the xref offsets stay right) with a fixed date */
+  FILE *f = fopen(path, "r+b");
+  if (!f) return -1;
+  long size = fseek(f, 0, SEEK_END) == 0 ? ftell(f) : -1;
+  char *buf = size > 0 && size < (1L << 28) ? malloc((size_t)size) : NULL;
+  if (!buf || fseek(f, 0, SEEK_SET) != 0) {
+    free(buf);
+    fclose(f);
+    return -1;
+  }
+  size_t n = fread(buf, 1, (size_t)size, f);
+  int rc = 0;
+  const char *keys[] = {"/CreationDate (D:", "/ModDate (D:"};
+  for (int k = 0; k < 2; k++) {
+    size_t kl = strlen(keys[k]);
+    for (size_t i = 0; i + kl + 14 <= n; i++) {
+      if (memcmp(buf + i, keys[k], kl) != 0) continue;
+      size_t j = i + kl, e = j;
+      while (e < n && buf[e] != ')') e++;
+      if (e >= n) break;
+      char fixed[64];
+      snprintf(fixed, sizeof fixed, "20000101000000Z");
+      for (size_t c = j; c < e; c++) buf[c] = c - j < strlen(fixed) ? fixed[c - j] : ' ';
+      if (fseek(f, (long)j, SEEK_SET) != 0 || fwrite(buf + j, 1, e - j, f) != e - j) rc = -1;
+    }
+  }
+  free(buf);
+  if (fclose(f) != 0) rc = -1;
+  return rc;
 }

@@ -54,8 +54,20 @@ int cli_pclose_wait(FILE *f, int pid);
  * (so that gnuplot and ffmpeg see the format), created empty with O_EXCL. Returns 0 and writes
  * its name into tmp, or -1 (errno set). */
 int cli_tmp_output(const char *out, char *tmp, size_t n);
-/* rename(tmp, out); on failure unlink tmp. Returns 0 or -1 (errno set). */
+/* rename(tmp, out) (a character device out, e.g. /dev/null, gets a copy instead; its
+ * temporary lives in TMPDIR); on failure unlink tmp. Returns 0 or -1 (errno set). */
 int cli_commit_output(const char *tmp, const char *out);
+/* unlink a temporary of cli_tmp_output that will not be committed */
+void cli_discard_output(const char *tmp);
+/* unlink every live temporary of cli_tmp_output (async-signal-safe; for the signal handler) */
+void cli_remove_temporaries(void);
+/* 0 if the file of a finished plot or animation looks complete for its extension (png: ends
+ * with the IEND chunk, svg: with </svg>, pdf: %%EOF, gif: the trailer byte; others: not
+ * empty), -1 otherwise */
+int cli_output_complete(const char *path, const char *ext);
+/* Make a PDF reproducible: its /CreationDate and /ModDate become a fixed date, in place.
+ * Returns 0, or -1 if the file could not be rewritten. */
+int cli_pdf_fixed_dates(const char *path);
 /* 1 if a and b name the same existing file (device + inode), else 0. */
 int cli_same_file(const char *a, const char *b);
 /* Lower-case extension of path without the dot ("" if none), in buf. */

@@ -27,12 +27,20 @@ dyn_status dyn_error_vset(dyn_error *err, dyn_status code, const char *file, int
 char *dyn_strdup(const char *s);
 
 /* Atomic output (no half-written files): open a temporary file next to `path`; on
- * dyn_atomic_commit, fflush/fsync/close and rename over path; dyn_atomic_abort removes it. */
+ * dyn_atomic_commit, fflush/close and rename over path (or, inside a dyn_output_batch, leave
+ * the rename to dyn_output_batch_end); dyn_atomic_abort removes it. A character device
+ * (/dev/null) is written directly, "-" is standard output, and any other file that is not a
+ * regular file is refused. Temporaries are removed by dyn_output_remove_temporaries. */
 typedef struct dyn_atomic_file {
   FILE *fp;
   char tmp_path[4096];
   char path[4096];
+  int slot;   /* signal-cleanup registry slot, or -1 */
+  int direct; /* 0 temporary + rename, 1 device written directly, 2 stdout */
 } dyn_atomic_file;
+/* NULL when path may be an output (absent, regular, character device, "-"), else what it is
+ * ("a directory", "a FIFO", ...). */
+const char *dyn_output_kind(const char *path);
 dyn_status dyn_atomic_open(dyn_atomic_file *af, const char *path, dyn_error *err);
 dyn_status dyn_atomic_commit(dyn_atomic_file *af, dyn_error *err);
 void dyn_atomic_abort(dyn_atomic_file *af);

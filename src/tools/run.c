@@ -409,15 +409,7 @@ double dyn_run_row_time(double start, double end, double step, int i, int n) {
 
 /* an output must never replace one of the inputs */
 dyn_status dyn_check_not_input(const char *out, const char *const *inputs, int n, dyn_error *err) {
-  char a[PATH_MAX], b[PATH_MAX];
-  if (!realpath(out, a)) return DYN_OK; /* does not exist yet */
-  for (int i = 0; i < n; i++) {
-    if (inputs[i] && realpath(inputs[i], b) && !strcmp(a, b)) {
-      return dyn_error_set(err, DYN_ERR_BAD_ARG, out, 0,
-                           "refusing to overwrite an input file with an output");
-    }
-  }
-  return DYN_OK;
+  return dyn_output_check(out, inputs, n, err); /* the one guard of every output */
 }
 
 double dyn_now_s(void) {
@@ -514,6 +506,7 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
     for (int i = 0; i < 2; i++) {
       if (outs[i] && (st = dyn_check_not_input(outs[i], inputs, 5, err)) != DYN_OK) goto done;
     }
+    if ((st = dyn_output_check_distinct(outs, 2, err)) != DYN_OK) goto done;
   }
   double t0 = dyn_now_s();
   res->inverse = nprescribed == nq && nq > 0;

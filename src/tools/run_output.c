@@ -14,8 +14,22 @@ static const char *out_path(dyn_run_ctx *c, const char *name, char *buf, size_t 
   return buf;
 }
 
+static dyn_status write_outputs(dyn_run_ctx *c, dyn_run_result *res, double step,
+                                dyn_error *err);
+
+/* all or nothing: both files are renamed into place only when both were written */
 dyn_status dyn_run_write_outputs(dyn_run_ctx *c, dyn_run_result *res, double step,
                                  dyn_error *err) {
+  dyn_output_batch_begin();
+  dyn_status st = write_outputs(c, res, step, err);
+  dyn_status st2 = dyn_output_batch_end(st == DYN_OK, st == DYN_OK ? err : NULL);
+  if (st == DYN_OK) st = st2;
+  if (st != DYN_OK) res->output_motion[0] = res->output_kinetics[0] = '\0';
+  return st;
+}
+
+static dyn_status write_outputs(dyn_run_ctx *c, dyn_run_result *res, double step,
+                                dyn_error *err) {
   char buf[4096];
   const char *motion = out_path(c, c->p->output_motion_file, buf, sizeof buf);
   if (motion) {

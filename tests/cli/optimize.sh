@@ -41,11 +41,11 @@ grep -q 'expected a muscle of the model to optimize, found "nope"' "$tmp/err" ||
 
 # never overwrite an input: -o naming the params' muscle file, and the target named optimized.mot
 "$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" -o "$msl" --max-evals 5 >"$tmp/out" 2>"$tmp/err"
-[ $? = 1 ] || fail "-o input: exit code"
+[ $? = 2 ] || fail "-o input: exit code"
 [ "$(cat "$tmp/err")" = "dynsim: $msl: refusing to overwrite an input file with an output" ] || fail "-o input: stderr: $(cat "$tmp/err")"
 cp "$tmp/target.mot" "$tmp/optimized.mot"
 "$cli" optimize "$tmp/params.txt" --target "$tmp/optimized.mot" --max-evals 5 --quiet >"$tmp/out" 2>"$tmp/err"
-[ $? = 1 ] || fail "target = optimized.mot: exit code"
+[ $? = 2 ] || fail "target = optimized.mot: exit code"
 [ ! -e "$tmp/optimized.msl" ] || fail "target = optimized.mot: optimized.msl written anyway"
 rm -f "$tmp/optimized.mot"
 
