@@ -17,6 +17,12 @@ void cli_print_error(const dyn_error *err);
 /* Print "dynsim: <fmt>" to stderr. */
 void cli_errorf(const char *fmt, ...);
 
+/* The one output guard of the CLI (dynsim_io.h dyn_output_check): EXIT_OK if `out` may be
+ * written, else the refusal is printed and its exit code (2) returned. Inputs: the ninputs
+ * files, plus params (Nullable) and the joint, muscle and kinetics files it names. */
+int cli_guard_output(const char *out, const char *params, const char *const *inputs,
+                     int ninputs);
+
 /* JSON output helpers (cli_json.c): a string literal (escaped), a number (%.10g; non-finite
  * values become null, JSON has no NaN) */
 void cli_json_str(const char *s);

@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "anim.h"
 #include "cli.h"
@@ -191,7 +192,7 @@ static int render(const anim_opts *o, const dyn_model *m, const dyn_msl_file *ms
   cairo_surface_t *surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, o->w, o->h);
   cairo_t *cr = cairo_create(surf);
   const char *caption = strrchr(o->mot, '/') ? strrchr(o->mot, '/') + 1 : o->mot;
-  int rc = EXIT_OK;
+  int rc = EXIT_OK, nframes_written = 0;
   for (int k = 0; k < tr->nframe && rc == EXIT_OK; k++) {
     if (anim_scene_draw(sc, cr, tr, k, gh, caption, &err) != DYN_OK) {
       cli_print_error(&err);
@@ -202,14 +203,26 @@ static int render(const anim_opts *o, const dyn_model *m, const dyn_msl_file *ms
       cli_errorf("animate: %s: cannot write frame %d", o->out, k);
       rc = EXIT_INTERNAL;
     }
-    if (o->frames_dir) {
-      char path[4096];
+    if (o->frames_dir && rc == EXIT_OK) {
+      /* each frame complete or absent: a temporary, checked, then renamed */
+      char path[4096], tmp[4200];
       snprintf(path, sizeof path, "%s/frame_%04d.png", o->frames_dir, k);
-      if (cairo_surface_write_to_png(surf, path) != CAIRO_STATUS_SUCCESS) {
+      if (cli_tmp_output(path, tmp, sizeof tmp) != 0 ||
+          cairo_surface_write_to_png(surf, tmp) != CAIRO_STATUS_SUCCESS ||
+          cli_output_complete(tmp, "png") != 0 || cli_commit_output(tmp, path) != 0) {
+        cli_discard_output(tmp);
         cli_errorf("animate: %s: cannot write", path);
         rc = EXIT_INPUT;
+      } else {
+        nframes_written = k + 1;
       }
     }
+  }
+  /* all or nothing: a failed animation takes its frames away again */
+  for (int k = 0; rc != EXIT_OK && k < nframes_written; k++) {
+    char path[4096];
+    snprintf(path, sizeof path, "%s/frame_%04d.png", o->frames_dir, k);
+    unlink(path);
   }
   cairo_destroy(cr);
   cairo_surface_destroy(surf);
@@ -228,12 +241,7 @@ int cmd_animate(int argc, char **argv) {
     return EXIT_USAGE;
   }
   const char *inputs[4] = {o.jnt, o.msl, o.mot, o.ghost};
-  for (int i = 0; i < 4; i++) {
-    if (inputs[i] && cli_same_file(o.out, inputs[i])) {
-      cli_errorf("animate: output '%s' is an input file; refusing to overwrite it", o.out);
-      return EXIT_INPUT;
-    }
-  }
+  if ((rc = cli_guard_output(o.out, NULL, inputs, 4)) != EXIT_OK) return rc;
   if (o.frames_dir) {
     struct stat st;
     if (stat(o.frames_dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
@@ -294,6 +302,10 @@ int cmd_animate(int argc, char **argv) {
     cli_errorf("animate: %s: the encoder failed", o.out);
     rc = EXIT_INTERNAL;
   }
+  if (rc == EXIT_OK && cli_output_complete(tmp, ext) != 0) {
+    cli_errorf("%s: cannot write: the animation file is incomplete (disk full?)", o.out);
+    rc = EXIT_INPUT;
+  }
   if (rc == EXIT_OK) {
     if (cli_commit_output(tmp, o.out) != 0) {
       cli_errorf("%s: cannot write: %s", o.out, strerror(errno));
@@ -310,7 +322,7 @@ int cmd_animate(int argc, char **argv) {
     }
   }
 done:
-  if (tmp[0]) remove(tmp);
+  if (tmp[0]) cli_discard_output(tmp);
   anim_track_free(&tr);
   anim_track_free(&gh);
   free(t);

@@ -267,6 +267,10 @@ int cmd_sensitivity(int argc, char **argv) {
     return EXIT_USAGE;
   }
   int rc = EXIT_OK;
+  if (csv) { /* refuse before the work, never replace an input */
+    const char *in[] = {def.model_jnt};
+    if ((rc = cli_guard_output(csv, params, in, 1)) != EXIT_OK) return rc;
+  }
   if (!convert_cases(params, def.model_jnt, raw, nraw, cases, &rc)) return rc;
   def.cases = nraw ? cases : NULL;
   def.ncase = nraw;

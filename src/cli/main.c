@@ -77,6 +77,29 @@ static void usage(FILE *out) {
           "            3 simulation failure, 4 internal error.\n");
 }
 
+int cli_guard_output(const char *out, const char *params, const char *const *inputs,
+                     int ninputs) {
+  const char *all[16];
+  int n = 0;
+  for (int i = 0; i < ninputs && n < 12; i++) all[n++] = inputs[i];
+  dyn_params p;
+  dyn_error err;
+  int have_params = params && dyn_params_read(params, &p, &err) == DYN_OK;
+  if (params) all[n++] = params;
+  if (have_params) {
+    all[n++] = p.joint_file;
+    all[n++] = p.muscle_file;
+    all[n++] = p.kinetics_file;
+  }
+  dyn_status st = dyn_output_check(out, all, n, &err);
+  if (have_params) dyn_params_free(&p);
+  if (st != DYN_OK) {
+    cli_print_error(&err);
+    return cli_exit_code(st);
+  }
+  return EXIT_OK;
+}
+
 /* SIGINT, SIGTERM, SIGHUP, SIGPIPE: remove every temporary output, exit 128+n (no partial
  * file is ever left behind, nothing complete is replaced) */
 static void on_signal(int sig) {

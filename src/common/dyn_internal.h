@@ -47,6 +47,10 @@ void dyn_atomic_abort(dyn_atomic_file *af);
 
 /* Locale-independent strtod (the C locale's '.'), for every number we parse. */
 double dyn_strtod(const char *s, char **end);
+/* The one number grammar of the five readers: 1 and *v if the whole token is a decimal number
+ * ([+-] digits [. digits] [e [+-] digits], a leading or trailing '.' allowed), else 0. No hex
+ * floats, inf or nan. *v may be +-inf on overflow (callers require finite values). */
+int dyn_parse_number(const char *tok, double *v);
 
 #ifdef __cplusplus
 }

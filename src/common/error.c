@@ -334,3 +334,29 @@ double dyn_strtod(const char *s, char **end) {
 #endif
   return strtod(s, end);
 }
+
+int dyn_parse_number(const char *tok, double *v) {
+  /* the one number grammar of every reader: [+-] digits [. [digits]] | [+-] . digits, then an
+     optional exponent e|E [+-] digits; nothing else in the token (no hex, inf, nan, blanks) */
+  const char *p = tok;
+  if (*p == '+' || *p == '-') p++;
+  int digits = 0;
+  while (*p >= '0' && *p <= '9') p++, digits++;
+  if (*p == '.') {
+    p++;
+    while (*p >= '0' && *p <= '9') p++, digits++;
+  }
+  if (!digits) return 0;
+  if (*p == 'e' || *p == 'E') {
+    p++;
+    if (*p == '+' || *p == '-') p++;
+    if (!(*p >= '0' && *p <= '9')) return 0;
+    while (*p >= '0' && *p <= '9') p++;
+  }
+  if (*p) return 0;
+  char *end;
+  double x = dyn_strtod(tok, &end);
+  if (end != p) return 0;
+  *v = x;
+  return 1;
+}

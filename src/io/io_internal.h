@@ -49,7 +49,10 @@ extern "C" {
 #endif
 
 /* ---- limits (each exceeded one is DYN_ERR_LIMIT, or DYN_ERR_PREPROC for the preprocessor) */
-#define DYN_IO_MAX_FILE_BYTES (64L * 1024 * 1024)  /* one input file */
+#define DYN_IO_MAX_FILE_BYTES (64L * 1024 * 1024)  /* one input file (models, params) */
+#define DYN_IO_MAX_DATA_BYTES (1024L * 1024 * 1024) /* one .mot / .ktx data file */
+#define DYN_IO_MAX_OUTPUT_ROWS 1000000             /* rows of a run (params end/step) */
+#define DYN_IO_MAX_FUNCTION_VALUE 1e12             /* |x|, |y| of a function point */
 #define DYN_IO_MAX_INCLUDE_DEPTH 16                /* nested #include */
 #define DYN_IO_MAX_MACRO_DEPTH 64                  /* nested macro expansion */
 #define DYN_IO_MAX_EXPR_DEPTH 200                  /* parentheses in #if and {expr} */
@@ -60,6 +63,7 @@ extern "C" {
 #define DYN_LEX_PREPROCESS 1         /* run the preprocessor of spec §1.1 */
 #define DYN_LEX_EXACT_BRACES 2       /* with PREPROCESS: {expr} printed with %.17g, no rounding */
 #define DYN_LEX_NO_HASH_COMMENTS 4   /* do not skip tokens starting with '#' (spec §1.2) */
+#define DYN_LEX_DATA 8               /* a data file (.mot, .ktx): DYN_IO_MAX_DATA_BYTES limit */
 
 /* ---- preprocessor output */
 typedef struct dyn_pp_text {
@@ -86,6 +90,9 @@ void dyn_pp_free(dyn_pp_text *pp);
 
 /* Read a whole file into a malloc'd NUL-terminated buffer (NUL bytes kept; callers decide). */
 dyn_status dyn_io_read_file(const char *path, char **data, size_t *len, dyn_error *err);
+/* Same with another size limit (DYN_IO_MAX_DATA_BYTES for data files). */
+dyn_status dyn_io_read_file_max(const char *path, long max_bytes, char **data, size_t *len,
+                                dyn_error *err);
 
 /* ---- lexer */
 typedef struct dyn_lexer {

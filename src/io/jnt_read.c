@@ -548,10 +548,8 @@ static dyn_status read_wrap(reader *r) {
       for (int i = 1; i < 3 && rc == DYN_OK && dyn_lex_more_on_line(&r->lx); i++) {
         double v;
         const char *pk = dyn_lex_peek(&r->lx, NULL);
-        char *end;
         if (!pk) break;
-        v = dyn_strtod(pk, &end);
-        if (end == pk || *end) break;
+        if (!dyn_parse_number(pk, &v) || !isfinite(v)) break;
         dyn_lex_next(&r->lx);
         w->radius[i] = v;
       }

@@ -146,13 +146,7 @@ dyn_ktx_element dyn_ktx_classify(const char *name, const char *const *gencoord_n
 
 /* ---- reader ---------------------------------------------------------------------------- */
 
-static int whole_number(const char *t, double *v) {
-  char *end = NULL;
-  double x = dyn_strtod(t, &end);
-  if (end == t || *end != '\0') return 0;
-  *v = x;
-  return 1;
-}
+static int whole_number(const char *t, double *v) { return dyn_parse_number(t, v); }
 
 static dyn_status read_count(dyn_lexer *lx, const char *key, int min, int max, int *v,
                              dyn_error *err) {
@@ -312,7 +306,7 @@ dyn_status dyn_ktx_read(const char *path, const char *const *segment_names, int 
     return dyn_error_set(err, DYN_ERR_BAD_ARG, path, 0, "segment_names/nsegment inconsistent");
   }
   dyn_lexer lx;
-  dyn_status st = dyn_lex_open(&lx, path, DYN_LEX_PREPROCESS, err);
+  dyn_status st = dyn_lex_open(&lx, path, DYN_LEX_PREPROCESS | DYN_LEX_DATA, err);
   if (st != DYN_OK) return st;
   dyn_ktx k;
   memset(&k, 0, sizeof k);
@@ -402,6 +396,13 @@ dyn_status dyn_ktx_write(const char *path, const dyn_ktx *k, dyn_error *err) {
       fmt_g(b, sizeof b, k->data[(long)r * ncol + c]);
       fprintf(fp, c + 1 < ncol ? "%s " : "%s\n", b);
     }
+  }
+  /* what dynsim writes, dynsim reads back: never more than the readers' data limit */
+  if (af.direct == 0 && ftell(fp) > DYN_IO_MAX_DATA_BYTES) {
+    dyn_atomic_abort(&af);
+    return dyn_error_set(err, DYN_ERR_LIMIT, path, 0,
+                         "expected kinetics of at most %ld bytes (the readers' limit)",
+                         (long)DYN_IO_MAX_DATA_BYTES);
   }
   return dyn_atomic_commit(&af, err);
 }

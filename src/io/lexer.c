@@ -80,9 +80,10 @@ dyn_status dyn_lex_open(dyn_lexer *lx, const char *path, int flags, dyn_error *e
   memset(lx, 0, sizeof *lx);
   char *data;
   size_t len;
-  dyn_status rc = dyn_io_read_file(path, &data, &len, err);
+  dyn_status rc = dyn_io_read_file_max(
+      path, flags & DYN_LEX_DATA ? DYN_IO_MAX_DATA_BYTES : DYN_IO_MAX_FILE_BYTES, &data, &len, err);
   if (rc != DYN_OK) return rc;
-  rc = dyn_lex_open_string(lx, path, data, len, flags, err);
+  rc = dyn_lex_open_string(lx, path, data, len, flags & ~DYN_LEX_DATA, err);
   free(data);
   return rc;
 }
@@ -196,9 +197,8 @@ static int parse_number(const char *s, double *v) {
   for (const char *p = s; *p; p++) {
     if (!strchr("0123456789.+-eE", *p)) return 0;
   }
-  char *end;
-  double d = dyn_strtod(s, &end);
-  if (end == s || *end != '\0' || !isfinite(d)) return 0;
+  double d;
+  if (!dyn_parse_number(s, &d) || !isfinite(d)) return 0;
   *v = d;
   return 1;
 }
@@ -459,6 +459,13 @@ dyn_status dyn_lex_read_function_body(dyn_lexer *lx, const char *end_kw, const c
       double x, y;
       rc = dyn_lex_read_pair(lx, what, &x, &y, err);
       if (rc != DYN_OK) break;
+      /* a spline through 1e300 overflows to nan at its first evaluation: refuse here */
+      if (fabs(x) > DYN_IO_MAX_FUNCTION_VALUE || fabs(y) > DYN_IO_MAX_FUNCTION_VALUE) {
+        rc = dyn_lex_error(lx, err, DYN_ERR_VALUE,
+                           "%s: expected x and y of magnitude at most %g, found (%.10g, %.10g)",
+                           what, DYN_IO_MAX_FUNCTION_VALUE, x, y);
+        break;
+      }
       if (f->n > 0 && !(x > f->x[f->n - 1])) {
         rc = dyn_lex_error(lx, err, DYN_ERR_VALUE,
                            "%s: x values must increase, found %.10g after %.10g", what, x,

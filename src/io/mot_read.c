@@ -56,13 +56,7 @@ static int is_form2_key(const char *t) {
          !strcmp(t, "inDegrees") || !strcmp(t, "version");
 }
 
-static int whole_number(const char *t, double *v) {
-  char *end = NULL;
-  double x = dyn_strtod(t, &end);
-  if (end == t || *end != '\0') return 0;
-  *v = x;
-  return 1;
-}
+static int whole_number(const char *t, double *v) { return dyn_parse_number(t, v); }
 
 /* header state collected before the data */
 typedef struct header {
@@ -275,7 +269,7 @@ dyn_status dyn_motion_read(const char *path, dyn_motion *out, dyn_error *err) {
   memset(out, 0, sizeof *out);
   if (!path) return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "path is NULL");
   dyn_lexer lx;
-  dyn_status st = dyn_lex_open(&lx, path, DYN_LEX_PREPROCESS, err);
+  dyn_status st = dyn_lex_open(&lx, path, DYN_LEX_PREPROCESS | DYN_LEX_DATA, err);
   if (st != DYN_OK) return st;
   dyn_motion m;
   memset(&m, 0, sizeof m);

@@ -29,6 +29,7 @@
 
 #include "common/dyn_internal.h"
 #include "dynsim_io.h"
+#include "io/io_internal.h"
 
 /* printf honours LC_NUMERIC; the library never sets a locale but a host may. Replace a ','
  * decimal separator by '.' so the output is always C-locale. */
@@ -114,6 +115,20 @@ dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step
       fputc('\t', fp);
     }
     fputc('\n', fp);
+    /* what dynsim writes, dynsim reads back: never more than the readers' data limit */
+    if (af.direct == 0 && (r & 1023) == 1023 && ftell(fp) > DYN_IO_MAX_DATA_BYTES) {
+      dyn_atomic_abort(&af);
+      return dyn_error_set(err, DYN_ERR_LIMIT, path, 0,
+                           "expected a motion of at most %ld bytes (the readers' limit), found "
+                           "more after row %d of %d",
+                           (long)DYN_IO_MAX_DATA_BYTES, r + 1, mot->nrow);
+    }
+  }
+  if (af.direct == 0 && ftell(fp) > DYN_IO_MAX_DATA_BYTES) {
+    dyn_atomic_abort(&af);
+    return dyn_error_set(err, DYN_ERR_LIMIT, path, 0,
+                         "expected a motion of at most %ld bytes (the readers' limit)",
+                         (long)DYN_IO_MAX_DATA_BYTES);
   }
   return dyn_atomic_commit(&af, err);
 }

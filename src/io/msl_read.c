@@ -205,9 +205,8 @@ static dyn_status read_point(reader *r, dyn_msl_muscle *mu, mpend *mp, const cha
                                 r->err);
       continue;
     }
-    char *end;
-    double v = dyn_strtod(t, &end);
-    if (end == t || *end || !isfinite(v) || !strchr("0123456789.+-", t[0])) {
+    double v;
+    if (!dyn_parse_number(t, &v) || !isfinite(v)) {
       return dyn_lex_error(&r->lx, r->err, DYN_ERR_VALUE,
                            "expected a number or f<N>(<gencoord>) for the %s, found %s", after,
                            quote(t, qb, sizeof qb));
@@ -387,11 +386,11 @@ static dyn_status read_muscle(reader *r) {
     if (!strcmp(kw, "beginpoints")) {
       rc = read_points(r, mu, mp);
     } else if (!strcmp(kw, "max_force")) {
-      rc = read_param(r, kw, &mu->max_force_N, 0, INFINITY, 0, ">= 0", mu->name);
+      rc = read_param(r, kw, &mu->max_force_N, 0, INFINITY, 1, "> 0 N", mu->name);
     } else if (!strcmp(kw, "optimal_fiber_length")) {
       rc = read_param(r, kw, &mu->opt_fiber_length_m, 0, INFINITY, 1, "> 0 m", mu->name);
     } else if (!strcmp(kw, "tendon_slack_length")) {
-      rc = read_param(r, kw, &mu->tendon_slack_length_m, 0, INFINITY, 0, ">= 0 m", mu->name);
+      rc = read_param(r, kw, &mu->tendon_slack_length_m, 0, INFINITY, 1, "> 0 m", mu->name);
     } else if (!strcmp(kw, "pennation_angle")) {
       rc = read_param(r, kw, &mu->pennation_rad, 0, 89.999999, 0, "0 <= degrees < 90", mu->name);
     } else if (!strcmp(kw, "max_contraction_velocity")) {
@@ -401,8 +400,11 @@ static dyn_status read_muscle(reader *r) {
       double *dst = kw[0] == 't' ? &mu->timescale_s
                     : kw[0] == 'd' ? &mu->damping
                     : kw[10] == '1' ? &mu->activation1 : &mu->activation2;
-      rc = read_param(r, kw, dst, 0, INFINITY, kw[0] == 't', kw[0] == 't' ? "> 0 s" : ">= 0",
-                      mu->name);
+      /* what the model-4 law needs (dyn_muscle_params_check), at the line: activation1 >= 0,
+         timescale, activation2 and damping > 0 */
+      int open_lo = kw[0] != 'a' || kw[10] == '2';
+      rc = read_param(r, kw, dst, 0, INFINITY, open_lo,
+                      kw[0] == 't' ? "> 0 s" : open_lo ? "> 0" : ">= 0", mu->name);
       if (rc == DYN_OK) rc = set_dynamic(r, mu, kw, *dst);
     } else if (!strcmp(kw, "muscle_model")) {
       mp->model_line = dyn_lex_line(&r->lx);

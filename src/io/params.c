@@ -13,7 +13,8 @@
  *     An empty value is DYN_ERR_MISSING.
  *   * numbers (start_time, end_time, step_size, tolerance, num_output_spring_forces) are one
  *     token each, parsed locale-independently; a token that is not entirely a finite number is
- *     DYN_ERR_VALUE. step_size and tolerance must be > 0, end_time >= start_time.
+ *     DYN_ERR_VALUE. step_size > 0, tolerance in (0, 1), end_time >= start_time, and at most
+ *     DYN_IO_MAX_OUTPUT_ROWS output rows (DYN_ERR_LIMIT). A UTF-8 BOM is skipped.
  *   * booleans (verbose, output_*): yes/no, true/false, on/off, any case (spec §1.7).
  *   * output_hinge_torques is a synonym of output_joint_torques (spec §7.2).
  *   * output_muscles is obsolete: DYN_ERR_UNSUPPORTED naming the split keys.
@@ -40,6 +41,7 @@
 
 #include "common/dyn_internal.h"
 #include "dynsim_io.h"
+#include "io/io_internal.h"
 
 #define MAX_INIT_VALUES 9
 
@@ -51,6 +53,7 @@ typedef struct scan {
   int line;
   int truncated; /* the last token was longer than the caller's buffer */
   int time_line; /* line of the last start_time / end_time key, for the order check */
+  int step_line; /* line of the last step_size key (0: default) */
   dyn_error *err;
 } scan;
 
@@ -92,10 +95,8 @@ static int next_token(scan *s, char *tok, size_t cap, int *line) {
 
 /* tok is entirely one finite number */
 static int parse_number(const char *tok, double *v) {
-  char *end = NULL;
-  errno = 0;
-  double x = dyn_strtod(tok, &end);
-  if (end == tok || *end != '\0' || !isfinite(x)) return 0;
+  double x;
+  if (!dyn_parse_number(tok, &x) || !isfinite(x)) return 0;
   *v = x;
   return 1;
 }
@@ -337,6 +338,11 @@ static dyn_status read_key(scan *s, dyn_params *p, const char *tok, int line) {
     } else if (!strcmp(tok, "step_size")) {
       p->step_size_s = v;
       p->has_step_size = 1;
+      s->step_line = line;
+    } else if (v >= 1) {
+      return dyn_error_set(s->err, DYN_ERR_VALUE, s->path, line,
+                           "expected \"tolerance\" in (0, 1) (a relative accuracy), found %.10g",
+                           v);
     } else {
       p->tolerance = v;
     }
@@ -389,43 +395,6 @@ static dyn_status read_key(scan *s, dyn_params *p, const char *tok, int line) {
   return read_init(s, p, tok, line);
 }
 
-/* read a whole file; NULL + error on failure */
-static char *slurp(const char *path, size_t *len, dyn_error *err) {
-  FILE *fp = fopen(path, "rb");
-  if (!fp) {
-    dyn_error_set(err, DYN_ERR_IO, path, 0, "cannot open file: %s", strerror(errno));
-    return NULL;
-  }
-  size_t cap = 4096, n = 0;
-  char *b = malloc(cap);
-  while (b) {
-    size_t r = fread(b + n, 1, cap - n, fp);
-    n += r;
-    if (n < cap) break;
-    char *nb = realloc(b, cap * 2);
-    if (!nb) {
-      free(b);
-      b = NULL;
-      break;
-    }
-    b = nb;
-    cap *= 2;
-  }
-  int bad = ferror(fp);
-  fclose(fp);
-  if (!b) {
-    dyn_error_set(err, DYN_ERR_NOMEM, path, 0, "out of memory");
-    return NULL;
-  }
-  if (bad) {
-    free(b);
-    dyn_error_set(err, DYN_ERR_IO, path, 0, "read error");
-    return NULL;
-  }
-  *len = n;
-  return b;
-}
-
 static char *dir_of(const char *path) {
   const char *slash = strrchr(path, '/');
   if (!slash) return dyn_strdup("");
@@ -445,8 +414,10 @@ dyn_status dyn_params_read(const char *path, dyn_params *out, dyn_error *err) {
   memset(out, 0, sizeof *out);
   if (!path) return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "path is NULL");
   size_t len = 0;
-  char *buf = slurp(path, &len, err);
-  if (!buf) return err ? err->code : DYN_ERR_IO;
+  char *buf = NULL;
+  dyn_status rst = dyn_io_read_file(path, &buf, &len, err); /* the readers' size cap */
+  if (rst != DYN_OK) return rst;
+  size_t bom = len >= 3 && !memcmp(buf, "\xEF\xBB\xBF", 3) ? 3 : 0; /* UTF-8 BOM: skipped */
   dyn_params p;
   memset(&p, 0, sizeof p);
   set_defaults(&p);
@@ -463,7 +434,7 @@ dyn_status dyn_params_read(const char *path, dyn_params *out, dyn_error *err) {
     st = dyn_error_set(err, DYN_ERR_PARSE, path, line, "expected text, found a NUL byte");
   }
 
-  scan s = {path, buf, len, 0, 1, 0, 0, err};
+  scan s = {path, buf, len, bom, 1, 0, 0, 0, err};
   char tok[256];
   int line;
   while (st == DYN_OK && next_token(&s, tok, sizeof tok, &line)) {
@@ -480,6 +451,14 @@ dyn_status dyn_params_read(const char *path, dyn_params *out, dyn_error *err) {
                        "expected end_time >= start_time, found end_time %.10g < start_time "
                        "%.10g",
                        p.end_time_s, p.start_time_s);
+  }
+  /* output rows are bounded, so that a run's memory is bounded and its outputs read back */
+  double rows = st == DYN_OK ? (p.end_time_s - p.start_time_s) / p.step_size_s + 2 : 0;
+  if (st == DYN_OK && !(rows <= DYN_IO_MAX_OUTPUT_ROWS)) {
+    st = dyn_error_set(err, DYN_ERR_LIMIT, path, s.step_line > s.time_line ? s.step_line
+                                                                         : s.time_line,
+                       "expected at most %d output rows ((end_time - start_time) / step_size), "
+                       "found %.6g", DYN_IO_MAX_OUTPUT_ROWS, rows - 2);
   }
   free(buf);
   if (st != DYN_OK) {

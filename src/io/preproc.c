@@ -81,6 +81,11 @@ int dyn_grow(void **arr, int *cap, int need, size_t elem) {
 
 /* ---- file reading ---------------------------------------------------------------------- */
 dyn_status dyn_io_read_file(const char *path, char **data, size_t *len, dyn_error *err) {
+  return dyn_io_read_file_max(path, DYN_IO_MAX_FILE_BYTES, data, len, err);
+}
+
+dyn_status dyn_io_read_file_max(const char *path, long max_bytes, char **data, size_t *len,
+                                dyn_error *err) {
   *data = NULL;
   *len = 0;
   FILE *fp = fopen(path, "rb");
@@ -91,11 +96,11 @@ dyn_status dyn_io_read_file(const char *path, char **data, size_t *len, dyn_erro
   char chunk[65536];
   size_t got;
   while ((got = fread(chunk, 1, sizeof chunk, fp)) > 0) {
-    if (b.n + got > (size_t)DYN_IO_MAX_FILE_BYTES) {
+    if (b.n + got > (size_t)max_bytes) {
       fclose(fp);
       free(b.s);
       return dyn_error_set(err, DYN_ERR_LIMIT, path, 0, "file larger than %ld bytes",
-                           (long)DYN_IO_MAX_FILE_BYTES);
+                           max_bytes);
     }
     if (sb_putn(&b, chunk, got)) {
       fclose(fp);
@@ -823,8 +828,26 @@ static size_t macro_arg(const char *s, size_t n, size_t *start) {
   return i - *start;
 }
 
+/* every reader's text rule: a leading UTF-8 byte order mark is skipped; a NUL byte is an error
+ * at its line (it is not text, and it would silently cut a number) */
+static dyn_status check_text(pp_state *st, int file, const char **src, size_t *len) {
+  if (*len >= 3 && !memcmp(*src, "\xEF\xBB\xBF", 3)) {
+    *src += 3;
+    *len -= 3;
+  }
+  const char *nul = memchr(*src, '\0', *len);
+  if (!nul) return DYN_OK;
+  int line = 1;
+  for (const char *c = *src; c < nul; c++) line += *c == '\n';
+  st->cur_file = st->out->files[file];
+  st->cur_line = line;
+  return pp_err(st, DYN_ERR_PARSE, "expected text, found a NUL byte");
+}
+
 static dyn_status process_text(pp_state *st, int file, const char *src, size_t len, int depth) {
   size_t n;
+  dyn_status crc = check_text(st, file, &src, &len);
+  if (crc != DYN_OK) return crc;
   char *s = normalise(src, len, &n);
   if (!s) return pp_nomem(st);
   st->cur_file = st->out->files[file];
@@ -1027,7 +1050,9 @@ dyn_status dyn_pp_raw_string(const char *name, const char *text, size_t len, dyn
   pp_state st;
   dyn_status rc = pp_start(&st, name ? name : "", 0, out, err);
   size_t n = 0;
+  if (rc == DYN_OK) rc = check_text(&st, 0, &text, &len);
   char *s = rc == DYN_OK ? normalise(text, len, &n) : NULL;
+  if (rc != DYN_OK) return pp_finish(&st, rc);
   if (rc == DYN_OK && !s) rc = pp_nomem(&st);
   size_t pos = 0;
   int line = 0;
