@@ -507,6 +507,12 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
                   (int)d.integrator, d.accuracy);
     return nullptr;
   }
+  if (m->qs.empty()) { /* nothing can move: the integrators have no state to work on */
+    dyn_error_set(err, DYN_ERR_MODEL, m->jnt.path, 0,
+                  "expected a model with at least one coordinate to simulate (a gencoord of a "
+                  "joint that is not welded), found none");
+    return nullptr;
+  }
   dyn_sim *s = nullptr;
   try {
     s = new dyn_sim();

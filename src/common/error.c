@@ -221,8 +221,24 @@ dyn_status dyn_atomic_open(dyn_atomic_file *af, const char *path, dyn_error *err
                          "expected a regular file or a character device as output, found %s",
                          kind);
   }
-  struct stat s;
-  if (stat(path, &s) == 0 && S_ISCHR(s.st_mode)) { /* /dev/null, /dev/stdout: write directly */
+  struct stat s, ls;
+  char real[PATH_MAX];
+  int is_link = lstat(path, &ls) == 0 && S_ISLNK(ls.st_mode);
+  if (is_link && realpath(path, real) && strlen(real) + 32 < sizeof af->tmp_path) {
+    /* a link is written through (the link stays); /dev/stdout -> /proc/self/fd/1 directly */
+    if (!strncmp(real, "/proc/", 6)) {
+      af->fp = fopen(path, "w");
+      if (!af->fp) {
+        return dyn_error_set(err, DYN_ERR_IO, path, 0, "cannot open output: %s",
+                             strerror(errno));
+      }
+      af->direct = 1;
+      return DYN_OK;
+    }
+    snprintf(af->path, sizeof af->path, "%s", real);
+    path = af->path;
+  }
+  if (stat(path, &s) == 0 && S_ISCHR(s.st_mode)) { /* /dev/null, /dev/tty: write directly */
     af->fp = fopen(path, "w");
     if (!af->fp) {
       return dyn_error_set(err, DYN_ERR_IO, path, 0, "cannot open output device: %s",
@@ -242,7 +258,7 @@ dyn_status dyn_atomic_open(dyn_atomic_file *af, const char *path, dyn_error *err
   unsigned long r = (unsigned long)getpid() * 2654435761u ^ (unsigned long)(uintptr_t)af;
   for (int k = 0; k < 100 && fd < 0; k++) {
     r = r * 6364136223846793005u + 1442695040888963407u;
-    snprintf(af->tmp_path, sizeof af->tmp_path, "%s.tmp%06lx", path, (r >> 24) & 0xffffff);
+    snprintf(af->tmp_path, sizeof af->tmp_path, "%.4000s.tmp%06lx", path, (r >> 24) & 0xffffff);
     fd = open(af->tmp_path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd < 0 && errno != EEXIST) break;
   }

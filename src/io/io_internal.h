@@ -52,7 +52,7 @@ extern "C" {
 #define DYN_IO_MAX_FILE_BYTES (64L * 1024 * 1024)  /* one input file (models, params) */
 #define DYN_IO_MAX_DATA_BYTES (1024L * 1024 * 1024) /* one .mot / .ktx data file */
 #define DYN_IO_MAX_OUTPUT_ROWS 1000000             /* rows of a run (params end/step) */
-#define DYN_IO_MAX_FUNCTION_VALUE 1e12             /* |x|, |y| of a function point */
+#define DYN_IO_MAX_MAGNITUDE 1e12                  /* |v| of a function point or data value */
 #define DYN_IO_MAX_INCLUDE_DEPTH 16                /* nested #include */
 #define DYN_IO_MAX_MACRO_DEPTH 64                  /* nested macro expansion */
 #define DYN_IO_MAX_EXPR_DEPTH 200                  /* parentheses in #if and {expr} */

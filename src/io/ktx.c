@@ -259,6 +259,14 @@ static dyn_status read_frames(dyn_lexer *lx, dyn_ktx *k, dyn_error *err) {
                              "found \"%s\"",
                              k->nframes + 1, got + 1, k->names[el], tok);
       }
+      if (fabs(v) > DYN_IO_MAX_MAGNITUDE) { /* 1e300 would overflow the filters and splines */
+        int el = 0;
+        while (el + 1 < k->nelements && k->offset[el + 1] <= got) el++;
+        return dyn_lex_error(lx, err, DYN_ERR_DATA,
+                             "frame %d, value %d (element \"%s\"): expected a magnitude of at "
+                             "most %g, found %s",
+                             k->nframes + 1, got + 1, k->names[el], DYN_IO_MAX_MAGNITUDE, tok);
+      }
       row[got] = v;
       if (got + 1 < ncol && !dyn_lex_more_on_line(lx)) {
         got++;

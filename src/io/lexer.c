@@ -460,10 +460,10 @@ dyn_status dyn_lex_read_function_body(dyn_lexer *lx, const char *end_kw, const c
       rc = dyn_lex_read_pair(lx, what, &x, &y, err);
       if (rc != DYN_OK) break;
       /* a spline through 1e300 overflows to nan at its first evaluation: refuse here */
-      if (fabs(x) > DYN_IO_MAX_FUNCTION_VALUE || fabs(y) > DYN_IO_MAX_FUNCTION_VALUE) {
+      if (fabs(x) > DYN_IO_MAX_MAGNITUDE || fabs(y) > DYN_IO_MAX_MAGNITUDE) {
         rc = dyn_lex_error(lx, err, DYN_ERR_VALUE,
                            "%s: expected x and y of magnitude at most %g, found (%.10g, %.10g)",
-                           what, DYN_IO_MAX_FUNCTION_VALUE, x, y);
+                           what, DYN_IO_MAX_MAGNITUDE, x, y);
         break;
       }
       if (f->n > 0 && !(x > f->x[f->n - 1])) {

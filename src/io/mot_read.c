@@ -242,6 +242,11 @@ static dyn_status read_rows(dyn_lexer *lx, dyn_motion *m, int nrow, dyn_error *e
                              "row %d, column \"%s\": expected a finite number, found \"%s\"",
                              m->nrow + 1, m->colnames[c], tok);
       }
+      if (fabs(v) > DYN_IO_MAX_MAGNITUDE) { /* 1e300 would overflow the filters and splines */
+        return dyn_lex_error(lx, err, DYN_ERR_DATA,
+                             "row %d, column \"%s\": expected a magnitude of at most %g, found %s",
+                             m->nrow + 1, m->colnames[c], DYN_IO_MAX_MAGNITUDE, tok);
+      }
       m->data[(long)m->nrow * ncol + c] = v;
     }
     if (m->nrow == 0) m->line_of_first_row = row_line;
