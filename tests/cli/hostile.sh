@@ -1,0 +1,157 @@
+#!/usr/bin/env bash
+# hostile.sh -- CLI test of issue 17 (hostile input): no crash, no silent success, no lost or
+# clobbered file. Exit codes 1 usage / 2 input / 3 simulation; every subcommand refuses an
+# output equal to an input; special files are never replaced; SIGTERM leaves nothing in the
+# output directory and exits 128+15; stdout write errors are errors; plot checks its file and
+# escapes user text for gnuplot; PDFs are reproducible; optimize -o sub/x.msl writes into sub/.
+# Usage: bash tests/cli/hostile.sh path/to/dynsim (run from the repo root, as ctest does).
+set -u
+cli="$(realpath "$1")"
+fails=0
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+# expect CODE STDERR-SUBSTRING ARGS...: exit code and a part of stderr
+expect() {
+  local code="$1" msg="$2"
+  shift 2
+  "$cli" "$@" >"$tmp/out" 2>"$tmp/err"
+  local rc=$?
+  [ "$rc" = "$code" ] || fail "$*: exit $rc, expected $code ($(head -c 300 "$tmp/err"))"
+  grep -qF -- "$msg" "$tmp/err" || fail "$*: stderr '$(head -c 300 "$tmp/err")' lacks '$msg'"
+}
+jnt="$(realpath models/kick/kick.jnt)"
+msl="$(realpath models/kick/kick.msl)"
+ktx="$(realpath data/inverse.ktx)"
+mkdir -p "$tmp/lab"
+P="$tmp/lab/params.txt"
+params() { # params FILE [extra lines...]: a short forward kick
+  local f="$1"
+  shift
+  { printf 'joint_file %s\nmuscle_file %s\nkinetics_file none\nstart_time 0\nend_time 0.05\n' "$jnt" "$msl"
+    printf 'step_size 0.01\nhip_flexion -10 0\nknee_flexion 70 0\n'
+    for l in "$@"; do printf '%s\n' "$l"; done; } >"$f"
+}
+
+# ---- item 1: a model with no coordinates is refused, not a crash
+printf 'name g\nbeginsegment ground\nendsegment\nbeginsegment a\nmass 1\nmasscenter 0 0 0\ninertia 1 0 0 0 1 0 0 0 1\nendsegment\nbeginjoint w\nsegments ground a\norder t r1 r2 r3\naxis1 1 0 0\naxis2 0 1 0\naxis3 0 0 1\ntx constant 0\nty constant 0\ntz constant 0\nr1 constant 0\nr2 constant 0\nr3 constant 0\nendjoint\n' >"$tmp/lab/weld.jnt"
+printf 'joint_file weld.jnt\nmuscle_file none\noutput_motion_file w.mot\nend_time 0.05\n' >"$tmp/lab/weld.txt"
+expect 2 "weld.jnt: expected a model with at least one coordinate to simulate" run "$tmp/lab/weld.txt"
+[ ! -e "$tmp/lab/w.mot" ] || fail "zero-coordinate run left w.mot"
+
+# ---- items 2, 12: a row count beyond the limit, tolerance 10, a .ktx value of 1e300: exit 2
+params "$P" "end_time 1e9" "output_motion_file o.mot"
+expect 2 "params.txt:9: expected at most 1000000 output rows" run "$P"
+params "$P" "tolerance 10"
+expect 2 "params.txt:9: expected \"tolerance\" in (0, 1)" run "$P"
+sed '10s/^0.050000 -10.504785/0.050000 1e300/' "$ktx" >"$tmp/lab/big.ktx"
+printf 'joint_file %s\nkinetics_file big.ktx\noutput_motion_file o.mot\n' "$jnt" >"$tmp/lab/inv.txt"
+expect 2 "big.ktx:10: frame 6, value 2 (element \"hip_flexion_gcv_10\"): expected a magnitude" run "$tmp/lab/inv.txt"
+# usage errors stay 1
+expect 1 "unknown command" bogus
+expect 1 "--tolerance expects a number in (0, 1)" run "$P" --tolerance 10
+
+# ---- item 3: stdout that cannot be written is an error
+if [ -w /dev/full ]; then
+  "$cli" describe "$jnt" --json >/dev/full 2>"$tmp/err"
+  [ $? = 2 ] || fail "describe --json > /dev/full: exit code"
+  grep -q "cannot write standard output" "$tmp/err" || fail "describe > /dev/full: message"
+  "$cli" --version >/dev/full 2>/dev/null
+  [ $? = 2 ] || fail "--version > /dev/full: exit code"
+fi
+
+# ---- items 3, 10, 15: plot (needs gnuplot)
+"$cli" run data/params_inverse.txt --out-dir "$tmp/lab" --quiet || fail "inverse run for plot"
+mot="$tmp/lab/inverse.mot"
+if command -v gnuplot >/dev/null; then
+  # a gnuplot that "succeeds" on a full disk: a truncated PNG, exit 0
+  mkdir -p "$tmp/fakebin"
+  printf '#!/bin/sh\nout=$(sed -n "s/^set output .\\(.*\\).$/\\\\1/p" "$1")\nprintf "\\\\211PNG\\\\r\\\\n" >"$out"\nexit 0\n' >"$tmp/fakebin/gnuplot"
+  chmod +x "$tmp/fakebin/gnuplot"
+  PATH="$tmp/fakebin:$PATH" "$cli" plot "$mot" -o "$tmp/lab/trunc.png" >"$tmp/out" 2>"$tmp/err"
+  [ $? = 2 ] || fail "truncated plot: exit code ($(cat "$tmp/err"))"
+  grep -q "incomplete" "$tmp/err" || fail "truncated plot: message '$(cat "$tmp/err")'"
+  grep -q wrote "$tmp/out" && fail "truncated plot: says wrote"
+  [ -z "$(ls "$tmp/lab" | grep trunc)" ] || fail "truncated plot: left $(ls "$tmp/lab" | grep trunc)"
+  # --title with a newline is refused; a file name with one never reaches gnuplot as a command
+  expect 1 "--title expects printable text" plot "$mot" --title "$(printf 'x\nsystem("touch %s/PWNED")' "$tmp")" -o "$tmp/t.png"
+  evil="$(printf 'e\nsystem(%stouch PWNED2%s)\n' "'" "'").mot"
+  cp "$mot" "$tmp/$evil"
+  (cd "$tmp" && "$cli" plot "$evil" -o e.svg >/dev/null 2>&1) || fail "plot of a file with a newline in its name"
+  [ ! -e "$tmp/PWNED" ] && [ ! -e "$tmp/PWNED2" ] || fail "gnuplot ran a command from a name"
+  rm -f "$tmp/$evil"
+  # PDFs are reproducible (no wall-clock /CreationDate)
+  "$cli" plot "$mot" -o "$tmp/a.pdf" >/dev/null 2>&1 || fail "pdf 1"
+  sleep 1
+  "$cli" plot "$mot" -o "$tmp/b.pdf" >/dev/null 2>&1 || fail "pdf 2"
+  cmp -s "$tmp/a.pdf" "$tmp/b.pdf" || fail "two PDF plots of one file differ"
+fi
+
+# ---- items 5, 6, 7: one guard for every output
+params "$P" "output_motion_file same.mot" "output_kinetics_file same.mot"
+expect 2 "two outputs are the same file" run "$P"
+[ -z "$(ls "$tmp/lab" | grep same)" ] || fail "duplicate outputs: left $(ls "$tmp/lab" | grep same)"
+mkdir -p "$tmp/lab/adir"
+params "$P" "output_motion_file adir"
+expect 2 "found a directory" run "$P"
+[ -d "$tmp/lab/adir" ] || fail "output = directory: the directory is gone"
+params "$P" "output_motion_file /dev/null"
+"$cli" run "$P" --quiet || fail "output_motion_file /dev/null: exit code"
+[ -c /dev/null ] || fail "/dev/null is no longer a character device"
+# all or nothing: the second output cannot be written, so the first is not left either
+params "$P" "output_motion_file first.mot" "output_kinetics_file nodir/second.ktx"
+expect 2 "second.ktx" run "$P"
+[ ! -e "$tmp/lab/first.mot" ] || fail "partial output set: first.mot left behind"
+[ -z "$(ls "$tmp/lab" | grep tmp)" ] || fail "partial output set: temporaries $(ls "$tmp/lab" | grep tmp)"
+
+# ---- the table: every subcommand with an output equal to an input is refused (exit 2) and the
+# input keeps its bytes. check, describe, geometry and view write no file.
+cp "$jnt" "$tmp/lab/k.jnt"; cp "$msl" "$tmp/lab/k.msl"
+J="$tmp/lab/k.jnt"; M="$tmp/lab/k.msl"
+params "$P" "output_motion_file $J"
+sed -i "s#^joint_file .*#joint_file $J#; s#^muscle_file .*#muscle_file $M#" "$P"
+sum_before="$(cat "$J" "$M" "$P" | md5sum)"
+expect 2 "refusing to overwrite an input file" run "$P"
+params "$P" "output_motion_file o.mot"
+sed -i "s#^joint_file .*#joint_file $J#; s#^muscle_file .*#muscle_file $M#" "$P"
+sum_before="$(cat "$J" "$M" "$P" | md5sum)"
+printf 'name t\ndatacolumns 3\ndatarows 2\nendheader\ntime hip_flexion knee_flexion\n0 -10 70\n0.05 -11 60\n' >"$tmp/lab/target.mot"
+expect 2 "refusing to overwrite an input file" optimize "$P" --target "$tmp/lab/target.mot" -o "$M" --max-evals 2 --quiet
+cp data/params_inverse.txt "$tmp/lab/pi.txt"
+sed -i "s#^joint_file .*#joint_file $J#; s#^kinetics_file .*#kinetics_file $ktx#" "$tmp/lab/pi.txt"
+for victim in "$J" "$tmp/lab/pi.txt"; do
+  expect 2 "refusing to overwrite an input file" sensitivity "$tmp/lab/pi.txt" --cutoff 8 --csv "$victim"
+done
+cp "$mot" "$tmp/lab/m.svg"
+expect 2 "refusing to overwrite an input file" plot "$tmp/lab/m.svg" -o "$tmp/lab/m.svg"
+cp "$mot" "$tmp/lab/m.gif"
+expect 2 "refusing to overwrite an input file" animate "$J" "$M" "$tmp/lab/m.gif" -o "$tmp/lab/m.gif" --quiet
+expect 2 "refusing to overwrite an input file" animate "$J" "$M" "$mot" -o "$tmp/lab/m.gif" --ghost "$tmp/lab/m.gif" --quiet
+[ "$(cat "$J" "$M" "$P" | md5sum)" = "$sum_before" ] || fail "an input changed"
+cmp -s "$mot" "$tmp/lab/m.svg" || fail "plot input changed"
+cmp -s "$mot" "$tmp/lab/m.gif" || fail "animate input changed"
+
+# ---- item 9: optimize -o sub/opt.msl writes its side outputs into sub/, not sub/sub/
+mkdir -p "$tmp/lab/sub"
+params "$P" "output_motion_file none"
+(cd "$tmp/lab" && "$cli" optimize params.txt --target target.mot -o sub/opt.msl --max-evals 2 --quiet) >/dev/null 2>"$tmp/err" || fail "optimize -o sub/opt.msl: $(cat "$tmp/err")"
+for f in opt.msl optimized.mot optimized_params.txt; do
+  [ -e "$tmp/lab/sub/$f" ] || fail "optimize -o sub/opt.msl: no sub/$f"
+done
+[ ! -e "$tmp/lab/sub/sub" ] || fail "optimize -o sub/opt.msl: wrote into sub/sub/"
+
+# ---- item 8: SIGTERM during a long run leaves nothing in the output directory, exit 128+15
+mkdir -p "$tmp/sig"
+params "$P" "output_motion_file long.mot" "output_kinetics_file long.ktx"
+sed -i 's/^end_time .*/end_time 1900/; s/^step_size .*/step_size 0.002/' "$P"
+"$cli" run "$P" --out-dir "$tmp/sig" --quiet >/dev/null 2>&1 &
+pid=$!
+sleep 2
+kill -TERM "$pid"
+wait "$pid"
+rc=$?
+[ "$rc" = 143 ] || fail "SIGTERM: exit $rc, expected 143"
+[ -z "$(ls -A "$tmp/sig")" ] || fail "SIGTERM: left $(ls -A "$tmp/sig")"
+
+[ "$fails" = 0 ] && echo "hostile.sh: all checks passed"
+exit $((fails > 0))
