@@ -27,8 +27,8 @@ static void help(FILE *out) {
           "  <joint>_reaction_gravity_x/y, _inertial_x/y, _muscles_x/y, _<muscle>_x/y\n"
           "                               the contact load's parts; they sum to it exactly\n"
           "Outputs: output_motion_file (.mot, spec §5.4) and output_kinetics_file (.ktx, §6.4),\n"
-          "relative to the params file (or --out-dir); they are written atomically and never\n"
-          "replace an input file.\n\n"
+          "relative to the params file (or --out-dir); they are written atomically (both or\n"
+          "neither) and never replace an input file.\n\n"
           "  --model FILE.jnt     joint file (overrides the params' joint_file, spec §7.5)\n"
           "  --muscles FILE.msl   muscle file (overrides muscle_file); 'none' = no muscles\n"
           "  --integrator NAME    forward integrator (default: params 'integrator', else cvode)\n"
@@ -121,6 +121,21 @@ int cmd_run(int argc, char **argv) {
   if (st != DYN_OK) {
     cli_print_error(&err);
     return cli_exit_code(st);
+  }
+  /* say which mode was chosen and why: a kinetics file that prescribes nothing makes a
+     forward run, which must not pass for an inverse one unnoticed */
+  dyn_params pr;
+  dyn_error perr;
+  if (dyn_params_read(params, &pr, &perr) == DYN_OK) {
+    if (pr.kinetics_file && !def.torque_file) {
+      if (res.inverse) {
+        if (!quiet) printf("inverse dynamics: every gencoord prescribed by %s\n", pr.kinetics_file);
+      } else {
+        fprintf(stderr, "dynsim: warning: %s: no column prescribes a gencoord (<gencoord> or "
+                        "<gencoord>_gcv_N); this is a forward run\n", pr.kinetics_file);
+      }
+    }
+    dyn_params_free(&pr);
   }
   if (!quiet) {
     printf("dynsim run: %s dynamics, %d rows, %.3f s", res.inverse ? "inverse" : "forward", res.nrow,

@@ -51,6 +51,13 @@ expect 2 "big.ktx:10: frame 6, value 2 (element \"hip_flexion_gcv_10\"): expecte
 expect 1 "unknown command" bogus
 expect 1 "--tolerance expects a number in (0, 1)" run "$P" --tolerance 10
 
+# ---- item 13: run says which mode it chose; a .ktx that prescribes nothing is a warned forward run
+"$cli" run data/params_inverse.txt --out-dir "$tmp/lab" >"$tmp/out" 2>"$tmp/err" || fail "inverse run"
+grep -q "^inverse dynamics: every gencoord prescribed by .*inverse.ktx" "$tmp/out" || fail "inverse run: mode line"
+sed '4s/hip_flexion_gcv_10/foo_gcv_10/; 4s/knee_flexion_gcv_10/bar_gcv_10/' "$ktx" >"$tmp/lab/nomatch.ktx"
+printf 'joint_file %s\nkinetics_file nomatch.ktx\noutput_motion_file nm.mot\nend_time 0.05\nhip_flexion -10 0\nknee_flexion 70 0\n' "$jnt" >"$tmp/lab/nm.txt"
+expect 0 "nomatch.ktx: no column prescribes a gencoord" run "$tmp/lab/nm.txt"
+
 # ---- item 3: stdout that cannot be written is an error
 if [ -w /dev/full ]; then
   "$cli" describe "$jnt" --json >/dev/full 2>"$tmp/err"

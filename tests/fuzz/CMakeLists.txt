@@ -1,4 +1,4 @@
-# libFuzzer targets (configured only with -DDYN_FUZZ=ON; needs clang). Each fuzz_<format>
+# libFuzzer targets (configured only with -DDYN_FUZZ=ON; needs clang). Each reader fuzz_<format>
 # links its own copy of the C readers (src/common, src/io) built with coverage
 # instrumentation, so the normal dynsim_core stays uninstrumented. Run them with
 # scripts/fuzz.sh (seed corpora in tests/fuzz/corpus/<format>/).
@@ -21,4 +21,18 @@ foreach(fmt jnt msl mot ktx params)
                          -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(fuzz_${fmt} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_${fmt} PRIVATE dynsim_fuzz_core)
+endforeach()
+
+# Past the readers: model assembly + a 10 ms forward run (fuzz_model), a params run against the
+# kick model (fuzz_run). They link the whole library (Simbody, uninstrumented) after the
+# instrumented readers, whose definitions the executable then uses (coverage of the readers,
+# crash and hang detection everywhere).
+foreach(t model run)
+  add_executable(fuzz_${t} fuzz_${t}.c)
+  set_target_properties(fuzz_${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+  target_compile_definitions(fuzz_${t} PRIVATE DYN_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer,address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_${t} PRIVATE dynsim_fuzz_core dynsim)
 endforeach()
