@@ -128,6 +128,13 @@ typedef struct dyn_jnt_wrap {
   int line;
 } dyn_jnt_wrap;
 
+/* One reader warning, where and what: "file:line: text" (line 0 if none applies). */
+typedef struct dyn_read_warning {
+  char file[512];
+  int line;
+  char text[256];
+} dyn_read_warning;
+
 typedef struct dyn_jnt_file {
   char *path;              /* as given to the reader; owned */
   char *name;              /* `name` line or NULL */
@@ -140,6 +147,8 @@ typedef struct dyn_jnt_file {
   int ground;              /* index of the ground segment */
   char *muscle_file;       /* `muscle_file` keyword or NULL; owned */
   int warnings[DYN_WARN_COUNT];
+  dyn_read_warning *warning_list; /* (nwarning) each warning with file:line and text; owned */
+  int nwarning;
 } dyn_jnt_file;
 
 /* Read a joint file (preprocessed, spec §1). On success *out owns everything. */
@@ -207,6 +216,8 @@ typedef struct dyn_msl_file {
   dyn_msl_muscle *default_muscle; /* NULL if absent */
   dyn_msl_muscle *muscles; int nmuscle;   /* file order, defaultmuscle excluded */
   int warnings[DYN_WARN_COUNT];
+  dyn_read_warning *warning_list; /* (nwarning) each warning with file:line and text; owned */
+  int nwarning;
 } dyn_msl_file;
 
 dyn_status dyn_msl_read(const char *path, dyn_msl_file *out, dyn_error *err);
@@ -307,6 +318,8 @@ typedef struct dyn_params {
   double tolerance;           /* integrator accuracy, default 1e-6 */
   dyn_params_init *inits; int ninit;  /* <name> <numbers...> lines in file order */
   int warnings[DYN_WARN_COUNT];
+  dyn_read_warning *warning_list; /* (nwarning) each warning with file:line and text; owned */
+  int nwarning;
 } dyn_params;
 
 /* Read params.txt. Names that are not keywords are kept in `inits` (their lookup against the

@@ -17,7 +17,7 @@ typedef enum file_kind { K_UNKNOWN, K_JNT, K_MSL, K_MOT, K_KTX, K_PARAMS } file_
 
 static void check_usage(FILE *out) {
   fprintf(out,
-          "usage: dynsim check [--model JNT] FILE...\n\n"
+          "usage: dynsim check [--model JNT] [--strict] FILE...\n\n"
           "Parse each FILE with the reader of its format and print one line per file:\n"
           "  joint file (.jnt), muscle file (.msl), motion (.mot), kinetics (.ktx),\n"
           "  params file (.txt or a name starting with \"params\").\n"
@@ -26,8 +26,10 @@ static void check_usage(FILE *out) {
           "  --model JNT   take segment names from this joint file, so that kinetics\n"
           "                elements <segment>_force / <segment>_torque count 6 / 3 numbers;\n"
           "                without it no segments are known and every element is 1 number\n"
+          "  --strict      every warning is an error (exit 2)\n"
           "  -h, --help    this text\n\n"
-          "Errors are printed as 'dynsim: file:line: message' on stderr.\n"
+          "Errors are printed as 'dynsim: file:line: message' on stderr, warnings as\n"
+          "'dynsim: warning: file:line: text'.\n"
           "exit codes: 0 every file parsed, 1 usage error, 2 a file did not parse,\n"
           "            4 internal error (out of memory).\n");
 }
@@ -116,10 +118,22 @@ static file_kind detect(const char *path) {
   return sniff(path);
 }
 
+static int nwarn_total; /* warnings printed by this command */
+
 static void print_warnings(const int *w) {
   int n = 0;
   for (int i = 0; i < DYN_WARN_COUNT; i++) n += w[i];
   if (n) printf(", %d warning%s", n, n == 1 ? "" : "s");
+}
+
+/* each warning with its file:line and text, on stderr */
+static void list_warnings(const dyn_read_warning *w, int n) {
+  fflush(stdout);
+  for (int i = 0; i < n; i++) {
+    if (w[i].line > 0) fprintf(stderr, "dynsim: warning: %s:%d: %s\n", w[i].file, w[i].line, w[i].text);
+    else fprintf(stderr, "dynsim: warning: %s: %s\n", w[i].file, w[i].text);
+  }
+  nwarn_total += n;
 }
 
 static dyn_status check_one(const char *path, file_kind kind, const char *const *seg, int nseg,
@@ -133,6 +147,7 @@ static dyn_status check_one(const char *path, file_kind kind, const char *const 
              j.nsegment, j.njoint, j.ngencoord, j.nfunction);
       print_warnings(j.warnings);
       printf("\n");
+      list_warnings(j.warning_list, j.nwarning);
       dyn_jnt_free(&j);
       break;
     }
@@ -143,6 +158,7 @@ static dyn_status check_one(const char *path, file_kind kind, const char *const 
              m.ndynamic, m.nfunction);
       print_warnings(m.warnings);
       printf("\n");
+      list_warnings(m.warning_list, m.nwarning);
       dyn_msl_free(&m);
       break;
     }
@@ -174,6 +190,7 @@ static dyn_status check_one(const char *path, file_kind kind, const char *const 
              p.kinetics_file ? p.kinetics_file : "none", p.ninit);
       print_warnings(p.warnings);
       printf("\n");
+      list_warnings(p.warning_list, p.nwarning);
       dyn_params_free(&p);
       break;
     }
@@ -191,6 +208,7 @@ static dyn_status check_one(const char *path, file_kind kind, const char *const 
 
 int cmd_check(int argc, char **argv) {
   const char *model = NULL;
+  int strict = 0;
   int first = 1;
   for (; first < argc; first++) {
     const char *a = argv[first];
@@ -203,6 +221,8 @@ int cmd_check(int argc, char **argv) {
         return EXIT_USAGE;
       }
       model = argv[++first];
+    } else if (!strcmp(a, "--strict")) {
+      strict = 1;
     } else if (!strcmp(a, "--")) {
       first++;
       break;
@@ -246,6 +266,11 @@ int cmd_check(int argc, char **argv) {
       int code = cli_exit_code(st) == EXIT_INTERNAL ? EXIT_INTERNAL : EXIT_INPUT;
       if (code > rc) rc = code;
     }
+  }
+  if (strict && nwarn_total > 0) {
+    cli_errorf("check: --strict: %d warning%s counted as error%s", nwarn_total,
+               nwarn_total == 1 ? "" : "s", nwarn_total == 1 ? "" : "s");
+    if (rc < EXIT_INPUT) rc = EXIT_INPUT;
   }
   free(seg);
   dyn_jnt_free(&jnt);

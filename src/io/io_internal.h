@@ -158,6 +158,10 @@ dyn_status dyn_lex_read_pair(dyn_lexer *lx, const char *after, double *x, double
 dyn_status dyn_lex_read_funcref(dyn_lexer *lx, const char *first, const char *after, int *id,
                                 char **gc, dyn_error *err);
 
+/* Append a warning "file:line: text" to *list (grown; *n counts). Out of memory drops it. */
+void dyn_io_warn(dyn_read_warning **list, int *n, const char *file, int line, const char *fmt, ...)
+    DYN_PRINTF(5, 6);
+
 /* Fill err with the original file and line of the current token. */
 /* Skip a `begin<x>` block to its `end<x>` (nested blocks of the same name counted); the
  * begin token was just read. DYN_ERR_PARSE naming the begin line at end of file. */

@@ -57,7 +57,7 @@ typedef struct jpend {
 typedef struct gpend {
   int fid[3];  /* restraint, min, max: function ids or -1 */
   int fline[3];
-  int has_default;
+  int has_default, default_line;
   double range_user[2], default_user;
 } gpend;
 
@@ -104,7 +104,11 @@ static dyn_status check_nested(reader *r, const char *t, const char *end_kw, con
   return DYN_OK;
 }
 
-static void unknown_keyword(reader *r) { r->j->warnings[DYN_WARN_UNKNOWN_KEYWORD]++; }
+static void unknown_keyword(reader *r) {
+  r->j->warnings[DYN_WARN_UNKNOWN_KEYWORD]++;
+  dyn_io_warn(&r->j->warning_list, &r->j->nwarning, dyn_lex_file(&r->lx), dyn_lex_line(&r->lx),
+              "unknown keyword '%.60s' skipped", r->lx.tok ? r->lx.tok : "");
+}
 
 /* a yes/no after a flag keyword is optional: `clamped` alone means yes */
 static dyn_status read_flag(reader *r, const char *kw, int *v) {
@@ -145,6 +149,8 @@ static dyn_status read_function(reader *r, const char *begin_tok) {
     dyn_function_free(&j->functions[old]);
     j->functions[old] = f;
     j->warnings[DYN_WARN_UNKNOWN_KEYWORD]++;
+    dyn_io_warn(&j->warning_list, &j->nwarning, dyn_lex_file(&r->lx), f.line,
+                "function f%d defined again: this definition replaces the earlier one", id);
     return DYN_OK;
   }
   if (dyn_grow((void **)&j->functions, &r->capfn, j->nfunction + 1, sizeof(dyn_function))) {
@@ -465,6 +471,7 @@ static dyn_status read_gencoord(reader *r) {
     } else if (!strcmp(t, "default_value")) {
       rc = dyn_lex_read_double(&r->lx, "default_value", &p->default_user, r->err);
       p->has_default = 1;
+      p->default_line = dyn_lex_line(&r->lx);
     } else if (!strcmp(t, "clamped")) {
       rc = read_flag(r, "clamped", &g->clamped);
     } else if (!strcmp(t, "unclamped")) {
@@ -684,6 +691,11 @@ static dyn_status resolve(reader *r) {
     /* SI: default clipped into the range in user units, then both converted */
     double dv = p->has_default ? p->default_user : 0.0;
     if (!p->has_default) dv = fmin(fmax(dv, p->range_user[0]), p->range_user[1]);
+    if (p->has_default && (dv < p->range_user[0] || dv > p->range_user[1])) {
+      dyn_io_warn(&j->warning_list, &j->nwarning, file, p->default_line,
+                  "gencoord %s: default_value %.10g is outside its range [%.10g, %.10g] (used as "
+                  "given)", g->name, dv, p->range_user[0], p->range_user[1]);
+    }
     double a = p->range_user[0] / g->user_per_si, b = p->range_user[1] / g->user_per_si;
     g->range[0] = fmin(a, b);
     g->range[1] = fmax(a, b);
@@ -796,6 +808,7 @@ void dyn_jnt_free(dyn_jnt_file *j) {
   }
   free(j->wraps);
   free(j->muscle_file);
+  free(j->warning_list);
   memset(j, 0, sizeof *j);
 }
 

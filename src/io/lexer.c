@@ -592,3 +592,16 @@ dyn_status dyn_lex_read_function_block(dyn_lexer *lx, const char *begin_tok, dyn
   f->kind = kind;
   return dyn_lex_read_function_body(lx, end_kw, what, line, f, err);
 }
+
+void dyn_io_warn(dyn_read_warning **list, int *n, const char *file, int line, const char *fmt, ...) {
+  dyn_read_warning *nl = realloc(*list, sizeof **list * (size_t)(*n + 1));
+  if (!nl) return;
+  *list = nl;
+  dyn_read_warning *w = &nl[(*n)++];
+  snprintf(w->file, sizeof w->file, "%s", file ? file : "");
+  w->line = line;
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(w->text, sizeof w->text, fmt, ap);
+  va_end(ap);
+}

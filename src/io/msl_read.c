@@ -139,6 +139,8 @@ static dyn_status read_function(reader *r, const char *begin_tok) {
     dyn_function_free(&r->m->functions[old]);
     r->m->functions[old] = f;
     r->m->warnings[DYN_WARN_UNKNOWN_KEYWORD]++;
+    dyn_io_warn(&r->m->warning_list, &r->m->nwarning, dyn_lex_file(&r->lx), f.line,
+                "function f%d defined again: this definition replaces the earlier one", id);
     return DYN_OK;
   }
   if (add_function(r, &f) < 0) {
@@ -552,6 +554,8 @@ static dyn_status read_muscle(reader *r) {
       dyn_lex_skip_line(&r->lx);
     } else {
       m->warnings[DYN_WARN_UNKNOWN_KEYWORD]++;
+      dyn_io_warn(&m->warning_list, &m->nwarning, dyn_lex_file(&r->lx), dyn_lex_line(&r->lx),
+                  "muscle %s: unknown keyword '%.60s' skipped", mu->name, kw);
     }
     if (rc != DYN_OK) return rc;
   }
@@ -784,6 +788,12 @@ static dyn_status finish_muscle(reader *r, dyn_msl_muscle *mu, mpend *mp) {
       mu->onset_s = on;
       mu->offset_s = off;
       mu->level = lev;
+      if (!(lev >= 0 && lev <= 1)) {
+        r->m->warnings[DYN_WARN_EXCITATION_CLAMP]++;
+        dyn_io_warn(&r->m->warning_list, &r->m->nwarning, file, mu->line,
+                    "muscle %s: pulse level %.10g (%s) is outside [0, 1]; the excitation is "
+                    "clamped to %g", mu->name, lev, wl, lev < 0 ? 0.0 : 1.0);
+      }
       if (!(off >= on)) {
         return dyn_error_set(r->err, DYN_ERR_VALUE, file, mu->line,
                              "muscle %s: offset %.10g (%s) is before onset %.10g (%s)", mu->name,
@@ -827,6 +837,8 @@ static dyn_status read_top(reader *r) {
       rc = skip_block(r, tb);
     } else {
       r->m->warnings[DYN_WARN_UNKNOWN_KEYWORD]++;
+      dyn_io_warn(&r->m->warning_list, &r->m->nwarning, dyn_lex_file(&r->lx),
+                  dyn_lex_line(&r->lx), "unknown keyword '%.60s' skipped", t);
     }
   }
   return rc;
@@ -869,6 +881,11 @@ dyn_status dyn_msl_read(const char *path, dyn_msl_file *out, dyn_error *err) {
     out->default_muscle->pennation_rad /= DEG_PER_RAD;
   }
   if (rc == DYN_OK) out->warnings[DYN_WARN_ROUNDED_BRACE] += r.lx.pp.warnings[DYN_WARN_ROUNDED_BRACE];
+  if (rc == DYN_OK && out->nmuscle == 0) { /* any text file parses as a muscle file of nothing */
+    out->warnings[DYN_WARN_UNKNOWN_KEYWORD]++;
+    dyn_io_warn(&out->warning_list, &out->nwarning, path, 0,
+                "no muscle defined (expected at least one 'beginmuscle')");
+  }
   for (int i = 0; i < out->nmuscle; i++) {
     free(r.mp[i].pt_fid);
     free(r.mp[i].pt_line);
@@ -894,6 +911,7 @@ void dyn_msl_free(dyn_msl_file *m) {
   }
   for (int i = 0; i < m->nmuscle; i++) free_muscle(&m->muscles[i]);
   free(m->muscles);
+  free(m->warning_list);
   memset(m, 0, sizeof *m);
 }
 

@@ -377,7 +377,11 @@ static dyn_status read_key(scan *s, dyn_params *p, const char *tok, int line) {
     if (!strcmp(tok, unsupported_flags[i])) {
       int b = 0;
       if ((st = read_bool(s, tok, &b)) != DYN_OK) return st;
-      if (b) p->warnings[DYN_WARN_UNKNOWN_KEYWORD]++; /* "not supported", flag ignored */
+      if (b) { /* "not supported", flag ignored */
+        p->warnings[DYN_WARN_UNKNOWN_KEYWORD]++;
+        dyn_io_warn(&p->warning_list, &p->nwarning, s->path, line,
+                    "\"%s yes\" is not supported by dynsim and is ignored", tok);
+      }
       return DYN_OK;
     }
   }
@@ -481,5 +485,6 @@ void dyn_params_free(dyn_params *p) {
   free(p->integrator);
   for (int i = 0; i < p->ninit; i++) free(p->inits[i].name);
   free(p->inits);
+  free(p->warning_list);
   memset(p, 0, sizeof *p);
 }
