@@ -151,6 +151,18 @@ int cmd_geometry(int argc, char **argv) {
     rc = cli_exit_code(st);
     goto done;
   }
+  /* coincident path points give 0/0 moment arms: meaningless, so an input error, not a table
+     of nan with exit 0 */
+  for (int im = 0; im < nm; im++) {
+    int bad = !isfinite(lmt[im]);
+    for (int i = 0; i < nq; i++) bad |= !isfinite(r[(size_t)im * nq + i]);
+    if (bad) {
+      cli_errorf("%s: muscle %s: expected a finite length and moment arms at this pose, found "
+                 "nan (coincident path points?)", files[1], dyn_model_muscle_name(m, im));
+      rc = EXIT_INPUT;
+    }
+  }
+  if (rc != EXIT_OK) goto done;
   if (json) {
     printf("{\"pose\": {");
     for (int i = 0; i < nq; i++) {

@@ -39,6 +39,12 @@ printf 'joint_file weld.jnt\nmuscle_file none\noutput_motion_file w.mot\nend_tim
 expect 2 "weld.jnt: expected a model with at least one coordinate to simulate" run "$tmp/lab/weld.txt"
 [ ! -e "$tmp/lab/w.mot" ] || fail "zero-coordinate run left w.mot"
 
+# ---- item 13: coincident path points give no table of nan with exit 0
+sed 's/^r3 constant 0$/r3 function f1(q)/' "$tmp/lab/weld.jnt" >"$tmp/lab/hinge.jnt"
+printf 'begingencoord q\nrange -90 90\nendgencoord\nbeginfunction f1\n(-90, -90)\n(90, 90)\nendfunction\n' >>"$tmp/lab/hinge.jnt"
+printf 'beginmuscle m\nbeginpoints\n0 0 0 segment ground\n0 0 0 segment a\nendpoints\nmax_force 100\noptimal_fiber_length 0.1\ntendon_slack_length 0.2\nendmuscle\n' >"$tmp/lab/coinc.msl"
+expect 2 "coinc.msl: muscle m: expected a finite length and moment arms at this pose, found nan" geometry "$tmp/lab/hinge.jnt" "$tmp/lab/coinc.msl" --at q=0
+
 # ---- items 2, 12: a row count beyond the limit, tolerance 10, a .ktx value of 1e300: exit 2
 params "$P" "end_time 1e9" "output_motion_file o.mot"
 expect 2 "params.txt:9: expected at most 1000000 output rows" run "$P"
