@@ -26,6 +26,15 @@ dyn_model *dyn_model_load(const char *jnt_path, const char *msl_path, dyn_error 
 /* DESTRUCTOR. NULL is a no-op. */
 void dyn_model_destroy(dyn_model *m);
 
+/* METHODS: the warnings of the model's files (joint file first, then muscle file), each with
+ * its file, line (0 when none applies) and text, e.g. "gencoord q: default_value 120 is outside
+ * its range [-90, 90] (used as given)". Count: 0 for NULL. dyn_model_warning fills the
+ * Nullable outputs (strings owned by the model) and returns DYN_OK, or DYN_ERR_BAD_ARG if m is
+ * NULL or i is not in [0, count). */
+int dyn_model_warning_count(const dyn_model *m);
+dyn_status dyn_model_warning(const dyn_model *m, int i, const char **file, int *line,
+                             const char **text);
+
 /* METHODS: sizes and names. Names are owned by the model. */
 int dyn_model_nq(const dyn_model *m);
 int dyn_model_nsegment(const dyn_model *m);

@@ -23,6 +23,10 @@ void cli_errorf(const char *fmt, ...);
 int cli_guard_output(const char *out, const char *params, const char *const *inputs,
                      int ninputs);
 
+/* Print every warning of the model's files as "dynsim: warning: file:line: text" on stderr;
+ * returns how many. */
+int cli_print_model_warnings(const dyn_model *m);
+
 /* JSON output helpers (cli_json.c): a string literal (escaped), a number (%.10g; non-finite
  * values become null, JSON has no NaN) */
 void cli_json_str(const char *s);

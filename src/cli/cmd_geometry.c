@@ -121,6 +121,7 @@ int cmd_geometry(int argc, char **argv) {
     cli_print_error(&err);
     return cli_exit_code(err.code ? err.code : DYN_ERR_MODEL);
   }
+  cli_print_model_warnings(m);
   const int nq = dyn_model_nq(m), nm = dyn_model_nmuscle(m);
   double *qu = calloc((size_t)nq + 1, sizeof(double)), *q = calloc((size_t)nq + 1, sizeof(double));
   double *lmt = calloc((size_t)nm + 1, sizeof(double));

@@ -127,6 +127,10 @@ int cmd_run(int argc, char **argv) {
   dyn_params pr;
   dyn_error perr;
   if (dyn_params_read(params, &pr, &perr) == DYN_OK) {
+    for (int i = 0; i < pr.nwarning; i++) {
+      fprintf(stderr, "dynsim: warning: %s:%d: %s\n", pr.warning_list[i].file,
+              pr.warning_list[i].line, pr.warning_list[i].text);
+    }
     if (pr.kinetics_file && !def.torque_file) {
       if (res.inverse) {
         if (!quiet) printf("inverse dynamics: every gencoord prescribed by %s\n", pr.kinetics_file);

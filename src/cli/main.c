@@ -100,6 +100,19 @@ int cli_guard_output(const char *out, const char *params, const char *const *inp
   return EXIT_OK;
 }
 
+int cli_print_model_warnings(const dyn_model *m) {
+  const int n = dyn_model_warning_count(m);
+  fflush(stdout);
+  for (int i = 0; i < n; i++) {
+    const char *file = "", *text = "";
+    int line = 0;
+    if (dyn_model_warning(m, i, &file, &line, &text) != DYN_OK) continue;
+    if (line > 0) fprintf(stderr, "dynsim: warning: %s:%d: %s\n", file, line, text);
+    else fprintf(stderr, "dynsim: warning: %s: %s\n", file, text);
+  }
+  return n;
+}
+
 /* SIGINT, SIGTERM, SIGHUP, SIGPIPE: remove every temporary output, exit 128+n (no partial
  * file is ever left behind, nothing complete is replaced) */
 static void on_signal(int sig) {

@@ -45,6 +45,10 @@ printf 'begingencoord q\nrange -90 90\nendgencoord\nbeginfunction f1\n(-90, -90)
 printf 'beginmuscle m\nbeginpoints\n0 0 0 segment ground\n0 0 0 segment a\nendpoints\nmax_force 100\noptimal_fiber_length 0.1\ntendon_slack_length 0.2\nendmuscle\n' >"$tmp/lab/coinc.msl"
 expect 2 "coinc.msl: muscle m: expected a finite length and moment arms at this pose, found nan" geometry "$tmp/lab/hinge.jnt" "$tmp/lab/coinc.msl" --at q=0
 
+# ---- issue 13 item 6: describe and geometry print the model's warnings with file:line
+sed 's/^range -90 90$/range -90 90\ndefault_value 120/' "$tmp/lab/hinge.jnt" >"$tmp/lab/dv.jnt"
+expect 0 "dynsim: warning: $tmp/lab/dv.jnt:24: gencoord q: default_value 120 is outside its range [-90, 90] (used as given)" describe "$tmp/lab/dv.jnt"
+
 # ---- items 2, 12: a row count beyond the limit, tolerance 10, a .ktx value of 1e300: exit 2
 params "$P" "end_time 1e9" "output_motion_file o.mot"
 expect 2 "params.txt:9: expected at most 1000000 output rows" run "$P"

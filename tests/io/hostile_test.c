@@ -13,6 +13,7 @@
 
 #include "check.h"
 #include "common/dyn_internal.h"
+#include "dynsim.h"
 #include "dynsim_io.h"
 #include "error_check.h"
 
@@ -340,6 +341,37 @@ static void test_big_motion_reads_back(void) {
   unlink(path);
 }
 
+/* issue 13 item 6: the model exposes its files' warnings with file:line and text */
+static void test_model_warnings(void) {
+  char buf[4096];
+  size_t n = make(buf, sizeof buf, 0, "2.5", 3, 0);
+  char *r = strstr(buf, "range -90 90\n");
+  CHECK(r != NULL);
+  if (!r) return;
+  const char *dv = "range -90 90\ndefault_value 120\n";
+  char out[4200];
+  size_t pre = (size_t)(r - buf);
+  memcpy(out, buf, pre);
+  strcpy(out + pre, dv);
+  strcat(out, r + strlen("range -90 90\n"));
+  (void)n;
+  const char *path = put("dv.jnt", out, strlen(out));
+  dyn_error e;
+  dyn_model *m = dyn_model_load(path, NULL, &e);
+  CHECK(m != NULL);
+  if (!m) return;
+  CHECK(dyn_model_warning_count(m) == 1);
+  const char *file = NULL, *text = NULL;
+  int line = 0;
+  CHECK_STATUS(dyn_model_warning(m, 0, &file, &line, &text), DYN_OK);
+  CHECK(line == 24); /* the default_value line of the base .jnt with it inserted */
+  CHECK_STR_CONTAINS(file ? file : "", "dv.jnt");
+  CHECK_STR_CONTAINS(text ? text : "", "default_value 120 is outside its range [-90, 90]");
+  CHECK_STATUS(dyn_model_warning(m, 1, &file, &line, &text), DYN_ERR_BAD_ARG);
+  CHECK(dyn_model_warning_count(NULL) == 0);
+  dyn_model_destroy(m);
+}
+
 int main(void) {
   const char *t = getenv("TMPDIR");
   snprintf(dir, sizeof dir, "%s/dynsim_hostile_XXXXXX", t && t[0] ? t : "/tmp");
@@ -347,6 +379,7 @@ int main(void) {
   test_grammar();
   test_late_errors();
   test_params_cap();
+  test_model_warnings();
   test_output_guard();
   test_big_motion_reads_back();
   clear_dir();
