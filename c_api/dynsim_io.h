@@ -128,6 +128,13 @@ typedef struct dyn_jnt_wrap {
   int line;
 } dyn_jnt_wrap;
 
+/* One reader warning, where and what: "file:line: text" (line 0 if none applies). */
+typedef struct dyn_read_warning {
+  char file[512];
+  int line;
+  char text[256];
+} dyn_read_warning;
+
 typedef struct dyn_jnt_file {
   char *path;              /* as given to the reader; owned */
   char *name;              /* `name` line or NULL */
@@ -140,6 +147,8 @@ typedef struct dyn_jnt_file {
   int ground;              /* index of the ground segment */
   char *muscle_file;       /* `muscle_file` keyword or NULL; owned */
   int warnings[DYN_WARN_COUNT];
+  dyn_read_warning *warning_list; /* (nwarning) each warning with file:line and text; owned */
+  int nwarning;
 } dyn_jnt_file;
 
 /* Read a joint file (preprocessed, spec §1). On success *out owns everything. */
@@ -207,6 +216,8 @@ typedef struct dyn_msl_file {
   dyn_msl_muscle *default_muscle; /* NULL if absent */
   dyn_msl_muscle *muscles; int nmuscle;   /* file order, defaultmuscle excluded */
   int warnings[DYN_WARN_COUNT];
+  dyn_read_warning *warning_list; /* (nwarning) each warning with file:line and text; owned */
+  int nwarning;
 } dyn_msl_file;
 
 DYN_API dyn_status dyn_msl_read(const char *path, dyn_msl_file *out, dyn_error *err);
@@ -311,12 +322,38 @@ typedef struct dyn_params {
   int equilibrium;            /* `equilibrium model|pipeline`: a dyn_equilibrium, -1 unset */
   dyn_params_init *inits; int ninit;  /* <name> <numbers...> lines in file order */
   int warnings[DYN_WARN_COUNT];
+  dyn_read_warning *warning_list; /* (nwarning) each warning with file:line and text; owned */
+  int nwarning;
 } dyn_params;
 
 /* Read params.txt. Names that are not keywords are kept in `inits` (their lookup against the
  * model happens when the run starts; an unknown name is then an error naming this line). */
 DYN_API dyn_status dyn_params_read(const char *path, dyn_params *out, dyn_error *err);
 DYN_API void dyn_params_free(dyn_params *p);
+
+/* ---- Output files ------------------------------------------------------------------------
+ * Every writer here and every output of the CLI goes through one guard. A writer writes a
+ * temporary file next to its output and renames it into place only when the whole file was
+ * written; a character device (/dev/null) is written directly; "-" is standard output where a
+ * writer allows it; a directory, FIFO, socket or block device is never replaced. */
+
+/* DYN_OK if `out` may be written: it is not one of the ninputs files `inputs` (Nullable
+ * entries skipped; same device and inode, so links count) and not a special file other than a
+ * character device. DYN_ERR_BAD_ARG if it is an input, DYN_ERR_IO if it is a special file,
+ * with `out` as err->file. */
+dyn_status dyn_output_check(const char *out, const char *const *inputs, int ninputs,
+                            dyn_error *err);
+/* DYN_ERR_DUPLICATE if two of the n outputs are the same file (Nullable entries skipped). */
+dyn_status dyn_output_check_distinct(const char *const *outs, int n, dyn_error *err);
+/* All-or-nothing output sets, per thread: between begin and end every writer leaves its
+ * finished temporary file in place; end(commit=1) renames them all, end(commit=0) removes them
+ * all. Writing the same path twice inside a batch is DYN_ERR_DUPLICATE. Batches nest; the
+ * outermost end decides. */
+void dyn_output_batch_begin(void);
+dyn_status dyn_output_batch_end(int commit, dyn_error *err);
+/* Remove every temporary output file of the process that is not yet renamed into place.
+ * Async-signal-safe: meant for a SIGINT/SIGTERM/SIGHUP/SIGPIPE handler before _exit. */
+void dyn_output_remove_temporaries(void);
 
 #ifdef __cplusplus
 }

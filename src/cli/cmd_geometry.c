@@ -121,6 +121,7 @@ int cmd_geometry(int argc, char **argv) {
     cli_print_error(&err);
     return cli_exit_code(err.code ? err.code : DYN_ERR_MODEL);
   }
+  cli_print_model_warnings(m);
   const int nq = dyn_model_nq(m), nm = dyn_model_nmuscle(m);
   double *qu = calloc((size_t)nq + 1, sizeof(double)), *q = calloc((size_t)nq + 1, sizeof(double));
   double *lmt = calloc((size_t)nm + 1, sizeof(double));
@@ -151,6 +152,18 @@ int cmd_geometry(int argc, char **argv) {
     rc = cli_exit_code(st);
     goto done;
   }
+  /* coincident path points give 0/0 moment arms: meaningless, so an input error, not a table
+     of nan with exit 0 */
+  for (int im = 0; im < nm; im++) {
+    int bad = !isfinite(lmt[im]);
+    for (int i = 0; i < nq; i++) bad |= !isfinite(r[(size_t)im * nq + i]);
+    if (bad) {
+      cli_errorf("%s: muscle %s: expected a finite length and moment arms at this pose, found "
+                 "nan (coincident path points?)", files[1], dyn_model_muscle_name(m, im));
+      rc = EXIT_INPUT;
+    }
+  }
+  if (rc != EXIT_OK) goto done;
   if (json) {
     printf("{\"pose\": {");
     for (int i = 0; i < nq; i++) {

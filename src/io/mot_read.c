@@ -56,13 +56,7 @@ static int is_form2_key(const char *t) {
          !strcmp(t, "inDegrees") || !strcmp(t, "version");
 }
 
-static int whole_number(const char *t, double *v) {
-  char *end = NULL;
-  double x = dyn_strtod(t, &end);
-  if (end == t || *end != '\0') return 0;
-  *v = x;
-  return 1;
-}
+static int whole_number(const char *t, double *v) { return dyn_parse_number(t, v); }
 
 /* header state collected before the data */
 typedef struct header {
@@ -248,6 +242,11 @@ static dyn_status read_rows(dyn_lexer *lx, dyn_motion *m, int nrow, dyn_error *e
                              "row %d, column \"%s\": expected a finite number, found \"%s\"",
                              m->nrow + 1, m->colnames[c], tok);
       }
+      if (fabs(v) > DYN_IO_MAX_MAGNITUDE) { /* 1e300 would overflow the filters and splines */
+        return dyn_lex_error(lx, err, DYN_ERR_DATA,
+                             "row %d, column \"%s\": expected a magnitude of at most %g, found %s",
+                             m->nrow + 1, m->colnames[c], DYN_IO_MAX_MAGNITUDE, tok);
+      }
       m->data[(long)m->nrow * ncol + c] = v;
     }
     if (m->nrow == 0) m->line_of_first_row = row_line;
@@ -275,7 +274,7 @@ dyn_status dyn_motion_read(const char *path, dyn_motion *out, dyn_error *err) {
   memset(out, 0, sizeof *out);
   if (!path) return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "path is NULL");
   dyn_lexer lx;
-  dyn_status st = dyn_lex_open(&lx, path, DYN_LEX_PREPROCESS, err);
+  dyn_status st = dyn_lex_open(&lx, path, DYN_LEX_PREPROCESS | DYN_LEX_DATA, err);
   if (st != DYN_OK) return st;
   dyn_motion m;
   memset(&m, 0, sizeof m);

@@ -139,6 +139,8 @@ static dyn_status read_function(reader *r, const char *begin_tok) {
     dyn_function_free(&r->m->functions[old]);
     r->m->functions[old] = f;
     r->m->warnings[DYN_WARN_UNKNOWN_KEYWORD]++;
+    dyn_io_warn(&r->m->warning_list, &r->m->nwarning, dyn_lex_file(&r->lx), f.line,
+                "function f%d defined again: this definition replaces the earlier one", id);
     return DYN_OK;
   }
   if (add_function(r, &f) < 0) {
@@ -205,9 +207,8 @@ static dyn_status read_point(reader *r, dyn_msl_muscle *mu, mpend *mp, const cha
                                 r->err);
       continue;
     }
-    char *end;
-    double v = dyn_strtod(t, &end);
-    if (end == t || *end || !isfinite(v) || !strchr("0123456789.+-", t[0])) {
+    double v;
+    if (!dyn_parse_number(t, &v) || !isfinite(v)) {
       return dyn_lex_error(&r->lx, r->err, DYN_ERR_VALUE,
                            "expected a number or f<N>(<gencoord>) for the %s, found %s", after,
                            quote(t, qb, sizeof qb));
@@ -387,11 +388,11 @@ static dyn_status read_muscle(reader *r) {
     if (!strcmp(kw, "beginpoints")) {
       rc = read_points(r, mu, mp);
     } else if (!strcmp(kw, "max_force")) {
-      rc = read_param(r, kw, &mu->max_force_N, 0, INFINITY, 0, ">= 0", mu->name);
+      rc = read_param(r, kw, &mu->max_force_N, 0, INFINITY, 1, "> 0 N", mu->name);
     } else if (!strcmp(kw, "optimal_fiber_length")) {
       rc = read_param(r, kw, &mu->opt_fiber_length_m, 0, INFINITY, 1, "> 0 m", mu->name);
     } else if (!strcmp(kw, "tendon_slack_length")) {
-      rc = read_param(r, kw, &mu->tendon_slack_length_m, 0, INFINITY, 0, ">= 0 m", mu->name);
+      rc = read_param(r, kw, &mu->tendon_slack_length_m, 0, INFINITY, 1, "> 0 m", mu->name);
     } else if (!strcmp(kw, "pennation_angle")) {
       rc = read_param(r, kw, &mu->pennation_rad, 0, 89.999999, 0, "0 <= degrees < 90", mu->name);
     } else if (!strcmp(kw, "max_contraction_velocity")) {
@@ -401,8 +402,11 @@ static dyn_status read_muscle(reader *r) {
       double *dst = kw[0] == 't' ? &mu->timescale_s
                     : kw[0] == 'd' ? &mu->damping
                     : kw[10] == '1' ? &mu->activation1 : &mu->activation2;
-      rc = read_param(r, kw, dst, 0, INFINITY, kw[0] == 't', kw[0] == 't' ? "> 0 s" : ">= 0",
-                      mu->name);
+      /* what the model-4 law needs (dyn_muscle_params_check), at the line: activation1 >= 0,
+         timescale, activation2 and damping > 0 */
+      int open_lo = kw[0] != 'a' || kw[10] == '2';
+      rc = read_param(r, kw, dst, 0, INFINITY, open_lo,
+                      kw[0] == 't' ? "> 0 s" : open_lo ? "> 0" : ">= 0", mu->name);
       if (rc == DYN_OK) rc = set_dynamic(r, mu, kw, *dst);
     } else if (!strcmp(kw, "muscle_model")) {
       mp->model_line = dyn_lex_line(&r->lx);
@@ -550,6 +554,8 @@ static dyn_status read_muscle(reader *r) {
       dyn_lex_skip_line(&r->lx);
     } else {
       m->warnings[DYN_WARN_UNKNOWN_KEYWORD]++;
+      dyn_io_warn(&m->warning_list, &m->nwarning, dyn_lex_file(&r->lx), dyn_lex_line(&r->lx),
+                  "muscle %s: unknown keyword '%.60s' skipped", mu->name, kw);
     }
     if (rc != DYN_OK) return rc;
   }
@@ -782,6 +788,12 @@ static dyn_status finish_muscle(reader *r, dyn_msl_muscle *mu, mpend *mp) {
       mu->onset_s = on;
       mu->offset_s = off;
       mu->level = lev;
+      if (!(lev >= 0 && lev <= 1)) {
+        r->m->warnings[DYN_WARN_EXCITATION_CLAMP]++;
+        dyn_io_warn(&r->m->warning_list, &r->m->nwarning, file, mu->line,
+                    "muscle %s: pulse level %.10g (%s) is outside [0, 1]; the excitation is "
+                    "clamped to %g", mu->name, lev, wl, lev < 0 ? 0.0 : 1.0);
+      }
       if (!(off >= on)) {
         return dyn_error_set(r->err, DYN_ERR_VALUE, file, mu->line,
                              "muscle %s: offset %.10g (%s) is before onset %.10g (%s)", mu->name,
@@ -825,6 +837,8 @@ static dyn_status read_top(reader *r) {
       rc = skip_block(r, tb);
     } else {
       r->m->warnings[DYN_WARN_UNKNOWN_KEYWORD]++;
+      dyn_io_warn(&r->m->warning_list, &r->m->nwarning, dyn_lex_file(&r->lx),
+                  dyn_lex_line(&r->lx), "unknown keyword '%.60s' skipped", t);
     }
   }
   return rc;
@@ -867,6 +881,11 @@ dyn_status dyn_msl_read(const char *path, dyn_msl_file *out, dyn_error *err) {
     out->default_muscle->pennation_rad /= DEG_PER_RAD;
   }
   if (rc == DYN_OK) out->warnings[DYN_WARN_ROUNDED_BRACE] += r.lx.pp.warnings[DYN_WARN_ROUNDED_BRACE];
+  if (rc == DYN_OK && out->nmuscle == 0) { /* any text file parses as a muscle file of nothing */
+    out->warnings[DYN_WARN_UNKNOWN_KEYWORD]++;
+    dyn_io_warn(&out->warning_list, &out->nwarning, path, 0,
+                "no muscle defined (expected at least one 'beginmuscle')");
+  }
   for (int i = 0; i < out->nmuscle; i++) {
     free(r.mp[i].pt_fid);
     free(r.mp[i].pt_line);
@@ -892,6 +911,7 @@ void dyn_msl_free(dyn_msl_file *m) {
   }
   for (int i = 0; i < m->nmuscle; i++) free_muscle(&m->muscles[i]);
   free(m->muscles);
+  free(m->warning_list);
   memset(m, 0, sizeof *m);
 }
 
