@@ -341,19 +341,19 @@ DYN_API void dyn_params_free(dyn_params *p);
  * entries skipped; same device and inode, so links count) and not a special file other than a
  * character device. DYN_ERR_BAD_ARG if it is an input, DYN_ERR_IO if it is a special file,
  * with `out` as err->file. */
-dyn_status dyn_output_check(const char *out, const char *const *inputs, int ninputs,
+DYN_API dyn_status dyn_output_check(const char *out, const char *const *inputs, int ninputs,
                             dyn_error *err);
 /* DYN_ERR_DUPLICATE if two of the n outputs are the same file (Nullable entries skipped). */
-dyn_status dyn_output_check_distinct(const char *const *outs, int n, dyn_error *err);
+DYN_API dyn_status dyn_output_check_distinct(const char *const *outs, int n, dyn_error *err);
 /* All-or-nothing output sets, per thread: between begin and end every writer leaves its
  * finished temporary file in place; end(commit=1) renames them all, end(commit=0) removes them
  * all. Writing the same path twice inside a batch is DYN_ERR_DUPLICATE. Batches nest; the
  * outermost end decides. */
-void dyn_output_batch_begin(void);
-dyn_status dyn_output_batch_end(int commit, dyn_error *err);
+DYN_API void dyn_output_batch_begin(void);
+DYN_API dyn_status dyn_output_batch_end(int commit, dyn_error *err);
 /* Remove every temporary output file of the process that is not yet renamed into place.
  * Async-signal-safe: meant for a SIGINT/SIGTERM/SIGHUP/SIGPIPE handler before _exit. */
-void dyn_output_remove_temporaries(void);
+DYN_API void dyn_output_remove_temporaries(void);
 
 #ifdef __cplusplus
 }

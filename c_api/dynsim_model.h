@@ -33,8 +33,8 @@ DYN_API void dyn_model_destroy(dyn_model *m);
  * its range [-90, 90] (used as given)". Count: 0 for NULL. dyn_model_warning fills the
  * Nullable outputs (strings owned by the model) and returns DYN_OK, or DYN_ERR_BAD_ARG if m is
  * NULL or i is not in [0, count). */
-int dyn_model_warning_count(const dyn_model *m);
-dyn_status dyn_model_warning(const dyn_model *m, int i, const char **file, int *line,
+DYN_API int dyn_model_warning_count(const dyn_model *m);
+DYN_API dyn_status dyn_model_warning(const dyn_model *m, int i, const char **file, int *line,
                              const char **text);
 
 /* METHODS: sizes and names. Names are owned by the model. */

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "dyn_internal.h"
+#include "dynsim_io.h"
 
 int dyn_version_number(void) { return DYN_VERSION_NUMBER; }
 const char *dyn_version_string(void) { return DYN_VERSION_STRING; }
