@@ -47,7 +47,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 # ---- plain C core: formats, functions, muscle math (no Simbody) ------------------------------
 file(GLOB DYN_CORE_SOURCES CONFIGURE_DEPENDS
-     src/common/*.c src/io/*.c src/muscle/*.c)
+     src/common/*.c src/io/*.c src/muscle/*.c src/model/*.c)
 add_library(dynsim_core STATIC ${DYN_CORE_SOURCES})
 target_include_directories(dynsim_core PUBLIC c_api PRIVATE src)
 target_link_libraries(dynsim_core PUBLIC m)

@@ -15,91 +15,71 @@ using namespace SimTK;
 
 namespace dyn {
 
-std::vector<char> distal_segments(const dyn_model *m, int ij) {
-  std::vector<char> in(m->segs.size(), 0);
-  in[m->joints[ij].child] = 1;
-  // joints are in build order (parents first): one pass marks every descendant
-  for (size_t k = 0; k < m->joints.size(); k++) {
-    const ModelJoint &J = m->joints[k];
-    if (in[J.parent]) in[J.child] = 1;
+namespace {
+
+// net force muscle im (tension F) applies to the distal set `in` through its crossing segments
+Vec3 muscle_pull(const System &S, const State &st, int im, const double *q, double F, const char *in) {
+  Vec3 Mm(0);
+  if (F == 0) return Mm;
+  const dyn_path &pe = S.eval_path(st, im, q);
+  for (int k = 0; k + 1 < pe.n; k++) {
+    const bool a = in[pe.host[k]], b = in[pe.host[k + 1]];
+    if (a == b) continue;
+    const double *p = pe.pts_G + 3 * k;
+    const Vec3 e = Vec3(p[3] - p[0], p[4] - p[1], p[5] - p[2]).normalize();
+    Mm += a ? F * e : -F * e;  // pull on the distal point
   }
-  return in;
+  return Mm;
 }
 
-void joint_reaction(const System &S, int ij, const double *q, const double *tension,
-                    dyn_reaction *out, double *muscle_part, const dyn_segment_load *loads,
-                    int nload) {
-  const dyn_model *m = S.m;
-  const State &st = S.cur();
-  const ModelJoint &J = m->joints[ij];
+void put(const Vec3 &v, double *out) {
+  for (int i = 0; i < 3; i++) out[i] = v[i];
+}
+
+}  // namespace
+
+void joint_reaction(const System &S, const State &st, int ij, const double *q,
+                    const double *tension, dyn_reaction *out, double *muscle_part,
+                    const dyn_segment_load *loads, int nload) {
+  const dyn_mmodel *mm = S.mm;
+  const dyn_mjoint &J = mm->joint[ij];
   Vector_<SpatialVec> rf;
   S.matter.calcMobilizerReactionForces(st, rf);
-  const Rotation R_GP = segment_pose(S, J.parent, q).R();
-  const std::vector<char> &in = m->distal[ij];  // precomputed at load
+  const Rotation R_GP = segment_pose(S, st, J.parent, q).R();
+  const char *in = mm->distal + (size_t)ij * mm->nseg;  // precomputed at load
   Vec3 F_G(0), M_G(0);
   if (S.joint_mobod[ij].isValid()) {
     M_G = rf[S.joint_mobod[ij]][0];
     F_G = rf[S.joint_mobod[ij]][1];
   }
   // gravity and motion of the distal bodies (kinematic segments are lumped in their hosts)
+  const Vec3 g(mm->gravity[0], mm->gravity[1], mm->gravity[2]);
   Vec3 G(0), I(0);
-  for (size_t s = 0; s < m->segs.size(); s++) {
-    const ModelSegment &g = m->segs[s];
-    if (!in[s] || g.kinematic || g.mass_kg == 0) continue;
+  for (int s = 0; s < mm->nseg; s++) {
+    const dyn_mseg &b = mm->seg[s];
+    if (!in[s] || b.kinematic || b.mass_kg == 0) continue;
     const MobilizedBody &mb = S.matter.getMobilizedBody(S.mobod[s]);
-    G += g.mass_kg * m->gravity;
-    I += g.mass_kg * mb.findStationAccelerationInGround(st, g.com);
+    G += b.mass_kg * g;
+    I += b.mass_kg * mb.findStationAccelerationInGround(st, Vec3(b.com[0], b.com[1], b.com[2]));
   }
-  // muscles crossing the joint
-  Vec3 Msum(0);
-  PathEval pe;
-  for (size_t im = 0; im < m->muscles.size(); im++) {
-    Vec3 Mm(0);
-    if (tension && tension[im] != 0) {
-      eval_path(S, m->muscles[im], q, pe);
-      for (size_t k = 0; k + 1 < pe.pts_G.size(); k++) {
-        bool a = in[pe.host[k]], b = in[pe.host[k + 1]];
-        if (a == b) continue;
-        Vec3 e = (pe.pts_G[k + 1] - pe.pts_G[k]).normalize();
-        Mm += a ? tension[im] * e : -tension[im] * e;  // pull on the distal point
-      }
-    }
+  Vec3 Msum(0);  // muscles crossing the joint
+  for (int im = 0; im < mm->nmuscle; im++) {
+    const Vec3 Mm = muscle_pull(S, st, im, q, tension ? tension[im] : 0.0, in);
     Msum += Mm;
-    if (muscle_part) {
-      Vec3 p = ~R_GP * (-Mm);
-      for (int i = 0; i < 3; i++) muscle_part[3 * im + i] = p[i];
-    }
+    if (muscle_part) put(~R_GP * (-Mm), muscle_part + 3 * im);
   }
-  // external loads on distal segments
-  Vec3 Fext(0);
+  Vec3 Fext(0);  // external loads on distal segments
   for (int l = 0; loads && l < nload; l++) {
     const dyn_segment_load &L = loads[l];
-    if (L.segment < 0 || L.segment >= (int)m->segs.size() || !in[L.segment]) continue;
-    Fext += segment_pose(S, L.segment, q).R() * Vec3(L.force_N[0], L.force_N[1], L.force_N[2]);
+    if (L.segment < 0 || L.segment >= mm->nseg || !in[L.segment]) continue;
+    Fext += segment_pose(S, st, L.segment, q).R() * Vec3(L.force_N[0], L.force_N[1], L.force_N[2]);
   }
-  Vec3 c = ~R_GP * F_G, mo = ~R_GP * M_G, res = ~R_GP * (F_G + Msum);
-  Vec3 ep = ~R_GP * (-Fext);
-  Vec3 gp = ~R_GP * (-G), ip = ~R_GP * I;
-  for (int i = 0; i < 3; i++) {
-    out->contact_force_N[i] = c[i];
-    out->contact_moment_Nm[i] = mo[i];
-    out->resultant_force_N[i] = res[i];
-    out->gravity_part_N[i] = gp[i];
-    out->inertial_part_N[i] = ip[i];
-    out->external_part_N[i] = ep[i];
-  }
+  put(~R_GP * F_G, out->contact_force_N);
+  put(~R_GP * M_G, out->contact_moment_Nm);
+  put(~R_GP * (F_G + Msum), out->resultant_force_N);
+  put(~R_GP * (-G), out->gravity_part_N);
+  put(~R_GP * I, out->inertial_part_N);
+  put(~R_GP * (-Fext), out->external_part_N);
 }
 
 }  // namespace dyn
-
-extern "C" int dyn_model_muscle_crosses(const dyn_model *m, int im, int ij) {
-  if (!m || im < 0 || im >= (int)m->muscles.size() || ij < 0 || ij >= (int)m->joints.size()) {
-    return 0;
-  }
-  const std::vector<char> &in = m->distal[ij];  // precomputed at load
-  bool inside = false, outside = false;
-  for (const dyn::PathPoint &P : m->muscles[im].points) {
-    (in[P.host] ? inside : outside) = true;
-  }
-  return inside && outside;
-}

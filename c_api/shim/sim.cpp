@@ -66,7 +66,7 @@ namespace {
 // excitation of every muscle at time t (and q for gencoord abscissas), clamped to [0, 1]
 const double *excitations(dyn_sim *s, double t, const double *q) {
   const dyn_model *m = s->m;
-  const int nm = (int)m->muscles.size();
+  const int nm = m->mm.nmuscle;
   if (s->def.excitation) {
     if (t == s->exc_t) return s->exc.data();
     if (s->def.excitation(t, nm, s->exc.data(), s->def.user_data) != 0) {
@@ -76,17 +76,17 @@ const double *excitations(dyn_sim *s, double t, const double *q) {
     s->exc_t = t;
   } else {
     bool time_only = true;
-    for (int i = 0; i < nm; i++) time_only = time_only && m->muscles[i].excitation_iq < 0;
+    for (int i = 0; i < nm; i++) time_only = time_only && m->mm.muscle[i].excitation_iq < 0;
     if (time_only && t == s->exc_t) return s->exc.data();
     s->exc_t = time_only ? t : NAN;
     for (int i = 0; i < nm; i++) {
-      const dyn::ModelMuscle &M = m->muscles[i];
+      const dyn_mmuscle &M = m->mm.muscle[i];
       double e = 0;
       if (M.info.has_pulse) {
         // spec §4.7: level for onset <= t < offset, else 0
         e = (t >= M.info.onset_s && t < M.info.offset_s) ? M.info.level : 0.0;
       } else if (M.excitation) {
-        double x = M.excitation_iq < 0 ? t : q[M.excitation_iq] * m->qs[M.excitation_iq].user_per_si;
+        double x = M.excitation_iq < 0 ? t : q[M.excitation_iq] * m->mm.q[M.excitation_iq].user_per_si;
         e = dyn_function_eval(M.excitation, x, nullptr, nullptr);
         if (M.excitation->kind == DYN_FUNC_STEP && x < M.excitation->x[0]) e = 0;  // spec §4.6
       }
@@ -117,19 +117,13 @@ class MuscleForce : public Force::Custom::Implementation {
   void calcForce(const State &st, Vector_<SpatialVec> &bodyForces, Vector_<Vec3> &,
                  Vector &mobilityForces) const override {
     const dyn::System &S = *s_->S;
-    const dyn_model *m = s_->m;
-    const int nq = (int)m->qs.size();
-    double q[64], u[64], r[64];
-    for (int i = 0; i < nq; i++) {
-      q[i] = st.getQ()[S.q_uindex[i]];
-      u[i] = st.getU()[S.q_uindex[i]];
-    }
-    const dyn::ModelMuscle &M = m->muscles[im_];
-    dyn::PathEval &pe = pe_;  // reused: no allocation per evaluation once warm
-    eval_path_at(st, M, q, pe);
-    path_arms_at(st, M, q, pe, r);
+    const int nq = S.mm->nq;
+    const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
+    const dyn_path &pe = S.eval_path(st, im_, q);
+    r_.resize(nq + 1);
+    dyn_path_moment_arms(S.mm, &S.kin(st, q), &pe, r_.data());
     double vmt = 0;  // lengthening velocity dL/dt = -sum r_j u_j
-    for (int j = 0; j < nq; j++) vmt -= r[j] * u[j];
+    for (int j = 0; j < nq; j++) vmt -= r_[j] * u[j];
     const Vector &z = S.forces.getZ(st);
     MuscleCache &c = Value<MuscleCache>::updDowncast(S.forces.updCacheEntry(st, s_->cacheix[im_]));
     c.e = excitations(s_, st.getTime(), q)[im_];
@@ -137,9 +131,10 @@ class MuscleForce : public Force::Custom::Implementation {
     double a = z[s_->zix[im_]], lm = z[s_->zix[im_] + 1];
     c.F = dyn_muscle_derivs(&s_->params[im_], c.e, a, lm, pe.length, vmt, &c.adot, &c.lmdot, &c.out);
     if (!std::isfinite(c.F) || !std::isfinite(c.adot) || !std::isfinite(c.lmdot)) {
-      throw std::runtime_error("muscle " + M.name + ": non-finite force or state derivative");
+      throw std::runtime_error(std::string("muscle ") + S.mm->muscle[im_].name +
+                               ": non-finite force or state derivative");
     }
-    apply_at(st, M, q, pe, c.F, bodyForces, mobilityForces);
+    dyn::apply_path_force(S, st, pe, q, c.F, bodyForces, mobilityForces);
   }
   void realizeAcceleration(const State &st) const override {
     const MuscleCache &c =
@@ -151,40 +146,9 @@ class MuscleForce : public Force::Custom::Implementation {
   Real calcPotentialEnergy(const State &) const override { return 0; }
 
  private:
-  // the path helpers read S.state; evaluate them on the state being realized instead
-  void eval_path_at(const State &st, const dyn::ModelMuscle &M, const double *q,
-                    dyn::PathEval &pe) const {
-    with_state(st, [&](const dyn::System &S) { dyn::eval_path(S, M, q, pe); });
-  }
-  void path_arms_at(const State &st, const dyn::ModelMuscle &M, const double *q,
-                    const dyn::PathEval &pe, double *r) const {
-    with_state(st, [&](const dyn::System &S) { dyn::path_moment_arms(S, M, q, pe, r); });
-  }
-  void apply_at(const State &st, const dyn::ModelMuscle &M, const double *q, const dyn::PathEval &pe,
-                double F, Vector_<SpatialVec> &bf, Vector &mf) const {
-    with_state(st, [&](const dyn::System &S) { dyn::apply_path_force(S, M, q, pe, F, bf, mf); });
-  }
-  template <class Fn>
-  void with_state(const State &st, Fn fn) const {
-    // dyn::System functions take the state from S.state; integrators realize their own
-    // State objects, so point a shallow view at `st` (same System, read-only use).
-    dyn::System &S = *s_->S;
-    if (&st == &S.state) {
-      fn(S);
-      return;
-    }
-    StateView v(S, st);
-    fn(S);
-  }
-  struct StateView {
-    // temporarily swap the system's state reference (the System is owned by this sim only)
-    StateView(dyn::System &S, const State &st) : S_(S) { S_.view = &st; }
-    ~StateView() { S_.view = nullptr; }
-    dyn::System &S_;
-  };
   dyn_sim *s_;
   int im_;
-  mutable dyn::PathEval pe_;  // scratch (a sim is used by one thread at a time)
+  mutable std::vector<double> r_;  // scratch moment arms (a sim is used by one thread at a time)
 };
 
 class TorqueForce : public Force::Custom::Implementation {
@@ -193,13 +157,10 @@ class TorqueForce : public Force::Custom::Implementation {
   void calcForce(const State &st, Vector_<SpatialVec> &, Vector_<Vec3> &,
                  Vector &mobilityForces) const override {
     const dyn::System &S = *s_->S;
-    const int nq = (int)s_->m->qs.size();
-    double q[64], u[64], tau[64];
-    for (int i = 0; i < nq; i++) {
-      q[i] = st.getQ()[S.q_uindex[i]];
-      u[i] = st.getU()[S.q_uindex[i]];
-      tau[i] = 0;
-    }
+    const int nq = S.mm->nq;
+    const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
+    double *tau = S.tau.data();
+    for (int i = 0; i < nq; i++) tau[i] = 0;
     if (s_->def.torque(st.getTime(), nq, q, u, tau, s_->def.user_data) != 0) {
       s_->callback_failed = true;
       throw CallbackFailure();
@@ -217,25 +178,14 @@ class LoadForce : public Force::Custom::Implementation {
   explicit LoadForce(dyn_sim *s) : s_(s), loads_(s->def.nload) {}
   void calcForce(const State &st, Vector_<SpatialVec> &bodyForces, Vector_<Vec3> &,
                  Vector &) const override {
-    dyn::System &S = *s_->S;
-    const int nq = (int)s_->m->qs.size();
-    double q[64];
-    for (int i = 0; i < nq; i++) q[i] = st.getQ()[S.q_uindex[i]];
+    const dyn::System &S = *s_->S;
+    const double *q = dyn::state_q(S, st);
     for (auto &L : loads_) memset(&L, 0, sizeof L);
     if (s_->def.load(st.getTime(), (int)loads_.size(), loads_.data(), s_->def.user_data) != 0) {
       s_->callback_failed = true;
       throw CallbackFailure();
     }
-    auto apply = [&](const dyn::System &Sv) {
-      for (const auto &L : loads_) dyn::apply_segment_load(Sv, q, L, bodyForces);
-    };
-    if (&st == &S.state) {
-      apply(S);
-    } else {
-      S.view = &st;
-      apply(S);
-      S.view = nullptr;
-    }
+    for (const auto &L : loads_) dyn::apply_segment_load(S, st, q, L, bodyForces);
   }
   Real calcPotentialEnergy(const State &) const override { return 0; }
 
@@ -244,7 +194,7 @@ class LoadForce : public Force::Custom::Implementation {
   mutable std::vector<dyn_segment_load> loads_;
 };
 
-dyn_muscle_params muscle_params(const dyn::ModelMuscle &M, dyn_muscle_law law) {
+dyn_muscle_params muscle_params(const dyn_mmuscle &M, dyn_muscle_law law) {
   dyn_muscle_params p = dyn_muscle_params_default(law);
   p.F0_N = M.info.max_force_N;
   p.L0_m = M.info.opt_fiber_length_m;
@@ -297,7 +247,7 @@ int cvode_jac(double t, const double *y, const double *fy, double *J, void *ud) 
   std::vector<double> yy(y, y + n), f1(n);
   for (int k = 0; k < n * n; k++) J[k] = 0;
   const int nqY = S.state.getNQ(), nuY = S.state.getNU();
-  const int nq = (int)s->m->qs.size();
+  const int nq = S.mm->nq;
   for (int c = 0; c < nqY + nuY; c++) {
     const double h = 1.4901161193847656e-08 * std::max(1.0, std::fabs(y[c]));
     yy[c] = y[c] + h;
@@ -312,16 +262,14 @@ int cvode_jac(double t, const double *y, const double *fy, double *J, void *ud) 
     Vector &Y = st.updY();
     for (int i = 0; i < n; i++) Y[i] = y[i];
     S.sys.realize(st, Stage::Velocity);
-    double q[64], u[64], r[64];
-    dyn::get_state_q(S, q);
-    dyn::get_state_u(S, u);
+    const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
+    std::vector<double> r(nq + 1);
     const double *e = excitations(s, t, q);
     const int zy = st.getZStart() + S.forces.getZStart(st);
-    dyn::PathEval pe;
     Vector g(nuY), x(nuY);
     for (size_t im = 0; im < s->zix.size(); im++) {
-      dyn::eval_path(S, s->m->muscles[im], q, pe);
-      dyn::path_moment_arms(S, s->m->muscles[im], q, pe, r);
+      const dyn_path &pe = S.eval_path(st, (int)im, q);
+      dyn_path_moment_arms(S.mm, &S.kin(st, q), &pe, r.data());
       double vmt = 0;
       for (int j = 0; j < nq; j++) vmt -= r[j] * u[j];
       const int ia = zy + s->zix[im], il = ia + 1;
@@ -362,12 +310,10 @@ dyn_status sim_fail(dyn_sim *s, dyn_status code, const char *fmt, ...) {
 void describe_state(dyn_sim *s, char *buf, size_t n) {
   const dyn_model *m = s->m;
   size_t k = 0;
-  double q[64], u[64];
-  dyn::get_state_q(*s->S, q);
-  dyn::get_state_u(*s->S, u);
-  for (size_t i = 0; i < m->qs.size() && k < n; i++) {
-    double c = m->qs[i].user_per_si;
-    k += snprintf(buf + k, n - k, "%s%s = %.6g (rate %.6g)", i ? ", " : "", m->qs[i].name.c_str(),
+  const double *q = dyn::state_q(*s->S, s->S->state), *u = dyn::state_u(*s->S, s->S->state);
+  for (int i = 0; i < m->mm.nq && k < n; i++) {
+    double c = m->mm.q[i].user_per_si;
+    k += snprintf(buf + k, n - k, "%s%s = %.6g (rate %.6g)", i ? ", " : "", m->mm.q[i].name,
                   q[i] * c, u[i] * c);
   }
 }
@@ -418,13 +364,12 @@ dyn_status start_integrator(dyn_sim *s) {
 // spec §3.4: leaving the range on a side without a restraint stops the run
 dyn_status check_ranges(dyn_sim *s) {
   const dyn_model *m = s->m;
-  double q[64];
-  dyn::get_state_q(*s->S, q);
-  for (size_t i = 0; i < m->qs.size(); i++) {
-    const dyn::ModelQ &c = m->qs[i];
+  const double *q = dyn::state_q(*s->S, s->S->state);
+  for (int i = 0; i < m->mm.nq; i++) {
+    const dyn_mq &c = m->mm.q[i];
     if (!std::isfinite(q[i])) {
       return sim_fail(s, DYN_ERR_STEP, "t = %.6g s: %s is not finite", s->S->state.getTime(),
-                      c.name.c_str());
+                      c.name);
     }
     double tol = 1e-9 * (1 + std::fabs(c.range[1] - c.range[0]));
     bool low = q[i] < c.range[0] - tol && !c.min_restraint && !c.restraint;
@@ -434,7 +379,7 @@ dyn_status check_ranges(dyn_sim *s) {
       return sim_fail(s, DYN_ERR_STEP,
                       "t = %.6g s: %s = %.6g left its range [%g, %g] (%s) and has no %s "
                       "restraint",
-                      s->S->state.getTime(), c.name.c_str(), q[i] * k, c.range[0] * k,
+                      s->S->state.getTime(), c.name, q[i] * k, c.range[0] * k,
                       c.range[1] * k, c.rotational ? "deg" : "m", low ? "minimum" : "maximum");
     }
   }
@@ -513,22 +458,23 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
     s->m = m;
     s->def = d;
     s->S = dyn::build_system(m, true);
-    const int nm = (int)m->muscles.size();
-    const int nq = (int)m->qs.size();
+    const int nm = m->mm.nmuscle;
+    const int nq = m->mm.nq;
     s->exc.assign(nm, 0);
     if (d.muscles) {
       s->zix.resize(nm);
       s->cacheix.resize(nm);
       for (int im = 0; im < nm; im++) {
-        dyn_muscle_law law = d.muscle_law ? d.muscle_law[im] : m->muscles[im].info.law;
+        const dyn_mmuscle &M = m->mm.muscle[im];
+        dyn_muscle_law law = d.muscle_law ? d.muscle_law[im] : M.info.law;
         if (!dyn_muscle_law_name(law)) {
           dyn_error_set(err, DYN_ERR_BAD_ARG, nullptr, 0, "muscle %s: unknown muscle law %d",
-                        m->muscles[im].name.c_str(), (int)law);
+                        M.name, (int)law);
           delete s;
           return nullptr;
         }
-        s->params.push_back(muscle_params(m->muscles[im], law));
-        dyn_status st = dyn_muscle_params_check(&s->params[im], m->muscles[im].name.c_str(), err);
+        s->params.push_back(muscle_params(M, law));
+        dyn_status st = dyn_muscle_params_check(&s->params[im], M.name, err);
         if (st != DYN_OK) {
           delete s;
           return nullptr;
@@ -542,7 +488,7 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
     State &st = s->S->state;
     st.setTime(d.t0_s);
     std::vector<double> q(nq), u(nq, 0.0);
-    for (int i = 0; i < nq; i++) q[i] = d.q0 ? d.q0[i] : m->qs[i].default_value;
+    for (int i = 0; i < nq; i++) q[i] = d.q0 ? d.q0[i] : m->mm.q[i].default_value;
     if (d.u0) {
       for (int i = 0; i < nq; i++) u[i] = d.u0[i];
     }
@@ -637,13 +583,10 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
   }
   // conditional path points that switched on or off during the step (spec §4.3: counted)
   if (!s->zix.empty()) {
-    double q[64];
-    dyn::get_state_q(S, q);
-    dyn::PathEval pe;
-    s->active_points.resize(s->m->muscles.size(), -1);
-    for (size_t im = 0; im < s->m->muscles.size(); im++) {
-      dyn::eval_path(S, s->m->muscles[im], q, pe);
-      int n = (int)pe.index.size();
+    const double *q = dyn::state_q(S, S.state);
+    s->active_points.resize(S.mm->nmuscle, -1);
+    for (int im = 0; im < S.mm->nmuscle; im++) {
+      const int n = S.eval_path(S.state, im, q).n;
       if (s->active_points[im] >= 0 && n != s->active_points[im]) {
         s->warnings[DYN_WARN_PATH_SWITCH]++;
       }
@@ -658,19 +601,19 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
 }
 
 dyn_status dyn_sim_get_q(const dyn_sim *s, double *q, int nq) {
-  if (!s || !q || nq != (int)s->m->qs.size()) return DYN_ERR_BAD_ARG;
+  if (!s || !q || nq != s->m->mm.nq) return DYN_ERR_BAD_ARG;
   dyn::get_state_q(*s->S, q);
   return DYN_OK;
 }
 
 dyn_status dyn_sim_get_u(const dyn_sim *s, double *u, int nq) {
-  if (!s || !u || nq != (int)s->m->qs.size()) return DYN_ERR_BAD_ARG;
+  if (!s || !u || nq != s->m->mm.nq) return DYN_ERR_BAD_ARG;
   dyn::get_state_u(*s->S, u);
   return DYN_OK;
 }
 
 dyn_status dyn_sim_get_udot(dyn_sim *s, double *udot, int nq) {
-  if (!s || !udot || nq != (int)s->m->qs.size()) return DYN_ERR_BAD_ARG;
+  if (!s || !udot || nq != s->m->mm.nq) return DYN_ERR_BAD_ARG;
   DYN_SHIM_TRY
   s->S->sys.realize(s->S->state, Stage::Acceleration);
   const Vector &ud = s->S->state.getUDot();
@@ -680,19 +623,19 @@ dyn_status dyn_sim_get_udot(dyn_sim *s, double *udot, int nq) {
 }
 
 dyn_status dyn_sim_set_q(dyn_sim *s, const double *q, int nq) {
-  if (!s || !q || nq != (int)s->m->qs.size()) return DYN_ERR_BAD_ARG;
+  if (!s || !q || nq != s->m->mm.nq) return DYN_ERR_BAD_ARG;
   dyn::set_state_q(*s->S, q);
   return start_integrator(s);
 }
 
 dyn_status dyn_sim_set_u(dyn_sim *s, const double *u, int nq) {
-  if (!s || !u || nq != (int)s->m->qs.size()) return DYN_ERR_BAD_ARG;
+  if (!s || !u || nq != s->m->mm.nq) return DYN_ERR_BAD_ARG;
   dyn::set_state_u(*s->S, u);
   return start_integrator(s);
 }
 
 static dyn_status set_z(dyn_sim *s, const double *v, int n, int off) {
-  if (!s || !v || n != (int)s->m->muscles.size() || s->zix.empty()) return DYN_ERR_BAD_ARG;
+  if (!s || !v || n != s->m->mm.nmuscle || s->zix.empty()) return DYN_ERR_BAD_ARG;
   Vector &z = s->S->forces.updZ(s->S->state);
   for (int im = 0; im < n; im++) z[s->zix[im] + off] = v[im];
   return start_integrator(s);
@@ -709,12 +652,10 @@ dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s) {
   DYN_SHIM_TRY
   dyn::System &S = *s->S;
   S.sys.realize(S.state, Stage::Position);
-  double q[64];
-  dyn::get_state_q(S, q);
+  const double *q = dyn::state_q(S, S.state);
   Vector &z = S.forces.updZ(S.state);
-  dyn::PathEval pe;
   for (size_t im = 0; im < s->zix.size(); im++) {
-    dyn::eval_path(S, s->m->muscles[im], q, pe);
+    const dyn_path &pe = S.eval_path(S.state, (int)im, q);
     double lm = 0;
     dyn_muscle_eq_info info;
     double a = std::min(1.0, std::max(0.0, (double)z[s->zix[im]]));
@@ -729,7 +670,7 @@ dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s) {
 }
 
 dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int n) {
-  if (!s || !ms || n != (int)s->m->muscles.size()) return DYN_ERR_BAD_ARG;
+  if (!s || !ms || n != s->m->mm.nmuscle) return DYN_ERR_BAD_ARG;
   if (s->zix.empty()) {
     memset(ms, 0, sizeof *ms * (size_t)n);
     return DYN_OK;
@@ -753,16 +694,15 @@ dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int n) {
 
 dyn_status dyn_sim_calc_reaction(dyn_sim *s, int ij, dyn_reaction *out, double *muscle_part,
                                  int nmuscle) {
-  if (!s || !out || ij < 0 || ij >= (int)s->m->joints.size() ||
-      (muscle_part && nmuscle != (int)s->m->muscles.size())) {
+  if (!s || !out || ij < 0 || ij >= s->m->mm.njoint ||
+      (muscle_part && nmuscle != s->m->mm.nmuscle)) {
     return DYN_ERR_BAD_ARG;
   }
   DYN_SHIM_TRY
   dyn::System &S = *s->S;
   S.sys.realize(S.state, Stage::Acceleration);
-  double q[64];
-  dyn::get_state_q(S, q);
-  std::vector<double> F(s->m->muscles.size(), 0.0);
+  std::vector<double> q(S.mm->nq + 1), F(S.mm->nmuscle, 0.0);
+  dyn::get_state_q(S, q.data());
   for (size_t im = 0; im < s->cacheix.size(); im++) {
     F[im] = Value<MuscleCache>::downcast(S.forces.getCacheEntry(S.state, s->cacheix[im])).get().F;
   }
@@ -771,25 +711,23 @@ dyn_status dyn_sim_calc_reaction(dyn_sim *s, int ij, dyn_reaction *out, double *
       s->def.load(S.state.getTime(), (int)loads.size(), loads.data(), s->def.user_data) != 0) {
     return sim_fail(s, DYN_ERR_CALLBACK, "the load callback returned non-zero");
   }
-  dyn::joint_reaction(S, ij, q, F.empty() ? nullptr : F.data(), out, muscle_part,
+  dyn::joint_reaction(S, S.state, ij, q.data(), F.empty() ? nullptr : F.data(), out, muscle_part,
                       loads.empty() ? nullptr : loads.data(), (int)loads.size());
   return DYN_OK;
   DYN_SHIM_CATCH(&s->err)
 }
 
 dyn_status dyn_sim_get_moment_arms(dyn_sim *s, double *r, int nmuscle, int nq) {
-  if (!s || !r || nmuscle != (int)s->m->muscles.size() || nq != (int)s->m->qs.size()) {
+  if (!s || !r || nmuscle != s->m->mm.nmuscle || nq != s->m->mm.nq) {
     return DYN_ERR_BAD_ARG;
   }
   DYN_SHIM_TRY
   dyn::System &S = *s->S;
   S.sys.realize(S.state, Stage::Position);
-  double q[64];
-  dyn::get_state_q(S, q);
-  dyn::PathEval pe;
+  const double *q = dyn::state_q(S, S.state);
   for (int im = 0; im < nmuscle; im++) {
-    dyn::eval_path(S, s->m->muscles[im], q, pe);
-    dyn::path_moment_arms(S, s->m->muscles[im], q, pe, r + (size_t)im * nq);
+    dyn_path_moment_arms(S.mm, &S.kin(S.state, q), &S.eval_path(S.state, im, q),
+                         r + (size_t)im * nq);
   }
   return DYN_OK;
   DYN_SHIM_CATCH(&s->err)

@@ -1,7 +1,8 @@
-// system.cpp -- build a Simbody system from a dyn_model: bodies, mobilizers (Weld, Pin fast
-// path, the SIMM custom mobilizer, or the FunctionBased oracle), gravity, restraints; state
-// access; segment poses; muscle path geometry and force spreading.
+// system.cpp -- build a Simbody system from the resolved model (src/model): bodies,
+// mobilizers (Weld, Pin, the SIMM custom mobilizer over the C joint kinematics, or the
+// FunctionBased oracle), gravity, restraints; state access; path and load force spreading.
 #include <cmath>
+#include <cstdarg>
 
 #include "internal.hpp"
 
@@ -11,45 +12,38 @@ namespace dyn {
 
 namespace {
 
-// The SIMM joint as MobilizedBody::Custom (see joint.cpp for the formulas).
+SpatialVec spatial(const double *c) {
+  return SpatialVec(Vec3(c[0], c[1], c[2]), Vec3(c[3], c[4], c[5]));
+}
+
+// The SIMM joint as MobilizedBody::Custom over dyn_chain_* (src/model/chain.c). The chain reads
+// q by model coordinate; a custom joint reads only its own coordinates (resolve.c), so the
+// scratch arrays need only those entries.
 class SimmMobilizer : public MobilizedBody::Custom::Implementation {
  public:
   SimmMobilizer(SimbodyMatterSubsystem &matter, const System *S, int ij)
-      : Implementation(matter, (int)S->m->joints[ij].qs.size(), (int)S->m->joints[ij].qs.size(), 0),
-        m_(S->m), S_(S), ij_(ij) {}
+      : Implementation(matter, S->mm->joint[ij].nq, S->mm->joint[ij].nq, 0), S_(S),
+        J_(&S->mm->joint[ij]), qf_(S->mm->nq + 1), uf_(S->mm->nq + 1) {}
   Implementation *clone() const override { return new SimmMobilizer(*this); }
 
-  Transform calcMobilizerTransformFromQ(const State &, int nq, const Real *q) const override {
-    double qf[64];
-    full(q, qf);
-    return J().chain.transform(qf);
+  Transform calcMobilizerTransformFromQ(const State &, int, const Real *q) const override {
+    for (int i = 0; i < J_->nq; i++) qf_[J_->q[i]] = q[i];
+    dyn_xform X;
+    dyn_chain_transform(&J_->chain, qf_.data(), &X);
+    return to_transform(X);
   }
   SpatialVec multiplyByHMatrix(const State &s, int nu, const Real *u) const override {
-    double qf[64];
-    SpatialVec cols[6];
-    columns(s, qf, cols);
-    SpatialVec V(Vec3(0), Vec3(0));
-    for (int j = 0; j < nu; j++) V += cols[j] * u[j];
-    return V;
+    return combine(columns(s, false), nu, u);
   }
   void multiplyByHTranspose(const State &s, const SpatialVec &F, int nu, Real *f) const override {
-    double qf[64];
-    SpatialVec cols[6];
-    columns(s, qf, cols);
-    for (int j = 0; j < nu; j++) f[j] = ~cols[j][0] * F[0] + ~cols[j][1] * F[1];
+    project(columns(s, false), F, nu, f);
   }
   SpatialVec multiplyByHDotMatrix(const State &s, int nu, const Real *u) const override {
-    SpatialVec cols[6];
-    hdot(s, cols);
-    SpatialVec A(Vec3(0), Vec3(0));
-    for (int j = 0; j < nu; j++) A += cols[j] * u[j];
-    return A;
+    return combine(columns(s, true), nu, u);
   }
   void multiplyByHDotTranspose(const State &s, const SpatialVec &F, int nu,
                                Real *f) const override {
-    SpatialVec cols[6];
-    hdot(s, cols);
-    for (int j = 0; j < nu; j++) f[j] = ~cols[j][0] * F[0] + ~cols[j][1] * F[1];
+    project(columns(s, true), F, nu, f);
   }
   // N = N^-1 = identity (qdot = u), NDot = 0
   void multiplyByN(const State &, bool, int nIn, const Real *in, int, Real *out) const override {
@@ -59,74 +53,77 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
                       Real *out) const override {
     for (int i = 0; i < nIn; i++) out[i] = in[i];
   }
-  void multiplyByNDot(const State &, bool, int nIn, const Real *, int nOut,
+  void multiplyByNDot(const State &, bool, int, const Real *, int nOut,
                       Real *out) const override {
     for (int i = 0; i < nOut; i++) out[i] = 0;
   }
 
  private:
-  const ModelJoint &J() const { return m_->joints[ij_]; }
-  void full(const Real *q, double *qf) const {
-    for (size_t i = 0; i < m_->qs.size(); i++) qf[i] = 0;
-    const std::vector<int> &qs = J().qs;
-    for (size_t i = 0; i < qs.size(); i++) qf[qs[i]] = q[i];
+  // H (or HDot) columns at the state's q (and u); this joint's entries straight from the state
+  const double *columns(const State &s, bool dot) const {
+    const Vector &Q = s.getQ(), &U = s.getU();
+    for (int i = 0; i < J_->nq; i++) {
+      qf_[J_->q[i]] = Q[S_->q_uindex[J_->q[i]]];
+      if (dot) uf_[J_->q[i]] = U[S_->q_uindex[J_->q[i]]];
+    }
+    if (dot) {
+      dyn_chain_hdot(&J_->chain, qf_.data(), uf_.data(), J_->q, J_->nq, cols_);
+    } else {
+      dyn_chain_jacobian(&J_->chain, qf_.data(), J_->q, J_->nq, cols_);
+    }
+    return cols_;
   }
-  // this joint's q and u straight from the state (no Vector copies: this is the hot path)
-  void gather(const Vector &x, double *xf) const {
-    for (size_t i = 0; i < m_->qs.size(); i++) xf[i] = 0;
-    for (int iq : J().qs) xf[iq] = x[S_->q_uindex[iq]];
+  static SpatialVec combine(const double *cols, int nu, const Real *u) {
+    SpatialVec V(Vec3(0), Vec3(0));
+    for (int j = 0; j < nu; j++) V += spatial(cols + 6 * j) * u[j];
+    return V;
   }
-  void columns(const State &s, double *qf, SpatialVec *cols) const {
-    gather(s.getQ(), qf);
-    J().chain.jacobian(qf, J().qs.data(), (int)J().qs.size(), cols);
+  static void project(const double *cols, const SpatialVec &F, int nu, Real *f) {
+    for (int j = 0; j < nu; j++) {
+      SpatialVec c = spatial(cols + 6 * j);
+      f[j] = ~c[0] * F[0] + ~c[1] * F[1];
+    }
   }
-  void hdot(const State &s, SpatialVec *cols) const {
-    double qf[64], uf[64];
-    gather(s.getQ(), qf);
-    gather(s.getU(), uf);
-    J().chain.hdot_columns(qf, uf, J().qs.data(), (int)J().qs.size(), cols);
-  }
-  const dyn_model *m_;
   const System *S_;
-  int ij_;
+  const dyn_mjoint *J_;
+  mutable std::vector<double> qf_, uf_;
+  mutable double cols_[36];
 };
 
 // One SIMM DOF as a SimTK::Function of the joint's own coordinates (FunctionBased oracle).
 class DofFunction : public SimTK::Function {
  public:
-  DofFunction(const dyn_model *m, const Dof &d, const std::vector<int> &qs)
-      : m_(m), d_(d), qs_(qs) {}
+  DofFunction(const dyn_mmodel *mm, const dyn_mdof &d, const dyn_mjoint &J)
+      : d_(d), J_(J), qf_(mm->nq + 1) {}
   Real calcValue(const Vector &x) const override {
-    double qf[64], v, d1, d2;
-    full(x, qf);
-    d_.eval(qf, &v, &d1, &d2);
+    double v, d1, d2;
+    dyn_mdof_eval(&d_, full(x), &v, &d1, &d2);
     return v;
   }
   Real calcDerivative(const Array_<int> &comp, const Vector &x) const override {
-    double qf[64], v, d1, d2;
-    full(x, qf);
-    d_.eval(qf, &v, &d1, &d2);
+    double v, d1, d2;
+    dyn_mdof_eval(&d_, full(x), &v, &d1, &d2);
     for (int c : comp) {
-      if (!d_.is_function || qs_[c] != d_.iq) return 0;
+      if (!d_.is_function || J_.q[c] != d_.iq) return 0;
     }
     return comp.size() == 1 ? d1 : comp.size() == 2 ? d2 : 0.0;
   }
-  int getArgumentSize() const override { return (int)qs_.size(); }
+  int getArgumentSize() const override { return J_.nq; }
   int getMaxDerivativeOrder() const override { return 2; }
 
  private:
-  void full(const Vector &x, double *qf) const {
-    for (size_t i = 0; i < m_->qs.size(); i++) qf[i] = 0;
-    for (size_t i = 0; i < qs_.size(); i++) qf[qs_[i]] = x[(int)i];
+  const double *full(const Vector &x) const {
+    for (int i = 0; i < J_.nq; i++) qf_[J_.q[i]] = x[i];
+    return qf_.data();
   }
-  const dyn_model *m_;
-  Dof d_;
-  std::vector<int> qs_;
+  dyn_mdof d_;
+  const dyn_mjoint &J_;
+  mutable std::vector<double> qf_;
 };
 
-MobilizedBody function_based(MobilizedBody &parent, const Body &body, const dyn_model *m,
-                             const ModelJoint &J) {
-  const JointChain &c = J.chain;
+MobilizedBody function_based(MobilizedBody &parent, const Body &body, const dyn_mmodel *mm,
+                             const dyn_mjoint &J) {
+  const dyn_chain &c = J.chain;
   if (c.order[0] != 0) {
     throw std::runtime_error("FunctionBased oracle needs the translation first in `order`");
   }
@@ -135,82 +132,101 @@ MobilizedBody function_based(MobilizedBody &parent, const Body &body, const dyn_
   Array_<Vec3> axes(6);
   for (int k = 0; k < 3; k++) {
     int r = c.order[1 + k];  // rotation sequence r_a r_b r_c (body-fixed)
-    fs[k] = new DofFunction(m, c.dof[2 + r], J.qs);
-    axes[k] = c.axis[r - 1];
-    fs[3 + k] = new DofFunction(m, c.dof[k], J.qs);
+    fs[k] = new DofFunction(mm, c.dof[2 + r], J);
+    axes[k] = Vec3(c.axis[r - 1][0], c.axis[r - 1][1], c.axis[r - 1][2]);
+    fs[3 + k] = new DofFunction(mm, c.dof[k], J);
     axes[3 + k] = Vec3(k == 0, k == 1, k == 2);
+    for (int i = 0; i < J.nq; i++) idx[k].push_back(i), idx[3 + k].push_back(i);
   }
-  for (int k = 0; k < 6; k++) {
-    for (size_t i = 0; i < J.qs.size(); i++) idx[k].push_back((int)i);
-  }
-  return MobilizedBody::FunctionBased(parent, Transform(), body, Transform(), (int)J.qs.size(),
-                                      fs, idx, axes);
+  return MobilizedBody::FunctionBased(parent, Transform(), body, Transform(), J.nq, fs, idx,
+                                      axes);
 }
 
 // restraint torques as a force element
 class RestraintForce : public Force::Custom::Implementation {
  public:
-  explicit RestraintForce(const System *S) : S_(S) {}
+  explicit RestraintForce(const System *S) : S_(S), tau_(S->mm->nq + 1) {}
   void calcForce(const State &s, Vector_<SpatialVec> &, Vector_<Vec3> &,
                  Vector &mobilityForces) const override {
-    const dyn_model *m = S_->m;
-    double q[64], tau[64];
-    for (size_t i = 0; i < m->qs.size(); i++) q[i] = s.getQ()[S_->q_uindex[i]];
-    restraint_forces(m, q, tau);
-    for (size_t i = 0; i < m->qs.size(); i++) mobilityForces[S_->q_uindex[i]] += tau[i];
+    dyn_mmodel_restraints(S_->mm, state_q(*S_, s), tau_.data());
+    for (int i = 0; i < S_->mm->nq; i++) mobilityForces[S_->q_uindex[i]] += tau_[i];
   }
   Real calcPotentialEnergy(const State &) const override { return 0; }
 
  private:
   const System *S_;
+  mutable std::vector<double> tau_;
 };
 
-Mat33 rotation_inertia_about_origin(const ModelSegment &g) {
+Body::Rigid rigid_body(const dyn_mseg &g) {
   // Simbody's Inertia is about the body origin: I_o = I_com + m (|c|^2 E - c c^T)
-  Mat33 E(1);
-  return g.inertia + g.mass_kg * ((~g.com * g.com) * E - g.com * ~g.com);
+  const Vec3 c(g.com[0], g.com[1], g.com[2]);
+  Mat33 I;
+  for (int r = 0; r < 3; r++) {
+    for (int k = 0; k < 3; k++) I(r, k) = g.inertia[3 * r + k];
+  }
+  Mat33 Io = I + g.mass_kg * ((~c * c) * Mat33(1) - c * ~c);
+  return Body::Rigid(MassProperties(g.mass_kg, c, g.mass_kg > 0 ? Inertia(Io) : Inertia(0)));
+}
+
+MobilizedBody mobilizer(System &S, int ij) {
+  const dyn_mjoint &J = S.mm->joint[ij];
+  MobilizedBody &parent = S.matter.updMobilizedBody(S.mobod[J.parent]);
+  Body::Rigid body = rigid_body(S.mm->seg[J.child]);
+  if (J.kind == DYN_JOINT_WELD) {
+    dyn_xform X;
+    dyn_chain_transform(&J.chain, nullptr, &X);
+    return MobilizedBody::Weld(parent, to_transform(X), body, Transform());
+  }
+  if (J.kind == DYN_JOINT_PIN && !S.m->use_function_based) {
+    const Vec3 axis(J.pin_axis[0], J.pin_axis[1], J.pin_axis[2]);
+    const Vec3 off(J.pin_offset[0], J.pin_offset[1], J.pin_offset[2]);
+    Rotation R0(UnitVec3(axis), ZAxis);  // maps M's z onto the pin axis
+    return MobilizedBody::Pin(parent, Transform(R0, off), body, Transform(R0, Vec3(0)));
+  }
+  if (S.m->use_function_based) return function_based(parent, body, S.mm, J);
+  return MobilizedBody::Custom(parent, new SimmMobilizer(S.matter, &S, ij), body);
 }
 
 }  // namespace
 
-System::System(const dyn_model *model) : matter(sys), forces(sys), m(model) {}
+System::System(const dyn_model *model) : matter(sys), forces(sys), m(model), mm(&model->mm) {
+  if (dyn_mkin_init(&kc, mm) != DYN_OK || dyn_path_init(&path, mm) != DYN_OK) {
+    dyn_mkin_free(&kc);
+    throw std::bad_alloc();
+  }
+  qs.assign(mm->nq + 1, 0.0);
+  us.assign(mm->nq + 1, 0.0);
+  tau.assign(mm->nq + 1, 0.0);
+}
+
+System::~System() {
+  dyn_mkin_free(&kc);
+  dyn_path_free(&path);
+}
 
 std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity, bool with_restraints) {
   auto S = std::make_unique<System>(m);
-  S->mobod.assign(m->segs.size(), MobilizedBodyIndex());
-  S->joint_mobod.assign(m->joints.size(), MobilizedBodyIndex());
-  S->mobod[m->ground] = GroundIndex;
-  for (size_t ij = 0; ij < m->joints.size(); ij++) {
-    const ModelJoint &J = m->joints[ij];
-    const ModelSegment &cs = m->segs[J.child];
+  const dyn_mmodel *mm = &m->mm;
+  S->mobod.assign(mm->nseg, MobilizedBodyIndex());
+  S->joint_mobod.assign(mm->njoint, MobilizedBodyIndex());
+  S->mobod[mm->ground] = GroundIndex;
+  for (int ij = 0; ij < mm->njoint; ij++) {
+    const dyn_mjoint &J = mm->joint[ij];
     if (J.kind == DYN_JOINT_KINEMATIC) {
-      S->mobod[J.child] = S->mobod[cs.host];
+      S->mobod[J.child] = S->mobod[mm->seg[J.child].host];
       continue;
     }
-    MobilizedBody &parent = S->matter.updMobilizedBody(S->mobod[J.parent]);
-    Mat33 Io = rotation_inertia_about_origin(cs);
-    Body::Rigid body(MassProperties(cs.mass_kg, cs.com,
-                                    cs.mass_kg > 0 ? Inertia(Io) : Inertia(0)));
-    MobilizedBody mb;
-    if (J.kind == DYN_JOINT_WELD) {
-      mb = MobilizedBody::Weld(parent, J.chain.transform(nullptr), body, Transform());
-    } else if (J.kind == DYN_JOINT_PIN && !m->use_function_based) {
-      Rotation R0(UnitVec3(J.pin_axis), ZAxis);  // maps M's z onto the pin axis
-      mb = MobilizedBody::Pin(parent, Transform(R0, J.pin_offset), body, Transform(R0, Vec3(0)));
-    } else if (m->use_function_based) {
-      mb = function_based(parent, body, m, J);
-    } else {
-      mb = MobilizedBody::Custom(parent, new SimmMobilizer(S->matter, S.get(), (int)ij), body);
-    }
-    S->mobod[J.child] = mb.getMobilizedBodyIndex();
-    S->joint_mobod[ij] = mb.getMobilizedBodyIndex();
+    S->mobod[J.child] = S->joint_mobod[ij] = mobilizer(*S, ij).getMobilizedBodyIndex();
   }
   if (with_gravity) {
-    S->gravity = std::make_unique<Force::Gravity>(S->forces, S->matter, m->gravity);
+    const Vec3 g(mm->gravity[0], mm->gravity[1], mm->gravity[2]);
+    S->gravity = std::make_unique<Force::Gravity>(S->forces, S->matter, g);
   }
   bool any_restraint = false;
-  for (const ModelQ &q : m->qs) {
-    any_restraint = any_restraint || q.restraint || q.min_restraint || q.max_restraint;
+  for (int i = 0; i < mm->nq; i++) {
+    any_restraint = any_restraint || mm->q[i].restraint || mm->q[i].min_restraint ||
+                    mm->q[i].max_restraint;
   }
   if (any_restraint && with_restraints) Force::Custom(S->forces, new RestraintForce(S.get()));
   return S;
@@ -218,18 +234,16 @@ std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity, bool
 
 void finish_system(System &S) {
   S.state = S.sys.realizeTopology();
-  const dyn_model *m = S.m;
-  S.q_uindex.assign(m->qs.size(), -1);
-  for (size_t ij = 0; ij < m->joints.size(); ij++) {
-    const ModelJoint &J = m->joints[ij];
-    if (!S.joint_mobod[ij].isValid() || J.qs.empty()) continue;
-    const MobilizedBody &mb = S.matter.getMobilizedBody(S.joint_mobod[ij]);
-    int u0 = mb.getFirstUIndex(S.state);
-    for (size_t i = 0; i < J.qs.size(); i++) S.q_uindex[J.qs[i]] = u0 + (int)i;
+  const dyn_mmodel *mm = S.mm;
+  S.q_uindex.assign(mm->nq, -1);
+  for (int ij = 0; ij < mm->njoint; ij++) {
+    const dyn_mjoint &J = mm->joint[ij];
+    if (!S.joint_mobod[ij].isValid() || J.nq == 0) continue;
+    const int u0 = S.matter.getMobilizedBody(S.joint_mobod[ij]).getFirstUIndex(S.state);
+    for (int i = 0; i < J.nq; i++) S.q_uindex[J.q[i]] = u0 + i;
   }
-  std::vector<double> q0(m->qs.size());
-  for (size_t i = 0; i < q0.size(); i++) q0[i] = m->qs[i].default_value;
-  set_state_q(S, q0.data());
+  for (int i = 0; i < mm->nq; i++) S.qs[i] = mm->q[i].default_value;
+  set_state_q(S, S.qs.data());
 }
 
 void set_state_q(System &S, const double *q) {
@@ -246,222 +260,87 @@ void get_state_q(const System &S, double *q) {
 void get_state_u(const System &S, double *u) {
   for (size_t i = 0; i < S.q_uindex.size(); i++) u[i] = S.state.getU()[S.q_uindex[i]];
 }
-
-Transform segment_pose(const System &S, int seg, const double *q) {
-  return S.kin(q).X_G[seg];
+const double *state_q(const System &S, const State &st) {
+  for (size_t i = 0; i < S.q_uindex.size(); i++) S.qs[i] = st.getQ()[S.q_uindex[i]];
+  return S.qs.data();
+}
+const double *state_u(const System &S, const State &st) {
+  for (size_t i = 0; i < S.q_uindex.size(); i++) S.us[i] = st.getU()[S.q_uindex[i]];
+  return S.us.data();
 }
 
-namespace {
-
-bool point_active(const PathPoint &P, const double *q) {
-  for (const PathRange &r : P.ranges) {
-    if (q[r.iq] < r.lo_si || q[r.iq] > r.hi_si) return false;
+Transform to_transform(const dyn_xform &X) {
+  Mat33 R;
+  for (int r = 0; r < 3; r++) {
+    for (int c = 0; c < 3; c++) R(r, c) = X.R[3 * r + c];
   }
-  return true;
+  return Transform(Rotation(R, true), Vec3(X.p[0], X.p[1], X.p[2]));
 }
 
-}  // namespace
-
-const KinCache &System::kin(const double *q) const {
-  const int nq = (int)m->qs.size(), ns = (int)m->segs.size();
-  const State &st = cur();
-  // positions are a pure function of q for a given System, whichever State holds them
-  bool same = kc.valid && (int)kc.q.size() == nq;
-  for (int i = 0; same && i < nq; i++) same = kc.q[i] == q[i];
-  if (same) return kc;
-  kc.q.assign(q, q + nq);
-  kc.X_G.resize(ns);
-  kc.X_GH.resize(ns);
-  kc.X_HS.assign(ns, Transform());
-  kc.kw.assign((size_t)ns * nq, Vec3(0));
-  kc.kv.assign((size_t)ns * nq, Vec3(0));
-  for (int s = 0; s < ns; s++) {
-    const ModelSegment &g = m->segs[s];
-    if (g.host != s) continue;
-    kc.X_GH[s] = matter.getMobilizedBody(mobod[s]).getBodyTransform(st);
-    kc.X_G[s] = kc.X_GH[s];
-  }
-  for (int s = 0; s < ns; s++) {
-    const ModelSegment &g = m->segs[s];
-    if (!g.kinematic) continue;
-    const JointChain &c = m->joints[g.parent_joint].chain;
-    kc.X_GH[s] = kc.X_GH[g.host];
-    kc.X_HS[s] = c.transform(q);
-    kc.X_G[s] = kc.X_GH[s] * kc.X_HS[s];
-    for (int j = 0; j < nq; j++) {
-      if (!c.depends_on(j)) continue;
-      SpatialVec col;
-      c.jacobian(q, &j, 1, &col);  // in the host frame at the segment origin
-      kc.kw[(size_t)s * nq + j] = col[0];
-      kc.kv[(size_t)s * nq + j] = col[1] - col[0] % kc.X_HS[s].p();
+const dyn_mkin &System::kin(const State &st, const double *q) const {
+  if (dyn_mkin_holds(&kc, mm, q)) return kc;
+  body_poses.resize(mm->nseg);
+  for (int s = 0; s < mm->nseg; s++) {
+    if (mm->seg[s].kinematic) continue;
+    const Transform X = matter.getMobilizedBody(mobod[s]).getBodyTransform(st);
+    for (int r = 0; r < 3; r++) {
+      for (int c = 0; c < 3; c++) body_poses[s].R[3 * r + c] = X.R()[r][c];
+      body_poses[s].p[r] = X.p()[r];
     }
   }
-  kc.tw_w.assign(nq, Vec3(0));
-  kc.tw_v.assign(nq, Vec3(0));
-  if (!m->use_function_based) {
-    for (int j = 0; j < nq; j++) {
-      const ModelJoint &J = m->joints[m->qs[j].joint];
-      const Transform &X_GP = kc.X_G[J.parent];
-      const Vec3 pM = kc.X_G[J.child].p();
-      Vec3 w, vM;
-      if (J.kind == DYN_JOINT_PIN) {
-        w = X_GP.R() * J.pin_axis;  // H column of a pin: rotation about its axis at M
-        vM = Vec3(0);
-      } else {
-        SpatialVec col;
-        J.chain.jacobian(q, &j, 1, &col);  // in F = parent frame, at M origin
-        w = X_GP.R() * col[0];
-        vM = X_GP.R() * col[1];
-      }
-      kc.tw_w[j] = w;
-      kc.tw_v[j] = vM - w % pM;
-    }
-  }
-  kc.valid = true;
+  dyn_mkin_eval(&kc, mm, q, body_poses.data());
   return kc;
 }
 
-void eval_path(const System &S, const ModelMuscle &mm, const double *q, PathEval &pe) {
-  const dyn_model *m = S.m;
-  const KinCache &K = S.kin(q);
-  const int nq = (int)m->qs.size();
-  pe.pts_G.clear();
-  pe.host.clear();
-  pe.pts_host.clear();
-  pe.index.clear();
-  pe.dlocal.clear();
-  pe.length = 0;
-  for (size_t i = 0; i < mm.points.size(); i++) {
-    const PathPoint &P = mm.points[i];
-    if (!point_active(P, q)) continue;
-    const ModelSegment &g = m->segs[P.segment];
-    Vec3 p = P.p, dp[64];
-    const bool moving = P.moving[0] || P.moving[1] || P.moving[2];
-    for (int j = 0; moving && j < nq; j++) dp[j] = Vec3(0);
-    for (int c = 0; c < 3; c++) {
-      if (!P.moving[c]) continue;
-      const int iq = P.moving_iq[c];
-      double sc = m->qs[iq].user_per_si, d1 = 0;
-      p[c] = dyn_function_eval(P.moving[c], q[iq] * sc, &d1, nullptr);
-      dp[iq][c] = d1 * sc;
-    }
-    Vec3 ph = g.kinematic ? K.X_HS[P.segment] * p : p;  // in the host body frame
-    Vec3 pG = K.X_GH[P.segment] * ph;
-    if (!pe.pts_G.empty()) pe.length += (pG - pe.pts_G.back()).norm();
-    pe.pts_G.push_back(pG);
-    pe.host.push_back(P.host);
-    pe.pts_host.push_back(ph);
-    pe.index.push_back((int)i);
-    // motion of the point relative to its host body per unit dq_j, in ground
-    for (int j = 0; j < nq; j++) {
-      Vec3 d = moving ? dp[j] : Vec3(0);
-      if (g.kinematic) {
-        d = K.X_HS[P.segment].R() * d + K.kw[(size_t)P.segment * nq + j] % ph +
-            K.kv[(size_t)P.segment * nq + j];
-      }
-      pe.dlocal.push_back(K.X_GH[P.segment].R() * d);
-    }
-  }
+Transform segment_pose(const System &S, const State &st, int seg, const double *q) {
+  return to_transform(S.kin(st, q).X_G[seg]);
 }
 
-
-void path_moment_arms(const System &S, const ModelMuscle &mm, const double *q, const PathEval &pe,
-                      double *r) {
-  const dyn_model *m = S.m;
-  const int nq = (int)m->qs.size();
-  const int np = (int)pe.pts_G.size();
-  const KinCache &K = S.kin(q);
-  const bool use_jacobian = m->use_function_based;
-  for (int j = 0; j < nq; j++) r[j] = 0;
-  // dL/dq_j = sum_k g_k . dP_k/dq_j with g_k = dL/dP_k = e_{k-1} - e_k (unit vectors along
-  // the path); dP/dq = motion of the host body (twist) + motion within it (moving points)
-  for (int k = 0; k < np; k++) {
-    Vec3 g(0);
-    if (k > 0) g += (pe.pts_G[k] - pe.pts_G[k - 1]).normalize();
-    if (k + 1 < np) g -= (pe.pts_G[k + 1] - pe.pts_G[k]).normalize();
-    if (use_jacobian) {  // FunctionBased oracle: Simbody's station Jacobian
-      RowVector_<Vec3> JS;
-      if (S.mobod[pe.host[k]] != GroundIndex) {
-        S.matter.calcStationJacobian(S.cur(), S.mobod[pe.host[k]], pe.pts_host[k], JS);
-      }
-      for (int j = 0; j < nq; j++) {
-        Vec3 dP = pe.dlocal[(size_t)k * nq + j];
-        if (JS.size() > 0) dP += JS[S.q_uindex[j]];
-        r[j] -= ~g * dP;
-      }
-      continue;
-    }
-    for (int j = 0; j < nq; j++) {
-      Vec3 dP = pe.dlocal[(size_t)k * nq + j];
-      if (m->distal[m->qs[j].joint][pe.host[k]]) dP += K.tw_w[j] % pe.pts_G[k] + K.tw_v[j];
-      r[j] -= ~g * dP;
-    }
-  }
-}
-
-void apply_path_force(const System &S, const ModelMuscle &mm, const double *q, const PathEval &pe,
+void apply_path_force(const System &S, const State &st, const dyn_path &pe, const double *q,
                       double F, Vector_<SpatialVec> &bodyForces, Vector &mobilityForces) {
-  const dyn_model *m = S.m;
-  const int nq = (int)m->qs.size();
-  const int np = (int)pe.pts_G.size();
+  const dyn_mkin &K = S.kin(st, q);
   // point forces: each point is pulled toward its neighbours along the path
-  for (int k = 0; k + 1 < np; k++) {
+  for (int k = 0; k + 1 < pe.n; k++) {
     if (pe.host[k] == pe.host[k + 1]) continue;  // same body: no net force (spec §4.3)
-    Vec3 e = (pe.pts_G[k + 1] - pe.pts_G[k]).normalize();
-    // a force f at point P on body B: body force (moment about B's origin, f) in ground
-    for (int side = 0; side < 2; side++) {
+    const double *a = pe.pts_G + 3 * k, *b = a + 3;
+    const Vec3 e = Vec3(b[0] - a[0], b[1] - a[1], b[2] - a[2]).normalize();
+    for (int side = 0; side < 2; side++) {  // a force f at P on body B: (moment about B, f)
       const int kk = k + side;
-      const MobilizedBodyIndex b = S.mobod[pe.host[kk]];
-      if (b == GroundIndex) continue;
+      const MobilizedBodyIndex body = S.mobod[pe.host[kk]];
+      if (body == GroundIndex) continue;
       const Vec3 f = side ? -F * e : F * e;
-      const Vec3 arm = pe.pts_G[kk] - S.kin(q).X_GH[pe.host[kk]].p();
-      bodyForces[b] += SpatialVec(arm % f, f);
+      const double *P = pe.pts_G + 3 * kk, *o = K.X_GH[pe.host[kk]].p;
+      bodyForces[body] += SpatialVec(Vec3(P[0] - o[0], P[1] - o[1], P[2] - o[2]) % f, f);
     }
   }
-  // virtual-work correction for points that move relative to their body (moving points,
-  // kinematic segments such as the patella): Q_j = F r_j exactly (simbody-notes.md)
-  for (int j = 0; j < nq; j++) {
-    double corr = 0;
-    for (int k = 0; k < np; k++) {
-      Vec3 g(0);
-      if (k > 0) g += (pe.pts_G[k] - pe.pts_G[k - 1]).normalize();
-      if (k + 1 < np) g -= (pe.pts_G[k + 1] - pe.pts_G[k]).normalize();
-      corr -= F * (~g * pe.dlocal[(size_t)k * nq + j]);
-    }
-    mobilityForces[S.q_uindex[j]] += corr;
-  }
+  // points moving on their bodies (moving points, kinematic segments): Q_j = F r_j exactly
+  std::vector<double> &tau = S.tau;
+  for (int j = 0; j < S.mm->nq; j++) tau[j] = 0;
+  dyn_path_local_forces(&pe, F, tau.data());
+  for (int j = 0; j < S.mm->nq; j++) mobilityForces[S.q_uindex[j]] += tau[j];
 }
 
-void apply_segment_load(const System &S, const double *q, const dyn_segment_load &L,
-                        Vector_<SpatialVec> &bodyForces) {
-  if (L.segment < 0 || L.segment >= (int)S.m->segs.size()) return;
-  const int host = S.m->segs[L.segment].host;
+void apply_segment_load(const System &S, const State &st, const double *q,
+                        const dyn_segment_load &L, Vector_<SpatialVec> &bodyForces) {
+  if (L.segment < 0 || L.segment >= S.mm->nseg) return;
+  const int host = S.mm->seg[L.segment].host;
   const MobilizedBodyIndex b = S.mobod[host];
   if (b == GroundIndex) return;
-  const KinCache &K = S.kin(q);
-  const Transform &X = K.X_G[L.segment];
+  const dyn_mkin &K = S.kin(st, q);
+  const Transform X = to_transform(K.X_G[L.segment]);
   const Vec3 pG = X * Vec3(L.point_m[0], L.point_m[1], L.point_m[2]);
   const Vec3 F = X.R() * Vec3(L.force_N[0], L.force_N[1], L.force_N[2]);
   const Vec3 T = X.R() * Vec3(L.torque_Nm[0], L.torque_Nm[1], L.torque_Nm[2]);
-  bodyForces[b] += SpatialVec((pG - K.X_GH[L.segment].p()) % F + T, F);
+  const double *o = K.X_GH[L.segment].p;
+  bodyForces[b] += SpatialVec((pG - Vec3(o[0], o[1], o[2])) % F + T, F);
 }
 
-void restraint_forces(const dyn_model *m, const double *q, double *tau) {
-  for (size_t i = 0; i < m->qs.size(); i++) {
-    const ModelQ &c = m->qs[i];
-    const double s = c.user_per_si;
-    const double qu = q[i] * s;
-    double t = 0;
-    // spec §3.4: restraint over the whole range; min/max restraints outside it (user units)
-    if (c.restraint) t += dyn_function_eval(c.restraint, qu, nullptr, nullptr);
-    if (c.min_restraint && q[i] < c.range[0]) {
-      t += dyn_function_eval(c.min_restraint, c.range[0] * s - qu, nullptr, nullptr);
-    }
-    if (c.max_restraint && q[i] > c.range[1]) {
-      t -= dyn_function_eval(c.max_restraint, qu - c.range[1] * s, nullptr, nullptr);
-    }
-    tau[i] = t;
-  }
+dyn_status fail(dyn_error *err, dyn_status code, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  dyn_error_vset(err, code, nullptr, 0, fmt, ap);
+  va_end(ap);
+  return code;
 }
 
 }  // namespace dyn

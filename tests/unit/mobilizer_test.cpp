@@ -1,4 +1,4 @@
-// mobilizer_test.cpp -- the SIMM custom mobilizer (c_api/shim/joint.cpp) against independent
+// mobilizer_test.cpp -- the SIMM custom mobilizer (c_api/shim/system.cpp over src/model/chain.c) against independent
 // references:
 //  1. body-fixed rotation order: a 3-axis joint `order t r3 r1 r2` with skewed axes equals the
 //     hand-composed T(t) R(a3, q3) R(a1, q1) R(a2, q2) (Rodrigues), and a joint with the
@@ -33,7 +33,24 @@ static double urand(unsigned *s, double lo, double hi) {
 static Transform pose(dyn::System &S, int seg, const double *q) {
   dyn::set_state_q(S, q);
   S.sys.realize(S.state, Stage::Position);
-  return dyn::segment_pose(S, seg, q);
+  // Simbody's body pose (the mobilizers under test); a kinematic segment adds its joint (C)
+  Transform X = S.matter.getMobilizedBody(S.mobod[seg]).getBodyTransform(S.state);
+  if (S.mm->seg[seg].kinematic) X = X * dyn::to_transform(S.kin(S.state, q).X_HS[seg]);
+  return X;
+}
+
+// the C route (src/model/kin.c composing the joint chains) against Simbody's body poses
+static void check_c_poses(dyn::System &S, const dyn_model *m, const double *q) {
+  dyn_mkin K;
+  CHECK(dyn_mkin_init(&K, &m->mm) == DYN_OK);
+  dyn_mkin_eval(&K, &m->mm, q, nullptr);
+  for (int s = 0; s < m->mm.nseg; s++) {
+    Transform Xc = dyn::to_transform(K.X_G[s]), Xs = pose(S, s, q);
+    // 1e-13: a few products of rotation matrices by two routes (round-off ~1e-16)
+    CHECK_NEAR((Xc.p() - Xs.p()).norm(), 0, 1e-13, 0);
+    CHECK_NEAR((Xc.R().asMat33() - Xs.R().asMat33()).norm(), 0, 1e-13, 0);
+  }
+  dyn_mkin_free(&K);
 }
 
 static void three_axis() {
@@ -74,6 +91,7 @@ static void three_axis() {
     CHECK_NEAR((Xl.p() - X1.p()).norm(), 0, 1e-12, 0);
     CHECK_NEAR((Xt.R().asMat33() - Xt_ref.R().asMat33()).norm(), 0, 1e-12, 0);
     CHECK_NEAR((Xt.p() - Xt_ref.p()).norm(), 0, 1e-12, 0);
+    check_c_poses(*S, m, q);
 
     // velocities and accelerations against finite differences of the transforms
     double u[4], ud[4];
@@ -121,8 +139,9 @@ static void kick_oracle() {
   }
   // the knee must be the custom mobilizer with one coordinate, the hip a pin
   bool custom_knee = false;
-  for (const dyn::ModelJoint &J : m->joints) {
-    if (J.kind == DYN_JOINT_CUSTOM) custom_knee = custom_knee || J.qs.size() == 1;
+  for (int ij = 0; ij < m->mm.njoint; ij++) {
+    const dyn_mjoint &J = m->mm.joint[ij];
+    if (J.kind == DYN_JOINT_CUSTOM) custom_knee = custom_knee || J.nq == 1;
   }
   CHECK(custom_knee);
   auto A = dyn::build_system(m, true);
@@ -146,6 +165,7 @@ static void kick_oracle() {
       CHECK_NEAR((XA.p() - XB.p()).norm(), 0, 1e-13, 0);
       CHECK_NEAR((XA.R().asMat33() - XB.R().asMat33()).norm(), 0, 1e-13, 0);
     }
+    check_c_poses(*A, m, q);
     Vector res[2];
     dyn::System *sys[2] = {A.get(), B.get()};
     for (int k = 0; k < 2; k++) {

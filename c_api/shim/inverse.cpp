@@ -1,0 +1,135 @@
+// inverse.cpp -- dyn_model_calc_inverse_dynamics: tau = M udot + c - applied (gravity,
+// restraints, muscle tensions, external loads) by Simbody's residual, and optionally the
+// reaction of one joint with those torques applied (simbody-notes.md "Reaction loads").
+#include <cmath>
+
+#include "internal.hpp"
+
+using namespace SimTK;
+
+namespace {
+
+struct Inverse {
+  const dyn_model *m;
+  const dyn_inverse_def &d;
+  std::unique_ptr<dyn::System> S;
+  std::unique_ptr<Force::DiscreteForces> discrete;  // handle; the subsystem owns the element
+  Vector mob, ud, res;
+  Vector_<SpatialVec> bodies, ext;
+};
+
+dyn_status check_args(const dyn_model *m, const dyn_inverse_def &d, int nframe, const double *q,
+                      const double *u, const double *udot, int nq, const double *tau,
+                      dyn_error *err) {
+  if (d.internal_magic != 0x1d5e) {
+    return dyn::fail(err, DYN_ERR_BAD_ARG, "dyn_inverse_def not initialised with "
+                                           "dyn_inverse_def_default()");
+  }
+  if (!m || nframe < 0 || !q || !u || !udot || !tau || d.nload < 0 || (d.nload > 0 && !d.loads)) {
+    return dyn::fail(err, DYN_ERR_BAD_ARG, "NULL argument or negative frame count");
+  }
+  if (nq != m->mm.nq) {
+    return dyn::fail(err, DYN_ERR_BAD_ARG, "nq is %d, the model has %d coordinates", nq, m->mm.nq);
+  }
+  if (d.reactions && d.reaction_joint >= m->mm.njoint) {
+    return dyn::fail(err, DYN_ERR_BAD_ARG, "reaction_joint %d out of range", d.reaction_joint);
+  }
+  return DYN_OK;
+}
+
+dyn_status check_frame(const dyn_model *m, int f, const double *q, const double *u,
+                       const double *a, dyn_error *err) {
+  for (int i = 0; i < m->mm.nq; i++) {
+    if (!std::isfinite(q[i]) || !std::isfinite(u[i]) || !std::isfinite(a[i])) {
+      return dyn::fail(err, DYN_ERR_BAD_ARG, "frame %d: %s state is not finite", f,
+                       m->mm.q[i].name);
+    }
+  }
+  return DYN_OK;
+}
+
+// muscle tensions of frame f along their paths: point forces and moving-point corrections
+void add_muscles(const Inverse &I, int f, const double *q, Vector_<SpatialVec> &bodies,
+                 Vector &mob) {
+  const int nmus = I.m->mm.nmuscle;
+  for (int im = 0; I.d.muscle_force_N && im < nmus; im++) {
+    const double F = I.d.muscle_force_N[(size_t)f * nmus + im];
+    if (F != 0) dyn::apply_path_force(*I.S, I.S->state, I.S->eval_path(I.S->state, im, q), q, F, bodies,
+                                     mob);
+  }
+}
+
+// with the torques applied, the reaction of d.reaction_joint at frame f
+void reaction(Inverse &I, int f, const double *q) {
+  const int nmus = I.m->mm.nmuscle, nu = I.S->state.getNU();
+  // applied: the joint torques plus what the residual already accounted for (restraints,
+  // muscle corrections); body forces (gravity, muscles) stay applied by their elements
+  I.discrete->setAllMobilityForces(I.S->state, I.res + I.mob);
+  Vector_<SpatialVec> mus = I.ext;  // external loads + muscle point forces
+  Vector dummy(nu, 0.0);
+  add_muscles(I, f, q, mus, dummy);
+  I.discrete->setAllBodyForces(I.S->state, mus);
+  I.S->sys.realize(I.S->state, Stage::Acceleration);
+  const double *F = I.d.muscle_force_N ? I.d.muscle_force_N + (size_t)f * nmus : nullptr;
+  dyn::joint_reaction(*I.S, I.S->state, I.d.reaction_joint, q, F, &I.d.reactions[f], nullptr,
+                      I.d.loads ? I.d.loads + (size_t)f * I.d.nload : nullptr, I.d.nload);
+}
+
+void frame(Inverse &I, int f, const double *q, const double *u, const double *a, double *tau) {
+  dyn::System &S = *I.S;
+  const int nq = I.m->mm.nq;
+  dyn::set_state_q(S, q);
+  dyn::set_state_u(S, u);
+  S.sys.realize(S.state, Stage::Velocity);
+  I.mob = 0;
+  I.bodies = SpatialVec(Vec3(0), Vec3(0));
+  if (S.gravity) I.bodies += S.gravity->getBodyForces(S.state);
+  if (I.d.include_restraints) {
+    dyn_mmodel_restraints(S.mm, q, S.tau.data());
+    for (int i = 0; i < nq; i++) I.mob[S.q_uindex[i]] += S.tau[i];
+  }
+  add_muscles(I, f, q, I.bodies, I.mob);
+  I.ext = SpatialVec(Vec3(0), Vec3(0));
+  for (int l = 0; I.d.loads && l < I.d.nload; l++) {
+    dyn::apply_segment_load(S, S.state, q, I.d.loads[(size_t)f * I.d.nload + l], I.ext);
+  }
+  I.bodies += I.ext;
+  I.ud = 0;
+  for (int i = 0; i < nq; i++) I.ud[S.q_uindex[i]] = a[i];
+  S.matter.calcResidualForceIgnoringConstraints(S.state, I.mob, I.bodies, I.ud, I.res);
+  for (int i = 0; i < nq; i++) tau[i] = I.res[S.q_uindex[i]];
+  if (I.discrete) reaction(I, f, q);
+}
+
+}  // namespace
+
+extern "C" dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m,
+                                                      const dyn_inverse_def *def, int nframe,
+                                                      const double *q, const double *u,
+                                                      const double *udot, int nq, double *tau,
+                                                      dyn_error *err) {
+  const dyn_inverse_def d = def ? *def : dyn_inverse_def_default();
+  dyn_status st = check_args(m, d, nframe, q, u, udot, nq, tau, err);
+  if (st != DYN_OK) return st;
+  DYN_SHIM_TRY
+  // restraints are applied as mobility forces (include_restraints), never twice
+  Inverse I{m, d, dyn::build_system(m, d.include_gravity != 0, false), nullptr, {}, {}, {}, {}, {}};
+  if (d.reactions && d.reaction_joint >= 0) {
+    I.discrete = std::make_unique<Force::DiscreteForces>(I.S->forces, I.S->matter);
+  }
+  dyn::finish_system(*I.S);
+  const int nu = I.S->state.getNU(), nb = I.S->matter.getNumBodies();
+  I.mob.resize(nu);
+  I.ud.resize(nu);
+  I.res.resize(nu);
+  I.bodies.resize(nb);
+  I.ext.resize(nb);
+  for (int f = 0; f < nframe; f++) {
+    const size_t o = (size_t)f * nq;
+    st = check_frame(m, f, q + o, u + o, udot + o, err);
+    if (st != DYN_OK) return st;
+    frame(I, f, q + o, u + o, udot + o, tau + o);
+  }
+  return DYN_OK;
+  DYN_SHIM_CATCH(err)
+}

@@ -1,0 +1,211 @@
+/* model.h -- the resolved model in plain C (no Simbody): coordinates, joints with their
+ * mobilizer kinds, segments (kinematic ones with their host), muscles with resolved path
+ * points; SIMM joint-chain kinematics with derivatives in q; one kinematics evaluation per q
+ * shared by every path; muscle path geometry. The shim (c_api/shim/) builds the Simbody system
+ * from a dyn_mmodel and calls these functions from its mobilizer and force elements.
+ * docs/model-layer.md describes the data structures and the kinematic-segment treatment.
+ * Internal: never installed. All quantities SI (m, kg, rad). */
+#ifndef DYN_MODEL_H
+#define DYN_MODEL_H
+
+#include "dynsim_io.h"
+#include "dynsim_model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- rigid transforms ------------------------------------------------------------------- */
+
+/* x_A = R x_B + p for frame B given in frame A; R row-major (3 x 3), p (3). */
+typedef struct dyn_xform {
+  double R[9];
+  double p[3];
+} dyn_xform;
+
+void dyn_xform_identity(dyn_xform *X);
+/* out = A * B (out may alias neither) */
+void dyn_xform_compose(const dyn_xform *A, const dyn_xform *B, dyn_xform *out);
+/* out = X * p (a point), out = R * v (a direction); out may not alias the input */
+void dyn_xform_point(const dyn_xform *X, const double p[3], double out[3]);
+void dyn_rot_apply(const double R[9], const double v[3], double out[3]);
+/* rotation by angle (rad) about the unit axis u, row-major */
+void dyn_rot_axis_angle(const double u[3], double angle, double R[9]);
+
+/* ---- SIMM joint chains (spec §3.3) ------------------------------------------------------- */
+
+/* One DOF of a joint: constant `value`, or value = scale_out * f(q[iq] * user_per_si). */
+typedef struct dyn_mdof {
+  int is_function;
+  double value;           /* constant, SI */
+  const dyn_function *f;  /* the function (owned by the jnt file) */
+  int iq;                 /* model coordinate driving it */
+  double user_per_si;     /* of that coordinate */
+  double scale_out;       /* pi/180 for rotations, 1 for translations */
+} dyn_mdof;
+
+/* value, d/dq and d2/dq2 (q = the SI coordinate); q may be NULL for a constant DOF */
+void dyn_mdof_eval(const dyn_mdof *d, const double *q, double *v, double *d1, double *d2);
+
+/* Four elementary factors in `order` (0 translation, 1..3 rotation about axis[k-1]), body
+ * fixed: X_FM = product of the factors; dof = tx ty tz r1 r2 r3. */
+typedef struct dyn_chain {
+  int order[4];
+  double axis[3][3];  /* unit axes of r1, r2, r3 */
+  dyn_mdof dof[6];
+} dyn_chain;
+
+/* All chain functions take q indexed by model coordinate (only the chain's own entries are
+ * read); q may be NULL for a chain of constants. */
+void dyn_chain_transform(const dyn_chain *c, const double *q, dyn_xform *X_FM);
+/* H columns for the coordinates iqs (n): cols (n x 6) = (angular, linear of M's origin) in F
+ * per unit rate of each coordinate. */
+void dyn_chain_jacobian(const dyn_chain *c, const double *q, const int *iqs, int n,
+                        double *cols);
+/* d/dt of the H columns at q with coordinate rates qdot (indexed like q): cols (n x 6). */
+void dyn_chain_hdot(const dyn_chain *c, const double *q, const double *qdot, const int *iqs,
+                    int n, double *cols);
+int dyn_chain_depends_on(const dyn_chain *c, int iq);
+int dyn_chain_all_constant(const dyn_chain *c);
+
+/* ---- the resolved model ----------------------------------------------------------------- */
+
+typedef struct dyn_mq {
+  const char *name;  /* the gencoord's (owned by the jnt file) */
+  int gencoord;      /* index in jnt.gencoords */
+  int joint;         /* model joint owning it */
+  int rotational;
+  double user_per_si;
+  double range[2], default_value;  /* SI */
+  int locked, clamped;
+  const dyn_function *restraint, *min_restraint, *max_restraint;  /* Nullable */
+} dyn_mq;
+
+typedef struct dyn_mjoint {
+  int jnt_index;       /* in jnt.joints */
+  const char *name;
+  dyn_joint_kind kind;
+  int parent, child;   /* segments */
+  int nq;              /* coordinates owned (<= 6: each is the identity DOF of one DOF) */
+  int q[6];            /* model coordinates owned, mobility order */
+  dyn_chain chain;
+  double pin_axis[3], pin_offset[3];  /* PIN: rotation axis in F, constant translation first */
+} dyn_mjoint;
+
+typedef struct dyn_mseg {
+  const char *name;
+  int parent_joint;  /* model joint whose child it is (-1 ground) */
+  int kinematic;     /* pose given by a joint with no own coordinates (e.g. the patella) */
+  int host;          /* segment whose body carries it (itself unless kinematic) */
+  double mass_kg, com[3], inertia[9];  /* of the body: kinematic children lumped in */
+  double lumped_mass_kg;               /* kinematic children's mass lumped here */
+} dyn_mseg;
+
+typedef struct dyn_mrange {
+  int iq;
+  double lo_si, hi_si;
+} dyn_mrange;
+
+typedef struct dyn_mpoint {
+  int segment;        /* as written */
+  int host;           /* segment carrying it (kinematic segment -> its host) */
+  double p[3];        /* constant coordinates in `segment` */
+  const dyn_function *moving[3];  /* Nullable per coordinate */
+  int moving_iq[3];
+  int nrange;
+  dyn_mrange *ranges; /* (nrange) active while every range holds */
+  int line;
+} dyn_mpoint;
+
+typedef struct dyn_mmuscle {
+  const char *name;
+  int npoint;
+  dyn_mpoint *points;  /* (npoint) */
+  dyn_muscle_info info;
+  const dyn_msl_muscle *src;
+  const dyn_function *tendon, *active, *passive, *fv, *excitation;  /* passive..: Nullable */
+  int excitation_iq;   /* -1: time abscissa */
+} dyn_mmuscle;
+
+typedef struct dyn_mmodel {
+  int nq, njoint, nseg, nmuscle, ground;
+  dyn_mq *q;            /* (nq) */
+  dyn_mjoint *joint;    /* (njoint) in build order: parents first */
+  dyn_mseg *seg;        /* (nseg) same order as jnt.segments */
+  dyn_mmuscle *muscle;  /* (nmuscle) */
+  char *distal;         /* (njoint x nseg): segment s is distal to joint j (incl. its child) */
+  double gravity[3];    /* m/s^2 */
+  int max_points;       /* largest muscle point count */
+} dyn_mmodel;
+
+/* Resolve a read joint file (and muscle file, Nullable) into m (zeroed first). On failure
+ * returns the status with err (Nullable) naming file:line, and m holds nothing to free. The
+ * files must outlive m (names and functions point into them). */
+dyn_status dyn_mmodel_resolve(dyn_mmodel *m, const dyn_jnt_file *j, const dyn_msl_file *f,
+                              dyn_error *err);
+void dyn_mmodel_free(dyn_mmodel *m);
+/* restraint generalized forces tau (nq, N m or N) at q (nq, SI), spec §3.4 */
+void dyn_mmodel_restraints(const dyn_mmodel *m, const double *q, double *tau);
+
+/* ---- one kinematics evaluation per q ----------------------------------------------------- */
+
+/* Every segment pose and the coordinate twists at one q, computed once (dyn_mkin_eval) and
+ * shared by all muscle paths, poses and loads of one force evaluation. */
+typedef struct dyn_mkin {
+  int nq, nseg, valid;
+  double *q;         /* (nq) the q it holds */
+  dyn_xform *X_G;    /* (nseg) segment frame in ground */
+  dyn_xform *X_GH;   /* (nseg) its host body's frame in ground */
+  dyn_xform *X_HS;   /* (nseg) segment in host (identity unless kinematic) */
+  /* (nseg x nq x 3) twist of a kinematic segment relative to its host, host frame at the host
+   * origin: a point p_H fixed in it moves dp_H/dq_j = kw x p_H + kv */
+  double *kw, *kv;
+  /* (nq x 3) coordinate twists in ground at the ground origin: a point P on a body distal to
+   * coordinate j moves dP/dq_j = tw_w x P + tw_v */
+  double *tw_w, *tw_v;
+} dyn_mkin;
+
+dyn_status dyn_mkin_init(dyn_mkin *K, const dyn_mmodel *m);
+void dyn_mkin_free(dyn_mkin *K);
+/* 1 if K already holds exactly this q (nq) */
+int dyn_mkin_holds(const dyn_mkin *K, const dyn_mmodel *m, const double *q);
+/* evaluate at q (nq); returns at once when K already holds this q. X_body (nseg) Nullable: the
+ * poses in ground of the segments that are bodies (kinematic entries ignored), as an engine
+ * computed them; NULL composes the joint chains from the ground out. */
+void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_xform *X_body);
+
+/* ---- muscle path geometry (spec §4.3) ---------------------------------------------------- */
+
+/* One muscle's active path at one q. Capacity from the model (dyn_path_init). */
+typedef struct dyn_path {
+  int nq, n;         /* coordinates; active points */
+  double *pts_G;     /* (n x 3) active points in ground */
+  double *pts_host;  /* (n x 3) in their host body frame */
+  int *host;         /* (n) host segments */
+  int *index;        /* (n) index into the muscle's points */
+  double *dlocal;    /* (n x nq x 3) motion of each point relative to its host body per unit
+                        dq_j, in ground (moving points, kinematic segments) */
+  double length;     /* m */
+  double *dp;        /* (nq x 3) scratch: a moving point's coordinates per unit dq_j */
+} dyn_path;
+
+dyn_status dyn_path_init(dyn_path *pe, const dyn_mmodel *m);
+void dyn_path_free(dyn_path *pe);
+int dyn_point_active(const dyn_mpoint *P, const double *q);
+/* K must hold q (dyn_mkin_eval) */
+void dyn_path_eval(const dyn_mmodel *m, const dyn_mkin *K, int im, const double *q,
+                   dyn_path *pe);
+/* g = dL/dP_k (3): unit vectors along the path, e_{k-1} - e_k */
+void dyn_path_gradient(const dyn_path *pe, int k, double g[3]);
+/* moment arms r = -dL/dq (nq, m or dimensionless) */
+void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path *pe,
+                          double *r);
+/* generalized forces of tension F (N) from the points' motion relative to their bodies, added
+ * to tau (nq): with the point forces on the bodies they make Q = F r exactly */
+void dyn_path_local_forces(const dyn_path *pe, double F, double *tau);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,159 @@
+/* path.c -- muscle path geometry (spec §4.3): active points (conditional ranges), moving
+ * points, kinematic-segment points, length, moment arms r = -dL/dq, and the generalized
+ * forces of the points' motion relative to their bodies. Inputs: one dyn_mkin evaluation. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "model/model.h"
+
+dyn_status dyn_path_init(dyn_path *pe, const dyn_mmodel *m) {
+  memset(pe, 0, sizeof *pe);
+  const size_t np = (size_t)m->max_points + 1, nq = (size_t)m->nq;
+  pe->nq = m->nq;
+  pe->pts_G = calloc(np * 3, sizeof *pe->pts_G);
+  pe->pts_host = calloc(np * 3, sizeof *pe->pts_host);
+  pe->host = calloc(np, sizeof *pe->host);
+  pe->index = calloc(np, sizeof *pe->index);
+  pe->dlocal = calloc(np * nq * 3 + 1, sizeof *pe->dlocal);
+  pe->dp = calloc(nq * 3 + 1, sizeof *pe->dp);
+  if (!pe->pts_G || !pe->pts_host || !pe->host || !pe->index || !pe->dlocal || !pe->dp) {
+    dyn_path_free(pe);
+    return DYN_ERR_NOMEM;
+  }
+  return DYN_OK;
+}
+
+void dyn_path_free(dyn_path *pe) {
+  if (!pe) return;
+  free(pe->pts_G);
+  free(pe->pts_host);
+  free(pe->host);
+  free(pe->index);
+  free(pe->dlocal);
+  free(pe->dp);
+  memset(pe, 0, sizeof *pe);
+}
+
+int dyn_point_active(const dyn_mpoint *P, const double *q) {
+  for (int i = 0; i < P->nrange; i++) {
+    const dyn_mrange *r = &P->ranges[i];
+    if (q[r->iq] < r->lo_si || q[r->iq] > r->hi_si) return 0;
+  }
+  return 1;
+}
+
+static void cross(const double a[3], const double b[3], double out[3]) {
+  out[0] = a[1] * b[2] - a[2] * b[1];
+  out[1] = a[2] * b[0] - a[0] * b[2];
+  out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* coordinates of point P in its segment, with d/dq into pe->dp; returns 1 if it moves */
+static int point_coordinates(const dyn_mmodel *m, const dyn_mpoint *P, const double *q,
+                             double p[3], double *dp) {
+  const int moving = P->moving[0] || P->moving[1] || P->moving[2];
+  memcpy(p, P->p, 3 * sizeof(double));
+  if (moving) memset(dp, 0, (size_t)m->nq * 3 * sizeof(double));
+  for (int c = 0; c < 3; c++) {
+    if (!P->moving[c]) continue;
+    const int iq = P->moving_iq[c];
+    const double sc = m->q[iq].user_per_si;
+    double d1 = 0;
+    p[c] = dyn_function_eval(P->moving[c], q[iq] * sc, &d1, NULL);
+    dp[3 * iq + c] = d1 * sc;
+  }
+  return moving;
+}
+
+void dyn_path_eval(const dyn_mmodel *m, const dyn_mkin *K, int im, const double *q,
+                   dyn_path *pe) {
+  const dyn_mmuscle *M = &m->muscle[im];
+  const int nq = m->nq;
+  pe->n = 0;
+  pe->length = 0;
+  for (int i = 0; i < M->npoint; i++) {
+    const dyn_mpoint *P = &M->points[i];
+    if (!dyn_point_active(P, q)) continue;
+    const int s = P->segment, kin = m->seg[s].kinematic, k = pe->n;
+    double p[3], ph[3], *pG = pe->pts_G + 3 * k;
+    const int moving = point_coordinates(m, P, q, p, pe->dp);
+    if (kin) {
+      dyn_xform_point(&K->X_HS[s], p, ph);  /* in the host body frame */
+    } else {
+      memcpy(ph, p, sizeof ph);
+    }
+    dyn_xform_point(&K->X_GH[s], ph, pG);
+    if (k > 0) {
+      const double *a = pG - 3;
+      pe->length += sqrt((pG[0] - a[0]) * (pG[0] - a[0]) + (pG[1] - a[1]) * (pG[1] - a[1]) +
+                         (pG[2] - a[2]) * (pG[2] - a[2]));
+    }
+    memcpy(pe->pts_host + 3 * k, ph, sizeof ph);
+    pe->host[k] = P->host;
+    pe->index[k] = i;
+    /* motion of the point relative to its host body per unit dq_j, in ground */
+    for (int j = 0; j < nq; j++) {
+      double d[3] = {0, 0, 0};
+      if (moving) memcpy(d, pe->dp + 3 * j, sizeof d);
+      if (kin) {
+        double Rd[3], wxp[3];
+        const double *kw = K->kw + ((size_t)s * nq + j) * 3, *kv = K->kv + ((size_t)s * nq + j) * 3;
+        dyn_rot_apply(K->X_HS[s].R, d, Rd);
+        cross(kw, ph, wxp);
+        for (int c = 0; c < 3; c++) d[c] = Rd[c] + wxp[c] + kv[c];
+      }
+      dyn_rot_apply(K->X_GH[s].R, d, pe->dlocal + ((size_t)k * nq + j) * 3);
+    }
+    pe->n++;
+  }
+}
+
+static void add_unit(double *g, const double *from, const double *to, double sign) {
+  double e[3] = {to[0] - from[0], to[1] - from[1], to[2] - from[2]};
+  const double n = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+  for (int i = 0; i < 3; i++) g[i] += sign * (e[i] / n);
+}
+
+void dyn_path_gradient(const dyn_path *pe, int k, double g[3]) {
+  g[0] = g[1] = g[2] = 0;
+  if (k > 0) add_unit(g, pe->pts_G + 3 * (k - 1), pe->pts_G + 3 * k, 1.0);
+  if (k + 1 < pe->n) add_unit(g, pe->pts_G + 3 * k, pe->pts_G + 3 * (k + 1), -1.0);
+}
+
+void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path *pe,
+                          double *r) {
+  const int nq = m->nq;
+  for (int j = 0; j < nq; j++) r[j] = 0;
+  /* dL/dq_j = sum_k g_k . dP_k/dq_j, dP/dq = motion of the host body (twist) + motion
+   * within it (moving points, kinematic segments) */
+  for (int k = 0; k < pe->n; k++) {
+    double g[3];
+    const double *P = pe->pts_G + 3 * k;
+    dyn_path_gradient(pe, k, g);
+    for (int j = 0; j < nq; j++) {
+      double dP[3];
+      memcpy(dP, pe->dlocal + ((size_t)k * nq + j) * 3, sizeof dP);
+      if (m->distal[(size_t)m->q[j].joint * m->nseg + pe->host[k]]) {
+        double wxp[3];
+        cross(K->tw_w + 3 * j, P, wxp);
+        for (int i = 0; i < 3; i++) dP[i] += wxp[i] + K->tw_v[3 * j + i];
+      }
+      r[j] -= g[0] * dP[0] + g[1] * dP[1] + g[2] * dP[2];
+    }
+  }
+}
+
+void dyn_path_local_forces(const dyn_path *pe, double F, double *tau) {
+  const int nq = pe->nq;
+  for (int j = 0; j < nq; j++) {
+    double corr = 0;
+    for (int k = 0; k < pe->n; k++) {
+      double g[3];
+      const double *d = pe->dlocal + ((size_t)k * nq + j) * 3;
+      dyn_path_gradient(pe, k, g);
+      corr -= F * (g[0] * d[0] + g[1] * d[1] + g[2] * d[2]);
+    }
+    tau[j] += corr;
+  }
+}

@@ -1,0 +1,115 @@
+/* path_test.c -- src/model/kin.c and path.c without Simbody:
+ *  1. "flex" of tests/model/fixtures/planar2: length and moment arms against hand geometry of
+ *     the two-link arm (L = |a + R(q2) b - b|, independent of q1);
+ *  2. "cond" (conditional point, moving point, point on a kinematic segment): the active point
+ *     count follows the range, and r = -dL/dq equals central differences of the length;
+ *  3. the kick model (patella kinematic segment, conditional points): r = -dL/dq by central
+ *     differences at random poses;
+ *  4. the generalized force of the points moving on their bodies vanishes for "flex". */
+#include <math.h>
+#include <string.h>
+
+#include "check.h"
+#include "model/model.h"
+
+typedef struct fixture {
+  dyn_jnt_file j;
+  dyn_msl_file f;
+  dyn_mmodel m;
+  dyn_mkin K;
+  dyn_path pe;
+} fixture;
+
+static int load(fixture *x, const char *jnt, const char *msl) {
+  dyn_error err;
+  int ok = dyn_jnt_read(jnt, &x->j, &err) == DYN_OK && dyn_msl_read(msl, &x->f, &err) == DYN_OK &&
+           dyn_mmodel_resolve(&x->m, &x->j, &x->f, &err) == DYN_OK &&
+           dyn_mkin_init(&x->K, &x->m) == DYN_OK && dyn_path_init(&x->pe, &x->m) == DYN_OK;
+  if (!ok) fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.message);
+  CHECK(ok);
+  return ok;
+}
+
+static void unload(fixture *x) {
+  dyn_path_free(&x->pe);
+  dyn_mkin_free(&x->K);
+  dyn_mmodel_free(&x->m);
+  dyn_msl_free(&x->f);
+  dyn_jnt_free(&x->j);
+}
+
+static double length(fixture *x, int im, const double *q) {
+  dyn_mkin_eval(&x->K, &x->m, q, NULL);
+  dyn_path_eval(&x->m, &x->K, im, q, &x->pe);
+  return x->pe.length;
+}
+
+/* r_j = -dL/dq_j by central differences (h = 1e-6 rad: truncation ~h^2 L''' ~ 1e-13 m,
+ * round-off ~1e-16 / h = 1e-10 m) against the analytic arms, to 1e-8 m */
+static void check_arms_fd(fixture *x, int im, const double *q) {
+  const int nq = x->m.nq;
+  double r[16], qq[16];
+  length(x, im, q);
+  dyn_path_moment_arms(&x->m, &x->K, &x->pe, r);
+  for (int j = 0; j < nq; j++) {
+    const double h = 1e-6;
+    memcpy(qq, q, (size_t)nq * sizeof *q);
+    qq[j] = q[j] + h;
+    const double lp = length(x, im, qq);
+    qq[j] = q[j] - h;
+    const double lm = length(x, im, qq);
+    CHECK_NEAR(r[j], -(lp - lm) / (2 * h), 1e-8, 0);
+  }
+}
+
+static double urand(unsigned *s, double lo, double hi) {
+  *s = *s * 1103515245u + 12345u;
+  return lo + (hi - lo) * ((*s >> 8) & 0xffffff) / (double)0xffffff;
+}
+
+static void planar(void) {
+  fixture x;
+  if (!load(&x, "tests/model/fixtures/planar2.jnt", "tests/model/fixtures/planar2.msl")) return;
+  CHECK(x.m.nq == 2 && x.m.nmuscle == 2);
+  const double b[2] = {0.03, -0.1}, a[2] = {0, -0.3}, kDeg = 180 / 3.14159265358979323846;
+  unsigned seed = 5;
+  for (int trial = 0; trial < 40; trial++) {
+    const double q[2] = {urand(&seed, -2, 2), urand(&seed, -2.5, 2.5)};
+    const double c = cos(q[1]), s = sin(q[1]);
+    /* link2's point in link1's frame minus link1's point */
+    const double d[2] = {a[0] + c * b[0] - s * b[1] - b[0], a[1] + s * b[0] + c * b[1] - b[1]};
+    const double L = hypot(d[0], d[1]);
+    const double dRb[2] = {-s * b[0] - c * b[1], c * b[0] - s * b[1]};  /* d(R b)/dq2 */
+    double r[2];
+    CHECK_NEAR(length(&x, 0, q), L, 1e-15, 0);  /* the same few products: round-off */
+    dyn_path_moment_arms(&x.m, &x.K, &x.pe, r);
+    CHECK_NEAR(r[0], 0, 1e-15, 0);  /* both points rotate with q1 */
+    CHECK_NEAR(r[1], -(d[0] * dRb[0] + d[1] * dRb[1]) / L, 1e-14, 0);
+    double tau[2] = {0, 0};
+    dyn_path_local_forces(&x.pe, 100.0, tau);  /* no point moves on its body */
+    CHECK(tau[0] == 0 && tau[1] == 0);
+
+    length(&x, 1, q);
+    const int inside = q[1] >= 0 && q[1] <= 45 / kDeg;
+    CHECK(x.pe.n == (inside ? 4 : 3));
+    check_arms_fd(&x, 1, q);
+  }
+  unload(&x);
+}
+
+static void kick(void) {
+  fixture x;
+  if (!load(&x, "models/kick/kick.jnt", "data/kick_nominal.msl")) return;
+  unsigned seed = 17;
+  for (int trial = 0; trial < 30; trial++) {
+    const double q[2] = {urand(&seed, -0.8, 1.5), urand(&seed, 0.05, 2.0)};
+    for (int im = 0; im < x.m.nmuscle; im++) check_arms_fd(&x, im, q);
+  }
+  unload(&x);
+}
+
+int main(void) {
+  planar();
+  kick();
+  return check_summary();
+}
