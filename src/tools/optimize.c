@@ -450,8 +450,12 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
   sd.muscles = 1;
   sd.excitation = excitation;
   sd.user_data = &ctx;
-  double q[64], u[64];
-  if (o->nq > 64) return dyn_error_set(err, DYN_ERR_LIMIT, NULL, 0, "more than 64 gencoords");
+  double *q = calloc((size_t)o->nq + 1, sizeof *q), *u = calloc((size_t)o->nq + 1, sizeof *u);
+  if (!q || !u) {
+    free(q);
+    free(u);
+    return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  }
   dyn_sim *s = dyn_sim_create(o->m, &sd, NULL);
   int failed = s == NULL;
   if (s && o->lm0 && dyn_sim_set_fiber_length(s, o->lm0, o->nm) != DYN_OK) failed = 1;
@@ -492,6 +496,8 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
     out->t_reached_s = o->t[r];
   }
   dyn_sim_destroy(s);
+  free(q);
+  free(u);
   double sum = 0;
   for (int c = 0; c < o->ncoord; c++) {
     out->rms_coord_deg[c] = nrow ? sqrt(sq[c] / nrow) : 0;

@@ -192,8 +192,12 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
                            double end, int lowpass, int torques_only, dyn_error *err) {
   memset(k, 0, sizeof *k);
   const int nq = dyn_model_nq(m), nseg = dyn_model_nsegment(m);
-  const char *qn[64], *sn[256];
-  if (nq > 64 || nseg > 256) return dyn_error_set(err, DYN_ERR_LIMIT, path, 0, "model too large");
+  const char **qn = calloc((size_t)nq + 1, sizeof *qn), **sn = calloc((size_t)nseg + 1, sizeof *sn);
+  if (!qn || !sn) {
+    free(qn);
+    free(sn);
+    return dyn_error_set(err, DYN_ERR_NOMEM, path, 0, "out of memory");
+  }
   for (int i = 0; i < nq; i++) qn[i] = dyn_model_q_name(m, i);
   for (int i = 0; i < nseg; i++) sn[i] = dyn_model_segment_name(m, i);
 
@@ -211,7 +215,7 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
   int nel = 0, rowlen = 0;
   if (is_mot) {
     st = dyn_motion_read(path, &mot, err);
-    if (st) return st;
+    if (st) goto fail_names;
     names = mot.colnames;
     nel = mot.ncol;
     rowlen = mot.ncol;
@@ -221,7 +225,7 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
     first_line = mot.line_of_first_row;
   } else {
     st = dyn_ktx_read(path, sn, nseg, &ktx, err);
-    if (st) return st;
+    if (st) goto fail_names;
     names = ktx.names;
     nel = ktx.nelements;
     rowlen = ktx.ncol;
@@ -348,6 +352,9 @@ done:
   dyn_ktx_free(&ktx);
   dyn_motion_free(&mot);
   if (st) dyn_kin_free(k);
+fail_names:
+  free(qn);
+  free(sn);
   return st;
 }
 
@@ -481,6 +488,13 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
       goto done;
     }
     const int nqk = dyn_model_nq(ctx.m);
+    ctx.has_state0 = calloc((size_t)nqk + 1, sizeof *ctx.has_state0);
+    ctx.q0_torque = calloc((size_t)nqk + 1, sizeof *ctx.q0_torque);
+    ctx.u0_torque = calloc((size_t)nqk + 1, sizeof *ctx.u0_torque);
+    if (!ctx.has_state0 || !ctx.q0_torque || !ctx.u0_torque) {
+      st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+      goto done;
+    }
     for (int i = 0; i < nqk; i++) {
       double q, u, a;
       if (!ctx.kin.pos[i].x) continue;
@@ -520,6 +534,9 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
   st = res->inverse ? dyn_run_inverse(&ctx, res, err) : dyn_run_forward(&ctx, res, err);
   res->wall_s = dyn_now_s() - t0;
 done:
+  free(ctx.has_state0);
+  free(ctx.q0_torque);
+  free(ctx.u0_torque);
   dyn_kin_free(&ctx.kin);
   dyn_model_destroy(ctx.m);
   dyn_params_free(&p);

@@ -85,7 +85,8 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   const dyn_model *m = c->m;
   const dyn_params *p = c->p;
   const int nq = dyn_model_nq(m), nm = dyn_model_nmuscle(m);
-  double q[64], u[64], qd[64];
+  double *q = calloc((size_t)nq + 1, sizeof(double)), *u = calloc((size_t)nq + 1, sizeof(double));
+  double *qd = calloc((size_t)nq + 1, sizeof(double)), *tau = calloc((size_t)nq + 1, sizeof(double));
   double *a0 = calloc((size_t)nm + 1, sizeof(double)), *lm0 = calloc((size_t)nm + 1, sizeof(double));
   dyn_muscle_state *ms = calloc((size_t)nm + 1, sizeof *ms);
   double *r = calloc((size_t)nm * nq + 1, sizeof(double));
@@ -95,7 +96,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   dyn_reaction *reac = NULL;
   double *mpart = NULL;
   dyn_status st = DYN_OK;
-  if (!a0 || !lm0 || !ms || !r) {
+  if (!q || !u || !qd || !tau || !a0 || !lm0 || !ms || !r) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
     goto done;
   }
@@ -161,23 +162,22 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_vel", dyn_model_q_name(m, i));
     for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_acc", dyn_model_q_name(m, i));
   }
-  const char *mname[256];
-  for (int im = 0; im < nm && im < 256; im++) mname[im] = dyn_model_muscle_name(m, im);
-  if (p->output_muscle_activations) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s", mname[im]);
-  if (p->output_muscle_lengths) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_len", mname[im]);
-  if (p->output_muscle_fiber_lengths) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_fib_len", mname[im]);
-  if (p->output_muscle_fiber_velocities) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_fib_vel", mname[im]);
-  if (p->output_muscle_forces) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_frc", mname[im]);
+#define mname(im) dyn_model_muscle_name(m, im)
+  if (p->output_muscle_activations) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s", mname(im));
+  if (p->output_muscle_lengths) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_len", mname(im));
+  if (p->output_muscle_fiber_lengths) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_fib_len", mname(im));
+  if (p->output_muscle_fiber_velocities) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_fib_vel", mname(im));
+  if (p->output_muscle_forces) for (int im = 0; im < nm; im++) dyn_table_add_column(&t, "%s_frc", mname(im));
   if (c->kin.ntorque > 0) {
     for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_torque", dyn_model_q_name(m, i));
   }
   if (p->output_muscle_moment_arms) {
     for (int im = 0; im < nm; im++)
-      for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_ma_%s", mname[im], dyn_model_q_name(m, i));
+      for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_ma_%s", mname(im), dyn_model_q_name(m, i));
   }
   if (p->output_muscle_joint_torques) {
     for (int im = 0; im < nm; im++)
-      for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_torque_%s", mname[im], dyn_model_q_name(m, i));
+      for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_torque_%s", mname(im), dyn_model_q_name(m, i));
   }
   if (p->output_total_muscle_joint_torques) {
     for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_musc_torque", dyn_model_q_name(m, i));
@@ -237,7 +237,6 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     if (p->output_muscle_fiber_velocities) for (int im = 0; im < nm; im++) out[k++] = ms[im].vm;
     if (p->output_muscle_forces) for (int im = 0; im < nm; im++) out[k++] = ms[im].F;
     if (c->kin.ntorque > 0) {
-      double tau[64];
       kin_torque(tr, nq, q, u, tau, &src.ts);
       for (int i = 0; i < nq; i++) out[k++] = tau[i]; /* the applied kinetics torques */
     }
@@ -265,6 +264,11 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   res->nrow = n;
   st = dyn_run_write_outputs(c, res, step, err);
 done:
+#undef mname
+  free(q);
+  free(u);
+  free(qd);
+  free(tau);
   free(reac);
   free(mpart);
   dyn_sim_destroy(s);

@@ -329,11 +329,13 @@ static dyn_status run_cases(const sens_ctx *c, const dyn_sensitivity_def *d,
   dyn_status st = alloc_result(r, m, ncase + 1);
   if (st) return dyn_error_set(err, st, NULL, 0, "out of memory");
   r->nframe = c->kin->nframe;
-  double off[64], sig[64];
   const int maxtrial = d->trials;
   dyn_sens_stat *trial = calloc((size_t)maxtrial * nq, sizeof *trial);
   double *v = calloc((size_t)maxtrial, sizeof(double));
-  if (!trial || !v) {
+  double *off = calloc((size_t)nq + 1, sizeof *off), *sig = calloc((size_t)nq + 1, sizeof *sig);
+  if (!trial || !v || !off || !sig) {
+    free(off);
+    free(sig);
     free(trial);
     free(v);
     return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
@@ -378,6 +380,8 @@ static dyn_status run_cases(const sens_ctx *c, const dyn_sensitivity_def *d,
       o->d_rms_pct = nom->rms > 0 ? 100 * (o->rms - nom->rms) / nom->rms : 0;
     }
   }
+  free(off);
+  free(sig);
   free(trial);
   free(v);
   return st;

@@ -52,8 +52,8 @@ typedef struct dyn_run_ctx {
   dyn_kin kin;
   /* dyn_run_def.torque_file: initial state from its first row, span from its time axis */
   int torque_span;
-  int has_state0[64];
-  double q0_torque[64], u0_torque[64];
+  int *has_state0;                 /* (nq), NULL without a torque file */
+  double *q0_torque, *u0_torque;   /* (nq) */
 } dyn_run_ctx;
 
 dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err);
