@@ -194,24 +194,6 @@ class LoadForce : public Force::Custom::Implementation {
   mutable std::vector<dyn_segment_load> loads_;
 };
 
-dyn_muscle_params muscle_params(const dyn_mmuscle &M, dyn_muscle_law law) {
-  dyn_muscle_params p = dyn_muscle_params_default(law);
-  p.F0_N = M.info.max_force_N;
-  p.L0_m = M.info.opt_fiber_length_m;
-  p.Ls_m = M.info.tendon_slack_length_m;
-  p.alpha0_rad = M.info.pennation_rad;
-  p.vmax_L0_per_s = M.info.max_contraction_velocity;
-  p.timescale_s = M.info.timescale_s;
-  p.c1 = M.info.activation1;
-  p.c2 = M.info.activation2;
-  p.damping = M.info.damping;
-  p.tendon = M.tendon;
-  p.active = M.active;
-  p.passive = M.passive;
-  p.fv = M.fv;
-  return p;
-}
-
 int cvode_rhs(double t, const double *y, double *ydot, void *ud) {
   dyn_sim *s = (dyn_sim *)ud;
   State &st = s->S->state;
@@ -308,14 +290,8 @@ dyn_status sim_fail(dyn_sim *s, dyn_status code, const char *fmt, ...) {
 }
 
 void describe_state(dyn_sim *s, char *buf, size_t n) {
-  const dyn_model *m = s->m;
-  size_t k = 0;
-  const double *q = dyn::state_q(*s->S, s->S->state), *u = dyn::state_u(*s->S, s->S->state);
-  for (int i = 0; i < m->mm.nq && k < n; i++) {
-    double c = m->mm.q[i].user_per_si;
-    k += snprintf(buf + k, n - k, "%s%s = %.6g (rate %.6g)", i ? ", " : "", m->mm.q[i].name,
-                  q[i] * c, u[i] * c);
-  }
+  const dyn::System &S = *s->S;
+  dyn_mmodel_describe_state(S.mm, dyn::state_q(S, S.state), dyn::state_u(S, S.state), buf, n);
 }
 
 // (re)start the chosen integrator from S->state
@@ -363,27 +339,8 @@ dyn_status start_integrator(dyn_sim *s) {
 
 // spec §3.4: leaving the range on a side without a restraint stops the run
 dyn_status check_ranges(dyn_sim *s) {
-  const dyn_model *m = s->m;
-  const double *q = dyn::state_q(*s->S, s->S->state);
-  for (int i = 0; i < m->mm.nq; i++) {
-    const dyn_mq &c = m->mm.q[i];
-    if (!std::isfinite(q[i])) {
-      return sim_fail(s, DYN_ERR_STEP, "t = %.6g s: %s is not finite", s->S->state.getTime(),
-                      c.name);
-    }
-    double tol = 1e-9 * (1 + std::fabs(c.range[1] - c.range[0]));
-    bool low = q[i] < c.range[0] - tol && !c.min_restraint && !c.restraint;
-    bool high = q[i] > c.range[1] + tol && !c.max_restraint && !c.restraint;
-    if (low || high) {
-      double k = c.user_per_si;
-      return sim_fail(s, DYN_ERR_STEP,
-                      "t = %.6g s: %s = %.6g left its range [%g, %g] (%s) and has no %s "
-                      "restraint",
-                      s->S->state.getTime(), c.name, q[i] * k, c.range[0] * k,
-                      c.range[1] * k, c.rotational ? "deg" : "m", low ? "minimum" : "maximum");
-    }
-  }
-  return DYN_OK;
+  const dyn::System &S = *s->S;
+  return dyn_mmodel_check_ranges(S.mm, dyn::state_q(S, S.state), S.state.getTime(), &s->err);
 }
 
 }  // namespace
@@ -473,7 +430,7 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
           delete s;
           return nullptr;
         }
-        s->params.push_back(muscle_params(M, law));
+        s->params.push_back(dyn_mmuscle_params(&M, law));
         dyn_status st = dyn_muscle_params_check(&s->params[im], M.name, err);
         if (st != DYN_OK) {
           delete s;

@@ -8,8 +8,11 @@
 #ifndef DYN_MODEL_H
 #define DYN_MODEL_H
 
+#include <stddef.h>
+
 #include "dynsim_io.h"
 #include "dynsim_model.h"
+#include "muscle/muscle.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -146,6 +149,18 @@ dyn_status dyn_mmodel_resolve(dyn_mmodel *m, const dyn_jnt_file *j, const dyn_ms
 void dyn_mmodel_free(dyn_mmodel *m);
 /* restraint generalized forces tau (nq, N m or N) at q (nq, SI), spec §3.4 */
 void dyn_mmodel_restraints(const dyn_mmodel *m, const double *q, double *tau);
+
+/* ---- rules about a state (state.c) ------------------------------------------------------ */
+
+/* the muscle-model parameters of muscle M under `law` */
+dyn_muscle_params dyn_mmuscle_params(const dyn_mmuscle *M, dyn_muscle_law law);
+/* spec §3.4: DYN_ERR_STEP (err Nullable) if a coordinate is not finite or left its range on a
+ * side without a restraint at time t_s; q (nq, SI) */
+dyn_status dyn_mmodel_check_ranges(const dyn_mmodel *m, const double *q, double t_s,
+                                   dyn_error *err);
+/* "name = value (rate value), ..." in user units into buf (n bytes) */
+void dyn_mmodel_describe_state(const dyn_mmodel *m, const double *q, const double *u, char *buf,
+                               size_t n);
 
 /* ---- one kinematics evaluation per q ----------------------------------------------------- */
 
