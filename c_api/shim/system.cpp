@@ -59,19 +59,27 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
   }
 
  private:
-  // H (or HDot) columns at the state's q (and u); this joint's entries straight from the state
+  // H (or HDot) columns at the state's q (and u), this joint's entries straight from the
+  // state; kept while q (and u) stay the same, so one realization walks the chain once for H
+  // and once for HDot however often Simbody multiplies by them
   const double *columns(const State &s, bool dot) const {
     const Vector &Q = s.getQ(), &U = s.getU();
+    bool same = valid_[dot];
     for (int i = 0; i < J_->nq; i++) {
-      qf_[J_->q[i]] = Q[S_->q_uindex[J_->q[i]]];
-      if (dot) uf_[J_->q[i]] = U[S_->q_uindex[J_->q[i]]];
+      const int iq = J_->q[i], k = S_->q_uindex[iq];
+      same = same && key_[dot][i] == Q[k] && (!dot || key_[dot][6 + i] == U[k]);
+      key_[dot][i] = qf_[iq] = Q[k];
+      if (dot) key_[dot][6 + i] = uf_[iq] = U[k];
     }
+    double *cols = cols_[dot];
+    if (same) return cols;
     if (dot) {
-      dyn_chain_hdot(&J_->chain, qf_.data(), uf_.data(), J_->q, J_->nq, cols_);
+      dyn_chain_hdot(&J_->chain, qf_.data(), uf_.data(), J_->q, J_->nq, cols);
     } else {
-      dyn_chain_jacobian(&J_->chain, qf_.data(), J_->q, J_->nq, cols_);
+      dyn_chain_jacobian(&J_->chain, qf_.data(), J_->q, J_->nq, cols);
     }
-    return cols_;
+    valid_[dot] = true;
+    return cols;
   }
   static SpatialVec combine(const double *cols, int nu, const Real *u) {
     SpatialVec V(Vec3(0), Vec3(0));
@@ -87,7 +95,8 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
   const System *S_;
   const dyn_mjoint *J_;
   mutable std::vector<double> qf_, uf_;
-  mutable double cols_[36];
+  mutable double cols_[2][36], key_[2][12];  // H and HDot columns; the q (and u) they hold
+  mutable bool valid_[2] = {false, false};
 };
 
 // One SIMM DOF as a SimTK::Function of the joint's own coordinates (FunctionBased oracle).
