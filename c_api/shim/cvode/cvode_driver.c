@@ -20,7 +20,7 @@ struct dyn_cv {
   dyn_cv_rhs rhs;
   dyn_cv_jac jac;
   void *user_data;
-  long nrhs_extra;
+  long acc[6]; /* dyn_cv_stats counters summed over the integrations before the last reinit */
   char msg[512]; /* last message from CVODE's error handler */
 };
 
@@ -125,28 +125,9 @@ int dyn_cv_advance(dyn_cv *cv, double tout, double *t_reached, double *y, char *
   return 0;
 }
 
-int dyn_cv_reinit(dyn_cv *cv, double t0, const double *y0) {
-  memcpy(N_VGetArrayPointer(cv->y), y0, sizeof(double) * (size_t)cv->n);
-  long nfe = 0;
-  CVodeGetNumRhsEvals(cv->mem, &nfe);
-  cv->nrhs_extra += nfe;
-  return CVodeReInit(cv->mem, t0, cv->y) == CV_SUCCESS ? 0 : -1;
-}
-
-long dyn_cv_nrhs(const dyn_cv *cv) {
-  long nfe = 0, nfels = 0;
-  CVodeGetNumRhsEvals(cv->mem, &nfe);
-  CVodeGetNumLinRhsEvals(cv->mem, &nfels);
-  return cv->nrhs_extra + nfe + nfels;
-}
-
-long dyn_cv_nsteps(const dyn_cv *cv) {
-  long ns = 0;
-  CVodeGetNumSteps(cv->mem, &ns);
-  return ns;
-}
-
-void dyn_cv_stats(const dyn_cv *cv, long out[6]) {
+/* CVODE's own counters since the last (re)init: steps, rhs, linear-solver rhs, Jacobians,
+   nonlinear convergence failures, error-test failures */
+static void cv_counters(const dyn_cv *cv, long out[6]) {
   for (int i = 0; i < 6; i++) out[i] = 0;
   CVodeGetNumSteps(cv->mem, &out[0]);
   CVodeGetNumRhsEvals(cv->mem, &out[1]);
@@ -154,4 +135,30 @@ void dyn_cv_stats(const dyn_cv *cv, long out[6]) {
   CVodeGetNumJacEvals(cv->mem, &out[3]);
   CVodeGetNumNonlinSolvConvFails(cv->mem, &out[4]);
   CVodeGetNumErrTestFails(cv->mem, &out[5]);
+}
+
+int dyn_cv_reinit(dyn_cv *cv, double t0, const double *y0) {
+  memcpy(N_VGetArrayPointer(cv->y), y0, sizeof(double) * (size_t)cv->n);
+  /* CVodeReInit (and the linear solver's set-up after it) restart CVODE's counters */
+  long now[6];
+  cv_counters(cv, now);
+  for (int i = 0; i < 6; i++) cv->acc[i] += now[i];
+  return CVodeReInit(cv->mem, t0, cv->y) == CV_SUCCESS ? 0 : -1;
+}
+
+long dyn_cv_nrhs(const dyn_cv *cv) {
+  long st[6];
+  dyn_cv_stats(cv, st);
+  return st[1] + st[2];
+}
+
+long dyn_cv_nsteps(const dyn_cv *cv) {
+  long st[6];
+  dyn_cv_stats(cv, st);
+  return st[0];
+}
+
+void dyn_cv_stats(const dyn_cv *cv, long out[6]) {
+  cv_counters(cv, out);
+  for (int i = 0; i < 6; i++) out[i] += cv->acc[i];
 }
