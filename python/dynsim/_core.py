@@ -280,6 +280,10 @@ def pulses_to_excitation(model, pulses):
             if on <= t < off:
                 e[i] = lev
         return e
+    # the jump times, which Sim declares to the library (dyn_sim_def.discontinuity_s) so that
+    # the integrator stops exactly at each edge, as it does for the muscle file's own pulses
+    excite.discontinuity_s = sorted({x for _, (on, off, lev) in idx if lev and off > on
+                                     for x in (on, off)})
     return excite
 
 
@@ -307,7 +311,9 @@ class Sim:
 
     Sim(model, excitations=None, q0=None, u0=None, integrator=None, accuracy=None,
     muscles=True, t0=0.0): excitations is None (the muscle file's), a callable e(t) returning
-    nmuscle values in [0, 1], or pulses {muscle: (onset_s, offset_s, level)}. q0, u0 (nq, SI)
+    nmuscle values in [0, 1] (its jump times, s, may be given as an attribute
+    e.discontinuity_s: the integrator then stops exactly at each), or pulses
+    {muscle: (onset_s, offset_s, level)}, whose edges are declared that way. q0, u0 (nq, SI)
     default to the model's defaults and rest. .step(dt) advances; .run(t_end, dt) steps to
     t_end and returns a table (time, gencoords rad, <q>_vel rad/s, <muscle>_act, <muscle>_frc
     N) as a pandas DataFrame, or a dict of arrays without pandas."""
@@ -320,6 +326,10 @@ class Sim:
             excitations = pulses_to_excitation(model, excitations)
         if excitations is not None:
             d.excitation = _excitation_cb(excitations, self._keep)
+            edges = getattr(excitations, "discontinuity_s", None)
+            if edges:
+                self._edges = _f64(edges, (len(edges),), "discontinuity_s")
+                d.discontinuity_s, d.ndiscontinuity = _dp(self._edges), len(edges)
         if integrator is not None:
             d.integrator = _integrator(self._lib, integrator)
         if accuracy is not None:

@@ -136,6 +136,8 @@ class SimDef(C.Structure):
                 ("q0", C.POINTER(C.c_double)), ("u0", C.POINTER(C.c_double)),
                 ("a0", C.POINTER(C.c_double)), ("t0_s", C.c_double),
                 ("enforce_ranges", C.c_int), ("muscle_law", C.POINTER(C.c_int)),
+                ("cvode_dq_jacobian", C.c_int), ("discontinuity_s", C.POINTER(C.c_double)),
+                ("ndiscontinuity", C.c_int), ("equilibrium", C.c_int),
                 ("internal_magic", C.c_int)]
 
 
@@ -163,7 +165,8 @@ class RunDef(C.Structure):
     _fields_ = [("model_jnt", C.c_char_p), ("muscle_file", C.c_char_p),
                 ("output_dir", C.c_char_p), ("integrator", C.c_int), ("tolerance", C.c_double),
                 ("lowpass", C.c_int), ("torque_file", C.c_char_p), ("no_muscles", C.c_int),
-                ("muscle_law", C.c_int), ("excitation", EXCITATION_FN),
+                ("muscle_law", C.c_int), ("equilibrium", C.c_int),
+                ("excitation", EXCITATION_FN),
                 ("user_data", C.c_void_p), ("internal_magic", C.c_int)]
 
 

@@ -66,6 +66,8 @@ static void layout(void) {
   F(dyn_sim_def, torque); F(dyn_sim_def, load); F(dyn_sim_def, nload);
   F(dyn_sim_def, user_data); F(dyn_sim_def, q0); F(dyn_sim_def, u0); F(dyn_sim_def, a0);
   F(dyn_sim_def, t0_s); F(dyn_sim_def, enforce_ranges); F(dyn_sim_def, muscle_law);
+  F(dyn_sim_def, cvode_dq_jacobian); F(dyn_sim_def, discontinuity_s);
+  F(dyn_sim_def, ndiscontinuity); F(dyn_sim_def, equilibrium);
   F(dyn_sim_def, internal_magic); S_END();
   S_BEGIN(dyn_muscle_state); F(dyn_muscle_state, e); F(dyn_muscle_state, a);
   F(dyn_muscle_state, lm); F(dyn_muscle_state, vm); F(dyn_muscle_state, lmt);
@@ -81,7 +83,7 @@ static void layout(void) {
   S_BEGIN(dyn_run_def); F(dyn_run_def, model_jnt); F(dyn_run_def, muscle_file);
   F(dyn_run_def, output_dir); F(dyn_run_def, integrator); F(dyn_run_def, tolerance);
   F(dyn_run_def, lowpass); F(dyn_run_def, torque_file); F(dyn_run_def, no_muscles);
-  F(dyn_run_def, muscle_law); F(dyn_run_def, excitation); F(dyn_run_def, user_data);
+  F(dyn_run_def, muscle_law); F(dyn_run_def, equilibrium); F(dyn_run_def, excitation); F(dyn_run_def, user_data);
   F(dyn_run_def, internal_magic); S_END();
   S_BEGIN(dyn_run_result); F(dyn_run_result, inverse); F(dyn_run_result, nrow);
   F(dyn_run_result, output_motion); F(dyn_run_result, output_kinetics);
