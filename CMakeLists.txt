@@ -43,6 +43,8 @@ find_package(SUNDIALS 6 REQUIRED CONFIG COMPONENTS cvode)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
+# pagmo 2 (Debian libpagmo-dev): CMA-ES of the excitation search (src/tools/cmaes_pagmo.cpp)
+find_package(pagmo REQUIRED CONFIG)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 # ---- plain C core: formats, functions, muscle math (no Simbody) ------------------------------
@@ -66,11 +68,12 @@ endif()
 
 # ---- the library: C++ shim over Simbody + C tools over the public API ----------------------
 file(GLOB DYN_SHIM_SOURCES CONFIGURE_DEPENDS c_api/shim/*.cpp)
-file(GLOB DYN_TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.c)
+file(GLOB DYN_TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.c src/tools/*.cpp)
 add_library(dynsim SHARED ${DYN_SHIM_SOURCES} ${DYN_TOOL_SOURCES})
 set_target_properties(dynsim PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 target_include_directories(dynsim PUBLIC c_api PRIVATE src c_api/shim)
-target_link_libraries(dynsim PUBLIC dynsim_core PRIVATE SimTKsimbody Threads::Threads PkgConfig::NLOPT)
+target_link_libraries(dynsim PUBLIC dynsim_core PRIVATE SimTKsimbody Threads::Threads PkgConfig::NLOPT
+                      Pagmo::pagmo)
 if(TARGET dynsim_cvode)
   target_link_libraries(dynsim PRIVATE dynsim_cvode)
   target_include_directories(dynsim PRIVATE c_api/shim/cvode)

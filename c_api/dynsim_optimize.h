@@ -66,11 +66,19 @@ typedef enum dyn_optimize_local {
   DYN_OPT_LOCAL_NONE = 2    /* global sampling only */
 } dyn_optimize_local;
 
+typedef enum dyn_optimize_method {
+  DYN_OPT_METHOD_CMAES = 0,   /* default: static-optimization guess, IPOP-CMA-ES, LM polish
+                                 (dyn_optimizer_run) */
+  DYN_OPT_METHOD_SAMPLING = 1 /* the first session's search: Latin-hypercube sampling and NLopt
+                                 local runs in horizon stages, then the LM polish */
+} dyn_optimize_method;
+
 /* Options; initialise with dyn_optimize_def_default() and override what you need. */
 typedef struct dyn_optimize_def {
   const char *const *muscles;  /* Nullable (nmuscle): names of the optimized muscles; NULL =
                                   rect_fem, glut_max2, med_gas (the lab's three) */
-  int nmuscle;                 /* 1 .. DYN_OPTIMIZE_MAX_MUSCLES when muscles is given */
+  int nmuscle;                 /* 1 .. DYN_OPTIMIZE_MAX_MUSCLES when muscles is given; -1 with
+                                  muscles NULL = every muscle of the model */
   const char *const *coords;   /* Nullable (ncoord): compared gencoords (target columns of the
                                   same names); NULL = hip_flexion, knee_flexion */
   int ncoord;
@@ -85,8 +93,11 @@ typedef struct dyn_optimize_def {
   /* dyn_optimizer_run only */
   int threads;                 /* worker threads; 0 = all online cores (default) */
   unsigned long seed;          /* seed of the global sample; default 1 */
-  long max_evals;              /* evaluation budget of the search, default 800 */
-  double global_fraction;      /* share of max_evals for global sampling, default 0.3 */
+  long max_evals;              /* evaluation budget of the search (simulations), default 2000 */
+  double global_fraction;      /* CMAES: share of max_evals for CMA-ES, the rest goes to the
+                                  Levenberg-Marquardt polish; default 0.6. SAMPLING: 60 % of
+                                  max_evals is the search (40 % the polish) and global_fraction
+                                  is the share of that 60 % spent on sampling. */
   int starts;                  /* local runs (multi-start from the best distinct global
                                   points) per stage, default 2. Must not depend on threads: the result
                                   depends on it. */
@@ -99,6 +110,24 @@ typedef struct dyn_optimize_def {
   dyn_optimize_progress_fn progress; /* Nullable */
   void *user_data;             /* passed to progress */
   double progress_interval_s;  /* default 0.25 s */
+  dyn_optimize_method method;  /* default DYN_OPT_METHOD_CMAES */
+  int use_static;              /* CMAES: 1 (default) = start from the static-optimization guess
+                                  (dyn_optimizer_static); 0 = from the muscle file's pulses */
+  double sigma0;               /* CMAES: initial step of the first CMA-ES run, fraction of each
+                                  variable's range, default 0.15 (restarts widen it) */
+  double polish_tolerance;     /* integrator accuracy of the LM polish, default 1e-7: at the
+                                  search tolerance the objective is jagged in the pulse times
+                                  (the integrator steps over the pulse edges), which a
+                                  finite-difference Jacobian reads as slope; <= 0 = params' */
+  double handover_deg;         /* CMAES: a CMA-ES run hands over to the LM polish once a point
+                                  scores below this, deg; default 0.3 */
+  double done_deg;             /* CMAES: stop searching once the polished objective is below
+                                  this, deg; default 0.01 */
+  long polish_evals;           /* CMAES: evaluations of one LM polish, 0 (default) =
+                                  30 (nx + 2), about 30 iterations */
+  double time_limit_s;         /* wall-time limit of dyn_optimizer_run, s; 0 = none (default).
+                                  Checked between CMA-ES generations and LM iterations; the best
+                                  point so far is returned (result.time_limited = 1). */
   int internal_magic;
 } dyn_optimize_def;
 
@@ -172,6 +201,16 @@ typedef struct dyn_optimize_result {
   int best_start;                                /* local run that gave the best point, -1 =
                                                     a global sample */
   double wall_s;                                 /* wall time of dyn_optimizer_run, s */
+  /* CMAES method only */
+  int has_static;                                /* 1 if the static guess was computed */
+  double static_x[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* its pulses */
+  dyn_optimize_eval static_eval;                 /* its evaluation (search tolerance) */
+  double static_max_residual_Nm;                 /* largest torque residual of its rows */
+  int static_nfeasible, static_nframe;           /* feasible rows of the static optimization */
+  int cmaes_runs;                                /* CMA-ES runs (1 + IPOP restarts) */
+  long cmaes_evaluations;                        /* evaluations spent in CMA-ES */
+  dyn_optimize_eval cmaes_best;                  /* best CMA-ES point (search tolerance) */
+  int time_limited;                              /* 1 if time_limit_s stopped the search */
 } dyn_optimize_result;
 
 /* METHOD. Search for the best x in `stages` horizon stages: stage s fits the target rows up to
@@ -222,6 +261,42 @@ dyn_status dyn_optimizer_check_outputs(const dyn_optimizer *o, const char *msl_p
  * Thread-safe. */
 dyn_status dyn_optimizer_calc_target_torques(const dyn_optimizer *o, const double *t_s, int nt,
                                              double *tau, int nq, dyn_error *err);
+
+/* Result of dyn_optimizer_static (free with dyn_optimize_static_free). Rows are the target's
+ * rows (t >= start_time); muscles the optimized ones; coordinates the compared ones. */
+typedef struct dyn_optimize_static {
+  int nframe, nmuscle, ncoord;
+  double *t_s;          /* (nframe) s */
+  double *activation;   /* (nframe x nmuscle) static-optimization activations, 0 .. 1 */
+  double *excitation;   /* (nframe x nmuscle) excitations from the inverted activation
+                           dynamics, 0 .. 1 */
+  double *tau_Nm;       /* (nframe x ncoord) inverse-dynamics torque of the target, N m */
+  double *other_Nm;     /* (nframe x ncoord) sum r F of the muscles NOT optimized (their
+                           muscle-file excitation taken as activation), N m */
+  double *musc_Nm;      /* (nframe x ncoord) sum r F of the optimized muscles at activation */
+  double *residual_Nm;  /* (nframe x ncoord) tau - other - musc: what the muscles cannot make */
+  int *feasible;        /* (nframe) 1 if the row's torques were reached (|residual| <=
+                           1e-4 (1 + |tau|) before the effort solve, 1e-6 after) */
+  int nfeasible;        /* rows with feasible = 1 */
+  double max_residual_Nm; /* largest |residual| */
+  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* (3 nmuscle) one pulse per muscle fitted to the
+                                             excitations (onset_s, offset_s, level) */
+} dyn_optimize_static;
+
+/* METHOD. Static optimization along the target (the search's first guess): at every target row
+ * the activations a (0 .. 1) of the optimized muscles that minimize sum a^2 subject to
+ * sum_i r_ci(q) F_i(a_i, q, qdot) = tau_c - other_c for each compared coordinate c, tau from
+ * the inverse dynamics of the target (dyn_optimizer_calc_target_torques's splines) and F_i the
+ * muscle's own model-4 force-length-velocity curves along the target kinematics with a RIGID
+ * tendon (tendon length = slack length; the forward runs keep the elastic tendon). Solved per
+ * row with NLopt SLSQP; a row the muscles cannot make keeps its least-squares activations and
+ * reports its residual. Then excitations by inverting the activation dynamics (central
+ * differences of a), and one least-squares pulse per muscle fitted to them. No forward
+ * simulation is run (evaluate out->x with dyn_optimizer_evaluate for its RMS). Model-4/8
+ * muscle files only. Thread-safe. Returns DYN_OK, DYN_ERR_NOMEM, or a model/muscle-file error. */
+dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out, dyn_error *err);
+/* DESTRUCTOR of the arrays of a dyn_optimize_static (zeroes it); NULL is a no-op. */
+void dyn_optimize_static_free(dyn_optimize_static *s);
 
 /* METHOD. The model the optimizer simulates (owned by it; names, sizes) and its nq. */
 const dyn_model *dyn_optimizer_model(const dyn_optimizer *o);

@@ -22,6 +22,12 @@ foreach(group ${DYN_TEST_GROUPS})
   endforeach()
 endforeach()
 
+# the held-out excitation-search test is long (10 searches): label it slow; the sanitizer run
+# leaves it out (scripts/test.sh --sanitize, DYN_SANITIZE_EXCLUDE)
+if(TEST regression/optimize_heldout_test)
+  set_tests_properties(regression/optimize_heldout_test PROPERTIES LABELS slow TIMEOUT 1500)
+endif()
+
 # CLI tests: tests/cli/*.sh run the built binary (exit codes, stderr, outputs).
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(src ${cli_tests})

@@ -22,18 +22,40 @@ static void help(FILE *out) {
           "Finds one rectangular excitation pulse (onset s, offset s, level 0-1; muscle model 8,\n"
           "spec §4.7) per chosen muscle so that the forward run of PARAMS (its model, initial\n"
           "state and time step) reproduces the target's hip_flexion and knee_flexion (deg) at the\n"
-          "target's rows. Objective: RMS error (deg) + W * velocity RMS (deg/s) + E * effort.\n"
-          "Search: seeded Latin-hypercube sampling + NLopt local runs (Subplex), in horizon\n"
-          "stages, on all cores; the result is the same for any --threads with one --seed.\n"
-          "Failed simulations are penalized and counted, never fatal.\n\n"
+          "target's rows. Objective: RMS error (deg) + W * velocity RMS (deg/s) + E * effort.\n\n"
+          "Method, in order:\n"
+          "  1. static optimization (no simulation): inverse-dynamics torques of the target;\n"
+          "     per row, min sum a^2 subject to sum r F(a) = torque, 0 <= a <= 1 (NLopt SLSQP,\n"
+          "     each muscle's own force-length-velocity curves, RIGID tendon), the torque the\n"
+          "     muscles cannot make reported as a residual; activation dynamics inverted to\n"
+          "     excitations; one pulse per muscle fitted to them: the first guess.\n"
+          "  2. Levenberg-Marquardt polish of that guess on the angle residuals.\n"
+          "  3. while the polished RMS is above %g deg: a CMA-ES run (pagmo) around the guess,\n"
+          "     each generation scored on all threads, IPOP restarts (population doubled, wider\n"
+          "     step), handing over to another LM polish once below %g deg.\n"
+          "  4. the best point rerun at the params' tolerance and written out.\n"
+          "The result is the same for any --threads with one --seed. Failed simulations are\n"
+          "penalized and counted, never fatal.\n\n"
           "  --target FILE.mot    motion to reproduce (needs time and the compared columns)\n"
-          "  --muscles LIST       muscles to optimize (default rect_fem,glut_max2,med_gas)\n"
+          "  --muscles LIST|all   muscles to optimize (default rect_fem,glut_max2,med_gas;\n"
+          "                       all = every muscle of the model)\n"
           "  --coords LIST        gencoords compared (default hip_flexion,knee_flexion)\n"
           "  --threads N          worker threads (default 0 = all cores)\n"
           "  --seed S             seed of the global sample (default %lu)\n"
-          "  --max-evals N        evaluation budget (default %ld)\n"
-          "  --stages N           horizon stages (default %d)\n"
-          "  --starts N           local runs per stage (default %d)\n"
+          "  --max-evals N        evaluation budget, simulations (default %ld)\n"
+          "  --time-limit S       stop the search after S s of wall time; the best so far is\n"
+          "                       written (default none)\n"
+          "  --restarts K         run the whole search K times (seeds S .. S+K-1), keep the\n"
+          "                       best, and report per parameter the spread among the runs\n"
+          "                       within 0.1 deg RMS of the best (default 1)\n"
+          "  --static-only        only step 1: write OUT_DIR/static.mot (activations <m>_act,\n"
+          "                       excitations <m>_exc, fitted pulse <m>_pulse_exc,\n"
+          "                       <q>_torque = inverse dynamics, <q>_musc_torque = sum r F,\n"
+          "                       <q>_resid_torque, N m; `dynsim plot --columns` draws them)\n"
+          "                       and print the guess and its RMS\n"
+          "  --method M           cmaes (default) or sampling (the first session's search:\n"
+          "                       Latin hypercube + Subplex in --stages %d horizon stages,\n"
+          "                       --starts %d local runs each)\n"
           "  --weight-vel W       weight of the velocity RMS, deg per deg/s (default 0)\n"
           "  --effort E           weight of the effort sum level^2 duration/span, deg (default 0)\n"
           "  --tolerance X        integrator accuracy during the search (default %g; the final\n"
@@ -46,7 +68,7 @@ static void help(FILE *out) {
           "  --quiet              no progress on stderr, no tables on stdout\n\n"
           "exit codes: 0 ok, 1 usage error (also: an output would overwrite an input),\n"
           "            2 input error, 3 simulation failure, 4 internal error.\n",
-          d.seed, d.max_evals, d.stages, d.starts, d.tolerance);
+          d.done_deg, d.handover_deg, d.seed, d.max_evals, d.stages, d.starts, d.tolerance);
 }
 
 /* split a comma list in place into at most max names */
@@ -66,7 +88,7 @@ typedef struct progress_ctx {
 
 static int progress(const dyn_optimize_progress *p, void *ud) {
   progress_ctx *c = ud;
-  static const char *const phase[] = {"", "sampling", "refining", "final"};
+  static const char *const phase[] = {"", "global", "polish", "final"};
   const char *ph = p->phase >= 1 && p->phase <= 3 ? phase[p->phase] : "";
   double frac = p->max_evaluations > 0 ? (double)p->evaluations / p->max_evaluations : 0;
   if (frac > 1) frac = 1;
@@ -122,10 +144,19 @@ static void print_report(const dyn_optimizer *o, const dyn_optimize_result *r,
   printf("  peak error %.4f deg (%s at t = %.3f s); velocity RMS %.3f deg/s; effort %.4f\n",
          r->best.peak_deg, dyn_optimizer_coord_name(o, r->best.peak_coord), r->best.peak_time_s,
          r->best.rms_vel_deg_s, r->best.effort);
-  printf("\nsearch: %ld evaluations (%ld sampling, %ld local), %ld failed simulations, %d threads, "
-         "%.2f s wall\n",
-         r->evaluations, r->global_evaluations, r->local_evaluations, r->failures, r->threads,
-         r->wall_s);
+  if (r->has_static) {
+    printf("\nfirst guess (static optimization, %d of %d rows feasible, largest torque residual "
+           "%.2f N m): RMS %.4f deg\n", r->static_nfeasible, r->static_nframe,
+           r->static_max_residual_Nm, r->static_eval.rms_deg);
+    for (int j = 0; j < nm; j++) {
+      printf("  %-12s %9.4f %9.4f %7.4f\n", dyn_optimizer_muscle_name(o, j), r->static_x[3 * j],
+             r->static_x[3 * j + 1], r->static_x[3 * j + 2]);
+    }
+  }
+  printf("\nsearch: %ld evaluations (%ld global, %ld LM polish; %d CMA-ES runs), %ld failed "
+         "simulations, %d threads, %.2f s wall%s\n",
+         r->evaluations, r->global_evaluations, r->local_evaluations, r->cmaes_runs, r->failures,
+         r->threads, r->wall_s, r->time_limited ? " (stopped by the time limit)" : "");
 
   /* moments: r*F per muscle (forward run of the result) against the target's inverse dynamics */
   const dyn_motion *mot = &run->motion;
@@ -180,11 +211,139 @@ static void print_report(const dyn_optimizer *o, const dyn_optimize_result *r,
          "   torques at the joint limits are part of inverse dynamics, not of r*F)\n");
 }
 
+/* --static-only: the first guess alone, written as a .mot for `dynsim plot` */
+static dyn_status static_report(const dyn_optimizer *o, const char *path, int quiet,
+                                dyn_error *err) {
+  dyn_optimize_static so;
+  dyn_status st = dyn_optimizer_static(o, &so, err);
+  if (st) return st;
+  const int n = so.nframe, nm = so.nmuscle, nc = so.ncoord;
+  dyn_motion mot;
+  memset(&mot, 0, sizeof mot);
+  mot.ncol = 1 + 3 * nm + 3 * nc;
+  mot.nrow = n;
+  mot.in_degrees = 1;
+  mot.otherdata = -1;
+  mot.colnames = calloc((size_t)mot.ncol, sizeof(char *));
+  mot.data = calloc((size_t)mot.ncol * n, sizeof(double));
+  if (!mot.colnames || !mot.data) {
+    free(mot.colnames);
+    free(mot.data);
+    dyn_optimize_static_free(&so);
+    return DYN_ERR_NOMEM;
+  }
+  char name[300];
+  int c = 0;
+  mot.colnames[c++] = strdup("time");
+  for (int j = 0; j < nm; j++) {
+    const char *mn = dyn_optimizer_muscle_name(o, j);
+    snprintf(name, sizeof name, "%s_act", mn);
+    mot.colnames[c++] = strdup(name);
+    snprintf(name, sizeof name, "%s_exc", mn);
+    mot.colnames[c++] = strdup(name);
+    snprintf(name, sizeof name, "%s_pulse_exc", mn);
+    mot.colnames[c++] = strdup(name);
+  }
+  for (int k = 0; k < nc; k++) {
+    const char *qn = dyn_optimizer_coord_name(o, k);
+    snprintf(name, sizeof name, "%s_torque", qn);
+    mot.colnames[c++] = strdup(name);
+    snprintf(name, sizeof name, "%s_musc_torque", qn);
+    mot.colnames[c++] = strdup(name);
+    snprintf(name, sizeof name, "%s_resid_torque", qn);
+    mot.colnames[c++] = strdup(name);
+  }
+  for (int r = 0; r < n; r++) {
+    double *row = mot.data + (size_t)r * mot.ncol, t = so.t_s[r];
+    c = 0;
+    row[c++] = t;
+    for (int j = 0; j < nm; j++) {
+      const double *x = so.x + 3 * j;
+      row[c++] = so.activation[(size_t)r * nm + j];
+      row[c++] = so.excitation[(size_t)r * nm + j];
+      row[c++] = (t >= x[0] && t < x[1]) ? x[2] : 0.0;
+    }
+    for (int k = 0; k < nc; k++) {
+      row[c++] = so.tau_Nm[(size_t)r * nc + k];
+      row[c++] = so.musc_Nm[(size_t)r * nc + k] + so.other_Nm[(size_t)r * nc + k];
+      row[c++] = so.residual_Nm[(size_t)r * nc + k];
+    }
+  }
+  double step = n > 1 ? so.t_s[1] - so.t_s[0] : 0.01;
+  st = dyn_motion_write(path, &mot, step, err);
+  dyn_optimize_eval ev;
+  if (st == DYN_OK) st = dyn_optimizer_evaluate(o, so.x, 3 * nm, 1, &ev, err);
+  if (st == DYN_OK && !quiet) {
+    printf("static optimization along the target (tendon in static equilibrium), %d rows: %d feasible, largest\n"
+           "torque residual %.3f N m (tau - sum r F)\n", n, so.nfeasible, so.max_residual_Nm);
+    printf("\nfirst guess (one pulse per muscle fitted to the excitations)\n");
+    printf("  %-12s %9s %9s %7s\n", "muscle", "onset s", "offset s", "level");
+    for (int j = 0; j < nm; j++) {
+      printf("  %-12s %9.4f %9.4f %7.4f\n", dyn_optimizer_muscle_name(o, j), so.x[3 * j],
+             so.x[3 * j + 1], so.x[3 * j + 2]);
+    }
+    printf("\nforward run of the guess vs target: RMS %.4f deg%s\n", ev.rms_deg,
+           ev.failed ? " (the simulation FAILED)" : "");
+    printf("\nwrote %s\n", path);
+  }
+  dyn_motion_free(&mot);
+  dyn_optimize_static_free(&so);
+  return st;
+}
+
+/* --restarts K: K searches with seeds seed .. seed+K-1; the best (lowest objective, ties to
+   the lower seed) is the result; spread per parameter among runs within 0.1 deg of the best */
+static dyn_status run_restarts(dyn_optimizer *o, const dyn_optimize_def *def, int k, int quiet,
+                               dyn_optimize_result *best, dyn_error *err) {
+  dyn_optimize_result *r = calloc((size_t)k, sizeof *r);
+  if (!r) return DYN_ERR_NOMEM;
+  dyn_status st = DYN_OK;
+  int ib = -1;
+  for (int i = 0; i < k && st == DYN_OK; i++) {
+    dyn_optimize_def d = *def;
+    d.seed = def->seed + (unsigned long)i;
+    st = dyn_optimizer_run(o, &d, &r[i], err);
+    if (st == DYN_OK && (ib < 0 || r[i].best.objective < r[ib].best.objective)) ib = i;
+    if (st == DYN_OK && k > 1 && !quiet) {
+      fprintf(stderr, "dynsim optimize: run %d/%d (seed %lu): RMS %.4f deg\n", i + 1, k, d.seed,
+              r[i].best.rms_deg);
+    }
+  }
+  if (st == DYN_OK) {
+    *best = r[ib];
+    if (k > 1 && !quiet) {
+      const int nx = 3 * r[ib].nmuscle;
+      int nnear = 0;
+      double lo[3 * DYN_OPTIMIZE_MAX_MUSCLES], hi[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+      for (int j = 0; j < nx; j++) lo[j] = hi[j] = r[ib].x[j];
+      for (int i = 0; i < k; i++) {
+        if (r[i].best.rms_deg > r[ib].best.rms_deg + 0.1) continue;
+        nnear++;
+        for (int j = 0; j < nx; j++) {
+          lo[j] = fmin(lo[j], r[i].x[j]);
+          hi[j] = fmax(hi[j], r[i].x[j]);
+        }
+      }
+      static const char *const pn[] = {"onset s", "offset s", "level"};
+      printf("\nuniqueness: %d of %d runs within 0.1 deg RMS of the best (%.4f deg, seed %lu);\n"
+             "spread (max - min) of each parameter among them\n", nnear, k, r[ib].best.rms_deg,
+             def->seed + (unsigned long)ib);
+      printf("  %-12s %-9s %9s %9s %9s\n", "muscle", "parameter", "best", "min", "spread");
+      for (int j = 0; j < nx; j++) {
+        printf("  %-12s %-9s %9.4f %9.4f %9.4f\n", dyn_optimizer_muscle_name(o, j / 3), pn[j % 3],
+               r[ib].x[j], lo[j], hi[j] - lo[j]);
+      }
+    }
+  }
+  free(r);
+  return st;
+}
+
 int cmd_optimize(int argc, char **argv) {
   dyn_optimize_def def = dyn_optimize_def_default();
   const char *params = NULL, *target = NULL, *out_msl = NULL;
   const char *mnames[DYN_OPTIMIZE_MAX_MUSCLES], *cnames[DYN_OPTIMIZE_MAX_COORDS];
-  int quiet = 0;
+  int quiet = 0, static_only = 0, restarts = 1;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -195,6 +354,9 @@ int cmd_optimize(int argc, char **argv) {
     } else if (!strcmp(a, "--quiet")) {
       quiet = 1;
       continue;
+    } else if (!strcmp(a, "--static-only")) {
+      static_only = 1;
+      continue;
     } else if (a[0] == '-' && !v) {
       cli_errorf("optimize: option '%s' needs a value (see dynsim optimize --help)", a);
       return EXIT_USAGE;
@@ -203,6 +365,29 @@ int cmd_optimize(int argc, char **argv) {
       target = v;
     } else if (!strcmp(a, "-o")) {
       out_msl = v;
+    } else if (!strcmp(a, "--muscles") && !strcmp(v, "all")) {
+      def.muscles = NULL;
+      def.nmuscle = -1; /* every muscle of the model */
+    } else if (!strcmp(a, "--method")) {
+      if (!strcmp(v, "cmaes")) def.method = DYN_OPT_METHOD_CMAES;
+      else if (!strcmp(v, "sampling")) def.method = DYN_OPT_METHOD_SAMPLING;
+      else {
+        cli_errorf("optimize: --method expects cmaes or sampling, found '%s'", v);
+        return EXIT_USAGE;
+      }
+    } else if (!strcmp(a, "--restarts")) {
+      long n = strtol(v, &end, 10);
+      if (*end || n < 1 || n > 1000) {
+        cli_errorf("optimize: --restarts expects an integer 1 .. 1000, found '%s'", v);
+        return EXIT_USAGE;
+      }
+      restarts = (int)n;
+    } else if (!strcmp(a, "--excitation")) {
+      if (strcmp(v, "pulse")) {
+        cli_errorf("optimize: --excitation expects pulse (nodes:N is not implemented yet), "
+                   "found '%s'", v);
+        return EXIT_USAGE;
+      }
     } else if (!strcmp(a, "--muscles") || !strcmp(a, "--coords")) {
       int is_m = a[2] == 'm';
       int max = is_m ? DYN_OPTIMIZE_MAX_MUSCLES : DYN_OPTIMIZE_MAX_COORDS;
@@ -231,7 +416,8 @@ int cmd_optimize(int argc, char **argv) {
       else if (!strcmp(a, "--stages")) def.stages = (int)n;
       else if (!strcmp(a, "--starts")) def.starts = (int)n;
       else def.seed = (unsigned long)n;
-    } else if (!strcmp(a, "--weight-vel") || !strcmp(a, "--effort") || !strcmp(a, "--tolerance")) {
+    } else if (!strcmp(a, "--weight-vel") || !strcmp(a, "--effort") || !strcmp(a, "--tolerance") ||
+               !strcmp(a, "--time-limit")) {
       double x = strtod(v, &end);
       if (*end || !(x >= 0) || !isfinite(x)) {
         cli_errorf("optimize: %s expects a number >= 0, found '%s'", a, v);
@@ -239,6 +425,7 @@ int cmd_optimize(int argc, char **argv) {
       }
       if (!strcmp(a, "--weight-vel")) def.weight_vel = x;
       else if (!strcmp(a, "--effort")) def.effort = x;
+      else if (!strcmp(a, "--time-limit")) def.time_limit_s = x;
       else def.tolerance = x;
     } else if (a[0] == '-') {
       cli_errorf("optimize: unknown option '%s' (see dynsim optimize --help)", a);
@@ -281,11 +468,20 @@ int cmd_optimize(int argc, char **argv) {
     cli_print_error(&err);
     return cli_exit_code(err.code);
   }
+  if (static_only) {
+    char static_path[4096];
+    snprintf(static_path, sizeof static_path, "%s/static.mot", dir);
+    dyn_status st = dyn_optimizer_check_outputs(o, msl_path, static_path, copy_path, &err);
+    if (st == DYN_OK) st = static_report(o, static_path, quiet, &err);
+    if (st != DYN_OK && err.code != DYN_OK) cli_print_error(&err);
+    dyn_optimizer_destroy(o);
+    return cli_exit_code(st);
+  }
   /* refuse early (before minutes of work) if an output would replace an input */
   dyn_run_result run;
   dyn_status st = dyn_optimizer_check_outputs(o, msl_path, mot_path, copy_path, &err);
   dyn_optimize_result res;
-  if (st == DYN_OK) st = dyn_optimizer_run(o, NULL, &res, &err);
+  if (st == DYN_OK) st = run_restarts(o, &def, restarts, quiet, &res, &err);
   if (st == DYN_OK) {
     st = dyn_optimizer_save(o, res.x, dyn_optimizer_nx(o), msl_path, mot_path, copy_path, &run,
                             &err);

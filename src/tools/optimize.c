@@ -36,6 +36,16 @@ dyn_optimize_def dyn_optimize_def_default(void) {
   d.local_step = 0.1;
   d.ftol_abs_deg = 1e-4;
   d.progress_interval_s = 0.25;
+  d.method = DYN_OPT_METHOD_CMAES;
+  d.global_fraction = 0.6;
+  d.polish_tolerance = 1e-7;
+  d.time_limit_s = 0;
+  d.handover_deg = 0.3;
+  d.done_deg = 0.01;
+  d.polish_evals = 0;
+  d.use_static = 1;
+  d.sigma0 = 0.15;
+  d.max_evals = 2000;
   d.internal_magic = OPT_MAGIC;
   return d;
 }
@@ -85,10 +95,14 @@ dyn_status dyn_opt_check_def(const dyn_optimize_def *d, dyn_error *err) {
   }
   if (d->threads < 0 || d->max_evals < 1 || !(d->global_fraction > 0 && d->global_fraction <= 1) ||
       d->starts < 0 || !(d->local_step > 0 && d->local_step <= 1) || !(d->ftol_abs_deg >= 0) ||
-      (int)d->local < 0 || d->local > DYN_OPT_LOCAL_NONE) {
+      (int)d->local < 0 || d->local > DYN_OPT_LOCAL_NONE || !(d->time_limit_s >= 0) ||
+      (int)d->method < 0 || d->method > DYN_OPT_METHOD_SAMPLING ||
+      !(d->sigma0 > 0 && d->sigma0 <= 1) || !(d->polish_tolerance >= 0) ||
+      !(d->handover_deg >= 0) || !(d->done_deg >= 0) || d->polish_evals < 0) {
     return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0,
                          "run options out of range: threads >= 0, max_evals >= 1, global_fraction "
-                         "in (0, 1], starts >= 0, local_step in (0, 1], ftol_abs_deg >= 0");
+                         "in (0, 1], starts >= 0, local_step in (0, 1], ftol_abs_deg >= 0, "
+                         "time_limit_s >= 0, sigma0 in (0, 1], polish_tolerance >= 0, method known");
   }
   return DYN_OK;
 }
@@ -221,6 +235,14 @@ static dyn_status read_target(dyn_optimizer *o, dyn_error *err) {
     }
   }
   o->t1_s = o->t[o->nrow - 1];
+  if (o->t1_s > o->t_end_s + 1e-9) {
+    int r = o->nrow - 1;
+    while (r > 0 && o->t[r - 1] > o->t_end_s + 1e-9) r--;
+    st = dyn_error_set(err, DYN_ERR_DATA, o->target_path, mot.line_of_first_row + first + r,
+                       "expected target times within the params' span [%.9g, %.9g] s "
+                       "(start_time, end_time of %s), found %.9g s", o->t0_s, o->t_end_s,
+                       o->params_path, o->t[r]);
+  }
 done:
   dyn_motion_free(&mot);
   return st;
@@ -277,6 +299,18 @@ dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_
     o->q0[i] = qi.default_value;
   }
   /* optimized muscles and compared coordinates */
+  const char *all_names[DYN_OPTIMIZE_MAX_MUSCLES];
+  if (!d.muscles && d.nmuscle < 0) { /* every muscle of the model */
+    if (o->nm > DYN_OPTIMIZE_MAX_MUSCLES || o->nm < 1) {
+      st = dyn_error_set(err, DYN_ERR_LIMIT, o->msl_path, 0,
+                         "expected 1 .. %d muscles to optimize, found %d in the model",
+                         DYN_OPTIMIZE_MAX_MUSCLES, o->nm);
+      goto fail;
+    }
+    for (int j = 0; j < o->nm; j++) all_names[j] = dyn_model_muscle_name(o->m, j);
+    d.muscles = all_names;
+    d.nmuscle = o->nm;
+  }
   const char *const *mn = d.muscles ? d.muscles : default_muscles;
   const char *const *cn = d.coords ? d.coords : default_coords;
   int nmn = d.muscles ? d.nmuscle : 3, ncn = d.coords ? d.ncoord : 2;
@@ -310,12 +344,14 @@ dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_
   }
   if ((st = read_inits(o, &p, err)) != DYN_OK) goto fail;
   o->t0_s = p.start_time_s;
+  o->t_end_s = p.end_time_s;
   o->step_s = p.step_size_s;
   int integ = d.integrator >= 0 ? d.integrator
                                 : (p.integrator ? dyn_integrator_from_name(p.integrator) : 0);
   o->integrator = integ < 0 ? DYN_INTEGRATOR_CVODE : integ;
   o->tol_final = p.tolerance > 0 ? p.tolerance : 1e-6;
   o->tol_search = d.tolerance > 0 ? d.tolerance : o->tol_final;
+  o->tol_polish = d.polish_tolerance > 0 ? d.polish_tolerance : o->tol_final;
   if ((st = read_base_excitations(o, err)) != DYN_OK) goto fail;
   if ((st = read_target(o, err)) != DYN_OK) goto fail;
   d.muscles = NULL;
@@ -376,9 +412,7 @@ typedef struct exc_ctx {
   double pulse[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* clipped (onset, offset, level) */
 } exc_ctx;
 
-static int excitation(double t, int nm, double *e, void *ud) {
-  const exc_ctx *c = ud;
-  const dyn_optimizer *o = c->o;
+void dyn_opt_base_excitation(const dyn_optimizer *o, double t, int nm, double *e) {
   for (int im = 0; im < nm; im++) {
     const opt_base_exc *b = &o->base[im];
     if (b->kind == 1) {
@@ -390,6 +424,12 @@ static int excitation(double t, int nm, double *e, void *ud) {
       e[im] = 0;
     }
   }
+}
+
+static int excitation(double t, int nm, double *e, void *ud) {
+  const exc_ctx *c = ud;
+  const dyn_optimizer *o = c->o;
+  dyn_opt_base_excitation(o, t, nm, e);
   /* spec §4.7: e = level for onset <= t < offset, else 0 */
   for (int j = 0; j < o->nopt; j++) {
     const double *p = c->pulse + 3 * j;
@@ -440,7 +480,8 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
 
   dyn_sim_def sd = dyn_sim_def_default();
   sd.integrator = (dyn_integrator)o->integrator;
-  sd.accuracy = accuracy_final ? o->tol_final : o->tol_search;
+  /* 2 = the polish's tolerance (internal): see polish_tolerance in dynsim_optimize.h */
+  sd.accuracy = accuracy_final == 2 ? o->tol_polish : accuracy_final ? o->tol_final : o->tol_search;
   /* as run_forward.c: the reporting interval bounds the internal step */
   sd.max_step_s = o->step_s;
   sd.q0 = o->q0;

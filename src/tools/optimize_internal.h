@@ -29,9 +29,9 @@ struct dyn_optimizer {
   double x0[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* the muscle file's pulses */
   /* initial state and run settings from the params file */
   double *q0, *u0, *a0, *lm0;     /* (nq), (nq), (nm), (nm); a0/lm0 NULL when not given */
-  double t0_s, step_s;
+  double t0_s, step_s, t_end_s; /* start_time, step_size, end_time of the params */
   int integrator;
-  double tol_search, tol_final;
+  double tol_search, tol_final, tol_polish;
   /* target rows (t >= t0_s), degrees */
   int nrow;
   double *t;                      /* (nrow) s */
@@ -55,10 +55,29 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
                                   dyn_optimize_eval *out, dyn_error *err);
 /* Levenberg-Marquardt polish of u (unit cube, nx) on the angle residuals of the first nrow
  * target rows
- * (optimize_lm.c); deterministic for any nthread; at most budget evaluations; updates u and
+ * (optimize_lm.c); deterministic for any nthread; at most budget evaluations; stops at
+ * deadline (dyn_now_s() value, 0 = none); updates u and
  * *f (objective, deg) when it improves; counts evaluations and failures. */
 dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, long budget,
-                      int nthread, long *evals, long *failures, dyn_error *err);
+                      int nthread, double deadline, long *evals, long *failures, dyn_error *err);
+/* q, u, udot (nt x nq, SI) of the target at t_s (optimize_save.c): natural cubic splines
+ * through the target angles; coordinates not compared stay at their initial value, at rest */
+dyn_status dyn_opt_target_kinematics(const dyn_optimizer *o, const double *t_s, int nt, double *q,
+                                     double *u, double *a, dyn_error *err);
+/* the muscle file's excitations of all model muscles at t (nm), as the search's simulations
+ * use them for the muscles it does not optimize (optimize.c) */
+void dyn_opt_base_excitation(const dyn_optimizer *o, double t, int nm, double *e);
+/* static optimization pieces (optimize_static.c): inverse of model 4's activation dynamics,
+ * e in [0, 1]; least-squares pulse through samples e[k * stride] at t (n), x = (onset, offset,
+ * level) */
+double dyn_opt_invert_activation(double a, double adot, double c1, double c2, double tau_s);
+void dyn_opt_fit_pulse(const double *t, const double *e, int n, int stride, double t_end,
+                       double *x);
+/* the same through activation samples, the pulse's activation from model 4's dynamics
+ * starting at a_start (the fit the guess uses) */
+void dyn_opt_fit_pulse_activation(const double *t, const double *a, int n, int stride,
+                                  double t_end, double a_start, double c1, double c2,
+                                  double tau_s, double *x);
 /* check a def's fields (optimize.c) */
 dyn_status dyn_opt_check_def(const dyn_optimize_def *d, dyn_error *err);
 

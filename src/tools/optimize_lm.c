@@ -18,6 +18,7 @@
 
 #include "common/dyn_internal.h"
 #include "tools/optimize_internal.h"
+#include "tools/tools_internal.h"
 
 #define LM_MAXNX (3 * DYN_OPTIMIZE_MAX_MUSCLES)
 
@@ -40,7 +41,7 @@ typedef struct lm_pool {
 static void run_task(lm_task *t) {
   double x[LM_MAXNX];
   dyn_opt_u_to_x(t->o, t->u, x);
-  t->st = dyn_opt_evaluate_resid(t->o, x, 3 * t->o->nopt, 0, t->nrow, t->r, &t->ev, &t->err);
+  t->st = dyn_opt_evaluate_resid(t->o, x, 3 * t->o->nopt, 2, t->nrow, t->r, &t->ev, &t->err);
 }
 
 static void *worker(void *arg) {
@@ -102,7 +103,7 @@ static int cholesky_solve(double *A, double *b, int n) {
 }
 
 dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, long budget,
-                      int nthread, long *evals, long *failures, dyn_error *err) {
+                      int nthread, double deadline, long *evals, long *failures, dyn_error *err) {
   if (nrow > o->nrow || nrow < 1) nrow = o->nrow;
   const int nx = 3 * o->nopt, nres = nrow * o->ncoord;
   if (nx > LM_MAXNX || budget < nx + 3 || nres < 1) return DYN_OK;
@@ -138,6 +139,7 @@ dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, lo
   double F = sumsq(r0, nres), lambda = 1e-2;
   const double h = 1e-3; /* of each variable's range: 1 ms of a 1 s span, 0.001 of a level */
   for (int iter = 0; iter < 100 && *evals + nx + 2 <= budget; iter++) {
+    if (deadline > 0 && dyn_now_s() >= deadline) break; /* time_limit_s */
     /* Jacobian: forward differences, stepping inward at the upper bound */
     for (int j = 0; j < nx; j++) {
       memcpy(t[j].u, u, sizeof(double) * nx);

@@ -26,6 +26,7 @@
 #include <unistd.h>
 
 #include "common/dyn_internal.h"
+#include "tools/cmaes_glue.h"
 #include "tools/optimize_internal.h"
 #include "tools/tools_internal.h"
 
@@ -77,6 +78,13 @@ typedef struct run_state {
   int stop;          /* progress callback asked to stop */
   dyn_status worker_status;
   dyn_error worker_err;
+  /* CMAES method */
+  int nthread;
+  double t_start, deadline; /* dyn_now_s() values; deadline 0 = none */
+  int cap;                  /* rows allocated in gu, gf, gfail */
+  double handover;          /* stop the CMA-ES run once a point scores below this, deg */
+  int handed_over;
+  int timed_out;
 } run_state;
 
 /* one evaluation at the search tolerance, with progress bookkeeping */
@@ -354,6 +362,176 @@ static int horizon_rows(const dyn_optimizer *o, int stage, int nstage) {
   return n < 2 ? 2 : n;
 }
 
+/* ------------------------------------------------------------------------------------------ */
+/* the default method: static guess, IPOP-CMA-ES (cmaes_pagmo.cpp), LM polish                  */
+
+/* CMA-ES batch: the generation's points scored by all threads, each into its own slot */
+static int batch_eval(void *ud, int n, int dim, const double *x, double *f) {
+  run_state *rs = ud;
+  if (n > rs->cap) {
+    double *gu = realloc(rs->gu, sizeof(double) * (size_t)n * dim);
+    if (gu) rs->gu = gu;
+    double *gf = realloc(rs->gf, sizeof(double) * (size_t)n);
+    if (gf) rs->gf = gf;
+    int *gfail = realloc(rs->gfail, sizeof(int) * (size_t)n);
+    if (gfail) rs->gfail = gfail;
+    if (!gu || !gf || !gfail) {
+      rs->worker_status = dyn_error_set(&rs->worker_err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+      return 1;
+    }
+    rs->cap = n;
+  }
+  memcpy(rs->gu, x, sizeof(double) * (size_t)n * dim);
+  for (int k = 0; k < n; k++) rs->gf[k] = HUGE_VAL;
+  dyn_error err;
+  if (run_phase(rs, 1, n, rs->nthread, rs->t_start, &err) != DYN_OK) {
+    rs->worker_status = err.code;
+    rs->worker_err = err;
+    return 1;
+  }
+  for (int k = 0; k < n; k++) {
+    f[k] = rs->gf[k];
+    if (rs->handover > 0 && f[k] < rs->handover) rs->handed_over = 1;
+  }
+  if (rs->deadline > 0 && dyn_now_s() >= rs->deadline) rs->timed_out = 1;
+  return rs->stop || rs->worker_status != DYN_OK || rs->timed_out || rs->handed_over;
+}
+
+/* one LM polish from u (updated when it improves; *f its objective at the polish tolerance) */
+static dyn_status polish(dyn_optimizer *o, const dyn_optimize_def *d, run_state *rs, double *u,
+                         double *f, long budget, long *used, dyn_optimize_result *out,
+                         dyn_error *err) {
+  *f = HUGE_VAL;
+  if (rs->stop || rs->timed_out || budget <= rs->nx + 3 || d->weight_vel != 0 || d->effort != 0) {
+    return DYN_OK;
+  }
+  long le = 0, lf = 0;
+  rs->phase = 2;
+  if (report(rs, rs->t_start) != 0) rs->stop = 1;
+  dyn_status st = dyn_opt_lm(o, o->nrow, u, f, budget, rs->nthread, rs->deadline, &le, &lf, err);
+  *used += le;
+  out->local_evaluations += le;
+  out->failures += lf;
+  if (rs->deadline > 0 && dyn_now_s() >= rs->deadline) rs->timed_out = 1;
+  pthread_mutex_lock(&rs->mu);
+  rs->evals += le;
+  if (*f < rs->best_f) rs->best_f = *f;
+  pthread_mutex_unlock(&rs->mu);
+  return st;
+}
+
+static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_state *rs,
+                            dyn_optimize_result *out, dyn_error *err) {
+  const int nx = rs->nx;
+  double u0[3 * DYN_OPTIMIZE_MAX_MUSCLES], ubest[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+  double ucand[3 * DYN_OPTIMIZE_MAX_MUSCLES], x0[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+  dyn_status st = DYN_OK;
+  rs->nrow_h = o->nrow;
+  rs->nstage = 1;
+  rs->stage = 1;
+  /* 1. the first guess: static optimization (no simulation), else the muscle file's pulses */
+  memcpy(x0, o->x0, sizeof(double) * (size_t)nx);
+  if (d->use_static) {
+    dyn_optimize_static so;
+    if ((st = dyn_optimizer_static(o, &so, err)) != DYN_OK) return st;
+    memcpy(x0, so.x, sizeof(double) * (size_t)nx);
+    memcpy(out->static_x, so.x, sizeof(double) * (size_t)nx);
+    out->has_static = 1;
+    out->static_max_residual_Nm = so.max_residual_Nm;
+    out->static_nfeasible = so.nfeasible;
+    out->static_nframe = so.nframe;
+    dyn_optimize_static_free(&so);
+  }
+  dyn_opt_x_to_u(o, x0, u0);
+  dyn_optimize_eval ev;
+  dyn_opt_u_to_x(o, u0, x0);
+  if ((st = dyn_optimizer_evaluate(o, x0, nx, 0, &ev, err)) != DYN_OK) return st;
+  out->static_eval = ev;
+  out->cmaes_best = ev;
+  long used = 1;
+  out->global_evaluations = 1;
+  out->failures += ev.failed;
+  double fbest = ev.objective, fcma = HUGE_VAL, fp;
+  memcpy(ubest, u0, sizeof(double) * (size_t)nx);
+  pthread_mutex_lock(&rs->mu);
+  rs->evals = 1;
+  rs->best_f = ev.objective;
+  rs->best_rms = ev.rms_deg;
+  pthread_mutex_unlock(&rs->mu);
+  const long lm_cap = d->polish_evals > 0 ? d->polish_evals : 30L * (nx + 2);
+
+  /* 2. LM polish of the guess itself: enough when the guess lies in the right basin */
+  memcpy(ucand, u0, sizeof(double) * (size_t)nx);
+  long cap = lm_cap < d->max_evals - used ? lm_cap : d->max_evals - used;
+  if ((st = polish(o, d, rs, ucand, &fp, cap, &used, out, err)) != DYN_OK) return st;
+  if (fp < fbest) {
+    fbest = fp;
+    memcpy(ubest, ucand, sizeof(double) * (size_t)nx);
+  }
+
+  /* 3. until done_deg is reached or the budget is spent: IPOP-CMA-ES (Auger & Hansen 2005)
+     runs from the guess, each with twice the population and a wider initial step than the
+     last; each run hands over to an LM polish once its best is below handover_deg (or when it
+     converges or its share of the budget is spent) */
+  const int lambda0 = 4 + (int)floor(3.0 * log((double)nx)); /* Hansen's default */
+  for (int r = 0; fbest > d->done_deg && !rs->stop && !rs->timed_out; r++) {
+    long left = d->max_evals - used - 2;
+    dyn_opt_cmaes_def cd;
+    cd.dim = nx;
+    cd.lambda = lambda0 << (r < 5 ? r : 5);
+    if (cd.lambda < 5) cd.lambda = 5;
+    cd.sigma0 = fmin(0.5, d->sigma0 * (1.0 + 0.5 * r));
+    cd.ftol = 1e-4; /* deg: a generation spread below this = converged */
+    cd.xtol = 1e-5; /* of the unit cube: 10 us of a 1 s span */
+    cd.seed = (unsigned)(d->seed * 1000003UL + (unsigned long)r);
+    cd.max_evals = left - (left > 2 * lm_cap ? lm_cap : left / 3);
+    if (cd.max_evals < 2 * cd.lambda) break;
+    long ev_r = 0;
+    double fr;
+    rs->phase = 1;
+    rs->handover = d->handover_deg;
+    rs->handed_over = 0;
+    int rc = dyn_opt_cmaes_run(&cd, u0, out->static_eval.objective, batch_eval, rs, ucand, &fr,
+                               &ev_r);
+    rs->handover = 0;
+    used += ev_r;
+    out->global_evaluations += ev_r;
+    out->cmaes_evaluations += ev_r;
+    out->cmaes_runs++;
+    if (rs->worker_status != DYN_OK) {
+      if (err) *err = rs->worker_err;
+      return rs->worker_status;
+    }
+    if (rc < 0) return dyn_error_set(err, DYN_ERR_INTERNAL, NULL, 0, "pagmo CMA-ES failed");
+    if (fr < fcma) {
+      fcma = fr;
+      dyn_opt_u_to_x(o, ucand, x0);
+      if ((st = dyn_optimizer_evaluate(o, x0, nx, 0, &out->cmaes_best, err)) != DYN_OK) return st;
+      used++;
+      out->global_evaluations++;
+    }
+    if (fr < fbest) {
+      fbest = fr;
+      memcpy(ubest, ucand, sizeof(double) * (size_t)nx);
+    }
+    left = d->max_evals - used - 2;
+    if ((st = polish(o, d, rs, ucand, &fp, lm_cap < left ? lm_cap : left, &used, out, err))) {
+      return st;
+    }
+    if (fp < fbest) {
+      fbest = fp;
+      memcpy(ubest, ucand, sizeof(double) * (size_t)nx);
+    }
+    if (ev_r == 0) break;
+  }
+  pthread_mutex_lock(&rs->mu);
+  out->failures += rs->failures;
+  pthread_mutex_unlock(&rs->mu);
+  dyn_opt_u_to_x(o, ubest, out->x);
+  out->time_limited = rs->timed_out;
+  return DYN_OK;
+}
+
 dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
                              dyn_optimize_result *out, dyn_error *err) {
   dyn_error_clear(err);
@@ -377,6 +555,9 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   out->threads = nthread;
   out->nmuscle = o->nopt;
   out->best_start = -1;
+  rs.nthread = nthread;
+  rs.t_start = t_start;
+  rs.deadline = d->time_limit_s > 0 ? t_start + d->time_limit_s : 0;
 
   /* budget: a share for the final Levenberg-Marquardt polish; of the rest, the global share
      split over the stages, the remainder over stages x starts */
@@ -402,6 +583,12 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   if (!rs.gu || !rs.gf || !rs.gfail || !perm || !rk || !rs.lo || !rs.carry || !bestu) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
     goto done;
+  }
+  rs.cap = rs.ng;
+  if (d->method == DYN_OPT_METHOD_CMAES) {
+    st = run_cmaes(o, d, &rs, out, err);
+    if (st) goto done;
+    goto final;
   }
   uint64_t state = (uint64_t)d->seed;
   int ncarry = 0;
@@ -485,7 +672,7 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
         for (int i = 0; i < nx; i++) dmax = fmax(dmax, fabs(cand[i] - bestu[i]));
         if (dmax < 1e-9) continue; /* the best point itself */
       }
-      st = dyn_opt_lm(o, o->nrow, cand, &fk, per, nthread, &le, &lf, err);
+      st = dyn_opt_lm(o, o->nrow, cand, &fk, per, nthread, rs.deadline, &le, &lf, err);
       out->local_evaluations += le;
       out->failures += lf;
       if (st) goto done;
@@ -498,6 +685,7 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
 
   /* final: the best point of the last stage at the search and at the params' tolerance */
   dyn_opt_u_to_x(o, bestu, out->x);
+final:
   st = dyn_optimizer_evaluate(o, out->x, nx, 0, &out->best_search, err);
   if (st == DYN_OK) st = dyn_optimizer_evaluate(o, out->x, nx, 1, &out->best, err);
   if (st) goto done;

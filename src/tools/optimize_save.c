@@ -186,24 +186,20 @@ dyn_status dyn_optimizer_check_outputs(const dyn_optimizer *o, const char *msl_p
   return DYN_OK;
 }
 
-dyn_status dyn_optimizer_calc_target_torques(const dyn_optimizer *o, const double *t_s, int nt,
-                                             double *tau, int nq, dyn_error *err) {
-  dyn_error_clear(err);
-  if (!o || !t_s || !tau || nt < 1 || nq != o->nq) {
-    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "bad arguments (nq must be %d)",
-                         o ? o->nq : 0);
-  }
-  /* q, u, udot: natural cubic splines through the target angles (coordinates not compared
-     keep their initial value, at rest) */
-  double *q = calloc((size_t)nt * nq, sizeof(double)), *u = calloc((size_t)nt * nq, sizeof(double));
-  double *a = calloc((size_t)nt * nq, sizeof(double)), *y = malloc(sizeof(double) * o->nrow);
+/* q, u, udot (nt x nq, SI) of the target at t_s: natural cubic splines through the target
+ * angles; coordinates not compared keep their initial value, at rest (optimize_internal.h) */
+dyn_status dyn_opt_target_kinematics(const dyn_optimizer *o, const double *t_s, int nt, double *q,
+                                     double *u, double *a, dyn_error *err) {
+  const int nq = o->nq;
+  double *y = malloc(sizeof(double) * o->nrow);
+  if (!y) return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
   dyn_status st = DYN_OK;
-  if (!q || !u || !a || !y) {
-    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
-    goto done;
-  }
   for (int k = 0; k < nt; k++) {
-    for (int i = 0; i < nq; i++) q[(size_t)k * nq + i] = o->q0[i];
+    for (int i = 0; i < nq; i++) {
+      q[(size_t)k * nq + i] = o->q0[i];
+      u[(size_t)k * nq + i] = 0;
+      a[(size_t)k * nq + i] = 0;
+    }
   }
   for (int c = 0; c < o->ncoord && st == DYN_OK; c++) {
     dyn_function f;
@@ -229,6 +225,25 @@ dyn_status dyn_optimizer_calc_target_torques(const dyn_optimizer *o, const doubl
     }
     free(f.coef);
   }
+  free(y);
+  return st;
+}
+
+dyn_status dyn_optimizer_calc_target_torques(const dyn_optimizer *o, const double *t_s, int nt,
+                                             double *tau, int nq, dyn_error *err) {
+  dyn_error_clear(err);
+  if (!o || !t_s || !tau || nt < 1 || nq != o->nq) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "bad arguments (nq must be %d)",
+                         o ? o->nq : 0);
+  }
+  double *q = calloc((size_t)nt * nq, sizeof(double)), *u = calloc((size_t)nt * nq, sizeof(double));
+  double *a = calloc((size_t)nt * nq, sizeof(double));
+  dyn_status st = DYN_OK;
+  if (!q || !u || !a) {
+    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    goto done;
+  }
+  st = dyn_opt_target_kinematics(o, t_s, nt, q, u, a, err);
   if (st == DYN_OK) {
     st = dyn_model_calc_inverse_dynamics(o->m, NULL, nt, q, u, a, nq, tau, err);
   }
@@ -236,7 +251,6 @@ done:
   free(q);
   free(u);
   free(a);
-  free(y);
   return st;
 }
 

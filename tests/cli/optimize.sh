@@ -72,5 +72,58 @@ done
 # the motion has the r*F columns the moments table is made of
 head -20 "$tmp/optimized.mot" | grep -q 'rect_fem_torque_hip_flexion' || fail "run: optimized.mot lacks r*F columns"
 
+# issue 11: --threads 1 and --threads 2 give bit-identical .msl files (one seed)
+mkdir -p "$tmp/t1" "$tmp/t2" "$tmp/s"
+for n in 1 2; do
+  "$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --max-evals 40 --threads $n \
+    --seed 5 --quiet -o "$tmp/t$n/out.msl" || fail "threads $n: exit code"
+done
+cmp -s "$tmp/t1/out.msl" "$tmp/t2/out.msl" || fail "--threads 1 and 2 give different .msl files"
+
+# --static-only: static.mot with activations, excitations and residuals; dynsim plot draws it
+"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --static-only -o "$tmp/s/x.msl" \
+  >"$tmp/out" 2>"$tmp/err" || fail "--static-only: exit code; stderr: $(cat "$tmp/err")"
+[ -s "$tmp/s/static.mot" ] || fail "--static-only: static.mot missing"
+[ ! -e "$tmp/s/x.msl" ] || fail "--static-only wrote a muscle file"
+for c in rect_fem_act rect_fem_exc rect_fem_pulse_exc hip_flexion_torque hip_flexion_musc_torque \
+         knee_flexion_resid_torque; do
+  head -20 "$tmp/s/static.mot" | grep -qw "$c" || fail "--static-only: column $c missing"
+done
+grep -q 'forward run of the guess vs target: RMS' "$tmp/out" || fail "--static-only: guess RMS"
+grep -q 'rows: .* feasible, largest' "$tmp/out" || fail "--static-only: residual line"
+if command -v gnuplot >/dev/null; then
+  "$cli" plot "$tmp/s/static.mot" --columns rect_fem_act,rect_fem_exc,hip_flexion_resid_torque \
+    -o "$tmp/s/static.png" >/dev/null 2>&1 || fail "plot static.mot"
+  [ -s "$tmp/s/static.png" ] || fail "plot static.mot: no png"
+fi
+"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --static-only --muscles all \
+  -o "$tmp/s/y.msl" >"$tmp/out" 2>"$tmp/err" || fail "--muscles all: exit code: $(cat "$tmp/err")"
+grep -q '^  iliopsoas ' "$tmp/out" || fail "--muscles all: iliopsoas not in the guess table"
+
+# bad input: target without a compared column; target beyond the params' end_time
+printf 'name t\ndatacolumns 2\ndatarows 2\nendheader\ntime hip_flexion\n0 -25\n0.3 -15\n' >"$tmp/nocol.mot"
+"$cli" optimize "$tmp/params.txt" --target "$tmp/nocol.mot" >"$tmp/out" 2>"$tmp/err"
+[ $? = 2 ] || fail "no knee column: exit code"
+grep -q 'expected a "knee_flexion" column in the target motion, found none' "$tmp/err" ||
+  fail "no knee column: stderr: $(cat "$tmp/err")"
+printf 'name t\ndatacolumns 3\ndatarows 3\nendheader\ntime hip_flexion knee_flexion\n0 -25 100\n0.3 -15 20\n0.5 -15 20\n' >"$tmp/long.mot"
+"$cli" optimize "$tmp/params.txt" --target "$tmp/long.mot" >"$tmp/out" 2>"$tmp/err"
+[ $? = 2 ] || fail "target past end_time: exit code"
+grep -q "long.mot:8: expected target times within the params' span \[0, 0.3\] s" "$tmp/err" ||
+  fail "target past end_time: stderr: $(cat "$tmp/err")"
+"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --excitation nodes:4 >"$tmp/out" 2>"$tmp/err"
+[ $? = 1 ] || fail "--excitation nodes:4: exit code (not implemented)"
+
+# --time-limit: a large budget stopped after 1 s of search, the best so far still written
+start=$(date +%s)
+mkdir -p "$tmp/tl"
+"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --max-evals 100000 --time-limit 1 \
+  --threads 2 -o "$tmp/tl/out.msl" >"$tmp/out" 2>"$tmp/err" || fail "--time-limit: exit code"
+[ -s "$tmp/tl/out.msl" ] || fail "--time-limit: no .msl"
+grep -q 'stopped by the time limit' "$tmp/out" || grep -q ' evaluations (' "$tmp/out" ||
+  fail "--time-limit: report"
+el=$(( $(date +%s) - start ))
+[ $el -le 60 ] || fail "--time-limit 1 took $el s"
+
 [ $fails = 0 ] && echo "optimize.sh: all passed"
 exit $((fails > 0))

@@ -26,7 +26,7 @@
 #include "dynsim_tools.h"
 
 #ifndef DYN_RECOVERY_EVALS
-#define DYN_RECOVERY_EVALS 800
+#define DYN_RECOVERY_EVALS 2000
 #endif
 
 int main(void) {

@@ -144,6 +144,10 @@ int main(void) {
   r1.stages = 2;
   r1.seed = 7;
   r1.threads = 1;
+  /* the default method: static guess, one short LM polish (14 evaluations), then CMA-ES gets
+     the rest, so the seed matters; done_deg 0 = never stop early */
+  r1.polish_evals = 14;
+  r1.done_deg = 0;
   dyn_optimize_def r2 = r1;
   r2.threads = 2;
   dyn_optimize_result a, b;
@@ -162,6 +166,15 @@ int main(void) {
   r1.seed = 8;
   CHECK_STATUS(dyn_optimizer_run(o, &r1, &b, &err), DYN_OK);
   CHECK(memcmp(a.x, b.x, sizeof a.x) != 0);
+  CHECK(a.cmaes_runs >= 1 && a.cmaes_evaluations > 0);
+  /* the first session's method too: 2 threads == 1 thread */
+  r1.method = DYN_OPT_METHOD_SAMPLING;
+  r1.seed = 7;
+  r2 = r1;
+  r2.threads = 2;
+  CHECK_STATUS(dyn_optimizer_run(o, &r1, &a, &err), DYN_OK);
+  CHECK_STATUS(dyn_optimizer_run(o, &r2, &b, &err), DYN_OK);
+  CHECK(memcmp(a.x, b.x, sizeof a.x) == 0 && a.best.objective == b.best.objective);
   dyn_optimizer_destroy(o);
 
   /* failed simulations: without restraints, the knee leaves its range [0, 120] deg when

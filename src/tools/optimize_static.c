@@ -1,0 +1,452 @@
+/* optimize_static.c -- the first guess of the excitation search: static optimization along the
+ * target motion, then activation dynamics inverted, then one pulse per muscle fitted
+ * (dynsim_optimize.h, dyn_optimizer_static).
+ *
+ * Method (OpenSim's Static Optimization followed by the excitation step of Computed Muscle
+ * Control, in our own implementation):
+ *  1. Target kinematics q, u, udot at each target row from natural cubic splines through the
+ *     target angles; the inverse-dynamics torques tau of the model (gravity, restraints,
+ *     muscles off) along them.
+ *  2. Per row, the tendon force of each muscle as a function of its activation along the
+ *     target kinematics, from the muscle's own model-4 curves (the file's tendon and active
+ *     force-length curves, the exponential passive law, Hill force-velocity with damping,
+ *     spec §4.4): the tendon in static equilibrium with the fibre (tendon_force below), the
+ *     fibre speed taken as the RIGID-tendon one, vmt cos(alpha). (A fully rigid tendon, tendon
+ *     length = slack length, put the fibres of the long-tendon muscles up to 0.14 L0 too long
+ *     at the kick's wind-up and their exponential passive forces several times too large.)
+ *  3. Per row: minimize sum a_i^2 subject to sum_i r_ci(q) F_i(a_i) = tau_c - (torque of the
+ *     muscles not chosen, at their muscle-file excitation taken as activation) for every
+ *     compared coordinate c, 0 <= a <= 1, with NLopt SLSQP (Kraft 1988). A first SLSQP solve
+ *     minimizes the squared torque mismatch over the box; when it cannot reach zero the row is
+ *     infeasible, its least-squares activations are kept and the residual is reported.
+ *  4. Excitations by inverting model 4's activation dynamics (spec §4.4 item 1) with central
+ *     differences of a in time: for da/dt >= 0 the root e >= a of
+ *     c1 e^2 + (c2 - c1 a) e - c2 a - tau da/dt = 0, else e = a + tau da/dt / c2; clipped to
+ *     [0, 1].
+ *  5. One pulse per muscle fitted by least squares to the ACTIVATIONS: the pulse's activation
+ *     is model 4's activation dynamics integrated exactly between rows; onset and offset range
+ *     over the target rows, the level over a grid of 0.02. (Fitting the excitations instead,
+ *     dyn_opt_fit_pulse, follows the frame-to-frame noise that differentiation amplifies.)
+ */
+#include <math.h>
+#include <nlopt.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/dyn_internal.h"
+#include "muscle/muscle.h"
+#include "tools/optimize_internal.h"
+
+#define SO_MAXM DYN_OPTIMIZE_MAX_MUSCLES
+#define SO_MAXC DYN_OPTIMIZE_MAX_COORDS
+
+/* model-4 parameters of model muscle im from the muscle file (curves borrowed from msl) */
+static dyn_status muscle_params(const dyn_optimizer *o, const dyn_msl_file *msl, int im,
+                                dyn_muscle_params *p, dyn_error *err) {
+  const char *name = dyn_model_muscle_name(o->m, im);
+  int k = dyn_msl_find_muscle(msl, name);
+  if (k < 0) {
+    return dyn_error_set(err, DYN_ERR_INTERNAL, o->msl_path, 0,
+                         "muscle \"%s\" of the model not found in its muscle file", name);
+  }
+  const dyn_msl_muscle *mu = &msl->muscles[k];
+  *p = dyn_muscle_params_default(DYN_MUSCLE_SIMM4);
+  p->F0_N = mu->max_force_N;
+  p->L0_m = mu->opt_fiber_length_m;
+  p->Ls_m = mu->tendon_slack_length_m;
+  p->alpha0_rad = mu->pennation_rad;
+  p->timescale_s = mu->timescale_s;
+  p->c1 = mu->activation1;
+  p->c2 = mu->activation2;
+  p->damping = mu->damping;
+  p->tendon = mu->tendon_curve >= 0 ? &msl->functions[mu->tendon_curve] : NULL;
+  p->active = mu->active_curve >= 0 ? &msl->functions[mu->active_curve] : NULL;
+  return dyn_muscle_params_check(p, name, err);
+}
+
+/* Tendon force (N) of a model-4 muscle at activation a, musculotendon length lmt (m) and
+ * lengthening speed vmt (m/s): the tendon in static equilibrium with the fibre, F_T(strain) =
+ * cos(alpha) (F~_V(v~, a fA) + F~_P) (spec §4.4 items 2-4), solved by bisection on the fibre's
+ * projection x = lm cos(alpha) in (0, lmt - Ls]; the fibre speed is the rigid-tendon one,
+ * d(lm)/dt = vmt cos(alpha) (the tendon's own stretch rate is neglected). 0 when the tendon
+ * is slack. */
+static double tendon_force(const dyn_muscle_params *p, double lmt, double vmt, double a) {
+  const double L0 = p->L0_m, Ls = p->Ls_m, w = L0 * sin(p->alpha0_rad);
+  const double xmax = lmt - Ls;
+  if (!(xmax > 0)) return 0;
+  double lo = 0, hi = xmax, ft_hi = 0;
+  /* g(x) = F~_T - cos(alpha) (F~_V + F~_P): > 0 near x = 0 (tendon stretched to lmt - Ls),
+     and at x = xmax the tendon is slack */
+  for (int it = 0; it < 60; it++) {
+    double x = 0.5 * (lo + hi);
+    double lm = sqrt(x * x + w * w), ca = x / lm, ln = lm / L0;
+    double v = vmt * ca * p->timescale_s / L0;
+    double fT = dyn_muscle_simm4_tendon(p->tendon, (xmax - x) / Ls);
+    double fA = dyn_muscle_simm4_active(p->active, ln), fP = dyn_muscle_simm4_passive(ln);
+    double g = fT - ca * (dyn_muscle_simm4_fv_forward(v, a * fA, p->damping) + fP);
+    if (g > 0) {
+      lo = x;
+    } else {
+      hi = x;
+      ft_hi = fT;
+    }
+  }
+  (void)ft_hi;
+  double fT = dyn_muscle_simm4_tendon(p->tendon, (xmax - 0.5 * (lo + hi)) / Ls);
+  return fT > 0 ? fT * p->F0_N : 0;
+}
+
+/* one row's problem: h_c(a) = sum_i R[c][i] F_i(a_i) - tau_c */
+typedef struct so_row {
+  int n, nc;
+  double R[SO_MAXC][SO_MAXM], tau[SO_MAXC], scale[SO_MAXC];
+  const dyn_muscle_params *p[SO_MAXM];
+  double lmt[SO_MAXM], vmt[SO_MAXM];
+} so_row;
+
+static double row_h(const so_row *r, int c, const double *a, double *grad) {
+  double h = -r->tau[c];
+  for (int i = 0; i < r->n; i++) {
+    double ai = a[i] < 0 ? 0 : a[i] > 1 ? 1 : a[i];
+    h += r->R[c][i] * tendon_force(r->p[i], r->lmt[i], r->vmt[i], ai);
+    if (grad) {
+      /* central difference in a (inward at the bounds) */
+      double h1 = 1e-6, lo = ai - h1 < 0 ? 0 : ai - h1, hi = ai + h1 > 1 ? 1 : ai + h1;
+      double dF = tendon_force(r->p[i], r->lmt[i], r->vmt[i], hi) -
+                  tendon_force(r->p[i], r->lmt[i], r->vmt[i], lo);
+      grad[i] = r->R[c][i] * dF / (hi - lo);
+    }
+  }
+  return h;
+}
+
+/* phase 1: sum_c (h_c / scale_c)^2 + 1e-6 sum a^2 (the small effort term picks one point of a
+   flat valley, so the phase-2 start is well defined) */
+static double lsq_obj(unsigned n, const double *a, double *grad, void *ud) {
+  const so_row *r = ud;
+  double f = 0, g[SO_MAXM];
+  if (grad) memset(grad, 0, sizeof(double) * n);
+  for (int c = 0; c < r->nc; c++) {
+    double h = row_h(r, c, a, grad ? g : NULL) / r->scale[c];
+    f += h * h;
+    if (grad) {
+      for (unsigned i = 0; i < n; i++) grad[i] += 2 * h * g[i] / r->scale[c];
+    }
+  }
+  for (unsigned i = 0; i < n; i++) {
+    f += 1e-6 * a[i] * a[i];
+    if (grad) grad[i] += 2e-6 * a[i];
+  }
+  return f;
+}
+
+static double effort_obj(unsigned n, const double *a, double *grad, void *ud) {
+  (void)ud;
+  double f = 0;
+  for (unsigned i = 0; i < n; i++) {
+    f += a[i] * a[i];
+    if (grad) grad[i] = 2 * a[i];
+  }
+  return f;
+}
+
+static void eq_constraints(unsigned m, double *res, unsigned n, const double *a, double *grad,
+                           void *ud) {
+  const so_row *r = ud;
+  for (unsigned c = 0; c < m; c++) {
+    res[c] = row_h(r, (int)c, a, grad ? grad + (size_t)c * n : NULL) / r->scale[c];
+    if (grad) {
+      for (unsigned i = 0; i < n; i++) grad[(size_t)c * n + i] /= r->scale[c];
+    }
+  }
+}
+
+/* solve one row; a (n) in: start, out: solution; returns 1 if feasible */
+static int solve_row(const so_row *r, double *a, double *hres) {
+  const unsigned n = (unsigned)r->n;
+  double lb[SO_MAXM], ub[SO_MAXM], tol[SO_MAXC], f;
+  for (unsigned i = 0; i < n; i++) {
+    lb[i] = 0;
+    ub[i] = 1;
+  }
+  nlopt_opt p1 = nlopt_create(NLOPT_LD_SLSQP, n);
+  if (!p1) return 0;
+  nlopt_set_lower_bounds(p1, lb);
+  nlopt_set_upper_bounds(p1, ub);
+  nlopt_set_min_objective(p1, lsq_obj, (void *)r);
+  nlopt_set_ftol_abs(p1, 1e-14);
+  nlopt_set_xtol_abs1(p1, 1e-10);
+  nlopt_set_maxeval(p1, 500);
+  nlopt_optimize(p1, a, &f);
+  nlopt_destroy(p1);
+  /* feasible when the torque mismatch is below 1e-4 of the scale on every coordinate */
+  int feasible = 1;
+  for (int c = 0; c < r->nc; c++) feasible &= fabs(row_h(r, c, a, NULL)) <= 1e-4 * r->scale[c];
+  if (feasible) {
+    double a1[SO_MAXM];
+    memcpy(a1, a, sizeof(double) * n);
+    nlopt_opt p2 = nlopt_create(NLOPT_LD_SLSQP, n);
+    if (p2) {
+      for (int c = 0; c < r->nc; c++) tol[c] = 1e-9;
+      nlopt_set_lower_bounds(p2, lb);
+      nlopt_set_upper_bounds(p2, ub);
+      nlopt_set_min_objective(p2, effort_obj, NULL);
+      nlopt_add_equality_mconstraint(p2, (unsigned)r->nc, eq_constraints, (void *)r, tol);
+      nlopt_set_ftol_rel(p2, 1e-12);
+      nlopt_set_xtol_abs1(p2, 1e-10);
+      nlopt_set_maxeval(p2, 500);
+      nlopt_result rc = nlopt_optimize(p2, a1, &f);
+      nlopt_destroy(p2);
+      int ok = rc > 0;
+      for (int c = 0; c < r->nc && ok; c++) ok = fabs(row_h(r, c, a1, NULL)) <= 1e-6 * r->scale[c];
+      for (unsigned i = 0; i < n && ok; i++) ok = a1[i] >= 0 && a1[i] <= 1;
+      if (ok) memcpy(a, a1, sizeof(double) * n); /* else keep the feasible phase-1 point */
+    }
+  }
+  for (int c = 0; c < r->nc; c++) hres[c] = -row_h(r, c, a, NULL); /* tau - sum r F */
+  return feasible;
+}
+
+/* inverse of model 4's activation dynamics (spec §4.4 item 1) */
+double dyn_opt_invert_activation(double a, double adot, double c1, double c2, double tau_s) {
+  double e;
+  if (adot >= 0) {
+    /* (e - a)(c1 e + c2) = tau adot, root e >= a */
+    double A = c1, B = c2 - c1 * a, C = -c2 * a - tau_s * adot;
+    e = A > 0 ? (-B + sqrt(B * B - 4 * A * C)) / (2 * A) : a + tau_s * adot / c2;
+  } else {
+    e = a + tau_s * adot / c2;
+  }
+  return e < 0 ? 0 : e > 1 ? 1 : e;
+}
+
+/* least-squares pulse [t_i, t_j) at level L through samples e (n); x = onset, offset, level */
+void dyn_opt_fit_pulse(const double *t, const double *e, int n, int stride, double t_end,
+                       double *x) {
+  double *S = malloc(sizeof(double) * (size_t)(n + 1));
+  double total2 = 0;
+  x[0] = t[0];
+  x[1] = t[0];
+  x[2] = 0;
+  if (!S) return;
+  S[0] = 0;
+  for (int k = 0; k < n; k++) {
+    S[k + 1] = S[k] + e[(size_t)k * stride];
+    total2 += e[(size_t)k * stride] * e[(size_t)k * stride];
+  }
+  double best = total2; /* no pulse */
+  for (int i = 0; i < n; i++) {
+    for (int j = i + 1; j <= n; j++) {
+      double sw = S[j] - S[i], nw = j - i, L = sw / nw;
+      L = L < 0 ? 0 : L > 1 ? 1 : L;
+      double err = total2 - 2 * L * sw + L * L * nw;
+      if (err < best - 1e-15) {
+        best = err;
+        x[0] = t[i];
+        x[1] = j < n ? t[j] : t_end;
+        x[2] = L;
+      }
+    }
+  }
+  free(S);
+}
+
+/* least-squares pulse through ACTIVATION samples a (n, stride): the pulse's activation is
+ * model 4's activation dynamics (spec §4.4 item 1) from a_start, integrated exactly row to row
+ * (with e constant on a row interval, da/dt = (e - a) k with k = (c1 e + c2) / tau when e >= a,
+ * c2 / tau otherwise, and a never crosses e, so a(t + h) = e + (a - e) exp(-k h)); onset and
+ * offset on target rows, level on a grid of 0.02 */
+void dyn_opt_fit_pulse_activation(const double *t, const double *a, int n, int stride,
+                                  double t_end, double a_start, double c1, double c2,
+                                  double tau_s, double *x) {
+  enum { NL = 50 };
+  double *sim = malloc(sizeof(double) * (size_t)(n + 1));
+  double *dec = malloc(sizeof(double) * (size_t)(n + 1));
+  double *rise = malloc(sizeof(double) * (size_t)(n + 1));
+  double *fall = malloc(sizeof(double) * (size_t)(n + 1));
+  x[0] = t[0];
+  x[1] = t[0];
+  x[2] = 0;
+  if (!sim || !dec || !rise || !fall) goto done;
+  /* no pulse: free decay from a_start */
+  double best = 0, ak = a_start;
+  for (int k = 0; k < n; k++) {
+    if (k > 0) ak *= exp(-c2 / tau_s * (t[k] - t[k - 1]));
+    dec[k] = ak;
+    double d = ak - a[(size_t)k * stride];
+    best += d * d;
+  }
+  for (int il = 1; il <= NL; il++) {
+    const double L = (double)il / NL;
+    for (int k = 1; k < n; k++) {
+      rise[k] = exp(-(c1 * L + c2) / tau_s * (t[k] - t[k - 1]));
+      fall[k] = exp(-c2 / tau_s * (t[k] - t[k - 1]));
+    }
+    double pre = 0;
+    for (int i = 0; i < n; i++) {
+      /* rows 0 .. i-1 (and row i): the free decay; the pre sum only grows with i */
+      if (i > 0) {
+        double d = dec[i - 1] - a[(size_t)(i - 1) * stride];
+        pre += d * d;
+      }
+      if (pre >= best) break;
+      double av = dec[i], on = (av - a[(size_t)i * stride]) * (av - a[(size_t)i * stride]);
+      for (int j = i + 1; j <= n; j++) {
+        /* pulse [t_i, t_j): e = L on the intervals starting at rows i .. j-1 */
+        if (j < n) {
+          av = L + (av - L) * (av <= L ? rise[j] : fall[j]);
+          double d = av - a[(size_t)j * stride];
+          on += d * d;
+        }
+        if (pre + on >= best) break; /* on only grows with j */
+        double post = 0, ap = av;
+        for (int k = j + 1; k < n && pre + on + post < best; k++) {
+          ap *= fall[k];
+          double d = ap - a[(size_t)k * stride];
+          post += d * d;
+        }
+        if (pre + on + post < best - 1e-15) {
+          best = pre + on + post;
+          x[0] = t[i];
+          x[1] = j < n ? t[j] : t_end;
+          x[2] = L;
+        }
+      }
+    }
+  }
+done:
+  free(sim);
+  free(dec);
+  free(rise);
+  free(fall);
+}
+
+void dyn_optimize_static_free(dyn_optimize_static *s) {
+  if (!s) return;
+  free(s->t_s);
+  free(s->activation);
+  free(s->excitation);
+  free(s->tau_Nm);
+  free(s->other_Nm);
+  free(s->musc_Nm);
+  free(s->residual_Nm);
+  free(s->feasible);
+  memset(s, 0, sizeof *s);
+}
+
+dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out,
+                                dyn_error *err) {
+  dyn_error_clear(err);
+  if (!o || !out) return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "NULL argument");
+  memset(out, 0, sizeof *out);
+  const int n = o->nrow, nq = o->nq, nm = o->nm, nc = o->ncoord, no = o->nopt;
+  dyn_msl_file msl;
+  dyn_status st = dyn_msl_read(o->msl_path, &msl, err);
+  if (st) return st;
+  dyn_muscle_params *mp = calloc((size_t)nm + 1, sizeof *mp);
+  double *q = malloc(sizeof(double) * (size_t)n * nq), *u = malloc(sizeof(double) * (size_t)n * nq);
+  double *ud = malloc(sizeof(double) * (size_t)n * nq), *tau = malloc(sizeof(double) * (size_t)n * nq);
+  double *lmt = malloc(sizeof(double) * ((size_t)nm + 1));
+  double *r = malloc(sizeof(double) * ((size_t)nm * nq + 1));
+  out->nframe = n;
+  out->nmuscle = no;
+  out->ncoord = nc;
+  out->t_s = malloc(sizeof(double) * (size_t)n);
+  out->activation = malloc(sizeof(double) * (size_t)n * no);
+  out->excitation = malloc(sizeof(double) * (size_t)n * no);
+  out->tau_Nm = malloc(sizeof(double) * (size_t)n * nc);
+  out->other_Nm = malloc(sizeof(double) * (size_t)n * nc);
+  out->musc_Nm = malloc(sizeof(double) * (size_t)n * nc);
+  out->residual_Nm = malloc(sizeof(double) * (size_t)n * nc);
+  out->feasible = malloc(sizeof(int) * (size_t)n);
+  if (!mp || !q || !u || !ud || !tau || !lmt || !r || !out->t_s || !out->activation ||
+      !out->excitation || !out->tau_Nm || !out->other_Nm || !out->musc_Nm || !out->residual_Nm ||
+      !out->feasible) {
+    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    goto done;
+  }
+  for (int im = 0; im < nm && st == DYN_OK; im++) st = muscle_params(o, &msl, im, &mp[im], err);
+  if (st) goto done;
+  memcpy(out->t_s, o->t, sizeof(double) * (size_t)n);
+  if ((st = dyn_opt_target_kinematics(o, o->t, n, q, u, ud, err)) != DYN_OK) goto done;
+  if ((st = dyn_model_calc_inverse_dynamics(o->m, NULL, n, q, u, ud, nq, tau, err)) != DYN_OK) {
+    goto done;
+  }
+  double a[SO_MAXM];
+  for (int j = 0; j < no; j++) a[j] = 0;
+  out->nfeasible = 0;
+  for (int k = 0; k < n; k++) {
+    const double *qk = q + (size_t)k * nq, *uk = u + (size_t)k * nq;
+    if ((st = dyn_model_calc_muscle_geometry(o->m, qk, nq, lmt, nm, r, err)) != DYN_OK) goto done;
+    so_row row;
+    memset(&row, 0, sizeof row);
+    row.n = no;
+    row.nc = nc;
+    double e_other[256];
+    double *eo = nm <= 256 ? e_other : NULL;
+    if (eo) dyn_opt_base_excitation(o, o->t[k], nm, eo);
+    for (int c = 0; c < nc; c++) {
+      int iq = o->iq[c];
+      double other = 0;
+      for (int im = 0; im < nm; im++) {
+        int chosen = 0;
+        for (int j = 0; j < no; j++) chosen |= o->im[j] == im;
+        if (chosen) continue;
+        double vmt = 0;
+        for (int i = 0; i < nq; i++) vmt -= r[(size_t)im * nq + i] * uk[i];
+        double ae = eo ? eo[im] : 0;
+        other += r[(size_t)im * nq + iq] *
+                 tendon_force(&mp[im], lmt[im], vmt, ae < 0 ? 0 : ae > 1 ? 1 : ae);
+      }
+      out->tau_Nm[(size_t)k * nc + c] = tau[(size_t)k * nq + iq];
+      out->other_Nm[(size_t)k * nc + c] = other;
+      row.tau[c] = tau[(size_t)k * nq + iq] - other;
+      row.scale[c] = 1.0 + fabs(tau[(size_t)k * nq + iq]);
+    }
+    for (int j = 0; j < no; j++) {
+      int im = o->im[j];
+      double vmt = 0;
+      for (int i = 0; i < nq; i++) vmt -= r[(size_t)im * nq + i] * uk[i];
+      row.p[j] = &mp[im];
+      row.lmt[j] = lmt[im];
+      row.vmt[j] = vmt;
+      for (int c = 0; c < nc; c++) row.R[c][j] = r[(size_t)im * nq + o->iq[c]];
+    }
+    double h[SO_MAXC];
+    int feas = solve_row(&row, a, h);
+    out->feasible[k] = feas;
+    out->nfeasible += feas;
+    for (int j = 0; j < no; j++) out->activation[(size_t)k * no + j] = a[j];
+    for (int c = 0; c < nc; c++) {
+      out->residual_Nm[(size_t)k * nc + c] = h[c];
+      out->musc_Nm[(size_t)k * nc + c] = row.tau[c] - h[c];
+      if (fabs(h[c]) > out->max_residual_Nm) out->max_residual_Nm = fabs(h[c]);
+    }
+  }
+  /* excitations: invert the activation dynamics with central differences of a */
+  for (int j = 0; j < no; j++) {
+    const dyn_muscle_params *p = &mp[o->im[j]];
+    for (int k = 0; k < n; k++) {
+      int k0 = k > 0 ? k - 1 : k, k1 = k + 1 < n ? k + 1 : k;
+      double ak = out->activation[(size_t)k * no + j];
+      double adot = (out->activation[(size_t)k1 * no + j] - out->activation[(size_t)k0 * no + j]) /
+                    (o->t[k1] - o->t[k0]);
+      out->excitation[(size_t)k * no + j] =
+          dyn_opt_invert_activation(ak, adot, p->c1, p->c2, p->timescale_s);
+    }
+    double a_start = o->a0 ? o->a0[o->im[j]] : 0;
+    dyn_opt_fit_pulse_activation(o->t, out->activation + j, n, no, o->t1_s, a_start, p->c1,
+                                 p->c2, p->timescale_s, out->x + 3 * j);
+  }
+done:
+  free(mp);
+  free(q);
+  free(u);
+  free(ud);
+  free(tau);
+  free(lmt);
+  free(r);
+  dyn_msl_free(&msl);
+  if (st) dyn_optimize_static_free(out);
+  return st;
+}
