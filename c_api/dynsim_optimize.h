@@ -4,8 +4,8 @@
  *
  * What is optimized: one rectangular excitation pulse per chosen muscle (muscle model 8,
  * spec §4.7: e = level for onset <= t < offset, else 0), three numbers per muscle. Muscles not
- * chosen keep the excitation of the muscle file. Node-based curves and several pulses per
- * muscle are not supported.
+ * chosen keep the excitation of the muscle file. Node-based curves (`--excitation nodes:N`)
+ * and several pulses per muscle are not supported yet.
  *
  * The simulation is the forward run of a params file (spec §7): model = joint_file +
  * muscle_file, initial state from the `<gencoord> <deg> <deg/s>` lines (and `<muscle> <a>
@@ -20,6 +20,27 @@
  *           dimensionless (0 .. nmuscle).
  * A simulation that fails (integrator failure, range violation) scores failure_penalty_deg
  * times (2 - fraction of the time span reached): large and finite, never an error.
+ *
+ * The search (dyn_optimizer_run, default method DYN_OPT_METHOD_CMAES), in order:
+ *  1. First guess from the motion itself (dyn_optimizer_static, no simulation): the
+ *     inverse-dynamics torques of the target; per target row, min sum a^2 subject to
+ *     sum r F(a) = torque on the compared coordinates, 0 <= a <= 1 (NLopt SLSQP; each muscle's
+ *     own force-length-velocity curves along the target kinematics, tendon in static
+ *     equilibrium with the fibre, rigid-tendon fibre speed); rows the muscles cannot make keep
+ *     their least-squares activations and report a torque residual; then the activation
+ *     dynamics inverted to excitations, and one pulse per muscle fitted to the activations.
+ *  2. A Levenberg-Marquardt polish of that guess on the angle residuals (finite-difference
+ *     Jacobian on all threads, at polish_tolerance). Often enough on its own.
+ *  3. While the polished objective is above done_deg and budget is left: a CMA-ES run (pagmo's
+ *     cmaes; every generation's offspring simulated on all threads, each into its own slot)
+ *     from the guess, IPOP restarts with twice the population and a wider step each time; a
+ *     run hands over to another LM polish once a point scores below handover_deg, converges,
+ *     or spends its share.
+ *  4. The best point re-evaluated at the search and at the params' tolerance.
+ * Budget: max_evals simulations over all phases (each polish at most polish_evals of them);
+ * time_limit_s stops it early with the best so far. For one seed the result is bit-identical
+ * for any thread count. DYN_OPT_METHOD_SAMPLING keeps the first session's search
+ * (Latin-hypercube sampling and NLopt local runs in horizon stages, then the polish).
  *
  * Thread safety: a dyn_optimizer is immutable after dyn_optimizer_create; dyn_optimizer_evaluate
  * may be called from any number of threads at once on one optimizer (each call builds its own
@@ -42,7 +63,8 @@ extern "C" {
 
 /* Progress report passed to the progress callback of dyn_optimizer_run. */
 typedef struct dyn_optimize_progress {
-  int phase;              /* 1 = global sampling, 2 = local refinement, 3 = final run */
+  int phase;              /* 1 = global (CMA-ES or sampling), 2 = local (LM polish, or NLopt
+                             runs of the sampling method), 3 = final run */
   int stage, nstage;      /* horizon stage (1 .. nstage) */
   double horizon_s;       /* end of this stage's horizon, s; best_* refer to it */
   long evaluations;       /* objective evaluations so far */
@@ -92,21 +114,21 @@ typedef struct dyn_optimize_def {
                                   tolerance. Final numbers always use the params' tolerance. */
   /* dyn_optimizer_run only */
   int threads;                 /* worker threads; 0 = all online cores (default) */
-  unsigned long seed;          /* seed of the global sample; default 1 */
+  unsigned long seed;          /* seed of CMA-ES (or of the global sample); default 1 */
   long max_evals;              /* evaluation budget of the search (simulations), default 2000 */
-  double global_fraction;      /* CMAES: share of max_evals for CMA-ES, the rest goes to the
-                                  Levenberg-Marquardt polish; default 0.6. SAMPLING: 60 % of
-                                  max_evals is the search (40 % the polish) and global_fraction
-                                  is the share of that 60 % spent on sampling. */
-  int starts;                  /* local runs (multi-start from the best distinct global
+  double global_fraction;      /* SAMPLING only (CMAES splits its budget as dyn_optimizer_run
+                                  says): 60 % of max_evals is the staged search, 40 % the LM
+                                  polish, and global_fraction is the share of that 60 % spent
+                                  on Latin-hypercube sampling; default 0.3 */
+  int starts;                  /* SAMPLING: local runs (multi-start from the best distinct global
                                   points) per stage, default 2. Must not depend on threads: the result
                                   depends on it. */
-  int stages;                  /* horizon stages of the local phase, default 3 (see
+  int stages;                  /* SAMPLING: horizon stages of the local phase, default 3 (see
                                   dyn_optimizer_run); 1 = fit the whole span at once */
-  dyn_optimize_local local;    /* local method, default SBPLX */
-  double local_step;           /* initial local step, fraction of each variable's range,
+  dyn_optimize_local local;    /* SAMPLING: local method, default SBPLX */
+  double local_step;           /* SAMPLING: initial local step, fraction of each variable's range,
                                   default 0.1 */
-  double ftol_abs_deg;         /* local stop: objective change below this, deg; default 1e-4 */
+  double ftol_abs_deg;         /* SAMPLING: local stop: objective change below this, deg; default 1e-4 */
   dyn_optimize_progress_fn progress; /* Nullable */
   void *user_data;             /* passed to progress */
   double progress_interval_s;  /* default 0.25 s */
@@ -213,22 +235,23 @@ typedef struct dyn_optimize_result {
   int time_limited;                              /* 1 if time_limit_s stopped the search */
 } dyn_optimize_result;
 
-/* METHOD. Search for the best x in `stages` horizon stages: stage s fits the target rows up to
- * s/stages of the span (the motion up to t depends only on excitations before t, so early
- * muscles are settled first on short, cheap simulations). Each stage: (1) global: a seeded
- * Latin-hypercube sample of global_fraction * max_evals / stages points, evaluated in
- * parallel -- stage 1 over the whole unit cube of (onset, duration, level) per muscle plus the
- * muscle file's pulses as point 0; later stages keep the previous stage's results and resample
- * only the muscles the previous horizon did not test (no pulse starting before it); (2) local:
- * `starts` NLopt runs (SBPLX or BOBYQA, on f^2) from the best distinct points, run
- * concurrently, one per thread, each with its own simulations, sharing the rest of the budget
- * equally. (3) The best point of the last stage (lowest objective, ties to the lower start
- * index) is re-evaluated at the search and at the params' tolerance. Variables inside the search: onset = t0 + u1 T, offset = min(onset + u2 T, t1),
+/* METHOD. Search for the best x: with method DYN_OPT_METHOD_CMAES (default) the four steps of
+ * the header comment (static guess, LM polish, IPOP-CMA-ES each followed by a polish, final
+ * evaluation). Variables inside the search: onset = t0 + u1 T, offset = min(onset + u2 T, t1),
  * level = u3, u in [0, 1]^3, T = t1 - t0, so onset <= offset always holds.
+ * With DYN_OPT_METHOD_SAMPLING, the first session's search in `stages` horizon stages: stage s
+ * fits the target rows up to s/stages of the span. Each stage: (1) global: a seeded
+ * Latin-hypercube sample of global_fraction * 0.6 max_evals / stages points, evaluated in
+ * parallel -- stage 1 over the whole unit cube plus the muscle file's pulses as point 0; later
+ * stages keep the previous stage's results and resample only the muscles the previous horizon
+ * did not test; (2) local: `starts` NLopt runs (SBPLX or BOBYQA, on f^2) from the best distinct
+ * points, one per thread. Then the LM polish (40 % of max_evals) from the best point and the
+ * other local results, and the final evaluation.
  * Deterministic: for one seed, the result (x and every number in best) is bit-identical for any
- * thread count. Nullable: def (the create def's run fields; NULL = those of create), out must
- * not be NULL. Returns DYN_OK, DYN_ERR_CALLBACK (progress asked to stop; out holds the best so
- * far), DYN_ERR_NOMEM or DYN_ERR_INTERNAL (thread or NLopt failure) with err filled. */
+ * thread count (the time limit aside). Nullable: def (the create def's run fields; NULL =
+ * those of create), out must not be NULL. Returns DYN_OK, DYN_ERR_CALLBACK (progress asked to
+ * stop; out holds the best so far), DYN_ERR_NOMEM or DYN_ERR_INTERNAL (thread, NLopt or pagmo
+ * failure) with err filled. */
 dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
                              dyn_optimize_result *out, dyn_error *err);
 

@@ -9,3 +9,9 @@ mkdir -p "benchmarks/results/$machine"
 DYN_MACHINE="$machine" build/benchmarks/kick_bench 10 1e-6 > "benchmarks/results/$machine/kick_1s.csv"
 DYN_MACHINE="$machine" build/benchmarks/kick_bench 10 1e-8 | tail -n +2 >> "benchmarks/results/$machine/kick_1s.csv"
 cat "benchmarks/results/$machine/kick_1s.csv"
+# the held-out excitation search (issue 11): 50 random kicks, ~30-60 min on 2 cores; only with
+# DYN_BENCH_OPTIMIZE=1
+if [ "${DYN_BENCH_OPTIMIZE:-0}" = 1 ]; then
+  build/benchmarks/optimize_heldout_bench 50 0 0 "benchmarks/results/$machine/optimize_heldout.csv" \
+    | tee "benchmarks/results/$machine/optimize_heldout_summary.txt"
+fi

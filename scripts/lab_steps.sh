@@ -34,7 +34,25 @@ step "3. sensitivity of the joint moments to the kinematics"
 step "4. forward dynamics with the first-guess excitations (data/kick_guess.msl)"
 "$dynsim" run data/params_forward.txt --out-dir "$out"
 
-step "5. find the excitations of rect_fem, glut_max2, med_gas that reproduce the nominal kick"
+step "5a. first guess from the motion itself: static optimization along the nominal kick"
+# Notes (issue 11): the inverse-dynamics torques of the target, per row the activations of the
+# three muscles that minimize sum a^2 while sum r F = torque (NLopt SLSQP; tendon in static
+# equilibrium with the fibre), the activation dynamics inverted to excitations, and one pulse
+# per muscle fitted; rows the three muscles cannot make are reported as torque residuals.
+# static.mot has <m>_act, <m>_exc, <m>_pulse_exc and <q>_torque / _musc_torque / _resid_torque.
+"$dynsim" optimize data/params_forward.txt --target data/kick.mot --static-only \
+  -o "$out/optimized.msl"
+"$dynsim" plot "$out/static.mot" \
+  --columns rect_fem_act,glut_max2_act,med_gas_act,rect_fem_pulse_exc,glut_max2_pulse_exc,med_gas_pulse_exc,hip_flexion_resid_torque,knee_flexion_resid_torque \
+  --title "Static optimization: activations, fitted pulses, torque residuals" \
+  -o "$out/static_guess.png"
+
+step "5b. find the excitations of rect_fem, glut_max2, med_gas that reproduce the nominal kick"
+# Notes: from that guess, a Levenberg-Marquardt polish of the trajectory fit; if it does not
+# reach 0.01 deg, CMA-ES (pagmo) around the guess with IPOP restarts, each followed by another
+# polish. On 50 random held-out kicks this reaches RMS <= 0.5 deg (benchmarks/README.md gives
+# the measured rate and times); "why is it hard to guess the patterns?": --restarts K reports
+# the spread of each parameter among equally good solutions.
 "$dynsim" optimize data/params_forward.txt --target data/kick.mot \
   --muscles rect_fem,glut_max2,med_gas -o "$out/optimized.msl"
 

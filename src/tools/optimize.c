@@ -37,7 +37,6 @@ dyn_optimize_def dyn_optimize_def_default(void) {
   d.ftol_abs_deg = 1e-4;
   d.progress_interval_s = 0.25;
   d.method = DYN_OPT_METHOD_CMAES;
-  d.global_fraction = 0.6;
   d.polish_tolerance = 1e-7;
   d.time_limit_s = 0;
   d.handover_deg = 0.3;

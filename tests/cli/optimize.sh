@@ -114,6 +114,14 @@ grep -q "long.mot:8: expected target times within the params' span \[0, 0.3\] s"
 "$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --excitation nodes:4 >"$tmp/out" 2>"$tmp/err"
 [ $? = 1 ] || fail "--excitation nodes:4: exit code (not implemented)"
 
+# --restarts: K searches, the spread table of the runs near the best
+mkdir -p "$tmp/rs"
+"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --max-evals 30 --restarts 2 \
+  --threads 2 -o "$tmp/rs/out.msl" >"$tmp/out" 2>"$tmp/err" || fail "--restarts: exit code"
+grep -q '^uniqueness: [12] of 2 runs within 0.1 deg RMS of the best' "$tmp/out" ||
+  fail "--restarts: no spread table: $(cat "$tmp/out")"
+[ "$(grep -c '^  rect_fem ' "$tmp/out")" -ge 3 ] || fail "--restarts: spread rows"
+
 # --time-limit: a large budget stopped after 1 s of search, the best so far still written
 start=$(date +%s)
 mkdir -p "$tmp/tl"
