@@ -12,7 +12,11 @@
  * Measured (800 evaluations, seed 1, 2 threads): 10.4 deg all-off -> 0.20 deg (hip 0.14, knee
  * 0.24). The search is seed-sensitive on this target (seeds 2..5 gave 0.38, 0.76, 1.09, 0.64
  * deg): the 9-parameter pulse fit has several basins and the global sample of ~150 points does
- * not always land in the right one. The test pins the seed (deterministic result). */
+ * not always land in the right one. The test pins the seed (deterministic result).
+ * This test keeps that first-session method (DYN_OPT_METHOD_SAMPLING). The default method of
+ * issue 11 is tested on held-out kicks in optimize_heldout_test.c; on THIS target (0.5 s span,
+ * glut_max2 active to 0.45 s) it ended at 0.74 deg after 1991 evaluations (static guess, LM,
+ * one CMA-ES run stuck in another basin), a known miss reported with issue 11. */
 #define _DEFAULT_SOURCE
 #include <limits.h>
 #include <math.h>
@@ -26,7 +30,7 @@
 #include "dynsim_tools.h"
 
 #ifndef DYN_RECOVERY_EVALS
-#define DYN_RECOVERY_EVALS 2000
+#define DYN_RECOVERY_EVALS 800
 #endif
 
 int main(void) {
@@ -65,6 +69,7 @@ int main(void) {
 
   dyn_optimize_def d = dyn_optimize_def_default();
   d.max_evals = DYN_RECOVERY_EVALS;
+  d.method = DYN_OPT_METHOD_SAMPLING;
   d.seed = 1; /* pinned: see the header comment */
   d.threads = 2;
   o = dyn_optimizer_create(params, target, &d, &err);

@@ -7,7 +7,8 @@
  *     out below from the model-4 equations of spec §4.4 and solved by its own bisection, not
  *     the library's muscle code);
  *  2. the inverse of the activation dynamics undoes the forward law at random states;
- *  3. the pulse fit returns an exact pulse from its own samples;
+ *  3. the pulse fits return an exact pulse from its own excitation samples, and from the
+ *     activation it makes (integrated here by RK4);
  *  4. a target one muscle cannot make (med_gas alone for the nominal kick): the residual is
  *     reported (large on most rows) and dyn_optimizer_run still returns its best.
  * Target: data/kick.mot (the nominal kick, 101 rows) from data/params_forward.txt. */
@@ -200,6 +201,25 @@ int main(void) {
   }
   dyn_opt_fit_pulse(t, e, 50, 1, 1.0, x);
   CHECK(fabs(x[0] - 0.2) < 1e-12 && fabs(x[1] - 0.6) < 1e-12 && fabs(x[2] - 0.7) < 1e-12);
+  /* ... and through the activation it makes: a(t) of the pulse 0.2 .. 0.6 s at 0.7 from the
+     forward law integrated here by RK4 at 0.1 ms (independent of the fit's closed form), sampled
+     every 20 ms; the fit's grids are the rows and 0.02 in level, so it must return the pulse
+     exactly (to the integration error, far below a grid step) */
+  double act[50], av = 0;
+  for (int k = 0; k < 50; k++) {
+    act[k] = av;
+    for (int m2 = 0; m2 < 200; m2++) {
+      double tt = 0.02 * k + 1e-4 * m2, h = 1e-4;
+      double ee = (tt >= 0.2 - 1e-12 && tt < 0.6 - 1e-12) ? 0.7 : 0.0;
+      double k1 = dyn_muscle_simm4_activation_deriv(ee, av, 7.667, 1.459854, 0.1);
+      double k2 = dyn_muscle_simm4_activation_deriv(ee, av + 0.5 * h * k1, 7.667, 1.459854, 0.1);
+      double k3 = dyn_muscle_simm4_activation_deriv(ee, av + 0.5 * h * k2, 7.667, 1.459854, 0.1);
+      double k4 = dyn_muscle_simm4_activation_deriv(ee, av + h * k3, 7.667, 1.459854, 0.1);
+      av += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+  }
+  dyn_opt_fit_pulse_activation(t, act, 50, 1, 1.0, 0.0, 7.667, 1.459854, 0.1, x);
+  CHECK(fabs(x[0] - 0.2) < 1e-12 && fabs(x[1] - 0.6) < 1e-12 && fabs(x[2] - 0.7) < 1e-9);
   dyn_optimizer_destroy(o);
 
   /* 4. med_gas alone cannot make the nominal kick's hip torques: residual reported, the
