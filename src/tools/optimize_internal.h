@@ -56,10 +56,13 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
 /* Levenberg-Marquardt polish of u (unit cube, nx) on the angle residuals of the first nrow
  * target rows
  * (optimize_lm.c); deterministic for any nthread; at most budget evaluations; stops at
- * deadline (dyn_now_s() value, 0 = none); updates u and
+ * deadline (dyn_now_s() value, 0 = none); tick (Nullable) is called before every iteration
+ * with the evaluations so far and the current sum of squared residuals (deg^2, nres of them); updates u and
  * *f (objective, deg) when it improves; counts evaluations and failures. */
+typedef int (*dyn_opt_lm_tick)(void *ud, long evals, double sumsq, int nres);
 dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, long budget,
-                      int nthread, double deadline, long *evals, long *failures, dyn_error *err);
+                      int nthread, double deadline, dyn_opt_lm_tick tick, void *tick_ud,
+                      long *evals, long *failures, dyn_error *err);
 /* q, u, udot (nt x nq, SI) of the target at t_s (optimize_save.c): natural cubic splines
  * through the target angles; coordinates not compared stay at their initial value, at rest */
 dyn_status dyn_opt_target_kinematics(const dyn_optimizer *o, const double *t_s, int nt, double *q,

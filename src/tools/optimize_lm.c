@@ -103,7 +103,8 @@ static int cholesky_solve(double *A, double *b, int n) {
 }
 
 dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, long budget,
-                      int nthread, double deadline, long *evals, long *failures, dyn_error *err) {
+                      int nthread, double deadline, dyn_opt_lm_tick tick, void *tick_ud,
+                      long *evals, long *failures, dyn_error *err) {
   if (nrow > o->nrow || nrow < 1) nrow = o->nrow;
   const int nx = 3 * o->nopt, nres = nrow * o->ncoord;
   if (nx > LM_MAXNX || budget < nx + 3 || nres < 1) return DYN_OK;
@@ -140,6 +141,7 @@ dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, lo
   const double h = 1e-3; /* of each variable's range: 1 ms of a 1 s span, 0.001 of a level */
   for (int iter = 0; iter < 100 && *evals + nx + 2 <= budget; iter++) {
     if (deadline > 0 && dyn_now_s() >= deadline) break; /* time_limit_s */
+    if (tick && tick(tick_ud, *evals, F, nres) != 0) break; /* progress; nonzero = stop */
     /* Jacobian: forward differences, stepping inward at the upper bound */
     for (int j = 0; j < nx; j++) {
       memcpy(t[j].u, u, sizeof(double) * nx);

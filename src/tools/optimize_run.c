@@ -397,6 +397,33 @@ static int batch_eval(void *ud, int n, int dim, const double *x, double *f) {
   return rs->stop || rs->worker_status != DYN_OK || rs->timed_out || rs->handed_over;
 }
 
+/* progress during a polish: the evaluations and RMS so far, reported at most every
+   progress_interval_s (from this thread, the one that called dyn_optimizer_run) */
+typedef struct lm_tick_ctx {
+  run_state *rs;
+  long evals0;
+  double last;
+} lm_tick_ctx;
+
+static int lm_tick(void *ud, long evals, double sumsq, int nres) {
+  lm_tick_ctx *c = ud;
+  run_state *rs = c->rs;
+  double rms = nres > 0 ? sqrt(sumsq / nres) : HUGE_VAL;
+  pthread_mutex_lock(&rs->mu);
+  rs->evals = c->evals0 + evals;
+  if (rms < rs->best_f) {
+    rs->best_f = rms;
+    rs->best_rms = rms;
+  }
+  pthread_mutex_unlock(&rs->mu);
+  double now = dyn_now_s(), iv = rs->d->progress_interval_s > 0 ? rs->d->progress_interval_s : 0.25;
+  if (now - c->last >= iv) {
+    c->last = now;
+    if (report(rs, rs->t_start) != 0) rs->stop = 1;
+  }
+  return rs->stop;
+}
+
 /* one LM polish from u (updated when it improves; *f its objective at the polish tolerance) */
 static dyn_status polish(dyn_optimizer *o, const dyn_optimize_def *d, run_state *rs, double *u,
                          double *f, long budget, long *used, dyn_optimize_result *out,
@@ -408,13 +435,17 @@ static dyn_status polish(dyn_optimizer *o, const dyn_optimize_def *d, run_state 
   long le = 0, lf = 0;
   rs->phase = 2;
   if (report(rs, rs->t_start) != 0) rs->stop = 1;
-  dyn_status st = dyn_opt_lm(o, o->nrow, u, f, budget, rs->nthread, rs->deadline, &le, &lf, err);
+  pthread_mutex_lock(&rs->mu);
+  lm_tick_ctx tc = {rs, rs->evals, dyn_now_s()};
+  pthread_mutex_unlock(&rs->mu);
+  dyn_status st = dyn_opt_lm(o, o->nrow, u, f, budget, rs->nthread, rs->deadline, lm_tick, &tc,
+                             &le, &lf, err);
   *used += le;
   out->local_evaluations += le;
   out->failures += lf;
   if (rs->deadline > 0 && dyn_now_s() >= rs->deadline) rs->timed_out = 1;
   pthread_mutex_lock(&rs->mu);
-  rs->evals += le;
+  rs->evals = tc.evals0 + le;
   if (*f < rs->best_f) rs->best_f = *f;
   pthread_mutex_unlock(&rs->mu);
   return st;
@@ -470,8 +501,8 @@ static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_sta
   }
 
   /* 3. until done_deg is reached or the budget is spent: IPOP-CMA-ES (Auger & Hansen 2005)
-     runs from the guess, each with twice the population and a wider initial step than the
-     last; each run hands over to an LM polish once its best is below handover_deg (or when it
+     runs from the best point so far, each with twice the population and a wider initial step
+     than the last; each run hands over to an LM polish once its best is below handover_deg (or when it
      converges or its share of the budget is spent) */
   const int lambda0 = 4 + (int)floor(3.0 * log((double)nx)); /* Hansen's default */
   for (int r = 0; fbest > d->done_deg && !rs->stop && !rs->timed_out; r++) {
@@ -491,8 +522,11 @@ static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_sta
     rs->phase = 1;
     rs->handover = d->handover_deg;
     rs->handed_over = 0;
-    int rc = dyn_opt_cmaes_run(&cd, u0, out->static_eval.objective, batch_eval, rs, ucand, &fr,
-                               &ev_r);
+    /* each run starts from the best point so far (the polished guess, then the best polished
+       CMA-ES result): the polish often lands near the answer without reaching it */
+    double ustart[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+    memcpy(ustart, ubest, sizeof(double) * (size_t)nx);
+    int rc = dyn_opt_cmaes_run(&cd, ustart, fbest, batch_eval, rs, ucand, &fr, &ev_r);
     rs->handover = 0;
     used += ev_r;
     out->global_evaluations += ev_r;
@@ -672,7 +706,7 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
         for (int i = 0; i < nx; i++) dmax = fmax(dmax, fabs(cand[i] - bestu[i]));
         if (dmax < 1e-9) continue; /* the best point itself */
       }
-      st = dyn_opt_lm(o, o->nrow, cand, &fk, per, nthread, rs.deadline, &le, &lf, err);
+      st = dyn_opt_lm(o, o->nrow, cand, &fk, per, nthread, rs.deadline, NULL, NULL, &le, &lf, err);
       out->local_evaluations += le;
       out->failures += lf;
       if (st) goto done;

@@ -148,6 +148,9 @@ int main(void) {
      the rest, so the seed matters; done_deg 0 = never stop early */
   r1.polish_evals = 14;
   r1.done_deg = 0;
+  /* start from the muscle file's (all-off) pulses, far from the target, so that CMA-ES's
+     seeded offspring improve on the start and the seed shows in the result */
+  r1.use_static = 0;
   dyn_optimize_def r2 = r1;
   r2.threads = 2;
   dyn_optimize_result a, b;
