@@ -501,8 +501,9 @@ static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_sta
   }
 
   /* 3. until done_deg is reached or the budget is spent: IPOP-CMA-ES (Auger & Hansen 2005)
-     runs from the best point so far, each with twice the population and a wider initial step
-     than the last; each run hands over to an LM polish once its best is below handover_deg (or when it
+     runs from the guess (not from the polished point: tried, it kept the searches in the
+     polish's local minimum, kick 1 of the held-out set went from 0.0003 to 0.38 deg), each
+     with twice the population and a wider initial step than the last; each run hands over to an LM polish once its best is below handover_deg (or when it
      converges or its share of the budget is spent) */
   const int lambda0 = 4 + (int)floor(3.0 * log((double)nx)); /* Hansen's default */
   for (int r = 0; fbest > d->done_deg && !rs->stop && !rs->timed_out; r++) {
@@ -522,11 +523,8 @@ static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_sta
     rs->phase = 1;
     rs->handover = d->handover_deg;
     rs->handed_over = 0;
-    /* each run starts from the best point so far (the polished guess, then the best polished
-       CMA-ES result): the polish often lands near the answer without reaching it */
-    double ustart[3 * DYN_OPTIMIZE_MAX_MUSCLES];
-    memcpy(ustart, ubest, sizeof(double) * (size_t)nx);
-    int rc = dyn_opt_cmaes_run(&cd, ustart, fbest, batch_eval, rs, ucand, &fr, &ev_r);
+    int rc = dyn_opt_cmaes_run(&cd, u0, out->static_eval.objective, batch_eval, rs, ucand, &fr,
+                               &ev_r);
     rs->handover = 0;
     used += ev_r;
     out->global_evaluations += ev_r;
