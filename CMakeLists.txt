@@ -44,6 +44,8 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 include(GNUInstallDirs)
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
+# pagmo 2 (Debian libpagmo-dev): CMA-ES of the excitation search (src/tools/cmaes_pagmo.cpp)
+find_package(pagmo REQUIRED CONFIG)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 # ---- the library: one set of objects, built shared and static ------------------------------
@@ -70,15 +72,15 @@ if(DYN_CVODE_SOURCES)
 endif()
 
 file(GLOB DYN_SHIM_SOURCES CONFIGURE_DEPENDS c_api/shim/*.cpp)
-file(GLOB DYN_TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.c)
+file(GLOB DYN_TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.c src/tools/*.cpp)
 add_library(dynsim_engine OBJECT ${DYN_SHIM_SOURCES} ${DYN_TOOL_SOURCES})
 target_include_directories(dynsim_engine PUBLIC c_api PRIVATE src c_api/shim c_api/shim/cvode)
-target_link_libraries(dynsim_engine PRIVATE SimTKsimbody PkgConfig::NLOPT)
+target_link_libraries(dynsim_engine PRIVATE SimTKsimbody PkgConfig::NLOPT Pagmo::pagmo)
 set_target_properties(dynsim_core dynsim_engine PROPERTIES C_VISIBILITY_PRESET hidden
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
 set(DYN_LIB_OBJECTS $<TARGET_OBJECTS:dynsim_core> $<TARGET_OBJECTS:dynsim_engine>)
-set(DYN_LIB_DEPS SimTKsimbody Threads::Threads PkgConfig::NLOPT m)
+set(DYN_LIB_DEPS SimTKsimbody Threads::Threads PkgConfig::NLOPT Pagmo::pagmo m)
 if(TARGET dynsim_cvode)
   list(APPEND DYN_LIB_DEPS dynsim_cvode)
 endif()

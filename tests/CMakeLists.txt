@@ -31,6 +31,12 @@ endforeach()
 
 # CLI tests: tests/cli/*.sh run the built binary (exit codes, stderr, outputs). A script whose
 # tool is missing (ImageMagick, Xvfb, gnuplot) exits 77 and ctest shows it as skipped.
+# the held-out excitation-search test is long (10 searches); the sanitizer run leaves it out
+# (scripts/test.sh --sanitize, DYN_SANITIZE_EXCLUDE); labelled slow below
+if(TEST regression/optimize_heldout_test)
+  set_tests_properties(regression/optimize_heldout_test PROPERTIES TIMEOUT 1500)
+endif()
+
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(src ${cli_tests})
   get_filename_component(name ${src} NAME_WE)
@@ -76,7 +82,7 @@ add_test(NAME unit/headers_alone COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY
 # slow = more than about 5 s on this 2-core machine, or heavy (compiles, installs, Xvfb).
 set(DYN_SLOW_TESTS analytic/forward_test regression/optimize_recovery_test unit/optimize_test
     unit/geometry_test unit/muscle_equilibrium_test cli/view cli/geometry cli/plot cli/animate
-    install/install unit/headers_alone)
+    install/install unit/headers_alone regression/optimize_heldout_test)
 get_property(dyn_all_tests DIRECTORY PROPERTY TESTS)
 foreach(t ${dyn_all_tests})
   if(t IN_LIST DYN_SLOW_TESTS)
