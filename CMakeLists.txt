@@ -14,12 +14,12 @@ endif()
 set(CMAKE_C_STANDARD 99)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
-# Simbody 3.7 headers fail under C++20 (simbody-notes.md, Build 2).
+# Simbody 3.7 headers fail under C++20 (docs/model.md#simbody-cxx17).
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
-# CRASH pitfall (simbody-notes.md, Build 3): Debian's Simbody was built without NDEBUG and
+# CRASH pitfall (docs/model.md#simbody-ndebug): Debian's Simbody was built without NDEBUG and
 # StateImpl.h changes layout under NDEBUG. Never define it anywhere in this project.
 foreach(v CMAKE_C_FLAGS_RELEASE CMAKE_C_FLAGS_RELWITHDEBINFO CMAKE_C_FLAGS_MINSIZEREL
           CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_FLAGS_RELWITHDEBINFO CMAKE_CXX_FLAGS_MINSIZEREL)
@@ -58,7 +58,7 @@ file(GLOB DYN_CORE_SOURCES CONFIGURE_DEPENDS
 add_library(dynsim_core OBJECT ${DYN_CORE_SOURCES})
 target_include_directories(dynsim_core PUBLIC c_api PRIVATE src)
 
-# ---- CVODE driver, isolated (simbody-notes.md, Build 4: SUNDIALS symbol clash) -------------
+# ---- CVODE driver, isolated (docs/model.md#simbody-sundials-clash) -------------
 file(GLOB DYN_CVODE_SOURCES CONFIGURE_DEPENDS c_api/shim/cvode/*.c)
 if(DYN_CVODE_SOURCES)
   add_library(dynsim_cvode SHARED ${DYN_CVODE_SOURCES})

@@ -2,7 +2,7 @@
  * joint file (.jnt), muscle file (.msl), motion (.mot), kinetics (.ktx), params.txt,
  * and the SIMM function types they share. Plain C structs, no Simbody.
  *
- * The grammar accepted is the one of ../shared/spec/simm-formats.md (cited as "spec §N").
+ * The grammar accepted is the one of docs/formats.md (cited as "docs/<page>.md#<section>").
  * Every reader: returns DYN_OK or a status code and fills `err` (Nullable) with
  * file, 1-based line and "expected X, found Y"; on failure the output struct is left zeroed
  * (nothing to free). Every *_free(NULL-or-zeroed) is a no-op. Writers write to a temporary
@@ -27,10 +27,11 @@ extern "C" {
 #endif
 
 /* ======================================================================================== */
-/* functions (spec §2)                                                                       */
+/* functions (docs/formats.md#functions)                                                    */
 
 typedef enum dyn_function_kind {
-  DYN_FUNC_NATURAL_CUBIC = 0, /* FMM "SPLINE" (spec §2.2); also `beginfunction` */
+  DYN_FUNC_NATURAL_CUBIC = 0, /* FMM "SPLINE" (docs/formats.md#function-evaluation); also
+                                 `beginfunction` */
   DYN_FUNC_LINEAR = 1,
   DYN_FUNC_STEP = 2,
   DYN_FUNC_GCV = 3, /* quintic smoothing spline; coefficients from dyn_function_fit_gcv */
@@ -40,8 +41,8 @@ typedef enum dyn_function_kind {
  * call it) `coef` holds per-knot Taylor coefficients so that on [x[k], x[k+1])
  *   f(x) = sum_{j=0..5} coef[6k + j] * (x - x[k])^j.
  * Outside [x[0], x[n-1]]: linear extrapolation with the end slope (cubic, linear, GCV); step
- * functions hold y[0] below (or 0 when step_zero_below is set: excitations, spec §2.2) and
- * y[n-1] above. */
+ * functions hold y[0] below (or 0 when step_zero_below is set: excitations,
+ * docs/formats.md#function-evaluation) and y[n-1] above. */
 typedef struct dyn_function {
   int id;                 /* N of f<N>; -1 for anonymous (curves, excitations, data) */
   dyn_function_kind kind; /* interpolation kind */
@@ -70,7 +71,7 @@ DYN_API dyn_status dyn_function_copy(dyn_function *dst, const dyn_function *src)
 DYN_API void dyn_function_free(dyn_function *f);
 
 /* ======================================================================================== */
-/* joint file .jnt (spec §3)                                                                 */
+/* joint file .jnt (docs/formats.md#joint-file)                                             */
 
 typedef enum dyn_dof_kind { DYN_DOF_CONSTANT = 0, DYN_DOF_FUNCTION = 1 } dyn_dof_kind;
 
@@ -102,9 +103,11 @@ typedef struct dyn_jnt_joint {
 
 typedef struct dyn_jnt_gencoord {
   char *name;            /* owned */
-  int rotational;        /* 1 if its identity DOF is r1..r3, 0 if tx..tz (spec §3.3) */
+  int rotational;        /* 1 if its identity DOF is r1..r3, 0 if tx..tz
+                            (docs/formats.md#jnt-joints) */
   double user_per_si;    /* file unit per SI unit: 180/pi (rotational) or 1, times -1 if the
-                            identity DOF has slope -1 (spec §3.3 conversion factor) */
+                            identity DOF has slope -1 (docs/formats.md#jnt-joints conversion
+                            factor) */
   int joint, dof;        /* the joint and DOF (0..5) that "is" this gencoord; -1 if none */
   double range[2];       /* [min, max], SI (rad or m) */
   double default_value;  /* SI; 0 clipped into the range when not given */
@@ -151,7 +154,8 @@ typedef struct dyn_jnt_file {
   int nwarning;
 } dyn_jnt_file;
 
-/* Read a joint file (preprocessed, spec §1). On success *out owns everything. */
+/* Read a joint file (preprocessed, docs/formats.md#lexical-rules). On success *out owns
+ * everything. */
 DYN_API dyn_status dyn_jnt_read(const char *path, dyn_jnt_file *out, dyn_error *err);
 /* Write a joint file that dyn_jnt_read reads back equal (within %.10g). */
 DYN_API dyn_status dyn_jnt_write(const char *path, const dyn_jnt_file *jnt, dyn_error *err);
@@ -162,7 +166,7 @@ DYN_API int dyn_jnt_find_gencoord(const dyn_jnt_file *jnt, const char *name);
 DYN_API int dyn_jnt_find_function(const dyn_jnt_file *jnt, int id);
 
 /* ======================================================================================== */
-/* muscle file .msl (spec §4)                                                                */
+/* muscle file .msl (docs/formats.md#muscle-file)                                           */
 
 typedef struct dyn_msl_range {
   char *gencoord;   /* owned */
@@ -183,7 +187,8 @@ typedef enum dyn_excitation_format {
 } dyn_excitation_format;
 
 /* Unset numeric fields are NAN in the raw file (before inheritance). After dyn_msl_read every
- * muscle has inherited from defaultmuscle and the built-in defaults of spec §4.2. */
+ * muscle has inherited from defaultmuscle and the built-in defaults of
+ * docs/formats.md#msl-muscle-keywords. */
 typedef struct dyn_msl_muscle {
   char *name;                    /* owned */
   dyn_msl_point *points; int npoint;
@@ -201,7 +206,8 @@ typedef struct dyn_msl_muscle {
   dyn_excitation_format excitation_format;
   int excitation;                /* function index or -1 */
   char *excitation_abscissa;     /* "time" or a gencoord name; owned; NULL if no excitation */
-  int has_pulse;                 /* onset/offset/level given (spec §4.7) */
+  int has_pulse;                 /* onset/offset/level given
+                                    (docs/formats.md#onset-offset-and-level) */
   double onset_s, offset_s, level;
   double *dyn_params;            /* (ndynamic) values of declared dynamic parameters, NAN unset */
   char **wrap_objects; int nwrap; /* names; owned */
@@ -226,7 +232,7 @@ DYN_API void dyn_msl_free(dyn_msl_file *msl);
 DYN_API int dyn_msl_find_muscle(const dyn_msl_file *msl, const char *name);
 
 /* ======================================================================================== */
-/* motion .mot (spec §5)                                                                     */
+/* motion .mot (docs/formats.md#motion-file)                                                */
 
 typedef struct dyn_motion {
   char *name;               /* owned, may be NULL */
@@ -242,8 +248,8 @@ typedef struct dyn_motion {
 } dyn_motion;
 
 DYN_API dyn_status dyn_motion_read(const char *path, dyn_motion *out, dyn_error *err);
-/* Write the Pipeline header of spec §5.4 (name sd_motion ... endheader) with the given
- * reporting step for calc_derivatives, range = first/last time (column "time" if present,
+/* Write the Pipeline header of docs/formats.md#output-motion (name sd_motion ... endheader) with
+ * the given reporting step for calc_derivatives, range = first/last time (column "time" if present,
  * else range[] of the struct). Values %.10g class, TAB separated. */
 DYN_API dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step_s,
                                     dyn_error *err);
@@ -251,7 +257,7 @@ DYN_API void dyn_motion_free(dyn_motion *mot);
 DYN_API int dyn_motion_find_column(const dyn_motion *mot, const char *name);
 
 /* ======================================================================================== */
-/* kinetics .ktx (spec §6)                                                                   */
+/* kinetics .ktx (docs/formats.md#kinetics-file)                                            */
 
 typedef struct dyn_ktx {
   int nframes, nelements, otherdata;
@@ -268,11 +274,12 @@ typedef struct dyn_ktx {
  * `<seg>_torque` 3); pass them (Nullable when the model has none). */
 DYN_API dyn_status dyn_ktx_read(const char *path, const char *const *segment_names, int nsegment,
                                 dyn_ktx *out, dyn_error *err);
-/* Write the output kinetics file of spec §6.4 layout (frames/elements/otherdata header). */
+/* Write the output kinetics file of docs/formats.md#output-kinetics layout
+ * (frames/elements/otherdata header). */
 DYN_API dyn_status dyn_ktx_write(const char *path, const dyn_ktx *ktx, dyn_error *err);
 DYN_API void dyn_ktx_free(dyn_ktx *ktx);
 
-/* Classification of a kinetics element name (spec §6.2). */
+/* Classification of a kinetics element name (docs/formats.md#ktx-element-names). */
 typedef enum dyn_ktx_quantity {
   DYN_KTX_OTHER = 0, DYN_KTX_TIME, DYN_KTX_POS, DYN_KTX_VEL, DYN_KTX_ACC, DYN_KTX_Q_TORQUE,
   DYN_KTX_SEG_FORCE, DYN_KTX_SEG_TORQUE
@@ -285,18 +292,19 @@ typedef struct dyn_ktx_element {
   double cutoff_hz;   /* GCV: cut-off, -1 when `_gcv` has no number (no smoothing) */
   int decimal_cutoff; /* 1 if the cut-off had decimals (accepted with a warning) */
 } dyn_ktx_element;
-/* Classify `name` with the longest-prefix rule of spec §6.2. Never fails: unknown -> OTHER. */
+/* Classify `name` with the longest-prefix rule of docs/formats.md#ktx-element-names. Never fails:
+ * unknown -> OTHER. */
 DYN_API dyn_ktx_element dyn_ktx_classify(const char *name, const char *const *gencoord_names,
                                          int ngc, const char *const *segment_names, int nseg);
 
 /* ======================================================================================== */
-/* params.txt (spec §7)                                                                      */
+/* params.txt (docs/formats.md#params-file)                                                 */
 
 typedef struct dyn_params_init {
   char *name;       /* gencoord, segment or muscle name; owned */
   int kind;         /* -1: `<name> <numbers>`, a gencoord (value, velocity) or a muscle, told
-                       apart against the model when the run starts (spec §7.2); 1: `<name>
-                       mass <kg>` (nv 1); 2: `<name> inertia <9 numbers>`; 0 and 3 unused */
+                       apart against the model when the run starts (docs/formats.md#params-keys); 1:
+                       `<name> mass <kg>` (nv 1); 2: `<name> inertia <9 numbers>`; 0 and 3 unused */
   double v[9]; int nv;  /* numbers as written (user units) */
   int line;
 } dyn_params_init;
@@ -309,7 +317,7 @@ typedef struct dyn_params {
   int verbose;
   double start_time_s, end_time_s, step_size_s;   /* defaults 0, 1, 0.01 */
   int has_start_time, has_end_time, has_step_size;
-  /* output flags (spec §7.2), 0/1 */
+  /* output flags (docs/formats.md#params-keys), 0/1 */
   int output_gencoord_values, output_muscle_activations, output_muscle_lengths,
       output_muscle_fiber_lengths, output_muscle_fiber_velocities, output_muscle_forces,
       output_muscle_moment_arms, output_muscle_joint_torques, output_total_muscle_joint_torques,

@@ -92,7 +92,8 @@ DYN_API dyn_status dyn_model_get_joint_info(const dyn_model *m, int ijoint, dyn_
 DYN_API const char *dyn_joint_kind_name(dyn_joint_kind kind);
 
 typedef enum dyn_muscle_law {
-  DYN_MUSCLE_SIMM4 = 0,   /* SIMM/Pipeline model 4 (and the lab's model 8), spec §4.4 */
+  DYN_MUSCLE_SIMM4 = 0,   /* SIMM/Pipeline model 4 (and the lab's model 8),
+                             docs/model.md#muscle-model-4 */
   DYN_MUSCLE_THELEN2003 = 1, /* Thelen 2003 with the paper's / OpenSim Thelen2003Muscle class
                                 constants (docs/muscle-laws.md) */
   DYN_MUSCLE_THELEN2003_GAIT2392 = 2 /* the same equations with the constants written in the
@@ -137,7 +138,8 @@ DYN_API dyn_status dyn_model_calc_muscle_path(const dyn_model *m, const double *
                                               dyn_error *err);
 
 /* ---------------------------------------------------------------------------------------- */
-/* external loads (spec §6.2: `<segment>_force` and `<segment>_torque` kinetics elements)     */
+/* external loads (docs/formats.md#ktx-element-names: `<segment>_force` and `<segment>_torque`
+ * kinetics elements)     */
 
 /* A load on a segment: a force applied at a point plus a free torque, all in the SEGMENT's own
  * frame, the point measured from the segment origin (not the mass centre). */
@@ -175,7 +177,8 @@ DYN_API dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn
                                                    dyn_error *err);
 
 /* ---------------------------------------------------------------------------------------- */
-/* GCV smoothing splines (Woltring's GCVSPL as ported in Simbody's SplineFitter; spec §8)     */
+/* GCV smoothing splines (Woltring's GCVSPL as ported in Simbody's SplineFitter;
+ * docs/model.md#gcv-smoothing)     */
 
 /* The smoothing parameter of a quintic (M = 3) GCVSPL spline that acts as a -3 dB low-pass at
  * cutoff_hz for samples dt_s apart: p = (sqrt(2) - 1) / (dt_s (2 pi cutoff_hz)^6); 0 (an
@@ -183,9 +186,9 @@ DYN_API dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn
 DYN_API double dyn_gcv_smoothing_parameter(double cutoff_hz, double dt_s);
 
 /* METHOD. Fit the quintic smoothing spline to f->x, f->y (n >= 6, x strictly increasing) with
- * the cut-off of spec §8 (dt = x[1] - x[0]); fills f->coef (n x 6 Taylor coefficients), sets
- * f->kind = DYN_FUNC_GCV and f->cutoff_hz. dyn_function_eval then evaluates it (linear
- * extrapolation outside the knots). */
+ * the cut-off of docs/model.md#gcv-smoothing (dt = x[1] - x[0]); fills f->coef (n x 6 Taylor
+ * coefficients), sets f->kind = DYN_FUNC_GCV and f->cutoff_hz. dyn_function_eval then evaluates it
+ * (linear extrapolation outside the knots). */
 DYN_API dyn_status dyn_function_fit_gcv(struct dyn_function *f, double cutoff_hz, dyn_error *err);
 
 /* ======================================================================================== */
@@ -217,8 +220,9 @@ typedef enum dyn_equilibrium {
   DYN_EQUILIBRIUM_MODEL = 0,    /* the dynamics' own passive law e^{8(l-1)}/e^4: the initial state
                                    is a rest point of the fibre dynamics (default) */
   DYN_EQUILIBRIUM_PIPELINE = 1  /* the muscle file's passive curve, as the Pipeline's inits.c
-                                   (spec §4.4 item 7); a muscle without a clean root there falls
-                                   back to MODEL and counts DYN_WARN_EQUILIBRIUM_FALLBACK */
+                                   (docs/model.md#muscle-model-4 item 7); a muscle without a clean
+                                   root there falls back to MODEL and counts
+                                   DYN_WARN_EQUILIBRIUM_FALLBACK */
 } dyn_equilibrium;
 
 typedef struct dyn_sim_def {
@@ -236,7 +240,8 @@ typedef struct dyn_sim_def {
                                     excitation at t0 (model 4 rule: a = 0) */
   double t0_s;                   /* start time, default 0 */
   int enforce_ranges;            /* stop with DYN_ERR_STEP when a q leaves its range with no
-                                    restraint on that side (spec §3.4); default 1 */
+                                    restraint on that side (docs/formats.md#jnt-gencoords); default
+                                    1 */
   const dyn_muscle_law *muscle_law; /* Nullable (nmuscle): contraction dynamics per muscle;
                                     NULL = the muscle file's (SIMM model 4/8) */
   int cvode_dq_jacobian;         /* CVODE only: 1 = CVODE's own difference-quotient Newton
@@ -319,10 +324,10 @@ DYN_API long dyn_sim_rhs_count(const dyn_sim *s);
 /* Reaction load of one joint at the current state: the load on the child segment from the
  * parent, at the child's joint origin, expressed in the PARENT segment frame (for the hip:
  * pelvis x horizontal, y vertical). Includes the joint's own mobility forces (SD/FAST
- * convention, spec §9). contact = with muscles applied as forces at their attachments
- * (bone-on-bone load); resultant = muscles lumped as joint torques (what an inverse-dynamics
- * only tool reports). Decomposition (contact = sum of parts, to round-off): per muscle
- * crossing the joint, gravity, and the remainder (motion/inertial + other applied loads). */
+ * convention, docs/model.md#reactions). contact = with muscles applied as forces at their
+ * attachments (bone-on-bone load); resultant = muscles lumped as joint torques (what an
+ * inverse-dynamics only tool reports). Decomposition (contact = sum of parts, to round-off): per
+ * muscle crossing the joint, gravity, and the remainder (motion/inertial + other applied loads). */
 typedef struct dyn_reaction {
   double contact_force_N[3];
   double contact_moment_Nm[3];

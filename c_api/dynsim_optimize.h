@@ -3,13 +3,13 @@
  * own optimizer (the lab's Matlab route). C99; uses dynsim.h and dynsim_io.h.
  *
  * What is optimized: one rectangular excitation pulse per chosen muscle (muscle model 8,
- * spec §4.7: e = level for onset <= t < offset, else 0), three numbers per muscle. Muscles not
- * chosen keep the excitation of the muscle file. Node-based curves (`--excitation nodes:N`)
- * and several pulses per muscle are not supported yet.
+ * docs/formats.md#onset-offset-and-level: e = level for onset <= t < offset, else 0), three numbers
+ * per muscle. Muscles not chosen keep the excitation of the muscle file. Node-based curves
+ * (`--excitation nodes:N`) and several pulses per muscle are not supported yet.
  *
- * The simulation is the forward run of a params file (spec §7): model = joint_file +
- * muscle_file, initial state from the `<gencoord> <deg> <deg/s>` lines (and `<muscle> <a>
- * [<lm>]` lines), start_time, the internal step capped at step_size, as `dynsim run` does. It
+ * The simulation is the forward run of a params file (docs/formats.md#params-file): model =
+ * joint_file + muscle_file, initial state from the `<gencoord> <deg> <deg/s>` lines (and `<muscle>
+ * <a> [<lm>]` lines), start_time, the internal step capped at step_size, as `dynsim run` does. It
  * runs from start_time to the last target time and is compared at the target's rows.
  *
  * Objective (deg): f = rms_q + weight_vel * rms_u + effort * E, where
@@ -176,9 +176,9 @@ typedef struct dyn_optimizer dyn_optimizer;
 
 /* CONSTRUCTOR. Prepare the objective: read the params file (a forward run: no kinetics file
  * that prescribes the motion), load its model, read the target motion (needs a `time` column
- * and one column per compared gencoord, spec §5; rows before start_time are ignored) and
- * check the muscle names. Nullable: def (defaults), err. Returns NULL on failure with err
- * filled (file, line, message). Destroy with dyn_optimizer_destroy. */
+ * and one column per compared gencoord, docs/formats.md#motion-file; rows before start_time are
+ * ignored) and check the muscle names. Nullable: def (defaults), err. Returns NULL on failure with
+ * err filled (file, line, message). Destroy with dyn_optimizer_destroy. */
 DYN_API dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_mot,
                                             const dyn_optimize_def *def, dyn_error *err);
 /* DESTRUCTOR. NULL is a no-op. */
@@ -258,14 +258,14 @@ DYN_API dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *d
 
 /* METHOD. Write the outputs of a found x (nx, as dyn_optimizer_evaluate; clipped into the
  * span first): (1) msl_path, the params' muscle file with the optimized muscles' pulses set
- * (dynamic parameters onset/offset/level, spec §4.7; declared if the file lacks them; model 4
- * muscles become model 8, the same equations with the pulse), (2) params_copy_path, a copy of
- * the params file naming that muscle file with absolute paths, output_motion_file mot_path and
- * the outputs gencoord values, activations, forces, `<muscle>_torque_<q>` (r F, N m) and
- * `<q>_musc_torque`, (3) mot_path, by running that copy with dyn_run_params. Refuses
- * (DYN_ERR_BAD_ARG, nothing written) when an output resolves to one of the inputs (params,
- * joint, muscle or target file) or two outputs are the same path. Nullable: run (else the run
- * result, free with dyn_run_result_free), err. */
+ * (dynamic parameters onset/offset/level, docs/formats.md#onset-offset-and-level; declared if the
+ * file lacks them; model 4 muscles become model 8, the same equations with the pulse), (2)
+ * params_copy_path, a copy of the params file naming that muscle file with absolute paths,
+ * output_motion_file mot_path and the outputs gencoord values, activations, forces,
+ * `<muscle>_torque_<q>` (r F, N m) and `<q>_musc_torque`, (3) mot_path, by running that copy with
+ * dyn_run_params. Refuses (DYN_ERR_BAD_ARG, nothing written) when an output resolves to one of the
+ * inputs (params, joint, muscle or target file) or two outputs are the same path. Nullable: run
+ * (else the run result, free with dyn_run_result_free), err. */
 DYN_API dyn_status dyn_optimizer_save(const dyn_optimizer *o, const double *x, int nx,
                                       const char *msl_path, const char *mot_path,
                                       const char *params_copy_path, struct dyn_run_result *run,

@@ -2,25 +2,27 @@
  * task kinematics (the kicking lab's first objective; `dynsim sensitivity PARAMS`).
  *
  * Starting from an inverse-dynamics params file (every gencoord prescribed by the kinetics
- * file, spec §6.3, e.g. data/params_inverse.txt), each case perturbs the measured angle
- * samples (or the way they are smoothed), smooths them again exactly as `dynsim run` does
- * (spec §6.2/§8: the column's own tag, GCV cut-off or the Butterworth route), computes the
- * joint torques tau = M(q) q'' + C(q, q') - (gravity + restraints) at the data's frames and
- * reports, per coordinate, the peak |tau|, the time of that peak and the RMS of tau over the
- * frames, and their change against the unperturbed (nominal) run.
+ * file, docs/formats.md#ktx-prescribed, e.g. data/params_inverse.txt), each case perturbs the
+ * measured angle samples (or the way they are smoothed), smooths them again exactly as `dynsim run`
+ * does (docs/formats.md#ktx-element-names, docs/model.md#gcv-smoothing: the column's own tag, GCV
+ * cut-off or the Butterworth route), computes the joint torques tau = M(q) q'' + C(q, q') -
+ * (gravity + restraints) at the data's frames and reports, per coordinate, the peak |tau|, the time
+ * of that peak and the RMS of tau over the frames, and their change against the unperturbed
+ * (nominal) run.
  *
  * Cases:
  *   OFFSET      constant offset added to every sample of one coordinate (or all);
  *   NOISE       independent Gaussian noise of standard deviation sigma added to every sample
  *               of one coordinate (or all), repeated over `trials` seeded trials: the result
  *               is the mean and sample standard deviation over the trials;
- *   CUTOFF      every position column smoothed at this cut-off (GCV spline of spec §8, or the
- *               zero-lag Butterworth when lowpass = 1) instead of its own `_gcv_N` tag;
+ *   CUTOFF      every position column smoothed at this cut-off (GCV spline of
+ *               docs/model.md#gcv-smoothing, or the zero-lag Butterworth when lowpass = 1) instead
+ *               of its own `_gcv_N` tag;
  *   TIME_SCALE  the same motion k times faster (k > 1) or slower: frame times become
  *               t0 + (t - t0) / k and cut-offs become k * f_c, so the smoothed motion is
  *               exactly the nominal one time-scaled (the GCV penalty p scales as k^-5, which is
- *               what the spec §8 formula gives for T / k and k f_c), and only the dynamics
- *               change: velocities scale by k, accelerations by k^2.
+ *               what the docs/model.md#gcv-smoothing formula gives for T / k and k f_c), and only
+ *               the dynamics change: velocities scale by k, accelerations by k^2.
  * Determinism: the same params, def and seed give bit-identical results (a local splitmix64
  * generator + Box-Muller per case; no global state). Thread-safe: different calls share
  * nothing.

@@ -17,9 +17,9 @@ typedef struct dyn_run_def {
                                  the params file's directory */
   int integrator;             /* -1 = params/default; else a dyn_integrator */
   double tolerance;           /* <= 0 = params/default */
-  int lowpass;                /* inverse: 0 = spec §8 GCV spline (default); 1 = zero-lag
-                                 3rd-order Butterworth at the cut-off, then an interpolating
-                                 spline (OpenSim's inverse-dynamics filter) */
+  int lowpass;                /* inverse: 0 = docs/model.md#gcv-smoothing GCV spline (default); 1 =
+                                 zero-lag 3rd-order Butterworth at the cut-off, then an
+                                 interpolating spline (OpenSim's inverse-dynamics filter) */
   const char *torque_file;    /* Nullable: a .mot/.ktx whose `<q>_torque` columns (e.g. the
                                  inverse run's output) drive a forward run from the file's first
                                  q and q_vel, over its time span: the lab's round-trip check.
@@ -48,9 +48,9 @@ typedef struct dyn_run_result {
 DYN_API void dyn_run_result_free(dyn_run_result *r);
 
 /* Run a params file: inverse dynamics when every coordinate is prescribed by the kinetics
- * file (spec §6.3), else a forward simulation (muscle-driven and/or torque-driven by
- * `<q>_torque` kinetics columns). Writes the output files the params name (atomically; never
- * over one of the inputs). Nullable: def (defaults), result. */
+ * file (docs/formats.md#ktx-prescribed), else a forward simulation (muscle-driven and/or
+ * torque-driven by `<q>_torque` kinetics columns). Writes the output files the params name
+ * (atomically; never over one of the inputs). Nullable: def (defaults), result. */
 DYN_API dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def,
                                   dyn_run_result *result, dyn_error *err);
 

@@ -17,7 +17,7 @@ extern "C" {
  * The visualizer is a separate program: on Debian set SIMBODY_VISUALIZER_NAME=simbody-visualizer
  * before the call (Simbody otherwise looks for simbody-visualizer_d; this function does not
  * touch the environment). It needs an X display: without DISPLAY the call returns
- * DYN_ERR_UNSUPPORTED at once, and no Visualizer is constructed (simbody-notes.md, Build 5).
+ * DYN_ERR_UNSUPPORTED at once, and no Visualizer is constructed (docs/model.md#simbody-visualizer).
  * Returns DYN_OK, DYN_ERR_BAD_ARG, DYN_ERR_UNSUPPORTED or DYN_ERR_INTERNAL (a Simbody
  * exception, e.g. the visualizer program could not be started), err (Nullable) filled. Blocks
  * until the playback ends; the window closes when it does. Not thread-safe with respect to

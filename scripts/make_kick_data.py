@@ -9,7 +9,7 @@ Python 3 standard library only; needs a built dynsim (README command 1 or 2 buil
     DYNSIM=path/to/dynsim python3 ...            # another binary (default build/bin/dynsim)
 
 The nominal kick is a muscle-driven FORWARD SIMULATION of the kick model, so the model can
-actually perform it (no public kick time history exists, leg-model.md section 8; an earlier
+actually perform it (no public kick history exists, docs/leg-data.md#kick-kinematics; an earlier
 minimum-jerk design asked for more hip-flexion moment than the model's muscles have):
 data/params_nominal.txt starts from the wind-up posture (hip -10 deg, knee 70 deg, at rest)
 and data/kick_nominal.msl excites only the three lab muscles with rectangular pulses

@@ -1,5 +1,6 @@
 // gcv.cpp -- quintic GCV smoothing splines through Simbody's SplineFitter (a port of
-// Woltring's GCVSPL), converted to the per-knot Taylor form of dyn_function (spec §8).
+// Woltring's GCVSPL), converted to the per-knot Taylor form of dyn_function
+// (docs/model.md#gcv-smoothing).
 #include <cmath>
 
 #include "internal.hpp"
@@ -9,7 +10,7 @@ using namespace SimTK;
 extern "C" {
 
 double dyn_gcv_smoothing_parameter(double cutoff_hz, double dt_s) {
-  // spec §8: p = (sqrt(2) - 1) / (T (2 pi f_c)^(2M)), M = 3
+  // docs/model.md#gcv-smoothing: p = (sqrt(2) - 1) / (T (2 pi f_c)^(2M)), M = 3
   if (!(cutoff_hz > 0)) return 0.0;
   return (std::sqrt(2.0) - 1.0) / (dt_s * std::pow(2.0 * Pi * cutoff_hz, 6.0));
 }

@@ -1,6 +1,6 @@
 // inverse.cpp -- dyn_model_calc_inverse_dynamics: tau = M udot + c - applied (gravity,
 // restraints, muscle tensions, external loads) by Simbody's residual, and optionally the
-// reaction of one joint with those torques applied (simbody-notes.md "Reaction loads").
+// reaction of one joint with those torques applied (docs/model.md#conventions-of-sdfast).
 #include <cmath>
 
 #include "internal.hpp"

@@ -7,7 +7,8 @@
 
 namespace {
 
-// GCV functions (begingcvspline, gcv_spline excitations) are fitted at load (spec §8)
+// GCV functions (begingcvspline, gcv_spline excitations) are fitted at load
+// (docs/model.md#gcv-smoothing)
 dyn_status fit_gcv(dyn_function *fs, int nf, const char *path, dyn_error *err) {
   for (int i = 0; i < nf; i++) {
     if (fs[i].kind != DYN_FUNC_GCV) continue;

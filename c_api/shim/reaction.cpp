@@ -1,6 +1,6 @@
-// reaction.cpp -- joint reaction loads from Simbody's mobilizer reaction forces (spec §9,
-// simbody-notes.md "Reaction loads") and their decomposition by Newton's law on the distal
-// subtree of the joint:
+// reaction.cpp -- joint reaction loads from Simbody's mobilizer reaction forces
+// (docs/model.md#reactions, docs/model.md#conventions-of-sdfast) and their decomposition by
+// Newton's law on the distal subtree of the joint:
 //   F_contact + sum_m M_m + sum_b m_b g = sum_b m_b a_b     (bodies b distal to the joint)
 // where M_m is the net force muscle m applies to the subtree through the path segments that
 // cross the joint. Hence F_contact = inertial + gravity + sum_m muscle_m with

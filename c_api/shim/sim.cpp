@@ -88,12 +88,12 @@ const double *excitations(dyn_sim *s, double t, const double *q) {
       const dyn_mmuscle &M = m->mm.muscle[i];
       double e = 0;
       if (M.info.has_pulse) {
-        // spec §4.7: level for onset <= t < offset, else 0
+        // docs/formats.md#onset-offset-and-level: level for onset <= t < offset, else 0
         e = (t >= M.info.onset_s && t < M.info.offset_s) ? M.info.level : 0.0;
       } else if (M.excitation) {
         double x = M.excitation_iq < 0 ? t : q[M.excitation_iq] * m->mm.q[M.excitation_iq].user_per_si;
         e = dyn_function_eval(M.excitation, x, nullptr, nullptr);
-        if (M.excitation->kind == DYN_FUNC_STEP && x < M.excitation->x[0]) e = 0;  // spec §4.6
+        if (M.excitation->kind == DYN_FUNC_STEP && x < M.excitation->x[0]) e = 0;  // docs/formats.md#msl-excitations
       }
       s->exc[i] = e;
     }
@@ -249,7 +249,7 @@ int cvode_rhs(double t, const double *y, double *ydot, void *ud) {
   } catch (const CallbackFailure &) {
     return -1;
   } catch (...) {
-    return 1;  // trial Newton states can be wild (simbody-notes.md)
+    return 1;  // trial Newton states can be wild (docs/model.md#integrators)
   }
 }
 
@@ -392,10 +392,10 @@ double next_break(const dyn_sim *s, double t) {
 }
 
 // The discontinuity times of a sim: the def's (those of its callbacks) and, when the muscle
-// file's excitations drive the muscles, their pulse edges (spec §4.7) and the knots of
-// time-abscissa step functions where the value changes (spec §4.6: 0 before the first knot).
-// Gencoord-abscissa excitations are not included: their jump times depend on the motion (see
-// docs/muscle-laws.md).
+// file's excitations drive the muscles, their pulse edges (docs/formats.md#onset-offset-and-level)
+// and the knots of time-abscissa step functions where the value changes
+// (docs/formats.md#msl-excitations: 0 before the first knot). Gencoord-abscissa excitations are not
+// included: their jump times depend on the motion (see docs/muscle-laws.md).
 void collect_breaks(dyn_sim *s) {
   const dyn_sim_def &d = s->def;
   std::vector<double> b;
@@ -439,7 +439,7 @@ void simbody_advance(dyn_sim *s, double te, double limit) {
   }
 }
 
-// spec §3.4: leaving the range on a side without a restraint stops the run
+// docs/formats.md#jnt-gencoords: leaving the range on a side without a restraint stops the run
 dyn_status check_ranges(dyn_sim *s) {
   const dyn::System &S = *s->S;
   return dyn_mmodel_check_ranges(S.mm, dyn::state_q(S, S.state), S.state.getTime(), &s->err);
@@ -681,7 +681,8 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
                     "integration from t = %.9g s failed: %s; state: %s (deg, deg/s)", t0, e.what(),
                     st);
   }
-  // conditional path points that switched on or off during the step (spec §4.3: counted)
+  // conditional path points that switched on or off during the step
+  // (docs/formats.md#msl-path-points: counted)
   if (!s->zix.empty()) {
     const double *q = dyn::state_q(S, S.state);
     s->active_points.resize(S.mm->nmuscle, -1);

@@ -310,7 +310,8 @@ void apply_path_force(const System &S, const State &st, const dyn_path &pe, cons
   const dyn_mkin &K = S.kin(st, q);
   // point forces: each point is pulled toward its neighbours along the path
   for (int k = 0; k + 1 < pe.n; k++) {
-    if (pe.host[k] == pe.host[k + 1]) continue;  // same body: no net force (spec §4.3)
+    if (pe.host[k] == pe.host[k + 1]) continue;  // same body: no net force
+                                                 // (docs/formats.md#msl-path-points)
     const double *a = pe.pts_G + 3 * k, *b = a + 3;
     const Vec3 e = Vec3(b[0] - a[0], b[1] - a[1], b[2] - a[2]).normalize();
     for (int side = 0; side < 2; side++) {  // a force f at P on body B: (moment about B, f)

@@ -22,7 +22,7 @@ static void help(FILE *out) {
           "usage: dynsim optimize PARAMS --target TARGET.mot [--muscles a,b,c] [--threads N]\n"
           "                       [--seed S] [--max-evals N] [-o OUT.msl] [options]\n\n"
           "Finds one rectangular excitation pulse (onset s, offset s, level 0-1; muscle model 8,\n"
-          "spec §4.7) per chosen muscle so that the forward run of PARAMS (its model, initial\n"
+          "docs/formats.md) per chosen muscle so that the forward run of PARAMS (its model, initial\n"
           "state and time step) reproduces the target's hip_flexion and knee_flexion (deg) at the\n"
           "target's rows. Objective: RMS error (deg) + W * velocity RMS (deg/s) + E * effort.\n\n"
           "Method, in order:\n"

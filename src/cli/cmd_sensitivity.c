@@ -37,7 +37,7 @@ static void help(FILE *out) {
           "  --time-scale K      the same motion K times faster (K > 1) or slower: frame times\n"
           "                      t0 + (t - t0)/K, cut-offs K f_c (the smoothed motion is exactly\n"
           "                      time-scaled; velocities x K, accelerations x K^2)\n"
-          "  --lowpass KIND      gcv (default, spec §8) or butterworth, as 'dynsim run'\n"
+          "  --lowpass KIND      gcv (default, GCV spline) or butterworth, as 'dynsim run'\n"
           "  --model FILE.jnt    joint file overriding the params' joint_file\n"
           "  --csv FILE          also write the table as CSV (file units: deg, Hz, s, N m)\n"
           "  -h, --help          this text\n\n"
@@ -108,7 +108,7 @@ static int convert_cases(const char *params, const char *model_jnt, const raw_ca
   }
   const char *jnt = model_jnt ? model_jnt : p.joint_file;
   if (!jnt) {
-    cli_errorf("%s: the params file names no joint_file (spec §7.5) and no --model was given",
+    cli_errorf("%s: the params file names no joint_file and no --model was given",
                params);
     dyn_params_free(&p);
     *rc = EXIT_INPUT;

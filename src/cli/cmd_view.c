@@ -79,7 +79,7 @@ int cmd_view(int argc, char **argv) {
     return EXIT_USAGE;
   }
 
-  /* never construct a Visualizer without a display (simbody-notes.md, Build 5) */
+  /* never construct a Visualizer without a display (docs/model.md#simbody-visualizer) */
   const char *display = getenv("DISPLAY");
   if (!display || !*display) {
     cli_errorf("view: no display (DISPLAY is not set); use 'dynsim animate JNT MSL MOT -o kick.gif' "

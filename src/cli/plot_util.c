@@ -151,7 +151,8 @@ static int has_companion(const plot_table *t, const char *base, size_t nbase, co
   return plot_table_find(t, buf) >= 0;
 }
 
-/* length of name without a kinetics-file tag (_gcv, _gcv_<n>, _spl, _lin, _step; spec §6.2) */
+/* length of name without a kinetics-file tag (_gcv, _gcv_<n>, _spl, _lin, _step;
+ * docs/formats.md#ktx-element-names) */
 static size_t untagged_length(const char *name) {
   size_t n = strlen(name);
   const char *tags[] = {"_spl", "_lin", "_step", "_gcv"};

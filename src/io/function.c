@@ -1,11 +1,11 @@
-/* function.c -- SIMM tabulated functions (spec §2.2): FMM "SPLINE" cubic, linear, step, and
- * evaluation of any kind from per-knot Taylor coefficients (degree <= 5, so GCV quintics fitted
- * elsewhere evaluate here too).
+/* function.c -- SIMM tabulated functions (docs/formats.md#function-evaluation): FMM "SPLINE" cubic,
+ * linear, step, and evaluation of any kind from per-knot Taylor coefficients (degree <= 5, so GCV
+ * quintics fitted elsewhere evaluate here too).
  *
  * Storage (dynsim_io.h): on [x[k], x[k+1]) f(x) = sum_{j=0..5} coef[6k+j] (x - x[k])^j.
- * Outside [x[0], x[n-1]]: linear extrapolation with the end slope (d2 = 0 there, spec §2.2
- * "second derivative returned as b*accel, i.e. 0"), except step functions, which hold y[0] (or 0
- * with step_zero_below) below and y[n-1] above, derivatives 0.
+ * Outside [x[0], x[n-1]]: linear extrapolation with the end slope (d2 = 0 there,
+ * docs/formats.md#function-evaluation "second derivative returned as b*accel, i.e. 0"), except step
+ * functions, which hold y[0] (or 0 with step_zero_below) below and y[n-1] above, derivatives 0.
  *
  * Cubic: G. E. Forsythe, M. A. Malcolm, C. B. Moler, "Computer Methods for Mathematical
  * Computations", Prentice-Hall 1977, subroutine SPLINE pp. 77-78 (the algorithm SIMM's
@@ -151,8 +151,8 @@ double dyn_function_eval(const dyn_function *f, double x, double *d1, double *d2
   int n = f->n;
   if (f->kind == DYN_FUNC_STEP) {
     /* y_i of the largest i with x_i <= x; round-off allowance of 1e-12 of the knot span
-       (spec §2.2 "small round-off allowance"), so a time sample printed with fewer digits
-       than the knot still lands on it */
+       (docs/formats.md#function-evaluation "small round-off allowance"), so a time sample printed
+       with fewer digits than the knot still lands on it */
     double tol = n > 1 ? 1e-12 * (f->x[n - 1] - f->x[0]) : 0.0;
     if (x + tol < f->x[0]) return f->step_zero_below ? 0.0 : f->y[0];
     int lo = 0, hi = n; /* first index with x_i > x + tol is hi */

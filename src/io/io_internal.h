@@ -2,16 +2,16 @@
  *
  * Two layers, both allocation-checked, bounded, without global state:
  *
- * 1. The preprocessor (preproc.c, spec §1.1): turns a file into one text buffer in which every
- *    line remembers its origin (file, 1-based line), so errors name the ORIGINAL file and line
- *    even through #include. It strips C comments, expands object-like #define macros, evaluates
- *    {expr} arithmetic (rounded like SIMM's acpp printf("%lf"), i.e. 6 decimals, unless
+ * 1. The preprocessor (preproc.c, docs/formats.md#preprocessing): turns a file into one text buffer
+ *    in which every line remembers its origin (file, 1-based line), so errors name the ORIGINAL
+ *    file and line even through #include. It strips C comments, expands object-like #define macros,
+ *    evaluates {expr} arithmetic (rounded like SIMM's acpp printf("%lf"), i.e. 6 decimals, unless
  *    DYN_LEX_EXACT_BRACES), handles #if/#ifdef/#ifndef/#elif/#else/#endif and #include "file".
  *    Any other line starting with '#' becomes an empty line (a comment).
  *
- * 2. The lexer (lexer.c, spec §1.2-§1.5): whitespace-separated tokens over that buffer, with
- *    the original file/line of each token, `#`-tokens skipping the rest of their line, rest-of-
- *    line reads, numbers via dyn_strtod (locale independent), `(x, y)` pairs that tolerate
+ * 2. The lexer (lexer.c, docs/formats.md#lexical-rules): whitespace-separated tokens over that
+ *    buffer, with the original file/line of each token, `#`-tokens skipping the rest of their line,
+ *    rest-of-line reads, numbers via dyn_strtod (locale independent), `(x, y)` pairs that tolerate
  *    spaces anywhere and may be split over tokens/lines, `f<N>(gc)` references, CRLF.
  *
  * Typical use (a reader):
@@ -60,9 +60,10 @@ extern "C" {
 
 /* ---- lexer open flags */
 #define DYN_LEX_RAW 0                /* no preprocessing (params.txt) */
-#define DYN_LEX_PREPROCESS 1         /* run the preprocessor of spec §1.1 */
+#define DYN_LEX_PREPROCESS 1         /* run the preprocessor of docs/formats.md#preprocessing */
 #define DYN_LEX_EXACT_BRACES 2       /* with PREPROCESS: {expr} printed with %.17g, no rounding */
-#define DYN_LEX_NO_HASH_COMMENTS 4   /* do not skip tokens starting with '#' (spec §1.2) */
+#define DYN_LEX_NO_HASH_COMMENTS 4   /* do not skip tokens starting with '#'
+                                        (docs/formats.md#comments) */
 #define DYN_LEX_DATA 8               /* a data file (.mot, .ktx): DYN_IO_MAX_DATA_BYTES limit */
 
 /* ---- preprocessor output */
@@ -142,13 +143,14 @@ dyn_status dyn_lex_read_int(dyn_lexer *lx, const char *after, int *v, dyn_error 
 /* Read the next token as a name (any token). "expected <what> after '<after>'" at EOF. */
 dyn_status dyn_lex_read_name(dyn_lexer *lx, const char *what, const char *after,
                              const char **tok, dyn_error *err);
-/* Read the next token as a boolean (spec §1.7: yes/no true/false on/off, any case). */
+/* Read the next token as a boolean (docs/formats.md#booleans: yes/no true/false on/off, any
+ * case). */
 dyn_status dyn_lex_read_bool(dyn_lexer *lx, const char *after, int *v, dyn_error *err);
 /* 1 if the next non-blank character starts a pair, i.e. is '('. */
 int dyn_lex_at_pair(dyn_lexer *lx);
 /* Read "(x, y)" starting at the next non-blank character; blanks may appear anywhere inside
- * and the pair may span tokens and lines up to ')'. Exponents and '+' accepted (spec §1.4
- * superset). The pair becomes the current token for line purposes. */
+ * and the pair may span tokens and lines up to ')'. Exponents and '+' accepted
+ * (docs/formats.md#numbers superset). The pair becomes the current token for line purposes. */
 dyn_status dyn_lex_read_pair(dyn_lexer *lx, const char *after, double *x, double *y,
                              dyn_error *err);
 /* Read a function reference `f<N>(<gencoord>)` (spaces allowed inside the parentheses, which
@@ -191,16 +193,18 @@ int dyn_function_begin_kind(const char *tok, dyn_function_kind *kind, const char
  * missing end keyword -> DYN_ERR_PARSE. On failure f is freed. `what` names the block in
  * messages ("function f5", "tendon curve of muscle rect_fem"). */
 /* A whole `begin<kind> f<N> ... end<kind>` block after its begin token (any of the five kinds,
- * spec §2.1): reads the name and the body into *f (kind and id set; zeroed on failure). */
+ * docs/formats.md#function-blocks): reads the name and the body into *f (kind and id set; zeroed on
+ * failure). */
 dyn_status dyn_lex_read_function_block(dyn_lexer *lx, const char *begin_tok, dyn_function *f,
                                        dyn_error *err);
 dyn_status dyn_lex_read_function_body(dyn_lexer *lx, const char *end_kw, const char *what,
                                       int begin_line, dyn_function *f, dyn_error *err);
 
-/* Compare two names with spec §1.6 mapping (every non-[A-Za-z0-9] character counts as '_'),
- * case-sensitively. Returns 1 if equal. */
+/* Compare two names with docs/formats.md#names mapping (every non-[A-Za-z0-9] character counts as
+ * '_'), case-sensitively. Returns 1 if equal. */
 int dyn_name_eq(const char *a, const char *b);
-/* Parse a boolean token (spec §1.7). Returns 1 and sets *v on success, 0 otherwise. */
+/* Parse a boolean token (docs/formats.md#booleans). Returns 1 and sets *v on success, 0
+ * otherwise. */
 int dyn_parse_bool(const char *tok, int *v);
 
 /* Grow *arr (element size `elem`) so that it holds at least `need` elements; *cap tracks the
@@ -211,8 +215,8 @@ int dyn_grow(void **arr, int *cap, int need, size_t elem);
 /* Format a double with %.17g-class round-trip precision (shortest of %.15g/%.17g that reads
  * back exactly) into buf (>= 32 bytes); used by the writers. */
 void dyn_fmt_double(char *buf, size_t size, double v);
-/* Same but never with an exponent (for numbers inside (x, y) pairs, spec §1.4): the fewest
- * decimals (up to 340) that read back exactly; buf >= 720 bytes (DYN_FMT_FIXED_SIZE). */
+/* Same but never with an exponent (for numbers inside (x, y) pairs, docs/formats.md#numbers): the
+ * fewest decimals (up to 340) that read back exactly; buf >= 720 bytes (DYN_FMT_FIXED_SIZE). */
 #define DYN_FMT_FIXED_SIZE 720
 void dyn_fmt_fixed(char *buf, size_t size, double v);
 

@@ -1,9 +1,9 @@
-/* jnt_read.c -- SIMM joint file (.jnt) reader (spec §3, §2, §1).
+/* jnt_read.c -- SIMM joint file (.jnt) reader (docs/formats.md#joint-file).
  *
  * Dialect accepted (F4):
- *  - the file is preprocessed (spec §1.1: C comments, #define, {expr}, #if, #include); then
- *    tokens are separated by any blanks, LF or CRLF; a token starting with '#' skips the rest of
- *    its line; keywords are case-sensitive; blank lines are irrelevant.
+ *  - the file is preprocessed (docs/formats.md#preprocessing: C comments, #define, {expr}, #if,
+ *    #include); then tokens are separated by any blanks, LF or CRLF; a token starting with '#'
+ *    skips the rest of its line; keywords are case-sensitive; blank lines are irrelevant.
  *  - top level: `name <rest of line>`; beginsegment/endsegment, beginjoint/endjoint,
  *    begingencoord/endgencoord, function blocks (beginfunction, beginnaturalcubicspline,
  *    beginlinearfunction, beginstepfunction, begingcvspline with f<N>; a redefinition replaces
@@ -12,7 +12,7 @@
  *    Display / IK / contact blocks (any other `begin<x>`) are skipped to `end<x>`; display
  *    keywords (length_units, motion_file, bone_path, background_color, marker_*, solver_*,
  *    window_*, ...) skip their line. Any other keyword is counted as DYN_WARN_UNKNOWN_KEYWORD
- *    and skipped alone (spec §1.8).
+ *    and skipped alone (docs/formats.md#unknown-keywords).
  *  - segment: mass, masscenter x y z, inertia (9 numbers, row-major); display keywords skip
  *    their line, beginfiles/endfiles and other begin blocks are skipped.
  *  - joint: segments p c; order (a permutation of t r1 r2 r3); axis1..3 x y z (normalised, zero
@@ -23,12 +23,12 @@
  *  - gencoord: range a b (sorted), default_value, keys (ignored), wrap, clamped [yes/no],
  *    unclamped, locked [yes/no], restraint f<N>, minrestraint f<N>, maxrestraint f<N>,
  *    active [yes/no], pd_stiffness v, tolerance/visible/mocap_* ignored, begingroups skipped.
- *  - names: compared with the spec §1.6 mapping (non-alphanumerics count as '_'); errors quote
- *    the original spelling.
- * After reading (spec §3.3): the identity DOF of each gencoord is the first DOF (joint order,
- * then tx ty tz r1 r2 r3) driven by it whose function has 2 points with y = x at both (slope +1)
- * or y = -x at both (slope -1); it sets `rotational` (r1..r3) and user_per_si (180/pi or 1,
- * negative for slope -1). A gencoord without one is rotational. Ranges and defaults are then
+ *  - names: compared with the docs/formats.md#names mapping (non-alphanumerics count as '_');
+ *    errors quote the original spelling.
+ * After reading (docs/formats.md#jnt-joints): the identity DOF of each gencoord is the first DOF
+ * (joint order, then tx ty tz r1 r2 r3) driven by it whose function has 2 points with y = x at both
+ * (slope +1) or y = -x at both (slope -1); it sets `rotational` (r1..r3) and user_per_si (180/pi or
+ * 1, negative for slope -1). A gencoord without one is rotational. Ranges and defaults are then
  * converted to SI; rotation constants are converted from degrees. The ground segment is the one
  * named `ground`, else the first.
  * Errors (code: case): DYN_ERR_PARSE syntax; DYN_ERR_VALUE bad number, zero axis, bad gravity;
@@ -145,7 +145,7 @@ static dyn_status read_function(reader *r, const char *begin_tok) {
   dyn_jnt_file *j = r->j;
   int old = dyn_jnt_find_function(j, id);
   if (old >= 0) {
-    /* a redefinition replaces the earlier one, with a warning (spec §2.1) */
+    /* a redefinition replaces the earlier one, with a warning (docs/formats.md#function-blocks) */
     dyn_function_free(&j->functions[old]);
     j->functions[old] = f;
     j->warnings[DYN_WARN_UNKNOWN_KEYWORD]++;
@@ -449,7 +449,7 @@ static dyn_status read_gencoord(reader *r) {
   g->rotational = 1;
   g->user_per_si = DEG_PER_RAD;
   p->fid[0] = p->fid[1] = p->fid[2] = -1;
-  p->range_user[0] = 0.0; /* default range [0, 90] (spec §3.4) */
+  p->range_user[0] = 0.0; /* default range [0, 90] (docs/formats.md#jnt-gencoords) */
   p->range_user[1] = 90.0;
   g->name = dyn_strdup(t);
   if (!g->name) return nomem(r);
@@ -673,7 +673,7 @@ static dyn_status resolve(reader *r) {
                              "gencoord '%s': %s f%d is not defined", g->name, kw[i], p->fid[i]);
       }
     }
-    /* identity DOF (spec §3.3) */
+    /* identity DOF (docs/formats.md#jnt-joints) */
     for (int ij = 0; ij < j->njoint && g->joint < 0; ij++) {
       for (int k = 0; k < 6; k++) {
         const dyn_jnt_dof *d = &j->joints[ij].dof[k];

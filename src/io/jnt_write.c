@@ -1,11 +1,11 @@
 /* jnt_write.c -- write a dyn_jnt_file as a SIMM joint file that dyn_jnt_read reads back equal
- * (F5). Dialect written: the 2005 one (spec §10.4): `name`, `gravity`, `muscle_file`, then
- * segments, joints, gencoords, functions (typed begin keywords: beginnaturalcubicspline,
+ * (F5). Dialect written: the 2005 one (docs/formats.md#dialects): `name`, `gravity`, `muscle_file`,
+ * then segments, joints, gencoords, functions (typed begin keywords: beginnaturalcubicspline,
  * beginlinearfunction, beginstepfunction, begingcvspline), wrap objects. Numbers are printed
  * with the fewest digits that read back exactly (%.15g or %.17g); pair numbers never use an
- * exponent (spec §1.4). SI values are converted back to file units (degrees for rotation
- * constants, ranges and defaults of rotational gencoords, wrap rotations); function knots are
- * written unchanged. */
+ * exponent (docs/formats.md#numbers). SI values are converted back to file units (degrees for
+ * rotation constants, ranges and defaults of rotational gencoords, wrap rotations); function knots
+ * are written unchanged. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

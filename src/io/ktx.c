@@ -1,9 +1,9 @@
 /* ktx.c -- reader, writer and element-name classifier of the Pipeline kinetics file .ktx
- * (spec §6).
+ * (docs/formats.md#kinetics-file).
  *
  * Dialect accepted by dyn_ktx_read (F4):
- * - C-preprocessed like the other SIMM files (spec §1.1, src/io/preproc.c); a token starting
- *   with '#' skips the rest of its line; CRLF and LF; keywords case-sensitive.
+ * - C-preprocessed like the other SIMM files (docs/formats.md#preprocessing, src/io/preproc.c); a
+ *   token starting with '#' skips the rest of its line; CRLF and LF; keywords case-sensitive.
  * - Header: `frames n` (or `numframes`), `elements n` (or `numelements`), `otherdata n` in any
  *   order, all three required (DYN_ERR_MISSING at end of file), and optionally
  *   `enforce_constraints <bool>` (default yes). Reading of the header stops as soon as the three
@@ -12,20 +12,20 @@
  *   DYN_ERR_PARSE. frames >= 0, 1 <= elements <= MAX_ELEMENTS, otherdata >= 0.
  * - Then `elements` names (white space separated, may span lines). Width of each element:
  *   6 numbers for `<segment>_force[tag]`, 3 for `<segment>_torque[tag]`, 1 otherwise, with the
- *   segment names given by the caller (spec §6.1; no gencoord names are known here, so a
- *   gencoord and a segment with the same name are resolved in favour of the segment).
+ *   segment names given by the caller (docs/formats.md#ktx-layout; no gencoord names are known
+ *   here, so a gencoord and a segment with the same name are resolved in favour of the segment).
  * - Frames are LINE based: each frame is read from one line. A line with fewer numbers than a
- *   row needs ends the data (frame count reduced to the complete frames, spec §6.1; remaining
- *   lines are ignored); so does the end of file before `frames` frames. A line with more
- *   numbers than a row needs, a token that is not a finite number, or any token after
- *   `frames` complete frames is DYN_ERR_DATA with its file:line. A first value on the line of
- *   the last name is allowed (the frame then starts there).
+ *   row needs ends the data (frame count reduced to the complete frames,
+ *   docs/formats.md#ktx-layout; remaining lines are ignored); so does the end of file before
+ *   `frames` frames. A line with more numbers than a row needs, a token that is not a finite
+ *   number, or any token after `frames` complete frames is DYN_ERR_DATA with its file:line. A first
+ *   value on the line of the last name is allowed (the frame then starts there).
  * - An element named `time` must be strictly increasing (DYN_ERR_DATA).
  * - The `otherdata` count is stored as written; checking it needs the gencoord names, so it is
  *   the caller's job (dyn_ktx_classify). dyn_ktx has no warning counters.
  *
- * dyn_ktx_write writes the layout of spec §6.4 (values with the shortest of %.15g / %.17g that
- * reads back exactly -- lossless, F5 -- space separated; names on
+ * dyn_ktx_write writes the layout of docs/formats.md#output-kinetics (values with the shortest of
+ * %.15g / %.17g that reads back exactly -- lossless, F5 -- space separated; names on
  * lines broken after `time` and after every `*_acc*` name; `enforce_constraints no` first when
  * the flag is 0, so the file reads back equal).
  */
@@ -38,9 +38,9 @@
 
 #define MAX_ELEMENTS 10000
 
-/* ---- classification (spec §6.2) ------------------------------------------------------- */
+/* ---- classification (docs/formats.md#ktx-element-names) -------------------------------------- */
 
-/* characters compare equal under the spec §1.6 mapping (non-[A-Za-z0-9] -> '_') */
+/* characters compare equal under the docs/formats.md#names mapping (non-[A-Za-z0-9] -> '_') */
 static char map_char(char c) { return isalnum((unsigned char)c) ? c : '_'; }
 
 /* length of the longest name in names[] that is a prefix of s (mapped); -1 if none */
@@ -274,7 +274,7 @@ static dyn_status read_frames(dyn_lexer *lx, dyn_ktx *k, dyn_error *err) {
       }
     }
     if (got < ncol) {
-      return DYN_OK; /* a short frame ends the data (spec §6.1), dropped */
+      return DYN_OK; /* a short frame ends the data (docs/formats.md#ktx-layout), dropped */
     }
     if (dyn_lex_more_on_line(lx)) {
       const char *extra = dyn_lex_next(lx);
@@ -343,7 +343,7 @@ void dyn_ktx_free(dyn_ktx *k) {
   memset(k, 0, sizeof *k);
 }
 
-/* ---- writer (spec §6.4) ------------------------------------------------------------------ */
+/* ---- writer (docs/formats.md#output-kinetics) ------------------------------------------------ */
 
 /* shortest of %.15g / %.17g that reads back to exactly v, C locale whatever LC_NUMERIC says */
 static void fmt_g(char *buf, size_t cap, double v) {

@@ -1,10 +1,10 @@
-/* lexer.c -- tokens over preprocessed SIMM text (spec §1.2-§1.7), see io_internal.h.
+/* lexer.c -- tokens over preprocessed SIMM text (docs/formats.md#lexical-rules), see io_internal.h.
  *
  * Dialect: tokens are maximal runs of non-blank characters (blank = space, tab, CR, LF, VT, FF);
  * a token starting with '#' skips the rest of its line; numbers are C doubles parsed in the C
  * locale (dyn_strtod) and must fill the whole token; `(x, y)` pairs may contain blanks anywhere
  * and be split over tokens and lines, exponents and '+' are accepted inside (superset of
- * SIMM, spec §1.4); names are compared with the spec §1.6 '_' mapping.
+ * SIMM, docs/formats.md#numbers); names are compared with the docs/formats.md#names '_' mapping.
  */
 #include <ctype.h>
 #include <errno.h>

@@ -1,18 +1,19 @@
-/* mot_read.c -- reader of SIMM / Pipeline / OpenSim motion files .mot (spec §5).
+/* mot_read.c -- reader of SIMM / Pipeline / OpenSim motion files .mot
+ * (docs/formats.md#motion-file).
  *
  * Dialect accepted (F4):
- * - The file is C-preprocessed (spec §1.1, src/io/preproc.c): / * * / and // comments,
- *   #define, #if..., #include; a token starting with '#' skips the rest of its line. Tokens
- *   are white-space separated; CRLF and LF both work. Keywords are case-sensitive.
+ * - The file is C-preprocessed (docs/formats.md#preprocessing, src/io/preproc.c): / * * / and //
+ *   comments, #define, #if..., #include; a token starting with '#' skips the rest of its line.
+ *   Tokens are white-space separated; CRLF and LF both work. Keywords are case-sensitive.
  * - Header until the token `endheader`, in either form (and any mix of them):
- *   form 1 (SIMM, spec §5.1): `name <rest of line>`, `datacolumns n`, `datarows n`,
- *     `range r0 r1`, `otherdata n`, `keys <rest of line>`, `wrap`, `units <rest of line>`,
- *     `x_column k`, `enforce_loops <bool>`, `enforce_constraints <bool>`, `cursor r g b`,
+ *   form 1 (SIMM, docs/formats.md#mot-simm-header): `name <rest of line>`, `datacolumns n`,
+ *     `datarows n`, `range r0 r1`, `otherdata n`, `keys <rest of line>`, `wrap`, `units <rest of
+ *     line>`, `x_column k`, `enforce_loops <bool>`, `enforce_constraints <bool>`, `cursor r g b`,
  *     `event <rest of line>`, `event_color <rest of line>`, `calc_derivatives dt`,
  *     `accept_realtime_motion`, `sliding_time_scale` (rest of line ignored);
- *   form 2 (OpenSim, spec §5.2): the first line, when it does not start with a form-1 keyword
- *     or a `key=value`, is the name; `key=value` lines (no blanks around '=', or `key value`
- *     for the form-2 keys): version, nRows|nr|datarows, nColumns|nc|datacolumns,
+ *   form 2 (OpenSim, docs/formats.md#mot-opensim-header): the first line, when it does not start
+ *     with a form-1 keyword or a `key=value`, is the name; `key=value` lines (no blanks around '=',
+ *     or `key value` for the form-2 keys): version, nRows|nr|datarows, nColumns|nc|datacolumns,
  *     inDegrees=yes|no; the legacy line
  *     "Angles are in degrees." / "...radians."; any other line is ignored.
  *   Any other form-1 line is skipped (the struct has no warning counter; see the report).
@@ -27,7 +28,7 @@
  *   a finite number (text, nan, inf) is DYN_ERR_DATA naming its file:line, row and column.
  * - A column named `time` must be strictly increasing (DYN_ERR_DATA at the offending row).
  * - Values are stored as written (file units); in_degrees = 0 only for inDegrees=no or the
- *   legacy "radians" line (spec §5.2).
+ *   legacy "radians" line (docs/formats.md#mot-opensim-header).
  */
 #include <math.h>
 #include <stdlib.h>

@@ -1,4 +1,4 @@
-/* mot_write.c -- writer of the Pipeline output motion file (spec §5.4).
+/* mot_write.c -- writer of the Pipeline output motion file (docs/formats.md#output-motion).
  *
  * Layout, header byte-identical to the 2005 Pipeline so SIMM-era tools read it:
  *   name <mot->name, or sd_motion when NULL/empty>
@@ -16,8 +16,8 @@
  *   (blank line)
  *   <name>\t<name>\t...              every name followed by a TAB
  *   <value>\t<value>\t...            one row per line, every value followed by a TAB
- * dynsim deviation (spec §5.4 PROP, STYLE F5): values are written with the shortest of
- * "%.15g" / "%.17g" that reads back to the identical double (so 0.01 stays "0.01", and
+ * dynsim deviation (docs/formats.md#output-motion PROP, STYLE F5): values are written with the
+ * shortest of "%.15g" / "%.17g" that reads back to the identical double (so 0.01 stays "0.01", and
  * write -> read is exact, which also keeps a strictly increasing time column strictly
  * increasing), instead of the Pipeline's %12.7lf. Numbers are formatted in the C locale
  * (see fmt_double). Non-finite values are refused (DYN_ERR_VALUE) since no reader takes them.

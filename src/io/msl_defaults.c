@@ -1,12 +1,12 @@
 /* msl_defaults.c -- SIMM default muscle curves used when neither a muscle nor defaultmuscle
- * gives one (spec §4.2, brief of io-model).
+ * gives one (docs/formats.md#msl-muscle-keywords, brief of io-model).
  *
  * Source: SIMM "Dynamic Mocap Model" defaultmuscle, MusculoGraphics (c) 2003-4,
  * opensim-org/opensim-core @ fd778c8ab81cea4e4f39a0ae65e8cbbf3480370d,
  * OpenSim/Utilities/simmToOpenSim/test/dynamic.msl (the same point lists are in leg_r.msl of
  * that commit; Delp et al. 1990, IEEE TBME 37(8):757-767, curves as shipped with SIMM), as
- * transcribed in /work/shared/reference/leg-model.md §6.1 and leg-model.json
- * curves.simm_delp1990_default. This file was generated from that JSON (no number retyped).
+ * listed in docs/leg-data.md#simm-default-curves. This file was generated from our team's
+ * machine-readable transcription of those lists (no number retyped).
  * Axes: tendon x = strain (lT - Ls)/Ls; active/passive x = lM/L0; force-velocity x = fiber
  * velocity * timescale / L0 (-1 = max shortening); y = F/F0 (fv: force factor). All are SIMM
  * natural cubic (FMM) splines. */

@@ -1,8 +1,8 @@
-/* msl_read.c -- SIMM / Dynamics Pipeline muscle file (.msl) reader (spec §4, §2, §1).
+/* msl_read.c -- SIMM / Dynamics Pipeline muscle file (.msl) reader (docs/formats.md#muscle-file).
  *
  * Dialect accepted (F4):
- *  - preprocessed like the joint file (spec §1.1); blanks separate tokens, LF or CRLF; a token
- *    starting with '#' skips the rest of its line; keywords are case-sensitive.
+ *  - preprocessed like the joint file (docs/formats.md#preprocessing); blanks separate tokens, LF
+ *    or CRLF; a token starting with '#' skips the rest of its line; keywords are case-sensitive.
  *  - top level: begindynamicparameters <names> enddynamicparameters; beginmuscle defaultmuscle
  *    ... endmuscle (at most one); beginmuscle <name> ... endmuscle; function blocks
  *    beginfunction / beginnaturalcubicspline / beginlinearfunction / beginstepfunction /
@@ -25,15 +25,15 @@
  *    activation2, damping are accepted even when not declared (superset of the Pipeline).
  * After reading: every muscle inherits unset parameters, curves, excitation (format and
  * points), dynamic parameters and model number from defaultmuscle, then the built-in defaults
- * of spec §4.2 (timescale 0.1, activation1 7.667, activation2 1.459854, damping 0.1, model 4,
- * max_contraction_velocity 10, pennation 0) and the SIMM default curves (msl_defaults.c).
- * Excitation points are interpolated with the muscle's excitation_format (step functions give
- * 0 before the first point, spec §4.6). Model-8 muscles with onset, offset and level (names of
- * spec §4.7.2, first match wins; `activation` last for the level) get has_pulse.
- * Errors: DYN_ERR_PARSE syntax; DYN_ERR_VALUE bad or out-of-range number; DYN_ERR_MISSING
- * F0/L0/Ls (naming the muscle and its line) or a partial onset/offset/level; DYN_ERR_UNDEFINED
- * f<N> not defined in this file; DYN_ERR_DUPLICATE muscle defined twice;
- * DYN_ERR_UNSUPPORTED muscle model other than 4 or 8.
+ * of docs/formats.md#msl-muscle-keywords (timescale 0.1, activation1 7.667, activation2 1.459854,
+ * damping 0.1, model 4, max_contraction_velocity 10, pennation 0) and the SIMM default curves
+ * (msl_defaults.c). Excitation points are interpolated with the muscle's excitation_format (step
+ * functions give 0 before the first point, docs/formats.md#msl-excitations). Model-8 muscles with
+ * onset, offset and level (names of docs/formats.md#onset-offset-and-level, first match wins;
+ * `activation` last for the level) get has_pulse. Errors: DYN_ERR_PARSE syntax; DYN_ERR_VALUE bad
+ * or out-of-range number; DYN_ERR_MISSING F0/L0/Ls (naming the muscle and its line) or a partial
+ * onset/offset/level; DYN_ERR_UNDEFINED f<N> not defined in this file; DYN_ERR_DUPLICATE muscle
+ * defined twice; DYN_ERR_UNSUPPORTED muscle model other than 4 or 8.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -61,7 +61,7 @@ static const char *const curve_what[NCURVE] = {"tendon force-length curve",
                                                "passive force-length curve",
                                                "force-velocity curve"};
 
-/* onset/offset/level names of spec §4.7.2, first match wins */
+/* onset/offset/level names of docs/formats.md#onset-offset-and-level, first match wins */
 static const char *const onset_names[] = {"onset", "onset_time", "excitation_onset", "exc_onset",
                                           "start_time", NULL};
 static const char *const offset_names[] = {"offset", "offset_time", "excitation_offset",
@@ -671,7 +671,7 @@ static dyn_status finish_muscle(reader *r, dyn_msl_muscle *mu, mpend *mp) {
   const dyn_msl_muscle *d = m->default_muscle;
   const mpend *dp = d ? &r->dp : NULL;
   const char *file = m->path;
-  /* parameters: muscle, then defaultmuscle, then built-in (spec §4.2) */
+  /* parameters: muscle, then defaultmuscle, then built-in (docs/formats.md#msl-muscle-keywords) */
   mu->max_force_N = pick(mu->max_force_N, d ? d->max_force_N : NAN, NAN);
   mu->opt_fiber_length_m = pick(mu->opt_fiber_length_m, d ? d->opt_fiber_length_m : NAN, NAN);
   mu->tendon_slack_length_m =
@@ -766,13 +766,13 @@ static dyn_status finish_muscle(reader *r, dyn_msl_muscle *mu, mpend *mp) {
     }
     if (f->kind == DYN_FUNC_STEP) f->step_zero_below = 1; /* 0 before the first point */
   }
-  /* models 4 and 8 only (spec §4.7.4) */
+  /* models 4 and 8 only (docs/formats.md#muscle-model-numbers) */
   if (mu->model != 4 && mu->model != 8) {
     return dyn_error_set(r->err, DYN_ERR_UNSUPPORTED, file, mp->model_line,
                          "muscle %s: muscle model %d not supported (dynsim implements 4 and 8)",
                          mu->name, mu->model);
   }
-  /* model 8 pulse: onset, offset, level (spec §4.7.2) */
+  /* model 8 pulse: onset, offset, level (docs/formats.md#onset-offset-and-level) */
   if (mu->model == 8) {
     const char *wn = NULL, *wf = NULL, *wl = NULL;
     double on = first_param(m, mu, onset_names, &wn);

@@ -4,8 +4,8 @@
  * (inherited) parameters. Curves equal to the defaultmuscle's (same function) or to the SIMM
  * built-in defaults are omitted so that they are inherited again on reading; other anonymous
  * curves and excitations are written as begin...curve / beginexcitation blocks. Numbers use
- * the fewest digits that read back exactly; pair numbers never use an exponent (spec §1.4).
- * Pennation is written in degrees. */
+ * the fewest digits that read back exactly; pair numbers never use an exponent
+ * (docs/formats.md#numbers). Pennation is written in degrees. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

@@ -1,36 +1,38 @@
-/* params.c -- reader of the Dynamics Pipeline parameters file params.txt (spec §7).
+/* params.c -- reader of the Dynamics Pipeline parameters file params.txt
+ * (docs/formats.md#params-file).
  *
  * Dialect accepted (F4):
- * - NOT preprocessed (spec §1.1). Tokens are separated by white space (space, tab, CR, LF, VT,
- *   FF); CRLF and LF line ends both work. A token that starts with `#` skips the rest of its
- *   line; that is the only comment form. A NUL byte is an error (DYN_ERR_PARSE).
+ * - NOT preprocessed (docs/formats.md#preprocessing). Tokens are separated by white space (space,
+ *   tab, CR, LF, VT, FF); CRLF and LF line ends both work. A token that starts with `#` skips the
+ *   rest of its line; that is the only comment form. A NUL byte is an error (DYN_ERR_PARSE).
  * - Keywords are case-sensitive (the Pipeline compares with strcmp). `<key> <value>`:
  *   * filename keys (joint_file, muscle_file, kinetics_file, output_motion_file,
  *     output_kinetics_file, bone_path): the value is the rest of the line, trimmed, with a
- *     trailing `<white space>#...` comment removed (dynsim extension, spec §7.1). `none` (any
- *     case) means no file. A relative name is resolved against the directory of the params
- *     file when the params path contains a '/', else kept as written. bone_path is ignored.
- *     An empty value is DYN_ERR_MISSING.
+ *     trailing `<white space>#...` comment removed (dynsim extension,
+ *     docs/formats.md#params-grammar). `none` (any case) means no file. A relative name is resolved
+ *     against the directory of the params file when the params path contains a '/', else kept as
+ *     written. bone_path is ignored. An empty value is DYN_ERR_MISSING.
  *   * numbers (start_time, end_time, step_size, tolerance, num_output_spring_forces) are one
  *     token each, parsed locale-independently; a token that is not entirely a finite number is
  *     DYN_ERR_VALUE. step_size > 0, tolerance in (0, 1), end_time >= start_time, and at most
  *     DYN_IO_MAX_OUTPUT_ROWS output rows (DYN_ERR_LIMIT). A UTF-8 BOM is skipped.
- *   * booleans (verbose, output_*): yes/no, true/false, on/off, any case (spec §1.7).
- *   * output_hinge_torques is a synonym of output_joint_torques (spec §7.2).
+ *   * booleans (verbose, output_*): yes/no, true/false, on/off, any case
+ *     (docs/formats.md#booleans).
+ *   * output_hinge_torques is a synonym of output_joint_torques (docs/formats.md#params-keys).
  *   * output_muscles is obsolete: DYN_ERR_UNSUPPORTED naming the split keys.
  *   * output_contact_forces, output_spring_forces, output_optimized_muscle_activations: read;
  *     `yes` counts a DYN_WARN_UNKNOWN_KEYWORD warning ("not supported"), the flag is ignored.
  *   * contact definitions (spring, spring_floor, force_matte, object, begin_group, end_group,
  *     contact_pair): DYN_ERR_UNSUPPORTED.
  *   * dynsim extensions: `integrator cvode|rk_merson|cpodes` (else DYN_ERR_VALUE),
- *     `tolerance <x>` (default 1e-6), `joint_file` (spec §7.5; checked by the run, not here),
- *     `equilibrium model|pipeline` (docs/muscle-laws.md; else DYN_ERR_VALUE).
+ *     `tolerance <x>` (default 1e-6), `joint_file` (docs/formats.md#params-joint-file; checked by
+ *     the run, not here), `equilibrium model|pipeline` (docs/muscle-laws.md; else DYN_ERR_VALUE).
  * - Any other token is a name (segment, gencoord or muscle; looked up by the engine):
  *   `<name> mass <kg>` -> kind 1 (one number), `<name> inertia <9 numbers>` -> kind 2, else
  *   `<name> <numbers...>` (all following tokens that are numbers, at least one, at most 9) ->
- *   kind -1 = "gencoord (0) or muscle (3), decided by the engine" (lookup order of spec §7.2).
- *   A name followed by no number is DYN_ERR_PARSE ("unknown string"); a bare number where a
- *   keyword or name is expected is DYN_ERR_PARSE.
+ *   kind -1 = "gencoord (0) or muscle (3), decided by the engine" (lookup order of
+ *   docs/formats.md#params-keys). A name followed by no number is DYN_ERR_PARSE ("unknown string");
+ *   a bare number where a keyword or name is expected is DYN_ERR_PARSE.
  * - A repeated key overrides the earlier value (as in the Pipeline).
  */
 #include <ctype.h>
@@ -119,7 +121,7 @@ static int strcaseeq(const char *a, const char *b) {
   return *a == *b;
 }
 
-/* booleans of spec §1.7; -1 if not a boolean */
+/* booleans of docs/formats.md#booleans; -1 if not a boolean */
 static int parse_bool(const char *t) {
   if (strcaseeq(t, "yes") || strcaseeq(t, "true") || strcaseeq(t, "on")) return 1;
   if (strcaseeq(t, "no") || strcaseeq(t, "false") || strcaseeq(t, "off")) return 0;
@@ -228,7 +230,7 @@ static const flag_key flag_keys[] = {
     FLAG_(output_muscle_joint_torques),
     FLAG_(output_total_muscle_joint_torques),
     FLAG_(output_joint_torques),
-    {"output_hinge_torques", offsetof(dyn_params, output_joint_torques)}, /* spec §7.2 */
+    {"output_hinge_torques", offsetof(dyn_params, output_joint_torques)}, /* docs/formats.md#params-keys */
     FLAG_(output_corrected_joint_torques),
     FLAG_(output_joint_reaction_forces),
     FLAG_(output_joint_reaction_torques),

@@ -1,4 +1,5 @@
-/* preproc.c -- the C-preprocessor subset SIMM runs over .jnt/.msl/.mot/.ktx files (spec §1.1).
+/* preproc.c -- the C-preprocessor subset SIMM runs over .jnt/.msl/.mot/.ktx files
+ * (docs/formats.md#preprocessing).
  *
  * Dialect accepted (our reading of acpp -P, a modified GNU cccp):
  *  - comments: / * ... * / (may span lines; newlines kept so line numbers stay) and // to end of

@@ -1,4 +1,4 @@
-/* chain.c -- SIMM joint-chain kinematics (spec §3.3), plain C.
+/* chain.c -- SIMM joint-chain kinematics (docs/formats.md#jnt-joints), plain C.
  *
  * A SIMM joint is four elementary factors applied in `order`, body-fixed: the translation
  * t = (tx, ty, tz) along the current axes, and rotations r_i about axis_i (current frame).

@@ -35,7 +35,7 @@ void dyn_rot_apply(const double R[9], const double v[3], double out[3]);
 /* rotation by angle (rad) about the unit axis u, row-major */
 void dyn_rot_axis_angle(const double u[3], double angle, double R[9]);
 
-/* ---- SIMM joint chains (spec §3.3) ------------------------------------------------------- */
+/* ---- SIMM joint chains (docs/formats.md#jnt-joints) ------------------------------------------ */
 
 /* One DOF of a joint: constant `value`, or value = scale_out * f(q[iq] * user_per_si). */
 typedef struct dyn_mdof {
@@ -147,15 +147,15 @@ typedef struct dyn_mmodel {
 dyn_status dyn_mmodel_resolve(dyn_mmodel *m, const dyn_jnt_file *j, const dyn_msl_file *f,
                               dyn_error *err);
 void dyn_mmodel_free(dyn_mmodel *m);
-/* restraint generalized forces tau (nq, N m or N) at q (nq, SI), spec §3.4 */
+/* restraint generalized forces tau (nq, N m or N) at q (nq, SI), docs/formats.md#jnt-gencoords */
 void dyn_mmodel_restraints(const dyn_mmodel *m, const double *q, double *tau);
 
 /* ---- rules about a state (state.c) ------------------------------------------------------ */
 
 /* the muscle-model parameters of muscle M under `law` */
 dyn_muscle_params dyn_mmuscle_params(const dyn_mmuscle *M, dyn_muscle_law law);
-/* spec §3.4: DYN_ERR_STEP (err Nullable) if a coordinate is not finite or left its range on a
- * side without a restraint at time t_s; q (nq, SI) */
+/* docs/formats.md#jnt-gencoords: DYN_ERR_STEP (err Nullable) if a coordinate is not finite or left
+ * its range on a side without a restraint at time t_s; q (nq, SI) */
 dyn_status dyn_mmodel_check_ranges(const dyn_mmodel *m, const double *q, double t_s,
                                    dyn_error *err);
 /* "name = value (rate value), ..." in user units into buf (n bytes) */
@@ -189,7 +189,7 @@ int dyn_mkin_holds(const dyn_mkin *K, const dyn_mmodel *m, const double *q);
  * computed them; NULL composes the joint chains from the ground out. */
 void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_xform *X_body);
 
-/* ---- muscle path geometry (spec §4.3) ---------------------------------------------------- */
+/* ---- muscle path geometry (docs/formats.md#msl-path-points) ---------------------------------- */
 
 /* One muscle's active path at one q. Capacity from the model (dyn_path_init). */
 typedef struct dyn_path {

@@ -1,6 +1,7 @@
-/* path.c -- muscle path geometry (spec §4.3): active points (conditional ranges), moving
- * points, kinematic-segment points, length, moment arms r = -dL/dq, and the generalized
- * forces of the points' motion relative to their bodies. Inputs: one dyn_mkin evaluation. */
+/* path.c -- muscle path geometry (docs/formats.md#msl-path-points): active points (conditional
+ * ranges), moving points, kinematic-segment points, length, moment arms r = -dL/dq, and the
+ * generalized forces of the points' motion relative to their bodies. Inputs: one dyn_mkin
+ * evaluation. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

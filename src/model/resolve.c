@@ -460,7 +460,8 @@ void dyn_mmodel_restraints(const dyn_mmodel *m, const double *q, double *tau) {
     const dyn_mq *c = &m->q[i];
     const double s = c->user_per_si, qu = q[i] * s;
     double t = 0;
-    /* spec §3.4: restraint over the whole range; min/max restraints outside it (user units) */
+    /* docs/formats.md#jnt-gencoords: restraint over the whole range; min/max restraints outside it
+     * (user units) */
     if (c->restraint) t += dyn_function_eval(c->restraint, qu, NULL, NULL);
     if (c->min_restraint && q[i] < c->range[0]) {
       t += dyn_function_eval(c->min_restraint, c->range[0] * s - qu, NULL, NULL);

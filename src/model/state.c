@@ -1,6 +1,6 @@
 /* state.c -- model-level rules about a state: the muscle parameters of a resolved muscle, the
- * range check of spec §3.4 (leaving a range on a side without a restraint stops a run), and
- * the one-line description of a state used in step-failure messages. */
+ * range check of docs/formats.md#jnt-gencoords (leaving a range on a side without a restraint stops
+ * a run), and the one-line description of a state used in step-failure messages. */
 #include <math.h>
 #include <stdio.h>
 

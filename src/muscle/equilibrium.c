@@ -1,14 +1,14 @@
 /* equilibrium.c -- static equilibrium of a muscle for its initial fibre length.
  *
- * Problem (spec §4.4 item 7, made robust): given lmt and a in [0, 1], find lm with zero fibre
- * velocity, i.e. with the velocity-dependent force equal to the isometric one:
+ * Problem (docs/model.md#muscle-model-4 item 7, made robust): given lmt and a in [0, 1], find lm
+ * with zero fibre velocity, i.e. with the velocity-dependent force equal to the isometric one:
  *   r(lm) = F~_T(strain(lm)) - (a' F~_A(l~) + F~_P(l~)) cos(alpha(l~)) = 0
  *   strain = (lmt - lm cos(alpha) - Ls) / Ls,  lm cos(alpha) = sqrt(lm^2 - w^2),  w = L0 sin a0.
  * For model 4 at v~ = 0 the inverse force-velocity law gives F~_V = A (simm4.c), so r = 0 is
  * exactly a rest point of the fibre dynamics when F~_P is the dynamics' own e^{8(l~-1)}/e^4
- * (default). The Pipeline's inits.c instead uses the file's passive curve (spec §4.4 item 7);
- * eq_file_passive = 1 reproduces that (curve clamped >= 0), at the price of a non-zero initial
- * lmdot. For Thelen,
+ * (default). The Pipeline's inits.c instead uses the file's passive curve
+ * (docs/model.md#muscle-model-4 item 7); eq_file_passive = 1 reproduces that (curve clamped >= 0),
+ * at the price of a non-zero initial lmdot. For Thelen,
  * a' = max(a, a_min) because the inverse FV law uses that activation (thelen2003.c).
  *
  * Why a bracket always exists. Let lo = max(w, lm_min_norm L0) and hi = sqrt((lmt-Ls)^2 + w^2)
@@ -54,8 +54,9 @@ double dyn_muscle_eq_residual(const dyn_muscle_params *p, double lmt, double a, 
     fT = dyn_muscle_simm4_tendon(p->tendon, strain);
     double fP;
     if (p->eq_file_passive) {
-      /* file curve clamped >= 0 like the active one: the SIMM passive spline (legref §6.1)
-       * dips below 0 between its knots 0.8 and 0.998, which would leave no root */
+      /* file curve clamped >= 0 like the active one: the SIMM passive spline
+       * (docs/leg-data.md#simm-default-curves) dips below 0 between its knots 0.8 and 0.998, which
+       * would leave no root */
       fP = fmax(dyn_function_eval(p->passive, ln, NULL, NULL), 0.0);
     } else {
       fP = dyn_muscle_simm4_passive(ln);

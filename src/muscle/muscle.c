@@ -12,9 +12,11 @@ dyn_muscle_params dyn_muscle_params_default(dyn_muscle_law law) {
   p.L0_m = 0.0;
   p.Ls_m = 0.0;
   p.alpha0_rad = 0.0;
-  /* max_contraction_velocity 10 L0/s (spec §4.2 defaults, legref §5.1) */
+  /* max_contraction_velocity 10 L0/s (docs/formats.md#msl-muscle-keywords defaults,
+   * docs/leg-data.md#muscle-architecture) */
   p.vmax_L0_per_s = 10.0;
-  /* model 4 built-in defaults (spec §4.2, SIMM test/dynamic.msl defaultmuscle) */
+  /* model 4 built-in defaults (docs/formats.md#msl-muscle-keywords, SIMM test/dynamic.msl
+   * defaultmuscle) */
   p.timescale_s = 0.1;
   p.c1 = 7.667;
   p.c2 = 1.459854;
@@ -23,7 +25,8 @@ dyn_muscle_params dyn_muscle_params_default(dyn_muscle_law law) {
   p.eq_file_passive = 0;
   p.lm_min_norm = 0.01;
   if (law == DYN_MUSCLE_THELEN2003_GAIT2392) {
-    /* the values written in the OpenSim gait2392 model files (legref §6.3) */
+    /* the values written in the OpenSim gait2392 model files
+     * (docs/leg-data.md#thelen-2003-parameters) */
     p.thelen.tendon_strain_F0 = 0.033;
     p.thelen.muscle_strain_F0 = 0.6;
     p.thelen.k_active = 0.5;
@@ -151,8 +154,8 @@ dyn_status dyn_muscle_params_check(const dyn_muscle_params *p, const char *name,
   return DYN_OK;
 }
 
-/* Constant fibre thickness w = L0 sin(alpha0) (SIMM calc_pennation, spec §4.4 item 2; also
- * OpenSim MuscleFixedWidthPennationModel):
+/* Constant fibre thickness w = L0 sin(alpha0) (SIMM calc_pennation, docs/model.md#muscle-model-4
+ * item 2; also OpenSim MuscleFixedWidthPennationModel):
  *   sin(alpha) = sin(alpha0) / l~, alpha = 0 if the ratio <= 0, 90 deg if the ratio >= 1. */
 double dyn_muscle_pennation(double lm_norm, double alpha0_rad) {
   double s0 = sin(alpha0_rad);

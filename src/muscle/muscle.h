@@ -1,13 +1,14 @@
 /* muscle.h -- muscle mathematics of the C core: SIMM/Pipeline muscle model 4 (= the lab's
- * model 8, spec §4.7) and Thelen 2003. Pure functions: no allocation, no globals, no printing.
- * Cross-file internal header (never installed, STYLE N5); used by the Simbody force element.
+ * model 8, docs/formats.md#onset-offset-and-level) and Thelen 2003. Pure functions: no allocation,
+ * no globals, no printing. Cross-file internal header (never installed, STYLE N5); used by the
+ * Simbody force element.
  *
  * Units: SI in and out (m, m/s, s, N, rad). Normalised quantities are marked "~" in comments:
  *   l~  = lm / L0            normalised fibre length, dimensionless
  *   F~  = F / F0             normalised force, dimensionless
  *   v~  (model 4)            fibre velocity in L0 per timescale: vm = v~ * L0 / timescale
  *   vN  (Thelen)             fibre velocity in vmax: vm = vN * vmax * L0
- * Sources: spec = /work/shared/spec/simm-formats.md, legref = /work/shared/reference/leg-model.md.
+ * Sources: docs/formats.md and docs/model.md; muscle-law constants: docs/muscle-laws.md.
  *
  * Thread safety: every function is reentrant; params are read only.
  */
@@ -64,7 +65,7 @@ typedef struct dyn_muscle_params {
   double Ls_m;           /* tendon slack length, m, > 0 */
   double alpha0_rad;     /* pennation at optimal length, rad, in [0, pi/2) */
   double vmax_L0_per_s;  /* Thelen: max contraction velocity, L0/s (10); unused by model 4 */
-  /* model 4 (spec §4.4) */
+  /* model 4 (docs/model.md#muscle-model-4) */
   double timescale_s;    /* `timescale`, s (0.1) */
   double c1, c2;         /* `activation1`, `activation2`, dimensionless (7.667, 1.459854) */
   double damping;        /* `damping` d, dimensionless, > 0 (0.1) */
@@ -72,12 +73,14 @@ typedef struct dyn_muscle_params {
   const dyn_function *active;  /* model 4: F~_A(l~); Nullable for Thelen */
   const dyn_function *passive; /* file passive curve F~_P(l~): NOT used by the model-4 dynamics;
                                   only by the equilibrium when eq_file_passive = 1. Nullable */
-  const dyn_function *fv;      /* file force-velocity curve: unused by model 4 (spec §4.4 item
-                                  3) and by Thelen; kept for reporting. Nullable */
+  const dyn_function *fv;      /* file force-velocity curve: unused by model 4
+                                  (docs/model.md#muscle-model-4 item 3) and by Thelen; kept for
+                                  reporting. Nullable */
   int eq_file_passive;   /* model 4 equilibrium: 0 (default) use the dynamics' passive law
                             e^{8(l~-1)}/e^4 so the initial state is a zero-velocity equilibrium
                             of the dynamics; 1 use the file passive curve as the Pipeline's
-                            inits.c does (spec §4.4 item 7; then lmdot(0) != 0 in general) */
+                            inits.c does (docs/model.md#muscle-model-4 item 7; then lmdot(0) != 0 in
+                            general) */
   double lm_min_norm;    /* lower end of the equilibrium search, in L0 (0.01): the fibre is never
                             placed shorter than max(L0 sin(alpha0), lm_min_norm * L0) */
   dyn_thelen_params thelen;
@@ -111,9 +114,10 @@ typedef enum dyn_muscle_branch {
   DYN_BRANCH_PENN90_STIFF = 5 /* cos(alpha) ~ 0, tendon pulling: stiff-tendon estimate */
 } dyn_muscle_branch;
 
-/* Defaults: model 4 constants of spec §4.2 (timescale 0.1, activation1 7.667, activation2
- * 1.459854, damping 0.1, vmax 10) and Thelen constants of legref §6.3; F0, L0, Ls, alpha0 and
- * the curves are zero/NULL and must be set. */
+/* Defaults: model 4 constants of docs/formats.md#msl-muscle-keywords (timescale 0.1, activation1
+ * 7.667, activation2 1.459854, damping 0.1, vmax 10) and Thelen constants of
+ * docs/leg-data.md#thelen-2003-parameters; F0, L0, Ls, alpha0 and the curves are zero/NULL and must
+ * be set. */
 dyn_muscle_params dyn_muscle_params_default(dyn_muscle_law law);
 
 /* Validate p (finite, positive where required, curves present for model 4). `name` is the
@@ -123,13 +127,14 @@ dyn_status dyn_muscle_params_check(const dyn_muscle_params *p, const char *name,
 
 /* ---- shared geometry (muscle.c) ---------------------------------------------------------- */
 
-/* Pennation with constant fibre thickness (spec §4.4 item 2): alpha = asin(sin(alpha0) / l~);
- * 0 when sin(alpha0) <= 0, pi/2 when l~ <= sin(alpha0). rad. */
+/* Pennation with constant fibre thickness (docs/model.md#muscle-model-4 item 2): alpha =
+ * asin(sin(alpha0) / l~); 0 when sin(alpha0) <= 0, pi/2 when l~ <= sin(alpha0). rad. */
 double dyn_muscle_pennation(double lm_norm, double alpha0_rad);
 
-/* Fibre velocity (m/s) when the fibre is perpendicular to the tendon (cos(alpha) ~ 0, spec §4.4
- * item 5), shared by both laws: 0 with a slack tendon (|fT| <= DYN_MUSCLE_ERROR_LIMIT), else the
- * stiff-tendon estimate. Sets *branch to DYN_BRANCH_PENN90_ZERO or _STIFF. */
+/* Fibre velocity (m/s) when the fibre is perpendicular to the tendon (cos(alpha) ~ 0,
+ * docs/model.md#muscle-model-4 item 5), shared by both laws: 0 with a slack tendon (|fT| <=
+ * DYN_MUSCLE_ERROR_LIMIT), else the stiff-tendon estimate. Sets *branch to DYN_BRANCH_PENN90_ZERO
+ * or _STIFF. */
 double dyn_muscle_penn90_velocity(const dyn_muscle_params *p, double lmt, double vmt, double fT,
                                   int *branch);
 
@@ -137,22 +142,23 @@ double dyn_muscle_penn90_velocity(const dyn_muscle_params *p, double lmt, double
  * In: e excitation [0, 1]; a activation; lm fibre length, m (> 0); lmt musculotendon length, m;
  * vmt musculotendon lengthening speed, m/s (only used by the near-90-degree branch).
  * Out: *adot 1/s, *lmdot m/s (both Nullable), out (Nullable).
- * Returns the tendon force in N, clamped >= 0 (spec §4.4 item 6). */
+ * Returns the tendon force in N, clamped >= 0 (docs/model.md#muscle-model-4 item 6). */
 double dyn_muscle_derivs(const dyn_muscle_params *p, double e, double a, double lm, double lmt,
                          double vmt, double *adot, double *lmdot, dyn_muscle_out *out);
 
-/* ---- SIMM model 4 pieces (simm4.c), spec §4.4 ---------------------------------------------- */
+/* ---- SIMM model 4 pieces (simm4.c), docs/model.md#muscle-model-4 ----------------------------- */
 
-/* da/dt, 1/s (spec §4.4 item 1). */
+/* da/dt, 1/s (docs/model.md#muscle-model-4 item 1). */
 double dyn_muscle_simm4_activation_deriv(double e, double a, double c1, double c2, double tau_s);
-/* Passive fibre force e^{8(l~-1)} / e^4, dimensionless (spec §4.4 item 3). */
+/* Passive fibre force e^{8(l~-1)} / e^4, dimensionless (docs/model.md#muscle-model-4 item 3). */
 double dyn_muscle_simm4_passive(double lm_norm);
-/* Normalised tendon force from the tendon curve, 0 for negative strain (spec §4.4 item 3). */
+/* Normalised tendon force from the tendon curve, 0 for negative strain
+ * (docs/model.md#muscle-model-4 item 3). */
 double dyn_muscle_simm4_tendon(const dyn_function *tendon, double strain);
-/* Active force-length factor from the curve, clamped >= 0 (spec §4.4 item 3). */
+/* Active force-length factor from the curve, clamped >= 0 (docs/model.md#muscle-model-4 item 3). */
 double dyn_muscle_simm4_active(const dyn_function *active, double lm_norm);
-/* Inverse force-velocity with damping: v~ from F~_V, A = a F~_A, d (spec §4.4 item 4).
- * branch (Nullable) receives DYN_BRANCH_DAMPING / _SHORTENING / _LENGTHENING. */
+/* Inverse force-velocity with damping: v~ from F~_V, A = a F~_A, d (docs/model.md#muscle-model-4
+ * item 4). branch (Nullable) receives DYN_BRANCH_DAMPING / _SHORTENING / _LENGTHENING. */
 double dyn_muscle_simm4_fv_inverse(double fV, double A, double d, int *branch);
 /* The forward law it inverts (derived in simm4.c): F~_V(v~), for tests and reporting. */
 double dyn_muscle_simm4_fv_forward(double v, double A, double d);
@@ -160,7 +166,7 @@ double dyn_muscle_simm4_derivs(const dyn_muscle_params *p, double e, double a, d
                                double lmt, double vmt, double *adot, double *lmdot,
                                dyn_muscle_out *out);
 
-/* ---- Thelen 2003 pieces (thelen2003.c), legref §6.3/§6.4 ----------------------------------- */
+/* ---- Thelen 2003 pieces (thelen2003.c), docs/leg-data.md#thelen-2003-parameters -------------- */
 
 /* da/dt, 1/s, first-order with activation-dependent time constant. */
 double dyn_thelen_activation_deriv(const dyn_thelen_params *t, double e, double a);

@@ -1,19 +1,19 @@
 /* simm4.c -- SIMM Dynamics Pipeline muscle model 4 (L. M. Schutte's 2-state model; the lab's
- * model 8 uses the same equations, spec §4.7 item 1). States: activation a and fibre length lm.
- * Every formula is spec §4.4 (items 1-6), which transcribes S1/S2 derivs.c and gmc.c and agrees
- * with OpenSim's Schutte1993Muscle_Deprecated.cpp (S5). Normalised time is t / tau with
- * tau = timescale. */
+ * model 8 uses the same equations, docs/model.md#muscle-model-8). States: activation a and fibre
+ * length lm. Every formula is docs/model.md#muscle-model-4 (items 1-6), which transcribes S1/S2
+ * derivs.c and gmc.c and agrees with OpenSim's Schutte1993Muscle_Deprecated.cpp (S5). Normalised
+ * time is t / tau with tau = timescale. */
 #include <math.h>
 
 #include "muscle/muscle.h"
 
-/* inverse force-velocity constants (spec §4.4 item 4; kv = 0.15 as in S2 and S5, not the 2007
- * student copy's 0.3) */
+/* inverse force-velocity constants (docs/model.md#muscle-model-4 item 4; kv = 0.15 as in S2 and S5,
+ * not the 2007 student copy's 0.3) */
 static const double KV = 0.15;
 static const double SLOPE_K = 0.13;
 static const double FMAX = 1.4;
 
-/* Activation (spec §4.4 item 1):
+/* Activation (docs/model.md#muscle-model-4 item 1):
  *   da/dt = (e - a)(c1 e + c2) / tau   if e >= a
  *   da/dt = (e - a) c2 / tau           otherwise. */
 double dyn_muscle_simm4_activation_deriv(double e, double a, double c1, double c2, double tau_s) {
@@ -21,24 +21,26 @@ double dyn_muscle_simm4_activation_deriv(double e, double a, double c1, double c
   return (e - a) * c2 / tau_s;
 }
 
-/* Passive fibre force of model 4 (spec §4.4 item 3; S5 calcNonzeroPassiveForce):
+/* Passive fibre force of model 4 (docs/model.md#muscle-model-4 item 3; S5 calcNonzeroPassiveForce):
  *   F~_P = e^{8 (l~ - 1)} / e^4     (= 1 at l~ = 1.5; the file's passive curve is not used). */
 double dyn_muscle_simm4_passive(double lm_norm) { return exp(8.0 * (lm_norm - 1.0) - 4.0); }
 
-/* Tendon force (spec §4.4 item 3): F~_T = tendon curve(strain) for strain >= 0, else 0. */
+/* Tendon force (docs/model.md#muscle-model-4 item 3): F~_T = tendon curve(strain) for strain >= 0,
+ * else 0. */
 double dyn_muscle_simm4_tendon(const dyn_function *tendon, double strain) {
   if (!(strain >= 0.0)) return 0.0;
   return dyn_function_eval(tendon, strain, NULL, NULL);
 }
 
-/* Active force-length (spec §4.4 item 3): F~_A = active curve(l~), clamped >= 0. */
+/* Active force-length (docs/model.md#muscle-model-4 item 3): F~_A = active curve(l~), clamped >=
+ * 0. */
 double dyn_muscle_simm4_active(const dyn_function *active, double lm_norm) {
   double f = dyn_function_eval(active, lm_norm, NULL, NULL);
   return f > 0.0 ? f : 0.0;
 }
 
-/* Inverse force-velocity with damping (spec §4.4 item 4; S5 calcFiberVelocity). With
- * F = F~_V = F~_T / cos(alpha) - F~_P, A = a F~_A, d = damping:
+/* Inverse force-velocity with damping (docs/model.md#muscle-model-4 item 4; S5 calcFiberVelocity).
+ * With F = F~_V = F~_T / cos(alpha) - F~_P, A = a F~_A, d = damping:
  *   F < -d:  v~ = F / d
  *   F <  A:  c = kv (F - A) / d,  b = -kv (F / kv + A + d) / d,  v~ = (-b - sqrt(b^2 - 4c)) / 2
  *   else:    c = -(s_k kv / (d (kv + 1))) (F - A),

@@ -2,7 +2,7 @@
  * parameters to simulate dynamic contractions in older adults", J. Biomech. Eng. 125 (2003)
  * 70-77, as implemented in OpenSim's Thelen2003Muscle (calcfse, calcfpe, calcfal, calcdlceN)
  * and MuscleFirstOrderActivationDynamicModel; equations and constants as written out in
- * legref §6.3 and §6.4 (legref = /work/shared/reference/leg-model.md).
+ * docs/leg-data.md#thelen-2003-parameters and docs/leg-data.md#activation-dynamics.
  * States: activation a and fibre length lm, like model 4, so the force element can switch laws
  * per muscle. Pennation uses the same constant-thickness rule (OpenSim
  * MuscleFixedWidthPennationModel). No fibre damping. */
@@ -11,7 +11,7 @@
 
 #include "muscle/muscle.h"
 
-/* Activation (legref §6.4; Thelen 2003 activation dynamics, OpenSim
+/* Activation (docs/leg-data.md#activation-dynamics; Thelen 2003 activation dynamics, OpenSim
  * MuscleFirstOrderActivationDynamicModel):
  *   da/dt = (e - a) / tau,  tau = tau_act (0.5 + 1.5 a)    if e > a
  *                           tau = tau_deact / (0.5 + 1.5 a) otherwise. */
@@ -20,14 +20,14 @@ double dyn_thelen_activation_deriv(const dyn_thelen_params *t, double e, double 
   return (e - a) / tau;
 }
 
-/* Active force-length (legref §6.3; Thelen 2003, OpenSim calcfal):
+/* Active force-length (docs/leg-data.md#thelen-2003-parameters; Thelen 2003, OpenSim calcfal):
  *   fL(l~) = exp(-(l~ - 1)^2 / KshapeActive). */
 double dyn_thelen_active_fl(const dyn_thelen_params *t, double lm_norm) {
   double x = lm_norm - 1.0;
   return exp(-x * x / t->k_active);
 }
 
-/* Passive force-length (legref §6.3; Thelen 2003, OpenSim calcfpe):
+/* Passive force-length (docs/leg-data.md#thelen-2003-parameters; Thelen 2003, OpenSim calcfpe):
  *   fPE(l~) = (exp(KshapePassive (l~ - 1) / FmaxMuscleStrain) - 1) / (exp(KshapePassive) - 1)
  * for l~ > 1, 0 otherwise (the formula would be negative below l~ = 1). fPE = 1 at
  * l~ = 1 + FmaxMuscleStrain. */
@@ -36,15 +36,16 @@ double dyn_thelen_passive_fl(const dyn_thelen_params *t, double lm_norm) {
   return expm1(t->k_passive * (lm_norm - 1.0) / t->muscle_strain_F0) / expm1(t->k_passive);
 }
 
-/* Toe-region end (legref §6.3, OpenSim calcfse): e_toe = 99 e0 e^3 / (166 e^3 - 67), chosen
- * so that the exponential toe and the linear part meet with equal slope and fT(e0) = 1. */
+/* Toe-region end (docs/leg-data.md#thelen-2003-parameters, OpenSim calcfse): e_toe = 99 e0 e^3 /
+ * (166 e^3 - 67), chosen so that the exponential toe and the linear part meet with equal slope and
+ * fT(e0) = 1. */
 double dyn_thelen_toe_strain(const dyn_thelen_params *t) {
   double e3 = exp(3.0);
   return 99.0 * t->tendon_strain_F0 * e3 / (166.0 * e3 - 67.0);
 }
 
-/* Tendon force-length (legref §6.3; OpenSim Thelen2003Muscle::calcfse), strain e, e0 =
- * FmaxTendonStrain, k_toe = 3, F_toe = 0.33, k_lin = 0.67 / (e0 - e_toe):
+/* Tendon force-length (docs/leg-data.md#thelen-2003-parameters; OpenSim Thelen2003Muscle::calcfse),
+ * strain e, e0 = FmaxTendonStrain, k_toe = 3, F_toe = 0.33, k_lin = 0.67 / (e0 - e_toe):
  *   fT = 0                                              e <= 0
  *   fT = F_toe / (e^k_toe - 1) (exp(k_toe e / e_toe) - 1)  0 < e <= e_toe
  *   fT = k_lin (e - e_toe) + F_toe                      e > e_toe. */
@@ -57,10 +58,11 @@ double dyn_thelen_tendon_fl(const dyn_thelen_params *t, double strain) {
   return k_lin * (strain - e_toe) + F_toe;
 }
 
-/* Thelen 2003 eqs. 6-7 solved for velocity (legref §6.3; OpenSim calcdlceN), F = a fL fV the
- * velocity-dependent normalised fibre force, afl = a fL, k = 0.25 + 0.75 a:
- *   vN = k (F - afl) / b,  b = afl + F / Af                              F <= afl (shortening)
- *                          b = (2 + 2/Af)(afl Flen - F) / (Flen - 1)     F >  afl (lengthening)
+/* Thelen 2003 eqs. 6-7 solved for velocity (docs/leg-data.md#thelen-2003-parameters; OpenSim
+ * calcdlceN), F = a fL fV the velocity-dependent normalised fibre force, afl = a fL, k = 0.25 +
+ *   0.75 a: vN = k (F - afl) / b,  b = afl + F / Af                              F <= afl
+ *                          (shortening) b = (2 + 2/Af)(afl Flen - F) / (Flen - 1)     F >  afl
+ *                          (lengthening)
  * Singular points handled as OpenSim does, by linear extrapolation with the slope dvN/dF at the
  * switch point F0: for F <= 0 (F0 = 0) and for F >= fv_extrap Flen afl (F0 = that value):
  *   vN = vN(F0) + dvN/dF(F0) (F - F0),  dvN/dF = k / b - k (F - afl) / b^2 * db/dF. */
@@ -123,8 +125,8 @@ double dyn_thelen_derivs(const dyn_muscle_params *p, double e, double a, double 
   double fV = 0.0, vm;
   int branch;
   if (fabs(ca) <= DYN_MUSCLE_ERROR_LIMIT) {
-    /* fibre perpendicular to the tendon: same treatment as model 4 (spec §4.4 item 5), since
-     * Thelen's equilibrium F = fT / cos(alpha) is singular there; dynsim choice */
+    /* fibre perpendicular to the tendon: same treatment as model 4 (docs/model.md#muscle-model-4
+     * item 5), since Thelen's equilibrium F = fT / cos(alpha) is singular there; dynsim choice */
     vm = dyn_muscle_penn90_velocity(p, lmt, vmt, fT, &branch);
   } else {
     /* equilibrium along the tendon: a fL fV = fT / cos(alpha) - fPE (Thelen 2003) */

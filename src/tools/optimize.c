@@ -107,7 +107,8 @@ dyn_status dyn_opt_check_def(const dyn_optimize_def *d, dyn_error *err) {
 }
 
 /* params' `<name> <numbers>` lines -> initial q, u (SI), activations and fiber lengths, by the
- * run's own rule (dyn_run_apply_inits, spec §7.4); a0/lm0 stay NULL when no line gives them */
+ * run's own rule (dyn_run_apply_inits, docs/formats.md#params-initial-state); a0/lm0 stay NULL when
+ * no line gives them */
 static dyn_status read_inits(dyn_optimizer *o, const dyn_params *p, dyn_error *err) {
   o->a0 = calloc((size_t)o->nm + 1, sizeof(double));
   o->lm0 = calloc((size_t)o->nm + 1, sizeof(double));
@@ -420,7 +421,7 @@ void dyn_opt_base_excitation(const dyn_optimizer *o, double t, int nm, double *e
       e[im] = (t >= b->onset_s && t < b->offset_s) ? b->level : 0.0;
     } else if (b->kind == 2) {
       e[im] = dyn_function_eval(&b->f, t, NULL, NULL);
-      if (b->f.kind == DYN_FUNC_STEP && t < b->f.x[0]) e[im] = 0; /* spec §4.6 */
+      if (b->f.kind == DYN_FUNC_STEP && t < b->f.x[0]) e[im] = 0; /* docs/formats.md#msl-excitations */
     } else {
       e[im] = 0;
     }
@@ -431,7 +432,7 @@ static int excitation(double t, int nm, double *e, void *ud) {
   const exc_ctx *c = ud;
   const dyn_optimizer *o = c->o;
   dyn_opt_base_excitation(o, t, nm, e);
-  /* spec §4.7: e = level for onset <= t < offset, else 0 */
+  /* docs/formats.md#onset-offset-and-level: e = level for onset <= t < offset, else 0 */
   for (int j = 0; j < o->nopt; j++) {
     const double *p = c->pulse + 3 * j;
     e[o->im[j]] = (t >= p[0] && t < p[1]) ? p[2] : 0.0;

@@ -1,7 +1,7 @@
 /* optimize_save.c -- outputs of the excitation optimizer: the muscle file with the found pulses
- * (spec §4.7 dynamic parameters onset/offset/level), a params copy that runs it, the forward
- * run of that copy (`dynsim run`, with per-muscle joint torques r*F), and the inverse-dynamics
- * torques of the target motion for comparison. */
+ * (docs/formats.md#onset-offset-and-level dynamic parameters onset/offset/level), a params copy
+ * that runs it, the forward run of that copy (`dynsim run`, with per-muscle joint torques r*F), and
+ * the inverse-dynamics torques of the target motion for comparison. */
 #define _DEFAULT_SOURCE
 #include <limits.h>
 #include <math.h>
@@ -14,7 +14,7 @@
 #include "tools/optimize_internal.h"
 #include "tools/tools_internal.h"
 
-/* the reader's lists (msl_read.c, spec §4.7.2), first match wins */
+/* the reader's lists (msl_read.c, docs/formats.md#onset-offset-and-level), first match wins */
 static const char *const onset_names[] = {"onset", "onset_time", "excitation_onset", "exc_onset",
                                           "start_time", NULL};
 static const char *const offset_names[] = {"offset", "offset_time", "excitation_offset",
@@ -77,7 +77,7 @@ static dyn_status write_msl(const dyn_optimizer *o, const double *x, const char 
     }
     if (k < 0 || st) continue;
     dyn_msl_muscle *mu = &msl.muscles[k];
-    /* model 8 = model 4 equations with the pulse excitation (spec §4.7.1) */
+    /* model 8 = model 4 equations with the pulse excitation (docs/model.md#muscle-model-8) */
     if (mu->model == 4) mu->model = 8;
     mu->has_pulse = 1;
     mu->onset_s = x[3 * j];

@@ -10,17 +10,17 @@
  *  2. Per row, the tendon force of each muscle as a function of its activation along the
  *     target kinematics, from the muscle's own model-4 curves (the file's tendon and active
  *     force-length curves, the exponential passive law, Hill force-velocity with damping,
- *     spec §4.4): the tendon in static equilibrium with the fibre (tendon_force below), the
- *     fibre speed taken as the RIGID-tendon one, vmt cos(alpha). (A fully rigid tendon, tendon
- *     length = slack length, put the fibres of the long-tendon muscles up to 0.14 L0 too long
- *     at the kick's wind-up and their exponential passive forces several times too large.)
+ *     docs/model.md#muscle-model-4): the tendon in static equilibrium with the fibre (tendon_force
+ *     below), the fibre speed taken as the RIGID-tendon one, vmt cos(alpha). (A fully rigid tendon,
+ *     tendon length = slack length, put the fibres of the long-tendon muscles up to 0.14 L0 too
+ *     long at the kick's wind-up and their exponential passive forces several times too large.)
  *  3. Per row: minimize sum a_i^2 subject to sum_i r_ci(q) F_i(a_i) = tau_c - (torque of the
  *     muscles not chosen, at their muscle-file excitation taken as activation) for every
  *     compared coordinate c, 0 <= a <= 1, with NLopt SLSQP (Kraft 1988). A first SLSQP solve
  *     minimizes the squared torque mismatch over the box; when it cannot reach zero the row is
  *     infeasible, its least-squares activations are kept and the residual is reported.
- *  4. Excitations by inverting model 4's activation dynamics (spec §4.4 item 1) with central
- *     differences of a in time: for da/dt >= 0 the root e >= a of
+ *  4. Excitations by inverting model 4's activation dynamics (docs/model.md#muscle-model-4 item 1)
+ *     with central differences of a in time: for da/dt >= 0 the root e >= a of
  *     c1 e^2 + (c2 - c1 a) e - c2 a - tau da/dt = 0, else e = a + tau da/dt / c2; clipped to
  *     [0, 1].
  *  5. One pulse per muscle fitted by least squares to the ACTIVATIONS: the pulse's activation
@@ -66,9 +66,9 @@ static dyn_status muscle_params(const dyn_optimizer *o, const dyn_msl_file *msl,
 
 /* Tendon force (N) of a model-4 muscle at activation a, musculotendon length lmt (m) and
  * lengthening speed vmt (m/s): the tendon in static equilibrium with the fibre, F_T(strain) =
- * cos(alpha) (F~_V(v~, a fA) + F~_P) (spec §4.4 items 2-4), solved by bisection on the fibre's
- * projection x = lm cos(alpha) in (0, lmt - Ls]; the fibre speed is the rigid-tendon one,
- * d(lm)/dt = vmt cos(alpha) (the tendon's own stretch rate is neglected). 0 when the tendon
+ * cos(alpha) (F~_V(v~, a fA) + F~_P) (docs/model.md#muscle-model-4 items 2-4), solved by bisection
+ * on the fibre's projection x = lm cos(alpha) in (0, lmt - Ls]; the fibre speed is the rigid-tendon
+ * one, d(lm)/dt = vmt cos(alpha) (the tendon's own stretch rate is neglected). 0 when the tendon
  * is slack. */
 static double tendon_force(const dyn_muscle_params *p, double lmt, double vmt, double a) {
   const double L0 = p->L0_m, Ls = p->Ls_m, w = L0 * sin(p->alpha0_rad);
@@ -207,7 +207,7 @@ static int solve_row(const so_row *r, double *a, double *hres) {
   return feasible;
 }
 
-/* inverse of model 4's activation dynamics (spec §4.4 item 1) */
+/* inverse of model 4's activation dynamics (docs/model.md#muscle-model-4 item 1) */
 double dyn_opt_invert_activation(double a, double adot, double c1, double c2, double tau_s) {
   double e;
   if (adot >= 0) {
@@ -252,10 +252,10 @@ void dyn_opt_fit_pulse(const double *t, const double *e, int n, int stride, doub
 }
 
 /* least-squares pulse through ACTIVATION samples a (n, stride): the pulse's activation is
- * model 4's activation dynamics (spec §4.4 item 1) from a_start, integrated exactly row to row
- * (with e constant on a row interval, da/dt = (e - a) k with k = (c1 e + c2) / tau when e >= a,
- * c2 / tau otherwise, and a never crosses e, so a(t + h) = e + (a - e) exp(-k h)); onset and
- * offset on target rows, level on a grid of 0.02 */
+ * model 4's activation dynamics (docs/model.md#muscle-model-4 item 1) from a_start, integrated
+ * exactly row to row (with e constant on a row interval, da/dt = (e - a) k with k = (c1 e + c2) /
+ * tau when e >= a, c2 / tau otherwise, and a never crosses e, so a(t + h) = e + (a - e) exp(-k h));
+ * onset and offset on target rows, level on a grid of 0.02 */
 void dyn_opt_fit_pulse_activation(const double *t, const double *a, int n, int stride,
                                   double t_end, double a_start, double c1, double c2,
                                   double tau_s, double *x) {

@@ -1,12 +1,13 @@
 /* run.c -- dyn_run_params: the Dynamics Pipeline's simulation.exe over the public API.
  *
- * Flow (spec §6.3, §7): read params -> load the model (joint_file, §7.5) -> read the kinetics
- * file -> if every coordinate has position data the run is inverse dynamics (torques that
- * reproduce the smoothed motion), else a forward simulation from the gencoord initialisation
- * lines, driven by the muscle excitations and any `<q>_torque` kinetics columns -> write the
- * output motion (spec §5.4) and output kinetics file (§6.4).
- * Units: files in degrees (rotational gencoords), API in radians; conversion with the model's
- * user_per_si factor, here and nowhere else in the run.
+ * Flow (docs/formats.md#ktx-prescribed, docs/formats.md#params-file): read params -> load the model
+ * (joint_file, docs/formats.md#params-joint-file) -> read the kinetics file -> if every coordinate
+ * has position data the run is inverse dynamics (torques that reproduce the smoothed motion), else
+ * a forward simulation from the gencoord initialisation lines, driven by the muscle excitations and
+ * any `<q>_torque` kinetics columns -> write the output motion (docs/formats.md#output-motion) and
+ * output kinetics file (docs/formats.md#output-kinetics). Units: files in degrees (rotational
+ * gencoords), API in radians; conversion with the model's user_per_si factor, here and nowhere else
+ * in the run.
  */
 #define _DEFAULT_SOURCE
 #define _POSIX_C_SOURCE 200809L
@@ -148,7 +149,7 @@ static dyn_function_kind tag_kind(dyn_ktx_tag tag) {
   }
 }
 
-/* make f from (x, y) samples per the column's tag (spec §6.2) */
+/* make f from (x, y) samples per the column's tag (docs/formats.md#ktx-element-names) */
 static dyn_status make_function(dyn_function *f, const double *x, const double *y, int n,
                                 dyn_ktx_element el, int lowpass, const char *file,
                                 const char *col, dyn_error *err) {
@@ -211,7 +212,7 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
   for (int i = 0; i < nq; i++) qn[i] = dyn_model_q_name(m, i);
   for (int i = 0; i < nseg; i++) sn[i] = dyn_model_segment_name(m, i);
 
-  /* read either format into names + rows (spec §6.1: the suffix decides) */
+  /* read either format into names + rows (docs/formats.md#ktx-layout: the suffix decides) */
   int nrow = 0, ncolumns = 0, first_line = 0, in_degrees = 1;
   char **names = NULL;
   const double *data = NULL;
@@ -262,13 +263,15 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
                        "kinetics data need at least 2 frames, found %d", nrow);
     goto done;
   }
-  /* abscissa: a time column, else frames spread over [start, end] (spec §6.2) */
+  /* abscissa: a time column, else frames spread over [start, end]
+   * (docs/formats.md#ktx-element-names) */
   int tcol = -1;
   for (int e = 0; e < nel; e++) {
     dyn_ktx_element el = dyn_ktx_classify(names[e], qn, nq, sn, nseg);
     if (el.quantity == DYN_KTX_TIME) tcol = offset ? offset[e] : e;
   }
-  /* a .mot without a time column spreads its rows over its `range` line (spec §5.3) */
+  /* a .mot without a time column spreads its rows over its `range` line
+   * (docs/formats.md#mot-data-and-range: §5.3) */
   if (tcol < 0 && is_mot && mot.has_range && mot.range[1] > mot.range[0]) {
     start = mot.range[0];
     end = mot.range[1];
@@ -301,8 +304,9 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
       case DYN_KTX_Q_TORQUE: dst = &k->torque[el.index]; break;
       case DYN_KTX_SEG_FORCE:
       case DYN_KTX_SEG_TORQUE: {
-        /* spec §6.2: <seg>_force = point (3) then force (3), <seg>_torque = torque (3), in the
-           segment frame (point from the segment origin), SI; each number a function of time */
+        /* docs/formats.md#ktx-element-names: <seg>_force = point (3) then force (3), <seg>_torque =
+           torque (3), in the segment frame (point from the segment origin), SI; each number a
+           function of time */
         if (torques_only) continue;
         const int w = el.quantity == DYN_KTX_SEG_FORCE ? 6 : 3;
         dyn_kin_load_t *nl = realloc(k->ext, sizeof *nl * (size_t)(k->nload + 1));
@@ -368,8 +372,9 @@ fail_names:
   return st;
 }
 
-/* q, u, udot (SI) of coordinate i at t from the kinetics functions (spec §6.3 priority:
- * explicit column, else derivative of the splined lower-order column; step data give 0) */
+/* q, u, udot (SI) of coordinate i at t from the kinetics functions (docs/formats.md#ktx-prescribed
+ * priority: explicit column, else derivative of the splined lower-order column; step data give
+ * 0) */
 void dyn_kin_eval(const dyn_kin *k, const dyn_model *m, int i, double t, double *q, double *u,
                   double *udot) {
   dyn_q_info qi;
@@ -416,7 +421,7 @@ int dyn_kin_prescribes(const dyn_kin *k, int i) {
 /* ------------------------------------------------------------------------------------------ */
 
 int dyn_run_row_count(double start, double end, double step) {
-  /* spec §5.4: one row at start, one per step, plus a final partial step */
+  /* docs/formats.md#output-motion: one row at start, one per step, plus a final partial step */
   return (int)floor((end - start) / step + 1.99999);
 }
 
@@ -461,7 +466,7 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
   if (d.no_muscles) msl = NULL;
   if (!jnt) {
     st = dyn_error_set(err, DYN_ERR_MISSING, params_path, 0,
-                       "the params file names no joint_file (spec §7.5) and no model was given "
+                       "the params file names no joint_file and no model was given "
                        "(dynsim run --model FILE.jnt)");
     goto done;
   }
@@ -470,7 +475,8 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
     st = err ? err->code : DYN_ERR_MODEL;
     goto done;
   }
-  /* spec §7.2: a non-keyword name must be a segment, gencoord or muscle, in either run mode */
+  /* docs/formats.md#params-keys: a non-keyword name must be a segment, gencoord or muscle, in
+   * either run mode */
   for (int k = 0; k < p.ninit; k++) {
     const dyn_params_init *in = &p.inits[k];
     if (dyn_model_find_q(ctx.m, in->name) < 0 && dyn_model_find_muscle(ctx.m, in->name) < 0 &&

@@ -1,6 +1,7 @@
 /* run_forward.c -- the forward half of dyn_run_params: initial state from the params'
- * gencoord lines (spec §7.4), muscles from the muscle file, optional applied joint torques from
- * `<q>_torque` kinetics columns; output rows at start + i*step (spec §5.4). */
+ * gencoord lines (docs/formats.md#params-initial-state), muscles from the muscle file, optional
+ * applied joint torques from `<q>_torque` kinetics columns; output rows at start + i*step
+ * (docs/formats.md#output-motion). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -90,7 +91,8 @@ dyn_status dyn_run_apply_inits(const dyn_model *m, const dyn_params *p, double *
       q[iq] = in->v[0] / qi.user_per_si;
       u[iq] = in->v[1] / qi.user_per_si;
     } else if (im >= 0) {
-      /* model 4 states in model order: activation, then fiber length (spec §7.4) */
+      /* model 4 states in model order: activation, then fiber length
+       * (docs/formats.md#params-initial-state) */
       if (in->nv >= 1) {
         a0[im] = in->v[0];
         *has_a0 = 1;
@@ -199,7 +201,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   }
   if (has_lm0 && (st = dyn_sim_set_fiber_length(s, lm0, nm)) != DYN_OK) goto done;
 
-  /* columns (spec §5.4 order) */
+  /* columns (docs/formats.md#output-motion order) */
   dyn_table_add_column(&t, "time");
   if (p->output_gencoord_values) {
     for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s", dyn_model_q_name(m, i));

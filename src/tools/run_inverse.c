@@ -1,6 +1,6 @@
-/* run_inverse.c -- the inverse-dynamics half of dyn_run_params (spec §6.3): every coordinate
- * prescribed by the smoothed kinetics data; the joint torques tau = M(q) q'' + C(q, q') -
- * (gravity + restraints) come from Simbody's residual-force computation. */
+/* run_inverse.c -- the inverse-dynamics half of dyn_run_params (docs/formats.md#ktx-prescribed):
+ * every coordinate prescribed by the smoothed kinetics data; the joint torques tau = M(q) q'' +
+ * C(q, q') - (gravity + restraints) come from Simbody's residual-force computation. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -16,7 +16,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
                          "motion are not supported yet; remove muscle_file for the lab's "
                          "inverse-dynamics run (the torques are then the net joint moments)");
   }
-  /* spec §6.3: start, end and step come from the data */
+  /* docs/formats.md#ktx-prescribed: start, end and step come from the data */
   const double start = c->kin.t0, end = c->kin.t1;
   const double step = (end - start) / (c->kin.nframe - 1);
   const int n = dyn_run_row_count(start, end, step);
@@ -37,7 +37,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
       dyn_kin_eval(&c->kin, m, i, tr, &q[r * nq + i], &u[r * nq + i], &a[r * nq + i]);
     }
   }
-  /* external loads of the kinetics file at the frame times (spec §6.2) */
+  /* external loads of the kinetics file at the frame times (docs/formats.md#ktx-element-names) */
   const int nl = c->kin.nload;
   if (nl > 0) {
     loads = calloc((size_t)n * nl, sizeof *loads);
@@ -64,7 +64,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
       st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
       goto done;
     }
-    /* the inverse-dynamics torques applied as mobility forces (spec §9) */
+    /* the inverse-dynamics torques applied as mobility forces (docs/model.md#reactions) */
     for (int ij = 0; ij < nj; ij++) {
       dyn_joint_info ji;
       dyn_model_get_joint_info(m, ij, &ji);

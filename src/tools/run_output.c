@@ -1,4 +1,5 @@
-/* run_output.c -- write a run's output motion (spec §5.4) and output kinetics (§6.4) files. */
+/* run_output.c -- write a run's output motion (docs/formats.md#output-motion) and output kinetics
+ * (docs/formats.md#output-kinetics) files. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -39,9 +40,10 @@ static dyn_status write_outputs(dyn_run_ctx *c, dyn_run_result *res, double step
   }
   const char *kin = out_path(c, c->p->output_kinetics_file, buf, sizeof buf);
   if (!kin) return DYN_OK;
-  /* spec §6.4: time and q, q_vel, q_acc per coordinate, user units; dynsim appends the
-   * muscle columns the output flags asked for (activations, <m>_len, <m>_fib_len, <m>_fib_vel,
-   * <m>_frc), so a forward run's muscle states are in the kinetics file too (README). */
+  /* docs/formats.md#output-kinetics: time and q, q_vel, q_acc per coordinate, user units; dynsim
+   * appends the muscle columns the output flags asked for (activations, <m>_len, <m>_fib_len,
+   * <m>_fib_vel, <m>_frc), so a forward run's muscle states are in the kinetics file too
+   * (README). */
   const dyn_model *m = c->m;
   const int nq = dyn_model_nq(m), nm = dyn_model_nmuscle(m);
   int *src = calloc((size_t)res->motion.ncol + 1 + 3 * (size_t)nq, sizeof(int));

@@ -5,10 +5,11 @@
  * file with dyn_kin_load (lowpass off) so that its checks and file:line errors are the run's,
  * and so that pos[i].x / pos[i].y hold the raw samples (file units) and pos[i].kind /
  * cutoff_hz the column's tag. Each evaluation copies the samples, perturbs them, fits them
- * again as make_function in run.c does (GCV spline of spec §8, or Butterworth + interpolating
- * cubic, or the column's own step/linear/cubic kind), evaluates q, q', q'' at the data's frames
- * (dyn_kin_eval, spec §6.3) and calls dyn_model_calc_inverse_dynamics with the run's defaults
- * (gravity and restraints on, muscles off). */
+ * again as make_function in run.c does (GCV spline of docs/model.md#gcv-smoothing, or Butterworth +
+ * interpolating cubic, or the column's own step/linear/cubic kind), evaluates q, q', q'' at the
+ * data's frames (dyn_kin_eval, docs/formats.md#ktx-prescribed) and calls
+ * dyn_model_calc_inverse_dynamics with the run's defaults (gravity and restraints on, muscles
+ * off). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -166,7 +167,7 @@ static dyn_status evaluate(const sens_ctx *c, const perturb *pt, dyn_sens_stat *
     st = fit(f, kind, fc, c->lowpass, err);
     if (st) goto done;
   }
-  /* q, u, udot (SI) at the frames, spec §6.3, as run_inverse.c does */
+  /* q, u, udot (SI) at the frames, docs/formats.md#ktx-prescribed, as run_inverse.c does */
   dyn_kin kin = *k0;
   kin.pos = pos;
   kin.vel = kin.acc = kin.torque = none;
@@ -416,13 +417,13 @@ dyn_status dyn_sensitivity_run(const char *params_path, const dyn_sensitivity_de
   const char *jnt = d.model_jnt ? d.model_jnt : p.joint_file;
   if (!jnt) {
     st = dyn_error_set(err, DYN_ERR_MISSING, params_path, 0,
-                       "the params file names no joint_file (spec §7.5) and no model was given");
+                       "the params file names no joint_file and no model was given");
     goto done;
   }
   if (!p.kinetics_file) {
     st = dyn_error_set(err, DYN_ERR_MISSING, params_path, 0,
                        "sensitivity needs an inverse-dynamics params file: its kinetics_file must "
-                       "prescribe every gencoord (spec §6.3)");
+                       "prescribe every gencoord (docs/formats.md#ktx-prescribed)");
     goto done;
   }
   if (p.muscle_file) {

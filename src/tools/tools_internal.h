@@ -63,19 +63,21 @@ typedef struct dyn_run_ctx {
 
 dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err);
 dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err);
-/* write res->motion to the params' output_motion_file (if any) and the §6.4 kinetics file */
+/* write res->motion to the params' output_motion_file (if any) and the
+ * docs/formats.md#output-kinetics kinetics file */
 dyn_status dyn_run_write_outputs(dyn_run_ctx *c, dyn_run_result *res, double step,
                                  dyn_error *err);
 
-/* reaction-load columns (spec §9, README "Outputs") for every joint with coordinates */
+/* reaction-load columns (docs/model.md#reactions, README "Outputs") for every joint with
+ * coordinates */
 dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m, int with_external);
 /* fill them from per-joint reactions (njoint) and muscle parts (njoint x nmuscle x 3) */
 int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,
                       const double *muscle_part, int with_external);
 
-/* params' `<name> <numbers>` lines (spec §7.4) -> initial q, u (SI, nq) and muscle states
- * a0, lm0 (nmuscle; *has_a0 / *has_lm0 set when any line gives them); other names are
- * errors naming the params file and line. */
+/* params' `<name> <numbers>` lines (docs/formats.md#params-initial-state) -> initial q, u (SI, nq)
+ * and muscle states a0, lm0 (nmuscle; *has_a0 / *has_lm0 set when any line gives them); other names
+ * are errors naming the params file and line. */
 dyn_status dyn_run_apply_inits(const dyn_model *m, const dyn_params *p, double *q, double *u,
                               double *a0, int *has_a0, double *lm0, int *has_lm0, dyn_error *err);
 

@@ -1,5 +1,5 @@
-/* external_load_test.c -- external segment loads (spec §6.2: `<seg>_force` = point then force,
- * `<seg>_torque`, segment frame, point from the segment origin).
+/* external_load_test.c -- external segment loads (docs/formats.md#ktx-element-names: `<seg>_force`
+ * = point then force, `<seg>_torque`, segment frame, point from the segment origin).
  * 1. Anti-gravity: a force -m_s g applied at each segment's mass centre cancels gravity, so at
  *    any pose and at rest inverse dynamics needs no joint torque (1e-9 N m) and the hip carries
  *    nothing (contact 1e-9 of the weight), with the decomposition gravity + external = 0.

@@ -5,8 +5,8 @@
  *    check shares nothing with the integrator. Bound: drift <= 1e-5 of the energy scale at
  *    accuracy 1e-8 (local error ~1e-8 per step over ~1e3 steps), and it shrinks with accuracy.
  * 2. Activation dynamics inside a sim: SIMM model 4 with excitation 1 from a = 0 follows
- *    a(t) = 1 - exp(-(c1 + c2) t / tau) (spec §4.4 item 1; the equation is linear in a when
- *    e = 1 >= a); decay with e = 0 follows a0 exp(-c2 t / tau).
+ *    a(t) = 1 - exp(-(c1 + c2) t / tau) (docs/model.md#muscle-model-4 item 1; the equation is
+ *    linear in a when e = 1 >= a); decay with e = 0 follows a0 exp(-c2 t / tau).
  * 3. Inverse dynamics on forward accelerations: at states of a muscle-driven kick, the
  *    joint torques that inverse dynamics needs (muscles not given to it) equal the muscle
  *    generalized forces sum_m r_m F_m that drove the sim (1e-8 relative).
@@ -274,7 +274,7 @@ int main(void) {
     printf("CVODE structured vs difference-quotient Jacobian: max difference %.3g deg\n", wj);
     /* the nominal kick extends the knee from 70 to 22 deg in its first 0.3 s, through 44.12 deg,
        where med_gas's conditional femur point (active for knee_flexion in [-5.73, 44.12],
-       kick.msl) switches on; switches are counted (spec §4.3) */
+       kick.msl) switches on; switches are counted (docs/formats.md#msl-path-points) */
     s = mk ? dyn_sim_create(mk, &d, &err) : NULL;
     for (int k = 0; s && k < 30; k++) CHECK_STATUS(dyn_sim_step(s, 0.01), DYN_OK);
     CHECK(s && dyn_sim_warning_count(s, DYN_WARN_PATH_SWITCH) >= 1);

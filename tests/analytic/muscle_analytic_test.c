@@ -32,7 +32,7 @@ static double thelen_rate(double a, const void *c) {
   return dyn_thelen_activation_deriv(&x->p->thelen, x->e, a);
 }
 
-/* Model 4 activation (spec §4.4 item 1) under constant excitation.
+/* Model 4 activation (docs/model.md#muscle-model-4 item 1) under constant excitation.
  * Rise, e = 1, a(0) = 0: e >= a always, da/dt = (1 - a)(c1 + c2)/tau, linear with rate
  *   lambda = (c1 + c2)/tau, so a(t) = 1 - exp(-lambda t).
  * Decay, e = 0, a(0) = a0: da/dt = -a c2/tau, so a(t) = a0 exp(-c2 t/tau).
@@ -49,13 +49,13 @@ static void test_simm4_activation(void) {
     CHECK_NEAR(rk4(simm4_rate, &down, 0.8, h, n), 0.8 * exp(-p.c2 / p.timescale_s * n * h), 1e-9,
                0.0);
   }
-  /* the time constants of legref §6.4: rise tau/(c1 + c2) = 0.0109567 s, decay tau/c2 =
-   * 0.0685 s (4-digit reference: 1e-4 relative) */
+  /* the time constants of docs/leg-data.md#activation-dynamics: rise tau/(c1 + c2) = 0.0109567 s,
+   * decay tau/c2 = 0.0685 s (4-digit reference: 1e-4 relative) */
   CHECK_NEAR(1.0 / lam, 0.0109567, 0.0, 1e-4);
   CHECK_NEAR(p.timescale_s / p.c2, 0.0685, 0.0, 1e-3);
 }
 
-/* Thelen activation (legref §6.4) under constant excitation.
+/* Thelen activation (docs/leg-data.md#activation-dynamics) under constant excitation.
  * Rise, e = 1, a(0) = 0: da/dt = (1 - a) / (tau_a (0.5 + 1.5 a)). Separate variables:
  *   (0.5 + 1.5 a)/(1 - a) = 2/(1 - a) - 1.5, so t = tau_a (-2 ln(1 - a) - 1.5 a);
  * a(t) solved from that by Newton.
@@ -86,7 +86,7 @@ static void test_thelen_activation(void) {
 
 /* Isometric state at optimal fibre length, model 4. Curves chosen so every factor is known:
  * active parabola through (0.5, 0), (1, 1), (1.5, 0) (the FMM spline through 3 points is that
- * parabola, spec §2.2), linear tendon fT = k strain with k = 40.
+ * parabola, docs/formats.md#function-evaluation), linear tendon fT = k strain with k = 40.
  * lm = L0: l~ = 1, alpha = alpha0, fA = 1, fP = e^{8*0 - 4} = e^-4. With a = 1 (A = 1) the
  * fibre is at rest (v~ = 0, inverse FV at F~_V = A) when F~_V = fT/cos(alpha0) - fP = 1, i.e.
  *   fT = (1 + e^-4) cos(alpha0), strain = fT/k, lmt = L0 cos(alpha0) + Ls (1 + strain).
@@ -160,8 +160,8 @@ static void test_thelen_isometric(void) {
   }
 }
 
-/* Model 4 force-velocity branch continuity (spec §4.4 item 4). At F~_V = A both quadratics
- * have c = 0 and give v~ = 0; at F~_V = -d the damping line gives -1 and the shortening
+/* Model 4 force-velocity branch continuity (docs/model.md#muscle-model-4 item 4). At F~_V = A both
+ * quadratics have c = 0 and give v~ = 0; at F~_V = -d the damping line gives -1 and the shortening
  * quadratic has b = 1 - X, c = -X (X = kv (A + d)/d), discriminant (1 + X)^2, root -1.
  * Left and right limits (F -+ 1e-13) must agree to 1e-9 (the slope |dv/dF| <= 1/d = 20 moves
  * v by < 1e-11). */
@@ -190,10 +190,10 @@ static void test_fv_continuity(void) {
   CHECK_NEAR(dyn_muscle_simm4_fv_inverse(0.5 * (1.0 - 0.15), 1.0, 1e-7, NULL), -0.15, 1e-5, 0.0);
 }
 
-/* Thelen force-velocity (legref §6.3, eqs. 6-7): at v = 0 the force factor is 1, i.e. the
- * inverse law returns vN = 0 at F = a fL; at F = 0 it returns -(0.25 + 0.75 a), the maximum
- * shortening velocity (vmax at a = 1). At the eccentric asymptote F -> Flen a fL the velocity
- * grows without bound; the linear extrapolation keeps it finite and increasing. */
+/* Thelen force-velocity (docs/leg-data.md#thelen-2003-parameters, eqs. 6-7): at v = 0 the force
+ * factor is 1, i.e. the inverse law returns vN = 0 at F = a fL; at F = 0 it returns -(0.25 + 0.75
+ * a), the maximum shortening velocity (vmax at a = 1). At the eccentric asymptote F -> Flen a fL
+ * the velocity grows without bound; the linear extrapolation keeps it finite and increasing. */
 static void test_thelen_fv(void) {
   dyn_muscle_params p = dyn_muscle_params_default(DYN_MUSCLE_THELEN2003_GAIT2392);
   const dyn_thelen_params *t = &p.thelen;

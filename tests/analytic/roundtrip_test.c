@@ -5,11 +5,13 @@
  * Route (the public run path both ways, as a lab user would do it):
  *   1. dyn_run_params(data/params_inverse.txt) into a temp dir: the GCV-smoothed (10 Hz)
  *      kinematics q(t), q'(t), q''(t) at the 100 Hz frames and the torques tau (N m) that
- *      reproduce them, with gravity and the gencoord restraints applied (spec §6.3).
+ *      reproduce them, with gravity and the gencoord restraints applied
+ *      (docs/formats.md#ktx-prescribed).
  *   2. A torque kinetics file <tmp>/torques.ktx with columns time, hip_flexion_torque_gcv,
- *      knee_flexion_torque_gcv (spec §6.2: `<q>_torque` = applied generalized force, `_gcv`
- *      without a cut-off = interpolating quintic spline), and a forward params file: kick.jnt, no muscle file, the
- *      initial state = the smoothed motion at t0 (deg, deg/s), integrator tolerance 1e-8.
+ *      knee_flexion_torque_gcv (docs/formats.md#ktx-element-names: `<q>_torque` = applied
+ *      generalized force, `_gcv` without a cut-off = interpolating quintic spline), and a forward
+ *      params file: kick.jnt, no muscle file, the initial state = the smoothed motion at t0 (deg,
+ *      deg/s), integrator tolerance 1e-8.
  *   3. dyn_run_params(forward): a forward simulation from t0 to t1 driven only by those
  *      torques plus gravity and the same restraints; its q at the frames is compared with the
  *      smoothed q.
@@ -156,11 +158,11 @@ int main(void) {
   double eA = forward_error("100Hz", mo, n, t, tau, &tw);
   /* the issue's bound, 0.05 deg over the whole kick, met by the lab's own 100 Hz torques when
    * they are interpolated with the quintic spline the `_gcv` tag without a cut-off gives
-   * (spec §6.2: interpolating, no smoothing). Measured 0.015 deg (knee), 0.011 deg (hip) on the
-   * nominal kick, which stays inside the joint ranges. History: with cubic `_spl` torques the
-   * same data gave 0.059 deg (a cubic's O(h^4) interpolation error of the torque between frames,
-   * integrated twice by the open-loop forward run), and an earlier nominal kick that ran into
-   * the joint restraints (~100 N m within a few frames) gave 0.46 deg. */
+   * (docs/formats.md#ktx-element-names: interpolating, no smoothing). Measured 0.015 deg (knee),
+   * 0.011 deg (hip) on the nominal kick, which stays inside the joint ranges. History: with cubic
+   * `_spl` torques the same data gave 0.059 deg (a cubic's O(h^4) interpolation error of the torque
+   * between frames, integrated twice by the open-loop forward run), and an earlier nominal kick
+   * that ran into the joint restraints (~100 N m within a few frames) gave 0.46 deg. */
   CHECK(eA <= 0.05);
 
   /* case B: the inverse dynamics of the same smoothed motion sampled at 1 kHz (the run's own

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # run_inverse.sh -- CLI test of 'dynsim run' for the lab's inverse-dynamics params (STYLE T9):
-# outputs written into --out-dir, the .mot header byte-identical to spec §5.4, the torque
-# columns present; bad data give exit 2 with 'dynsim: file:line: message' on stderr and leave
-# no output file behind (tests/io/bad/run_* fixtures, see tests/unit/run_errors_test.c).
+# outputs written into --out-dir, the .mot header byte-identical to docs/formats.md#output-motion,
+# the torque columns present; bad data give exit 2 with 'dynsim: file:line: message' on stderr and
+# leave no output file behind (tests/io/bad/run_* fixtures, see tests/unit/run_errors_test.c).
 # Usage: bash tests/cli/run_inverse.sh path/to/dynsim (run from the repo root, as ctest does).
 set -u
 cli="$1"
@@ -21,13 +21,13 @@ mot="$tmp/out/inverse.mot"
 [ -f "$mot" ] || fail "no inverse.mot in --out-dir"
 [ -f "$tmp/out/inverse_out.ktx" ] || fail "no inverse_out.ktx in --out-dir"
 
-# spec §5.4 header, byte for byte: the counts from the file itself (names on line 13, 100 rows
-# = the 100 frames of inverse.ktx, 0 .. 0.99 s, step 0.01 s, printed with %lf)
+# docs/formats.md#output-motion header, byte for byte: the counts from the file itself (names on
+# line 13, 100 rows = the 100 frames of inverse.ktx, 0 .. 0.99 s, step 0.01 s, printed with %lf)
 if [ -f "$mot" ]; then
   ncol=$(sed -n 13p "$mot" | awk -F'\t' '{ print NF - 1 }') # every name is followed by a TAB
   printf 'name sd_motion\ndatacolumns %s\ndatarows 100\nrange 0.000000 0.990000\ncursor 1.0 1.0 0.0\nkeys m_key\nwrap\nenforce_loops no\nenforce_constraints no\ncalc_derivatives 0.010000\nendheader\n\n' \
     "$ncol" >"$tmp/header"
-  head -n 12 "$mot" | cmp -s - "$tmp/header" || { fail "header differs from spec §5.4:"; head -n 12 "$mot" | diff "$tmp/header" - ; }
+  head -n 12 "$mot" | cmp -s - "$tmp/header" || { fail "header differs from docs/formats.md#output-motion:"; head -n 12 "$mot" | diff "$tmp/header" - ; }
   names=$(sed -n 13p "$mot")
   case "$names" in
     time$'\t'*) ;;
@@ -63,7 +63,7 @@ expect_fail $b/run_nan.txt "dynsim: $b/run_nan.ktx:8: frame 3, value 3 (element 
 expect_fail $b/run_time.txt "dynsim: $b/run_time.ktx:13: frame 8: expected time > 0.06 (strictly increasing), found 0.05"
 expect_fail $b/run_colcount.txt "dynsim: $b/run_colcount.ktx:10: frame 5: expected 3 numbers on the line, found more (\"1.0\")"
 expect_fail $b/run_unknown_init.txt "dynsim: $b/run_unknown_init.txt:6: Unknown string (ankle_angle) found in params file: not a keyword, segment, gencoord or muscle of the model"
-expect_fail $b/run_nojoint.txt "dynsim: $b/run_nojoint.txt: the params file names no joint_file (spec §7.5) and no model was given (dynsim run --model FILE.jnt)"
+expect_fail $b/run_nojoint.txt "dynsim: $b/run_nojoint.txt: the params file names no joint_file and no model was given (dynsim run --model FILE.jnt)"
 expect_fail $b/run_nokin.txt "dynsim: $b/run_missing.ktx: cannot open file: No such file or directory"
 
 if [ "$fails" != 0 ]; then

@@ -1,5 +1,6 @@
-/* function_test.c -- dyn_function_prepare / eval / copy / free against hand values (spec §2.2).
- * References are polynomials evaluated by hand, never our own output:
+/* function_test.c -- dyn_function_prepare / eval / copy / free against hand values
+ * (docs/formats.md#function-evaluation). References are polynomials evaluated by hand, never our
+ * own output:
  *  - FMM SPLINE reproduces a cubic exactly for n >= 4 (its end conditions match the third
  *    derivative of the cubic through the 4 end points, which for cubic data IS the cubic);
  *  - for n = 3 it is the parabola through the 3 points; for n = 2 the line.
@@ -43,7 +44,8 @@ static void test_cubic_exact(void) {
       CHECK_NEAR(d1, dp(xs[i]), 1e-12, 1e-11);
       CHECK_NEAR(d2, ddp(xs[i]), 1e-11, 1e-10); /* 2nd derivative: one more difference */
     }
-    /* linear extrapolation with the end slope; second derivative 0 outside (spec §2.2) */
+    /* linear extrapolation with the end slope; second derivative 0 outside
+     * (docs/formats.md#function-evaluation) */
     double d1, d2;
     double v = dyn_function_eval(&f, -2.0, &d1, &d2);
     CHECK_NEAR(v, p(0) + dp(0) * -2.0, 1e-12, 1e-11); /* = 4 */
@@ -131,7 +133,8 @@ static void test_step(void) {
   CHECK(dyn_function_eval(&f, 1.0 - 1e-14, NULL, NULL) == 2.0); /* round-off allowance */
   CHECK(dyn_function_eval(&f, 1.0 - 1e-6, NULL, NULL) == 1.0);
   CHECK(dyn_function_eval(&f, 5.0, NULL, NULL) == 3.0);
-  f.step_zero_below = 1; /* excitations: 0 before the first point (spec §4.6) */
+  f.step_zero_below = 1; /* excitations: 0 before the first point
+                            (docs/formats.md#msl-excitations) */
   CHECK(dyn_function_eval(&f, -1, NULL, NULL) == 0.0);
   CHECK(dyn_function_eval(&f, 0.0, NULL, NULL) == 1.0);
   dyn_function g;

@@ -1,5 +1,5 @@
-/* jnt_test.c -- the .jnt reader and writer (spec §3, §2, §1), on tests/io/good/jnt_*.jnt and
- * every malformed fixture tests/io/bad/jnt_*.jnt (code, line and message, STYLE T6).
+/* jnt_test.c -- the .jnt reader and writer (docs/formats.md#joint-file), on tests/io/good/jnt_*.jnt
+ * and every malformed fixture tests/io/bad/jnt_*.jnt (code, line and message, STYLE T6).
  * Expected values are read off the fixture text by hand (degrees converted with 180/pi).
  * Tolerances: 1e-12 relative on values that pass through one deg<->rad conversion (a few ulps);
  * == where the number is copied unchanged from the file. */

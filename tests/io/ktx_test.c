@@ -1,7 +1,7 @@
 /* ktx_test.c -- dyn_ktx_read / dyn_ktx_write / dyn_ktx_classify (src/io/ktx.c): header keys
  * in any order with synonyms, element widths from segment names, short rows ending the data,
  * every malformed fixture tests/io/bad/ktx_* (code, line, message), the longest-prefix grammar
- * of spec §6.2 and a write -> read round trip. Run from the repo root. */
+ * of docs/formats.md#ktx-element-names and a write -> read round trip. Run from the repo root. */
 #include <stdlib.h>
 #include <unistd.h>
 
@@ -105,10 +105,11 @@ static void test_bad(void) {
 static dyn_ktx_element cl(const char *name) { return dyn_ktx_classify(name, gcs, 3, segs, 4); }
 
 static void test_classify(void) {
-  dyn_ktx_element e = cl("hip_flexion_gcv_10"); /* spec §6.2 example */
+  dyn_ktx_element e = cl("hip_flexion_gcv_10"); /* docs/formats.md#ktx-element-names example */
   CHECK(e.quantity == DYN_KTX_POS && e.index == 1 && e.tag == DYN_TAG_GCV && !e.decimal_cutoff);
   CHECK(e.cutoff_hz == 10.0); /* exact: integer */
-  CHECK(cl("hip_flexion_vel_bogus").quantity == DYN_KTX_OTHER); /* spec §6.2 example */
+  CHECK(cl("hip_flexion_vel_bogus").quantity == DYN_KTX_OTHER); /* docs/formats.md#ktx-element-names
+                                                                   example */
   e = cl("knee_flexion_vel_spl");
   CHECK(e.quantity == DYN_KTX_VEL && e.index == 2 && e.tag == DYN_TAG_SPL);
   /* longest prefix: hip_flexion, not hip + "_flexion_vel" leftovers */
@@ -122,7 +123,8 @@ static void test_classify(void) {
   CHECK(e.quantity == DYN_KTX_Q_TORQUE && e.index == 2 && e.tag == DYN_TAG_STEP);
   e = cl("hip_flexion_gcv");
   CHECK(e.quantity == DYN_KTX_POS && e.tag == DYN_TAG_GCV && e.cutoff_hz == -1);
-  e = cl("hip_flexion_gcv_7.5"); /* decimals: accepted with the flag (spec §6.2 PROP) */
+  e = cl("hip_flexion_gcv_7.5"); /* decimals: accepted with the flag
+                                    (docs/formats.md#ktx-element-names PROP) */
   CHECK(e.quantity == DYN_KTX_POS && e.tag == DYN_TAG_GCV && e.decimal_cutoff == 1);
   CHECK_NEAR(e.cutoff_hz, 7.5, 0, TOL);
   CHECK(cl("hip_flexion_gcv_").quantity == DYN_KTX_OTHER);
@@ -139,7 +141,7 @@ static void test_classify(void) {
   e = cl("time");
   CHECK(e.quantity == DYN_KTX_TIME && e.index == -1);
   CHECK(cl("time_spl").quantity == DYN_KTX_OTHER);
-  /* spec §1.6: non-alphanumerics compare as '_' */
+  /* docs/formats.md#names: non-alphanumerics compare as '_' */
   e = cl("hip-flexion_spl");
   CHECK(e.quantity == DYN_KTX_POS && e.index == 1 && e.tag == DYN_TAG_SPL);
   CHECK(dyn_ktx_classify("hip_flexion", NULL, 0, NULL, 0).quantity == DYN_KTX_OTHER);
@@ -176,7 +178,8 @@ static void test_write_roundtrip(void) {
     text[n] = '\0';
     fclose(fp);
   }
-  /* spec §6.4 layout, typed from the spec: counts, blank line, time alone, then the triple */
+  /* docs/formats.md#output-kinetics layout, typed from the spec: counts, blank line, time alone,
+   * then the triple */
   CHECK(!strncmp(text,
                  "frames 2\nelements 5\notherdata 0\n\ntime\n"
                  "hip_flexion hip_flexion_vel hip_flexion_acc\nfoot_force\n",

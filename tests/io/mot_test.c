@@ -1,7 +1,8 @@
 /* mot_test.c -- dyn_motion_read / dyn_motion_write (src/io/mot_read.c, mot_write.c): both
- * header forms of spec §5.1/§5.2, names spanning lines, first value on the names line, CRLF,
- * preprocessing, truncation, every malformed fixture tests/io/bad/mot_* (code, line, message),
- * the byte-exact header of spec §5.4 and write -> read round trips. Run from the repo root. */
+ * header forms of docs/formats.md#motion-file, names spanning lines, first value on the names line,
+ * CRLF, preprocessing, truncation, every malformed fixture tests/io/bad/mot_* (code, line,
+ * message), the byte-exact header of docs/formats.md#output-motion and write -> read round trips.
+ * Run from the repo root. */
 #include <stdlib.h>
 #include <unistd.h>
 
@@ -159,7 +160,8 @@ static void test_write_roundtrip(void) {
   dyn_error e;
   CHECK_STATUS(dyn_motion_write(path, &m, 0.01, &e), DYN_OK);
 
-  /* header of spec §5.4, byte for byte (typed from the spec, not from our output) */
+  /* header of docs/formats.md#output-motion, byte for byte (typed from the spec, not from our
+   * output) */
   const char *expect =
       "name sd_motion\n"
       "datacolumns 3\n"

@@ -1,8 +1,9 @@
-/* msl_test.c -- the .msl reader and writer (spec §4, §2, §1): tests/io/good/msl_leg.msl and
- * every malformed fixture tests/io/bad/msl_*.msl (code, line, message; STYLE T6). Expected
- * values are read off the fixture by hand; built-in defaults are the numbers of spec §4.2.
- * Tolerances: == for numbers copied from the file; 1e-12 relative where a deg->rad conversion
- * or a spline evaluation at a knot is involved (a few ulps). */
+/* msl_test.c -- the .msl reader and writer (docs/formats.md#muscle-file): tests/io/good/msl_leg.msl
+ * and every malformed fixture tests/io/bad/msl_*.msl (code, line, message; STYLE T6). Expected
+ * values are read off the fixture by hand; built-in defaults are the numbers of
+ * docs/formats.md#msl-muscle-keywords. Tolerances: == for numbers copied from the file; 1e-12
+ * relative where a deg->rad conversion or a spline evaluation at a knot is involved (a few
+ * ulps). */
 #include <stdlib.h>
 
 #include "check.h"
@@ -44,7 +45,7 @@ static void check_leg(const dyn_msl_file *m) {
   if (m->nmuscle != 4) return;
   const dyn_msl_muscle *a = &m->muscles[0], *o = &m->muscles[1], *p8 = &m->muscles[2],
                        *pa = &m->muscles[3];
-  /* inherit_all: defaultmuscle, then built-in defaults of spec §4.2 */
+  /* inherit_all: defaultmuscle, then built-in defaults of docs/formats.md#msl-muscle-keywords */
   CHECK(!strcmp(a->name, "inherit_all") && a->line == 41);
   CHECK(a->max_force_N == 500.0 && a->opt_fiber_length_m == 0.1 && a->tendon_slack_length_m == 0.2);
   CHECK(a->pennation_rad == 0.0 && a->max_contraction_velocity == 10.0);
@@ -57,7 +58,7 @@ static void check_leg(const dyn_msl_file *m) {
   CHECK(ex && ex->n == 4 && ex->kind == DYN_FUNC_NATURAL_CUBIC && ex->y[2] == 1.0);
   CHECK(a->excitation_abscissa && !strcmp(a->excitation_abscissa, "time"));
   CHECK(d && a->active_curve == d->active_curve && a->active_curve >= 0);
-  /* SIMM default curves (msl_defaults.c, ref leg-model §6.1) */
+  /* SIMM default curves (msl_defaults.c, docs/leg-data.md#simm-default-curves) */
   const dyn_function *tc = fn(m, a->tendon_curve), *pc = fn(m, a->passive_curve),
                      *fv = fn(m, a->fv_curve);
   CHECK(tc && tc->n == 17 && tc->x[16] == 12.0 && tc->y[13] == 345.0);
@@ -92,7 +93,8 @@ static void check_leg(const dyn_msl_file *m) {
   const dyn_function *oe = fn(m, o->excitation);
   CHECK(oe && oe->kind == DYN_FUNC_STEP && oe->step_zero_below == 1);
   if (oe) {
-    /* spec §4.6: 0 before the first point, last value before t, holds after */
+    /* docs/formats.md#msl-excitations: 0 before the first point, last value before t, holds
+     * after */
     CHECK(dyn_function_eval(oe, -0.1, NULL, NULL) == 0.0);
     CHECK(dyn_function_eval(oe, 0.15, NULL, NULL) == 1.0);
     CHECK(dyn_function_eval(oe, 0.35, NULL, NULL) == 0.0);
@@ -102,7 +104,7 @@ static void check_leg(const dyn_msl_file *m) {
   CHECK(fn(m, o->passive_curve) && fn(m, o->passive_curve)->id == 7);
   CHECK(d && o->active_curve == d->active_curve);
   CHECK(o->output == 1);
-  /* model 8 pulses (spec §4.7.2) */
+  /* model 8 pulses (docs/formats.md#onset-offset-and-level) */
   CHECK(p8->model == 8 && p8->has_pulse == 1);
   CHECK(p8->onset_s == 0.05 && p8->offset_s == 0.25 && p8->level == 0.9);
   CHECK(fn(m, p8->excitation) && fn(m, p8->excitation)->id == 8 &&
@@ -162,7 +164,7 @@ static void test_leg(void) {
   dyn_msl_free(NULL);
 }
 
-/* no defaultmuscle at all: the built-in defaults alone (spec §4.2) */
+/* no defaultmuscle at all: the built-in defaults alone (docs/formats.md#msl-muscle-keywords) */
 static void test_builtin(void) {
   dyn_msl_file m;
   dyn_error err;

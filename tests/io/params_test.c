@@ -1,6 +1,7 @@
-/* params_test.c -- dyn_params_read (src/io/params.c): every key of spec §7.2 with its
- * default, booleans of §1.7, file names as rest of line, inits, and each malformed fixture in
- * tests/io/bad/params_* with its status code, line and message. Run from the repo root. */
+/* params_test.c -- dyn_params_read (src/io/params.c): every key of docs/formats.md#params-keys with
+ * its default, booleans of docs/formats.md#booleans, file names as rest of line, inits, and each
+ * malformed fixture in tests/io/bad/params_* with its status code, line and message. Run from the
+ * repo root. */
 #include "check.h"
 #include "error_check.h"
 #include "dynsim_io.h"
@@ -13,7 +14,8 @@ static void test_defaults(void) {
   dyn_params p;
   dyn_error e;
   CHECK_STATUS(dyn_params_read("tests/io/good/params_empty.txt", &p, &e), DYN_OK);
-  CHECK(p.start_time_s == 0.0 && p.end_time_s == 1.0); /* spec §7.2 defaults, exact */
+  CHECK(p.start_time_s == 0.0 && p.end_time_s == 1.0); /* docs/formats.md#params-keys defaults,
+                                                          exact */
   CHECK_NEAR(p.step_size_s, 0.01, 0, TOL);
   CHECK(!p.has_start_time && !p.has_end_time && !p.has_step_size);
   CHECK(p.output_gencoord_values == 1 && p.output_muscle_activations == 1 &&

@@ -1,6 +1,7 @@
-/* preproc_test.c -- the preprocessor (spec §1.1) and the lexer (spec §1.2-§1.7) of src/io.
- * Each case names the rule it covers. Expected values are written by hand from the rule
- * (e.g. printf("%lf") of 0.3229 * 75 is "24.217500"). Fixtures: tests/io/good/pp/ (README). */
+/* preproc_test.c -- the preprocessor (docs/formats.md#preprocessing) and the lexer
+ * (docs/formats.md#lexical-rules) of src/io. Each case names the rule it covers. Expected values
+ * are written by hand from the rule (e.g. printf("%lf") of 0.3229 * 75 is "24.217500"). Fixtures:
+ * tests/io/good/pp/ (README). */
 #include <stdlib.h>
 
 #include "check.h"
@@ -34,7 +35,7 @@ static void test_comments(void) {
   EXPECT_TOK(&lx, "e", 3);
   CHECK(dyn_lex_next(&lx) == NULL);
   dyn_lex_close(&lx);
-  /* '#' tokens skip the rest of their line (spec §1.2), also mid-line */
+  /* '#' tokens skip the rest of their line (docs/formats.md#comments), also mid-line */
   CHECK_STATUS(open_s(&lx, "a #comment b\n# whole line\nc\n", PP, &err), DYN_OK);
   EXPECT_TOK(&lx, "a", 1);
   EXPECT_TOK(&lx, "c", 3);
@@ -101,7 +102,8 @@ static void test_braces(void) {
   EXPECT_TOK(&lx, "0.002000", 4);
   CHECK(lx.pp.warnings[DYN_WARN_ROUNDED_BRACE] == 0); /* 1/3 changes by 1e-6 relative only */
   dyn_lex_close(&lx);
-  /* the talus case of spec §1.1: 3.49e-06 -> 0.000003 (-14 %), counted as a warning */
+  /* the talus case of docs/formats.md#preprocessing: 3.49e-06 -> 0.000003 (-14 %), counted as a
+   * warning */
   CHECK_STATUS(open_s(&lx, "inertia {3.49e-06 * 1}\n", PP, &err), DYN_OK);
   dyn_lex_next(&lx);
   EXPECT_TOK(&lx, "0.000003", 1);
@@ -259,7 +261,8 @@ static void test_pairs(void) {
   dyn_lexer lx;
   dyn_error err;
   double x, y;
-  /* spaces anywhere inside, split over tokens and lines, exponents and '+' (spec §1.4/1.5) */
+  /* spaces anywhere inside, split over tokens and lines, exponents and '+'
+   * (docs/formats.md#xy-pairs) */
   CHECK_STATUS(open_s(&lx, "(0,1) ( - 1.5 , 2 ) (1e-3,+2)\n(3,\n 4) next\n(5 6)\n(1, abc)\n(7, 8",
                       PP, &err),
                DYN_OK);
@@ -297,7 +300,7 @@ static void test_funcref(void) {
   CHECK_STATUS(dyn_lex_read_funcref(&lx, NULL, "tx function", &id, &gc, &err), DYN_OK);
   CHECK(id == 5 && gc && !strcmp(gc, "knee_angle"));
   free(gc);
-  /* blanks inside the parentheses are removed (names are single tokens, spec §1.6) */
+  /* blanks inside the parentheses are removed (names are single tokens, docs/formats.md#names) */
   CHECK_STATUS(dyn_lex_read_funcref(&lx, NULL, "tx function", &id, &gc, &err), DYN_OK);
   CHECK(id == 6 && gc && !strcmp(gc, "kneeangle"));
   free(gc);
@@ -372,7 +375,7 @@ static void test_function_body(void) {
 static void test_names(void) {
   CHECK(dyn_name_eq("r-knee", "r_knee"));
   CHECK(dyn_name_eq("knee.angle", "knee angle"));
-  CHECK(!dyn_name_eq("knee", "Knee")); /* case-sensitive (spec §1.6) */
+  CHECK(!dyn_name_eq("knee", "Knee")); /* case-sensitive (docs/formats.md#names) */
   CHECK(!dyn_name_eq("a", "ab"));
   char buf[40];
   dyn_fmt_double(buf, sizeof buf, 0.1);

@@ -1,7 +1,7 @@
 /* state_test.c -- src/model/state.c without Simbody on tests/model/fixtures/planar2 (ranges
- * [-180, 180] deg, no restraints): the range rule of spec §3.4 (inside passes; past either end
- * stops with the side named; a non-finite value stops), the state description in user units,
- * and the muscle parameters taken from the resolved muscle (values of planar2.msl). */
+ * [-180, 180] deg, no restraints): the range rule of docs/formats.md#jnt-gencoords (inside passes;
+ * past either end stops with the side named; a non-finite value stops), the state description in
+ * user units, and the muscle parameters taken from the resolved muscle (values of planar2.msl). */
 #include <math.h>
 #include <string.h>
 

@@ -1,5 +1,5 @@
 /* kick_model_test.c -- models/kick/kick.jnt + kick.msl against the published model tables of
- * the reference data set (../shared/reference/leg-model.md, cited "ref §N"), through the
+ * the team's leg data page (docs/leg-data.md#validation-tables), through the
  * public API only (dyn_model_load, dyn_model_get_segment_info, dyn_model_calc_segment_poses,
  * dyn_model_calc_muscle_geometry).
  *
@@ -7,14 +7,15 @@
  * model with patella (OpenSim BothLegs.jnt/.msl export, "S6") with their own implementation
  * of the joint transforms and the FMM spline -- not by dynsim. Our model uses the S6 knee,
  * patella and path numbers with the knee angle mirrored (knee_flexion = -r_knee_angle), so:
- *  (a) the tibia origin in the femur frame must equal ref §4.2 "Delp 1990 points only";
- *  (b) knee moment arms must equal ref §7.3 with the sign flipped: the table is about
+ *  (a) the tibia origin in the femur frame must equal docs/leg-data.md#knee-joint (Delp knots);
+ *  (b) knee moment arms equal docs/leg-data.md#moment-arms-knee, sign flipped: the table is about
  *      knee_angle_r (negative in flexion), ours about knee_flexion (positive in flexion),
  *      r = -dL/dq in both, so r_ours = -r_table and an extensor has a NEGATIVE moment arm;
- *  (c) hip moment arms must equal ref §7.5 (same hip_flexion sign in both);
- *  (d) segment masses, COMs and inertias must equal ref §3.1 / §3.5, and the leg COM in ground
- *      must follow from them and the published joint offsets;
- *  (e) musculotendon lengths at the anatomical position must equal ref §7.1 (Delp 1990 column).
+ *  (c) hip moment arms must equal docs/leg-data.md#moment-arms-hip (same hip_flexion sign in both);
+ *  (d) segment masses, COMs and inertias must equal docs/leg-data.md#segments-of-gait2392 /
+ *      docs/leg-data.md#composite-shank-and-foot, and the leg COM in ground must follow from them
+ *      and the published joint offsets;
+ *  (e) musculotendon lengths at angles 0 must equal docs/leg-data.md#neutral-lengths (S6 column).
  * Lumped actuators (vasti, hamstrings, iliopsoas) use the unmodified path of one Delp muscle
  * (vas_int, bifemlh, psoas), so their geometry is tested against that muscle's column; only
  * their force parameters are lumped (models/README.md). */
@@ -31,7 +32,7 @@
 #define JNT "models/kick/kick.jnt"
 #define MSL "models/kick/kick.msl"
 
-/* ref §4.2 / leg-model.json joints.knee.tabulated_delp1990_simm_points: knee flexion (deg),
+/* docs/leg-data.md#knee-joint (table to 6 digits): knee flexion (deg),
  * tx, ty (m) of the tibia origin in the femur frame, FMM spline through the Delp 1990 points. */
 static const double knee_table[][3] = {
     {0, -0.00525, -0.396},         {10, -0.0031, -0.3966},        {20, -0.001, -0.3976},
@@ -41,8 +42,8 @@ static const double knee_table[][3] = {
     {120, -0.0032, -0.4226},
 };
 
-/* ref §7.3 (Delp 1990 with patella, hip 0, ankle 0), m, about knee_angle_r (positive =
- * EXTENSION): knee flexion deg, rect_fem, vas_int, bifemlh, bifemsh, med_gas. */
+/* docs/leg-data.md#moment-arms-knee (Delp 1990 with patella, hip 0, ankle 0), m, about knee_angle_r
+ * (positive = EXTENSION): knee flexion deg, rect_fem, vas_int, bifemlh, bifemsh, med_gas. */
 static const double knee_ma_table[][6] = {
     {0, 0.04588, 0.04468, -0.01132, -0.003008, -0.01667},
     {10, 0.04896, 0.04573, -0.01982, -0.01098, -0.01728},
@@ -60,8 +61,8 @@ static const double knee_ma_table[][6] = {
 static const char *const knee_ma_muscles[5] = {"rect_fem", "vasti", "hamstrings", "bifemsh",
                                                "med_gas"};
 
-/* ref §7.5 (Delp 1990, knee 0, ankle 0), m, positive = hip FLEXION: hip flexion deg, rect_fem,
- * psoas, glut_max2, bifemlh. */
+/* docs/leg-data.md#moment-arms-hip (Delp 1990, knee 0, ankle 0), m, positive = hip FLEXION: hip
+ * flexion deg, rect_fem, psoas, glut_max2, bifemlh. */
 static const double hip_ma_table[][5] = {
     {-20, 0.02997, 0.02468, -0.05832, -0.04141}, {-10, 0.03663, 0.02822, -0.05755, -0.04973},
     {0, 0.04246, 0.03153, -0.05565, -0.0561},    {10, 0.04729, 0.03456, -0.05296, -0.06041},
@@ -73,7 +74,8 @@ static const double hip_ma_table[][5] = {
 };
 static const char *const hip_ma_muscles[4] = {"rect_fem", "iliopsoas", "glut_max2", "hamstrings"};
 
-/* ref §7.1, Delp 1990 (S6) column: musculotendon length at all angles 0, m. */
+/* docs/leg-data.md#neutral-lengths, Delp 1990 (S6) column: musculotendon length at all angles 0,
+ * m. */
 static const struct {
   const char *muscle;
   double lmt_m;
@@ -87,7 +89,8 @@ static const struct {
  * different but accurate differentiation in dynsim; still 50x tighter than the 1 mm the issue
  * asks for, so a wrong path point (>= 0.1 mm shifts) or a mirrored range fails. */
 #define MA_TOL_M 2e-5
-/* Length tolerance: ref §7.1 prints 5 significant digits (rounding <= 5e-6 m). */
+/* Length tolerance: docs/leg-data.md#neutral-lengths prints 5 significant digits (rounding <= 5e-6
+ * m). */
 #define LMT_TOL_M 1e-5
 
 static int nq, nmus, nseg, iq_hip, iq_knee;
@@ -214,8 +217,8 @@ static void test_hip_moment_arms(const dyn_model *m) {
   }
 }
 
-/* (d) masses, COMs, inertias (ref §3.1 femur, §3.5 composite shank+foot; patella massless) and
- * the leg COM in ground. */
+/* (d) masses, COMs, inertias (docs/leg-data.md#segments-of-gait2392 femur,
+ * docs/leg-data.md#composite-shank-and-foot; patella massless) and the leg COM in ground. */
 static void test_mass_properties(const dyn_model *m) {
   int ifem = dyn_model_find_segment(m, "femur"), itib = dyn_model_find_segment(m, "tibia");
   int ipat = dyn_model_find_segment(m, "patella");
@@ -230,20 +233,23 @@ static void test_mass_properties(const dyn_model *m) {
   CHECK_NEAR(fem.com_m[1], -0.17, 0, 1e-12);
   CHECK_NEAR(fem.inertia[8], 0.1412, 0, 1e-12);
   CHECK_NEAR(tib.mass_kg, 5.2741, 0, 1e-12);
-  /* ref §3.5 prints 5 significant digits: 0.018903, -0.26336, 0.13707 */
+  /* docs/leg-data.md#composite-shank-and-foot prints 5 significant digits: 0.018903, -0.26336,
+   * 0.13707 */
   CHECK_NEAR(tib.com_m[0], 0.018903, 5e-7, 0);
   CHECK_NEAR(tib.com_m[1], -0.26336, 5e-6, 0);
   CHECK_NEAR(tib.inertia[8], 0.13707, 5e-6, 0);
-  CHECK_NEAR(tib.inertia[1], 0.018732, 5e-7, 0); /* Ixy matrix element, ref §3.5 */
+  CHECK_NEAR(tib.inertia[1], 0.018732, 5e-7, 0); /* Ixy matrix element,
+                                                    docs/leg-data.md#composite-shank-and-foot */
   CHECK_NEAR(pat.mass_kg, 0.0, 0, 0);
   CHECK(pat.kinematic == 1);
-  /* total leg mass: 9.3014 + 5.2741 + 0 (ref §3.1/§3.5) */
+  /* total leg mass: 9.3014 + 5.2741 + 0 (docs/leg-data.md#segments-of-gait2392,
+   * docs/leg-data.md#composite-shank-and-foot) */
   CHECK_NEAR(fem.mass_kg + tib.mass_kg + pat.mass_kg, 14.5755, 1e-12, 0);
 
   /* leg COM in ground at (hip 30, knee 60) from published numbers only: hip centre
-   * h = (-0.0707, -0.0661, 0.0835) (ref §4.1); femur rotated Rz(30); tibia origin at
-   * t(60) = (0.0041, -0.405493, 0) in the femur frame (ref §4.2, a Delp knot for tx);
-   * tibia rotated Rz(30 - 60) in ground. */
+   * h = (-0.0707, -0.0661, 0.0835) (docs/leg-data.md#hip-joint); femur rotated Rz(30); tibia origin
+   * at t(60) = (0.0041, -0.405493, 0) in the femur frame (docs/leg-data.md#knee-joint, a Delp knot
+   * for tx); tibia rotated Rz(30 - 60) in ground. */
   {
     const double h[3] = {-0.0707, -0.0661, 0.0835};
     const double cf[3] = {0.0, -0.17, 0.0}, ct[3] = {0.018903, -0.26336, 0.001528};
@@ -269,7 +275,8 @@ static void test_mass_properties(const dyn_model *m) {
       }
       got[i] = (fem.mass_kg * cfg + tib.mass_kg * ctg) / (fem.mass_kg + tib.mass_kg);
     }
-    /* 1e-6 m: ty(60) is printed to 6 significant digits (5e-7 m), COM digits of ref §3.5 */
+    /* 1e-6 m: ty(60) is printed to 6 significant digits (5e-7 m), COM digits of
+     * docs/leg-data.md#composite-shank-and-foot */
     for (int i = 0; i < 3; i++) CHECK_NEAR(got[i], ref[i], 1e-6, 0);
   }
 }
@@ -311,7 +318,8 @@ static int test_structure(const dyn_model *m) {
     CHECK_STATUS(dyn_model_get_muscle_info(m, im, &mi), DYN_OK);
     CHECK(mi.model == 8);
     CHECK(mi.law == DYN_MUSCLE_SIMM4);
-    /* SIMM model 4 activation constants (ref §6.4), copied from the file */
+    /* SIMM model 4 activation constants (docs/leg-data.md#activation-dynamics), copied from the
+     * file */
     CHECK_NEAR(mi.timescale_s, 0.1, 0, 1e-12);
     CHECK_NEAR(mi.activation1, 7.667, 0, 1e-12);
     CHECK_NEAR(mi.activation2, 1.459854, 0, 1e-12);

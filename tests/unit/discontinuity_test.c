@@ -3,8 +3,8 @@
  * dyn_sim_def.discontinuity_s), so activation stays at integrator accuracy even when a whole
  * pulse lies inside one reporting interval.
  *
- * Reference: model 4 activation (spec §4.4 item 1) with a piecewise-constant excitation has a
- * closed form on each piece. With e constant from t_k and a(t_k) = a_k:
+ * Reference: model 4 activation (docs/model.md#muscle-model-4 item 1) with a piecewise-constant
+ * excitation has a closed form on each piece. With e constant from t_k and a(t_k) = a_k:
  *   e >= a: da/dt = (e - a)(c1 e + c2)/tau  ->  a(t) = e - (e - a_k) exp(-(c1 e + c2)(t - t_k)/tau)
  *   e <  a: da/dt = (e - a) c2/tau          ->  a(t) = e + (a_k - e) exp(-c2 (t - t_k)/tau)
  * and a approaches e without crossing it, so the branch holds over the whole piece. The

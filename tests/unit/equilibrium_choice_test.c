@@ -6,8 +6,8 @@
  * here from the muscle file's curves (read with dyn_msl_read, not through the sim):
  *   F~_T((lmt - lm cos(alpha) - Ls)/Ls) = F~_P(lm/L0) cos(alpha),  sin(alpha) = sin(alpha0) L0/lm
  * with F~_P = e^{8(l-1)}/e^4 for MODEL and the file's passive curve (clamped >= 0) for PIPELINE
- * (spec §4.4 items 3 and 7). Bound 1e-8 (normalised by F0): the root finder stops at 1e-12, and
- * lmt comes from the sim's path (the same number both sides).
+ * (docs/model.md#muscle-model-4 items 3 and 7). Bound 1e-8 (normalised by F0): the root finder
+ * stops at 1e-12, and lmt comes from the sim's path (the same number both sides).
  * A muscle with no clean root under the file curve falls back to MODEL (its fibre length is then
  * bit-identical to the MODEL sim's) and is counted as DYN_WARN_EQUILIBRIUM_FALLBACK.
  * Sanity only: the sizes of the differences the issue measured (rect_fem 0.637 mm, iliopsoas

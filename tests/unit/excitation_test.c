@@ -1,8 +1,8 @@
-/* excitation_test.c -- muscle excitations in a sim (spec §4.6): step functions (0 before the
- * first point, last value held), linear and natural-cubic curves of time, a gencoord abscissa
- * (user units: degrees), clamping to [0, 1] counted as warnings, and excitations from code. The
- * reference values are the hand evaluations of the curves written beside each check (exact up
- * to round-off: 1e-12). */
+/* excitation_test.c -- muscle excitations in a sim (docs/formats.md#msl-excitations): step
+ * functions (0 before the first point, last value held), linear and natural-cubic curves of time, a
+ * gencoord abscissa (user units: degrees), clamping to [0, 1] counted as warnings, and excitations
+ * from code. The reference values are the hand evaluations of the curves written beside each check
+ * (exact up to round-off: 1e-12). */
 #include <math.h>
 
 #include "check.h"

@@ -1,11 +1,12 @@
 /* gcv_test.c -- the quintic GCV smoothing spline (dyn_gcv_smoothing_parameter,
- * dyn_function_fit_gcv; spec §8, Woltring's GCVSPL through Simbody's SplineFitter).
+ * dyn_function_fit_gcv; docs/model.md#gcv-smoothing, Woltring's GCVSPL through Simbody's
+ * SplineFitter).
  *
- * 1. The cut-off -> p formula against the two numbers printed in spec §8.
+ * 1. The cut-off -> p formula against the two numbers printed in docs/model.md#gcv-smoothing.
  * 2. Smoothing a known signal plus seeded Gaussian noise recovers the signal and its
  *    derivative, to the accuracy a 10 Hz low-pass can give (derivation of each bound below).
  * 3. A long, densely sampled sine at f_c is scaled by ~1/sqrt(2) in one pass (the spline acts
- *    like H(w) = 1 / (1 + (w / w0)^6) with H(w_c) = 1/sqrt(2), spec §8).
+ *    like H(w) = 1 / (1 + (w / w0)^6) with H(w_c) = 1/sqrt(2), docs/model.md#gcv-smoothing).
  * 4. p = 0 (cut-off <= 0) interpolates the data.
  * Prints the measured numbers so that a reviewer sees the margins. */
 #include <math.h>
@@ -62,8 +63,8 @@ static double amplitude(const dyn_function *f, double f_hz, double ta, double tb
 }
 
 static void test_formula(void) {
-  /* spec §8 prints 6.732015e-10 and 8.657427e-09: agree to half a unit of the last printed
-   * digit (0.5e-16 and 0.5e-15) */
+  /* docs/model.md#gcv-smoothing prints 6.732015e-10 and 8.657427e-09: agree to half a unit of the
+   * last printed digit (0.5e-16 and 0.5e-15) */
   double p1 = dyn_gcv_smoothing_parameter(10, 0.01), p2 = dyn_gcv_smoothing_parameter(6, 1.0 / 60);
   printf("p(10 Hz, 100 Hz) = %.7e, p(6 Hz, 60 Hz) = %.7e\n", p1, p2);
   CHECK_NEAR(p1, 6.732015e-10, 0.5e-16, 0);
@@ -122,8 +123,9 @@ static void test_noisy_signal(void) {
 
 static void test_sine_at_cutoff(void) {
   /* a sine at f_c = 10 Hz sampled at 1000 Hz (fc/fs = 0.01: the Butterworth equivalence of
-   * spec §8 is derived for fc << fs) and at the lab's 100 Hz, for 4 s; amplitude measured by
-   * least squares in 1 .. 3 s, away from the end effects of the natural-spline boundary */
+   * docs/model.md#gcv-smoothing is derived for fc << fs) and at the lab's 100 Hz, for 4 s;
+   * amplitude measured by least squares in 1 .. 3 s, away from the end effects of the
+   * natural-spline boundary */
   const double fc = 10;
   const double fss[2] = {1000, 100};
   for (int j = 0; j < 2; j++) {
@@ -163,12 +165,13 @@ static void test_interpolation(void) {
   }
   printf("p = 0: worst |s(x_i) - y_i| = %.3g\n", worst);
   CHECK(worst < 1e-9);
-  /* cut-off -1 (a bare `_gcv` tag, spec §6.2) is also interpolating */
+  /* cut-off -1 (a bare `_gcv` tag, docs/formats.md#ktx-element-names) is also interpolating */
   CHECK_STATUS(dyn_function_fit_gcv(&f, -1, NULL), DYN_OK);
   CHECK_NEAR(dyn_function_eval(&f, f.x[7], NULL, NULL), f.y[7], 1e-9, 0);
   dyn_function_free(&f);
 
-  /* bad input: fewer than 6 samples, non-increasing x (spec §8: GCVSPL error codes 1, 2) */
+  /* bad input: fewer than 6 samples, non-increasing x (docs/model.md#gcv-smoothing: GCVSPL error
+   * codes 1, 2) */
   dyn_error err;
   make_samples(&f, 5, 100);
   for (int i = 0; i < 5; i++) f.y[i] = i;

@@ -1,6 +1,7 @@
 /* model_errors_test.c -- model assembly rejects what it cannot build with a clear error naming
- * file and line (issue 3), and applies gencoord restraints as generalized forces (spec §3.4:
- * torque = f(range_min - q) below the range, -f(q - range_max) above it, user units). */
+ * file and line (issue 3), and applies gencoord restraints as generalized forces
+ * (docs/formats.md#jnt-gencoords: torque = f(range_min - q) below the range, -f(q - range_max)
+ * above it, user units). */
 #include <math.h>
 
 #include "check.h"
@@ -42,8 +43,8 @@ int main(void) {
   if (m) {
     const double deg = 57.29577951308232;
     double qs[3] = {-7.0, 45.0, 98.0}, expect_tau[3], tf[3];
-    /* f3 is the FMM spline through 3 points = the parabola through them (spec §2.2):
-       10a + 100b = 50, 20a + 400b = 200 give y = 0.5 x^2 */
+    /* f3 is the FMM spline through 3 points = the parabola through them
+       (docs/formats.md#function-evaluation): 10a + 100b = 50, 20a + 400b = 200 give y = 0.5 x^2 */
     for (int k = 0; k < 3; k++) {
       double x = qs[k] < 0 ? -qs[k] : qs[k] > 90 ? qs[k] - 90 : 0;
       tf[k] = 0.5 * x * x;

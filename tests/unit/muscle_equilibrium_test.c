@@ -1,5 +1,5 @@
 /* muscle_equilibrium_test.c -- src/muscle/equilibrium.c over a dense grid: the 7 muscles of the
- * leg-model.md §0 model card, lmt from 0.5 (Ls + L0) to 1.6 (Ls + L0) in steps of
+ * docs/leg-data.md#model-card, lmt from 0.5 (Ls + L0) to 1.6 (Ls + L0) in steps of
  * 0.005 (Ls + L0), a = 0, 0.01, ..., 1, for model 4 (dynamics passive law and file passive
  * curve) and Thelen 2003. Every solve must return DYN_OK; taut solutions must have a residual
  * below 1e-8 F0 and (cross-check, T4) be rest points of the fibre dynamics; slack / floor

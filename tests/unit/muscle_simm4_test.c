@@ -1,5 +1,6 @@
-/* muscle_simm4_test.c -- unit tests of src/muscle/simm4.c and muscle.c (SIMM model 4, spec
- * §4.4): each formula against values worked out by hand from the equations in the spec. */
+/* muscle_simm4_test.c -- unit tests of src/muscle/simm4.c and muscle.c (SIMM model 4,
+ * docs/model.md#muscle-model-4): each formula against values worked out by hand from those
+ * equations. */
 #include <math.h>
 
 #include "check.h"
@@ -19,10 +20,10 @@ static void test_activation(void) {
   CHECK_NEAR(dyn_muscle_simm4_activation_deriv(0.3, 0.5, c1, c2, tau), -2.919708, TIGHT, TIGHT);
   /* e == a takes the rise branch and gives exactly 0 */
   CHECK(dyn_muscle_simm4_activation_deriv(0.4, 0.4, c1, c2, tau) == 0.0);
-  /* spec §4.4 item 1: the S1 comment "c1 = 6.25, c2 = 2.0833, tau = 0.1 give 12 ms and 48 ms":
-   * rise time constant tau/(c1 + c2) = 0.1/8.3333 = 0.012 s, decay tau/c2 = 0.048 s. Check the
-   * rates at a = 0, e = 1 (1/0.012 = 83.333) and a = 1, e = 0 (-1/0.048 = -20.8). Tolerance
-   * 1e-3 relative: the comment's numbers have 4-5 digits. */
+  /* docs/model.md#muscle-model-4 item 1: the S1 comment "c1 = 6.25, c2 = 2.0833, tau = 0.1 give 12
+   * ms and 48 ms": rise time constant tau/(c1 + c2) = 0.1/8.3333 = 0.012 s, decay tau/c2 = 0.048 s.
+   * Check the rates at a = 0, e = 1 (1/0.012 = 83.333) and a = 1, e = 0 (-1/0.048 = -20.8).
+   * Tolerance 1e-3 relative: the comment's numbers have 4-5 digits. */
   CHECK_NEAR(dyn_muscle_simm4_activation_deriv(1.0, 0.0, 6.25, 2.0833, 0.1), 1.0 / 0.012, 0.0,
              1e-3);
   CHECK_NEAR(dyn_muscle_simm4_activation_deriv(0.0, 1.0, 6.25, 2.0833, 0.1), -1.0 / 0.048, 0.0,
@@ -114,7 +115,7 @@ static void test_fv_inverse(void) {
 }
 
 /* derivs with hand-checkable curves: active parabola 1 - 4(l~-1)^2 (FMM through 3 points is
- * that parabola, spec §2.2), linear tendon fT = 40 strain */
+ * that parabola, docs/formats.md#function-evaluation), linear tendon fT = 40 strain */
 static void test_derivs(void) {
   const double par[] = {0.5, 0.0, 1.0, 1.0, 1.5, 0.0};
   const double lin[] = {0.0, 0.0, 1.0, 40.0};

@@ -3,9 +3,9 @@
  * and tests/analytic/muscle_*_test.c).
  *
  * SIMM curves: the SIMM 2003-04 dynamic-model defaultmuscle curves, copied from
- * /work/shared/reference/leg-model.md §6.1 (S7 dynamic.msl); natural cubic (FMM) splines as
- * SIMM evaluates them (spec §2.2). Muscles: the 7-muscle model card of leg-model.md §0 (S2
- * gait10dof18musc lumped values). */
+ * docs/leg-data.md#simm-default-curves (S7 dynamic.msl); natural cubic (FMM) splines as
+ * SIMM evaluates them (docs/formats.md#function-evaluation). Muscles: the 7-muscle model card of
+ * docs/leg-data.md#model-card (S2 gait10dof18musc lumped values). */
 #ifndef DYN_MUSCLE_TEST_CURVES_H
 #define DYN_MUSCLE_TEST_CURVES_H
 
@@ -67,7 +67,7 @@ static inline void mtc_free_curves(mtc_curves *c) {
   dyn_function_free(&c->passive);
 }
 
-/* model card of leg-model.md §0: name, F0 N, L0 m, Ls m, pennation deg */
+/* model card of docs/leg-data.md#model-card: name, F0 N, L0 m, Ls m, pennation deg */
 typedef struct mtc_muscle {
   const char *name;
   double F0, L0, Ls, pen_deg;

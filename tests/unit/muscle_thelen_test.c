@@ -1,7 +1,8 @@
 /* muscle_thelen_test.c -- unit tests of src/muscle/thelen2003.c against values worked out by
- * hand from the Thelen 2003 equations of leg-model.md §6.3/§6.4 with its parameters
- * (FmaxTendonStrain 0.033, FmaxMuscleStrain 0.6, KshapeActive 0.5, KshapePassive 4, Af 0.3,
- * Flen 1.8, tau_act 0.01 s, tau_deact 0.04 s: the thelen2003-gait2392 set). */
+ * hand from the Thelen 2003 equations of docs/leg-data.md#thelen-2003-parameters,
+ * docs/leg-data.md#activation-dynamics with its parameters (FmaxTendonStrain 0.033,
+ * FmaxMuscleStrain 0.6, KshapeActive 0.5, KshapePassive 4, Af 0.3, Flen 1.8, tau_act 0.01 s,
+ * tau_deact 0.04 s: the thelen2003-gait2392 set). */
 #include <math.h>
 
 #include "check.h"
@@ -39,7 +40,8 @@ static void test_tendon(const dyn_thelen_params *t) {
   double e3 = exp(3.0);
   double etoe = 99.0 * 0.033 * e3 / (166.0 * e3 - 67.0);
   CHECK_NEAR(dyn_thelen_toe_strain(t), etoe, TIGHT, TIGHT);
-  /* e_toe ~ 0.609 e0 (leg-model.md §6.3); 1e-3 relative: the reference gives 3 digits */
+  /* e_toe ~ 0.609 e0 (docs/leg-data.md#thelen-2003-parameters); 1e-3 relative: the reference gives
+   * 3 digits */
   CHECK_NEAR(dyn_thelen_toe_strain(t) / 0.033, 0.609, 0.0, 1e-3);
   CHECK(dyn_thelen_tendon_fl(t, -0.01) == 0.0);
   CHECK(dyn_thelen_tendon_fl(t, 0.0) == 0.0);

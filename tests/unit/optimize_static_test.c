@@ -4,8 +4,8 @@
  *     within 1 %: checked by recomputing sum r F here, independently of optimize_static.c, from
  *     the model's moment arms and musculotendon lengths (dyn_model_calc_muscle_geometry) and the
  *     muscle file's own curves, tendon and fibre in static equilibrium (the force law written
- *     out below from the model-4 equations of spec §4.4 and solved by its own bisection, not
- *     the library's muscle code);
+ *     out below from the model-4 equations of docs/model.md#muscle-model-4 and solved by its own
+ *     bisection, not the library's muscle code);
  *  2. the inverse of the activation dynamics undoes the forward law at random states;
  *  3. the pulse fits return an exact pulse from its own excitation samples, and from the
  *     activation it makes (integrated here by RK4);
@@ -24,9 +24,9 @@
 #include "muscle/muscle.h"
 #include "tools/optimize_internal.h"
 
-/* model 4 (spec §4.4), written out here: the tendon in static equilibrium with the fibre,
- * F~_T(strain) = cos(alpha) (a fA(l~) fv(v~) + d v~ + e^{8(l~-1)}/e^4), with constant fibre
- * thickness w = L0 sin(alpha0), strain = (lmt - lm cos(alpha) - Ls) / Ls, the fibre speed
+/* model 4 (docs/model.md#muscle-model-4), written out here: the tendon in static equilibrium with
+ * the fibre, F~_T(strain) = cos(alpha) (a fA(l~) fv(v~) + d v~ + e^{8(l~-1)}/e^4), with constant
+ * fibre thickness w = L0 sin(alpha0), strain = (lmt - lm cos(alpha) - Ls) / Ls, the fibre speed
  * vmt cos(alpha) in L0 per timescale (the optimizer's stated assumption), the Hill hyperbola
  * fv = (1 + v)/(1 - v/0.15) shortening, (1.4 v + s)/(v + s) lengthening (s = 0.13*0.15/1.15),
  * d v~ alone for v~ <= -1. Solved here by bisection on lm itself (the library bisects on the

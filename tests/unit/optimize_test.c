@@ -90,7 +90,8 @@ int main(void) {
   CHECK(run.nrow == 41);
   dyn_run_result_free(&run);
 
-  /* the muscle file written has the pulses (spec §4.7), read back within %.10g printing */
+  /* the muscle file written has the pulses (docs/formats.md#onset-offset-and-level), read back
+   * within %.10g printing */
   dyn_msl_file mf;
   CHECK_STATUS(dyn_msl_read(tmsl, &mf, &err), DYN_OK);
   int k = dyn_msl_find_muscle(&mf, "glut_max2");
@@ -181,7 +182,8 @@ int main(void) {
   dyn_optimizer_destroy(o);
 
   /* failed simulations: without restraints, the knee leaves its range [0, 120] deg when
-     rect_fem extends it at full level (range check, spec §3.4) -> penalized, counted */
+     rect_fem extends it at full level (range check, docs/formats.md#jnt-gencoords) -> penalized,
+     counted */
   snprintf(freejnt, sizeof freejnt, "%s/free.jnt", tmp);
   snprintf(fparams, sizeof fparams, "%s/free_params.txt", tmp);
   write_free_jnt(jnt, freejnt);

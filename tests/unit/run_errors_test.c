@@ -1,10 +1,10 @@
 /* run_errors_test.c -- dyn_run_params on bad data (issue 4 "bad data"): every
  * tests/io/bad/run_* fixture gives its own status, the offending file and line, and a message
  * that names what was expected and what was found (STYLE F2, T6); a failed run leaves no
- * output file behind; unknown gencoord columns of a kinetics file are other data (spec §6.1,
- * §6.2) and change nothing. The fixtures are ours: run_good.ktx is 20 frames at 100 Hz of
- * hip = 10 sin(2 pi t) deg, knee = 30 + 10 cos(2 pi t) deg; each bad one breaks one thing
- * (its first line says what). */
+ * output file behind; unknown gencoord columns of a kinetics file are other data
+ * (docs/formats.md#ktx-layout, docs/formats.md#ktx-element-names) and change nothing. The fixtures
+ * are ours: run_good.ktx is 20 frames at 100 Hz of hip = 10 sin(2 pi t) deg, knee = 30 + 10 cos(2
+ * pi t) deg; each bad one breaks one thing (its first line says what). */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -57,14 +57,15 @@ static const bad_case cases[] = {
     /* the same in an inverse run (line 6): names are checked whatever the run mode */
     {B "run_unknown_init_inv.txt", DYN_ERR_UNDEFINED, B "run_unknown_init_inv.txt", 6,
      "Unknown string (ankle_angle) found in params file", "run_unknown_init_inv.mot"},
-    /* no joint_file (spec §7.5): the params file, no line */
+    /* no joint_file (docs/formats.md#params-joint-file): the params file, no line */
     {B "run_nojoint.txt", DYN_ERR_MISSING, B "run_nojoint.txt", 0,
      "the params file names no joint_file", "run_nojoint.mot"},
     /* a kinetics file that does not exist */
     {B "run_nokin.txt", DYN_ERR_IO, B "run_missing.ktx", 0, "cannot open file", "run_nokin.mot"},
-    /* a forward run whose q1 leaves its range where it has no restraint (spec §3.4): the sim's
-       error (a time, not a file line); 85 deg + 600 deg/s * 0.01 s = 91 deg > 90 in step 1
-       (gravity on the two links changes that by well under 1 deg in 0.01 s) */
+    /* a forward run whose q1 leaves its range where it has no restraint
+       (docs/formats.md#jnt-gencoords): the sim's error (a time, not a file line); 85 deg + 600
+       deg/s * 0.01 s = 91 deg > 90 in step 1 (gravity on the two links changes that by well under 1
+       deg in 0.01 s) */
     {B "run_range.txt", DYN_ERR_STEP, NULL, 0,
      "t = 0.01 s: q1 = 91.", "run_range.mot"},
 };

@@ -1,8 +1,9 @@
-/* run_mot_kinetics_test.c -- a .mot kinetics file (spec §6.1: the suffix decides the format)
- * drives the same inverse-dynamics run as the lab's .ktx: the data of data/inverse.ktx written
- * as a SIMM motion WITHOUT a time column, whose rows are spread over its `range` line (spec
- * §5.3: row i at r0 + i (r1 - r0) / (n - 1)), gives the same torques. Exact up to the printed
- * digits of the copied data (the .ktx has 6 decimals; %.10g here keeps them): 1e-9 N m. */
+/* run_mot_kinetics_test.c -- a .mot kinetics file (docs/formats.md#ktx-layout: the suffix decides
+ * the format) drives the same inverse-dynamics run as the lab's .ktx: the data of data/inverse.ktx
+ * written as a SIMM motion WITHOUT a time column, whose rows are spread over its `range` line
+ * (docs/formats.md#mot-data-and-range: row i at r0 + i (r1 - r0) / (n - 1)), gives the same
+ * torques. Exact up to the printed digits of the copied data (the .ktx has 6 decimals; %.10g here
+ * keeps them): 1e-9 N m. */
 #define _DEFAULT_SOURCE
 #include <math.h>
 #include <stdlib.h>

@@ -3,9 +3,9 @@
  *    those computed from dyn_run_params' own output for the same params;
  * 2. perturbations of size zero (offset 0, cut-off = the column's own 10 Hz, time scale 1)
  *    reproduce the nominal bit for bit (same code path, determinism);
- * 3. the time-scale case rests on a property of the spec §8 smoothing spline: data stamped
- *    t/k and smoothed at k f_c give exactly the time-scaled spline (p scales as k^-5, which is
- *    what the GCVSPL penalty needs for the fit to be invariant), checked directly here;
+ * 3. the time-scale case rests on a property of the docs/model.md#gcv-smoothing smoothing spline:
+ *    data stamped t/k and smoothed at k f_c give exactly the time-scaled spline (p scales as k^-5,
+ *    which is what the GCVSPL penalty needs for the fit to be invariant), checked directly here;
  * 4. noise: seeded and deterministic, sd > 0, trials counted; a different seed differs;
  * 5. errors: unknown gencoord, sigma <= 0, k <= 0, uninitialised def, a forward params file. */
 #define _POSIX_C_SOURCE 200809L

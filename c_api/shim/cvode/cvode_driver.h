@@ -1,9 +1,9 @@
 /* cvode_driver.h -- a small CVODE (SUNDIALS 6) driver in its own shared library.
  *
  * Why a separate library: libSimTKmath exports an old private copy of SUNDIALS symbols; linked
- * into one object with CVODE 6 they clash (simbody-notes.md, Build 4). This library links the
- * SUNDIALS static archives with hidden visibility and --exclude-libs, exporting only dyn_cv_*.
- * BDF, Newton iteration, dense direct linear solver with difference-quotient Jacobian. */
+ * into one object with CVODE 6 they clash (docs/model.md#simbody-sundials-clash). This library
+ * links the SUNDIALS static archives with hidden visibility and --exclude-libs, exporting only
+ * dyn_cv_*. BDF, Newton iteration, dense direct linear solver with difference-quotient Jacobian. */
 #ifndef DYN_CVODE_DRIVER_H
 #define DYN_CVODE_DRIVER_H
 
