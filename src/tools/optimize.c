@@ -501,7 +501,7 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
   }
   dyn_sim *s = dyn_sim_create(o->m, &sd, NULL);
   int failed = s == NULL;
-  if (s && o->lm0 && dyn_sim_set_fiber_length(s, o->lm0, o->nm) != DYN_OK) failed = 1;
+  if (s && o->lm0 && dyn_run_set_fiber_inits(s, o->lm0, o->nm) != DYN_OK) failed = 1;
 
   /* walk the target rows; sums in row order (bitwise reproducible) */
   double sq[DYN_OPTIMIZE_MAX_COORDS] = {0}, squ = 0;

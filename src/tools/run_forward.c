@@ -66,9 +66,25 @@ static int user_exc(double t, int n, double *e, void *ud) {
   return b->exc(t, n, e, b->exc_ud);
 }
 
+/* lm0 (nm, m) from dyn_run_apply_inits onto sim s: NaN entries (muscles without a
+   fibre-length line) keep the sim's current, equilibrium, fibre length; lm0 is not changed */
+dyn_status dyn_run_set_fiber_inits(dyn_sim *s, const double *lm0, int nm) {
+  double *lm = malloc(((size_t)nm + 1) * sizeof *lm);
+  dyn_muscle_state *ms = calloc((size_t)nm + 1, sizeof *ms);
+  dyn_status st = lm && ms ? dyn_sim_get_muscle_states(s, ms, nm) : DYN_ERR_NOMEM;
+  for (int im = 0; st == DYN_OK && im < nm; im++) lm[im] = isnan(lm0[im]) ? ms[im].lm : lm0[im];
+  if (st == DYN_OK) st = dyn_sim_set_fiber_length(s, lm, nm);
+  free(lm);
+  free(ms);
+  return st;
+}
+
 /* params' `<name> <numbers>` lines -> initial q, u (SI) and muscle states */
 dyn_status dyn_run_apply_inits(const dyn_model *m, const dyn_params *p, double *q, double *u,
                               double *a0, int *has_a0, double *lm0, int *has_lm0, dyn_error *err) {
+  /* a muscle without a fibre-length line keeps its equilibrium length: NaN marks it here and
+     dyn_run_set_fiber_inits fills it from the sim */
+  for (int im = 0; im < dyn_model_nmuscle(m); im++) lm0[im] = NAN;
   for (int k = 0; k < p->ninit; k++) {
     const dyn_params_init *in = &p->inits[k];
     int iq = dyn_model_find_q(m, in->name);
@@ -199,7 +215,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     st = err ? err->code : DYN_ERR_STEP;
     goto done;
   }
-  if (has_lm0 && (st = dyn_sim_set_fiber_length(s, lm0, nm)) != DYN_OK) goto done;
+  if (has_lm0 && (st = dyn_run_set_fiber_inits(s, lm0, nm)) != DYN_OK) goto done;
 
   /* columns (docs/formats.md#output-motion order) */
   dyn_table_add_column(&t, "time");

@@ -78,6 +78,8 @@ int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,
 /* params' `<name> <numbers>` lines (docs/formats.md#params-initial-state) -> initial q, u (SI, nq)
  * and muscle states a0, lm0 (nmuscle; *has_a0 / *has_lm0 set when any line gives them); other names
  * are errors naming the params file and line. */
+/* fibre-length inits onto a sim; NaN entries keep the sim's equilibrium lengths (run_forward.c) */
+dyn_status dyn_run_set_fiber_inits(dyn_sim *s, const double *lm0, int nm);
 dyn_status dyn_run_apply_inits(const dyn_model *m, const dyn_params *p, double *q, double *u,
                               double *a0, int *has_a0, double *lm0, int *has_lm0, dyn_error *err);
 
