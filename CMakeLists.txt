@@ -79,6 +79,13 @@ target_link_libraries(dynsim_engine PRIVATE SimTKsimbody PkgConfig::NLOPT Pagmo:
 set_target_properties(dynsim_core dynsim_engine PROPERTIES C_VISIBILITY_PRESET hidden
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
+# Eigen (inside pagmo's headers) decides how it allocates from __SANITIZE_ADDRESS__: under ASan
+# our inline copies of pagmo::cmaes would allocate with Eigen's hand-made alignment while
+# Debian's libpagmo (built without ASan) frees with plain free(). Keep the library's choice.
+if(DYN_SANITIZE)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/tools/cmaes_pagmo.cpp PROPERTIES
+                              COMPILE_OPTIONS "-U__SANITIZE_ADDRESS__")
+endif()
 set(DYN_LIB_OBJECTS $<TARGET_OBJECTS:dynsim_core> $<TARGET_OBJECTS:dynsim_engine>)
 set(DYN_LIB_DEPS SimTKsimbody Threads::Threads PkgConfig::NLOPT Pagmo::pagmo m)
 if(TARGET dynsim_cvode)

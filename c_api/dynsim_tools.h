@@ -50,7 +50,8 @@ DYN_API void dyn_run_result_free(dyn_run_result *r);
 /* Run a params file: inverse dynamics when every coordinate is prescribed by the kinetics
  * file (docs/formats.md#ktx-prescribed), else a forward simulation (muscle-driven and/or
  * torque-driven by `<q>_torque` kinetics columns). Writes the output files the params name
- * (atomically; never over one of the inputs). Nullable: def (defaults), result. */
+ * (atomically; never over one of the inputs). Nullable: def (defaults), result. On failure
+ * result is left empty (nothing to free; its motion is only valid after DYN_OK). */
 DYN_API dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def,
                                   dyn_run_result *result, dyn_error *err);
 

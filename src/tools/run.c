@@ -551,6 +551,7 @@ done:
   dyn_kin_free(&ctx.kin);
   dyn_model_destroy(ctx.m);
   dyn_params_free(&p);
-  if (!result) dyn_run_result_free(&local);
+  /* a failed run hands back nothing to free (its motion may already have been built) */
+  if (!result || st != DYN_OK) dyn_run_result_free(result ? result : &local);
   return st;
 }
