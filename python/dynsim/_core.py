@@ -109,7 +109,20 @@ class Muscle(_Rec):
     (rad), law ("simm4"/"thelen2003"), pulse ((onset s, offset s, level) or None)."""
 
 
-class Model:
+class _Closing:
+    """A C handle's owner: `with` blocks and garbage collection both call close()."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        self.close()
+
+
+class Model(_Closing):
     """A SIMM model: Model("kick.jnt", "kick.msl") (the muscle file may be None).
 
     Attributes gencoords, segments, joints, muscles (lists of records, in the C API's order),
@@ -173,15 +186,6 @@ class Model:
                 s.close()
             self._lib.dyn_model_destroy(self._h)
             self._h = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __del__(self):
-        self.close()
 
     # names
     @property
@@ -306,7 +310,7 @@ def _excitation_cb(fn, keep):
     return c
 
 
-class Sim:
+class Sim(_Closing):
     """A forward simulation of a Model.
 
     Sim(model, excitations=None, q0=None, u0=None, integrator=None, accuracy=None,
@@ -366,15 +370,6 @@ class Sim:
         if getattr(self, "_h", None):
             self._lib.dyn_sim_destroy(self._h)
             self._h = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __del__(self):
-        self.close()
 
     @property
     def t(self):

@@ -7,7 +7,7 @@ import os
 import numpy as np
 
 from . import _lib as L
-from ._core import _b, _check, _dp, _raise, _run_result, _s, Error
+from ._core import _b, _check, _Closing, _dp, _raise, _run_result, _s, Error
 
 _EVAL_FIELDS = [f for f, _ in L.OptEval._fields_]
 
@@ -51,7 +51,7 @@ def _opt_def(lib, opts, keep):
     return d
 
 
-class Evaluator:
+class Evaluator(_Closing):
     """The objective of the excitation search, for any optimizer (scipy.optimize, CMA-ES).
 
     Evaluator("params_forward.txt", "kick.mot", muscles=[...], **options) prepares it;
@@ -88,15 +88,6 @@ class Evaluator:
         if getattr(self, "_h", None):
             self._lib.dyn_optimizer_destroy(self._h)
             self._h = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def __del__(self):
-        self.close()
 
     def evaluate(self, x, final=False):
         """Dict of dyn_optimize_eval's fields (objective, rms_deg, rms_coord_deg, peak_deg,
