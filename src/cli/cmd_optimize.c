@@ -239,23 +239,20 @@ static dyn_status static_report(const dyn_optimizer *o, const char *path, int qu
   char name[300];
   int c = 0;
   mot.colnames[c++] = strdup("time");
+  /* three columns per muscle, then three per coordinate, in the order the rows fill them */
+  static const char *const msuf[3] = {"_act", "_exc", "_pulse_exc"};
+  static const char *const qsuf[3] = {"_torque", "_musc_torque", "_resid_torque"};
   for (int j = 0; j < nm; j++) {
-    const char *mn = dyn_optimizer_muscle_name(o, j);
-    snprintf(name, sizeof name, "%s_act", mn);
-    mot.colnames[c++] = strdup(name);
-    snprintf(name, sizeof name, "%s_exc", mn);
-    mot.colnames[c++] = strdup(name);
-    snprintf(name, sizeof name, "%s_pulse_exc", mn);
-    mot.colnames[c++] = strdup(name);
+    for (int i = 0; i < 3; i++) {
+      snprintf(name, sizeof name, "%s%s", dyn_optimizer_muscle_name(o, j), msuf[i]);
+      mot.colnames[c++] = strdup(name);
+    }
   }
   for (int k = 0; k < nc; k++) {
-    const char *qn = dyn_optimizer_coord_name(o, k);
-    snprintf(name, sizeof name, "%s_torque", qn);
-    mot.colnames[c++] = strdup(name);
-    snprintf(name, sizeof name, "%s_musc_torque", qn);
-    mot.colnames[c++] = strdup(name);
-    snprintf(name, sizeof name, "%s_resid_torque", qn);
-    mot.colnames[c++] = strdup(name);
+    for (int i = 0; i < 3; i++) {
+      snprintf(name, sizeof name, "%s%s", dyn_optimizer_coord_name(o, k), qsuf[i]);
+      mot.colnames[c++] = strdup(name);
+    }
   }
   for (int r = 0; r < n; r++) {
     double *row = mot.data + (size_t)r * mot.ncol, t = so.t_s[r];
