@@ -245,6 +245,9 @@ typedef struct dyn_motion {
   double calc_derivatives;  /* header value or 0 */
   int opensim_header;       /* 1 if read from an OpenSim-style header */
   int line_of_first_row;    /* for data errors */
+  dyn_read_warning *warning_list; /* (nwarning) reader warnings with file:line (fewer or more
+                                     rows than datarows, a row cut by the end of file); owned */
+  int nwarning;
 } dyn_motion;
 
 DYN_API dyn_status dyn_motion_read(const char *path, dyn_motion *out, dyn_error *err);
@@ -254,6 +257,10 @@ DYN_API dyn_status dyn_motion_read(const char *path, dyn_motion *out, dyn_error 
 DYN_API dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step_s,
                                     dyn_error *err);
 DYN_API void dyn_motion_free(dyn_motion *mot);
+/* Index of the column called `name`: -1 when there is none, -2 when the name appears more than
+ * once (a Pipeline file with two ground_force_* sets). `name#k` (k >= 1) picks the k-th column
+ * of that name (-1 if there are fewer); a column whose name itself contains '#' is found by
+ * its full name first. */
 DYN_API int dyn_motion_find_column(const dyn_motion *mot, const char *name);
 
 /* ======================================================================================== */
@@ -268,6 +275,9 @@ typedef struct dyn_ktx {
   int ncol;                 /* numbers per row = sum of width */
   double *data;             /* (nframes x ncol) row-major, file units */
   int line_of_first_row;
+  dyn_read_warning *warning_list; /* (nwarning) reader warnings with file:line (fewer frames
+                                     than `frames`, a short row); owned */
+  int nwarning;
 } dyn_ktx;
 
 /* Element widths need the segment names of the model (`<seg>_force` takes 6 numbers,

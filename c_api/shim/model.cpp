@@ -50,8 +50,13 @@ dyn_model *dyn_model_load(const char *jnt_path, const char *msl_path, dyn_error 
       dyn::finish_system(*S);
       return m;
     }
-  } catch (const std::exception &e) {
-    dyn_error_set(err, DYN_ERR_MODEL, jnt_path, 0, "cannot assemble the model: %s", e.what());
+  } catch (const std::exception &) {
+    // the engine's own text (SimTK file names, origin-shifted numbers) means nothing to a user
+    // and never reaches a message; the readers and src/model check what they can name first
+    dyn_error_set(err, DYN_ERR_MODEL, jnt_path, 0,
+                  "expected a model the dynamics engine can assemble, found one it refuses "
+                  "(no segment, joint or gencoord check of dynsim failed; please report the "
+                  "file)");
   } catch (...) {
     dyn_error_set(err, DYN_ERR_INTERNAL, jnt_path, 0, "unknown exception while loading");
   }

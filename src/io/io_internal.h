@@ -76,6 +76,8 @@ typedef struct dyn_pp_text {
   char **files;      /* (nfile) paths as opened (the top file as given); owned */
   int nfile;
   int warnings[DYN_WARN_COUNT]; /* DYN_WARN_ROUNDED_BRACE counts {expr} changed > 1 % */
+  dyn_read_warning *warning_list; /* (nwarning) each counted warning with file:line; owned */
+  int nwarning;
 } dyn_pp_text;
 
 /* Preprocess `path` (flags: DYN_LEX_EXACT_BRACES). On failure *out is zeroed. */
@@ -88,6 +90,8 @@ dyn_status dyn_pp_run_string(const char *name, const char *text, size_t len, int
 dyn_status dyn_pp_raw_string(const char *name, const char *text, size_t len, dyn_pp_text *out,
                              dyn_error *err);
 void dyn_pp_free(dyn_pp_text *pp);
+/* Move the preprocessor's warnings (counts and list) to a reader's file struct. */
+void dyn_pp_take_warnings(dyn_pp_text *pp, int *counts, dyn_read_warning **list, int *n);
 
 /* Read a whole file into a malloc'd NUL-terminated buffer (NUL bytes kept; callers decide). */
 dyn_status dyn_io_read_file(const char *path, char **data, size_t *len, dyn_error *err);

@@ -14,7 +14,9 @@
  *    window_*, ...) skip their line. Any other keyword is counted as DYN_WARN_UNKNOWN_KEYWORD
  *    and skipped alone (docs/formats.md#unknown-keywords).
  *  - segment: mass, masscenter x y z, inertia (9 numbers, row-major); display keywords skip
- *    their line, beginfiles/endfiles and other begin blocks are skipped.
+ *    their line, beginfiles/endfiles and other begin blocks are skipped. An asymmetric,
+ *    non-finite or indefinite inertia (negative moment) is DYN_ERR_VALUE at its line; one that
+ *    breaks the triangle inequality is repaired with a warning (check_inertia).
  *  - joint: segments p c; order (a permutation of t r1 r2 r3); axis1..3 x y z (normalised, zero
  *    is an error; default x, y, z, but all three are required when a rotation is a function or a
  *    non-zero constant); tx ty tz r1 r2 r3 each `constant <v>` or `function f<N>(<gencoord>)`
@@ -35,6 +37,7 @@
  * DYN_ERR_UNDEFINED function/gencoord/segment not defined; DYN_ERR_DUPLICATE name defined twice
  * or DOF given twice; DYN_ERR_MISSING DOF, axis or segments missing, no segment at all.
  */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -187,6 +190,119 @@ static dyn_status read_numbers(reader *r, const char *kw, double *v, int n) {
   return DYN_OK;
 }
 
+/* ---- inertia (docs/formats.md#jnt-segments) ------------------------------------------ */
+
+/* eigen-decomposition of a symmetric 3x3 matrix by cyclic Jacobi rotations: a = V diag(l) V^T,
+ * V column-wise. A diagonal matrix needs no rotation, so its axes and moments come back
+ * exactly. */
+static void sym3_eigen(const double a_in[9], double l[3], double V[9]) {
+  double a[9];
+  memcpy(a, a_in, sizeof a);
+  for (int i = 0; i < 9; i++) V[i] = i % 4 == 0 ? 1.0 : 0.0;
+  for (int sweep = 0; sweep < 50; sweep++) {
+    double off = fabs(a[1]) + fabs(a[2]) + fabs(a[5]);
+    if (off == 0.0) break;
+    for (int p = 0; p < 2; p++) {
+      for (int q = p + 1; q < 3; q++) {
+        double apq = a[3 * p + q];
+        if (apq == 0.0) continue;
+        double theta = (a[3 * q + q] - a[3 * p + p]) / (2 * apq);
+        double t = (theta >= 0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1));
+        double c = 1 / sqrt(t * t + 1), sn = t * c;
+        for (int k = 0; k < 3; k++) { /* a <- J^T a J, columns then rows */
+          double akp = a[3 * k + p], akq = a[3 * k + q];
+          a[3 * k + p] = c * akp - sn * akq;
+          a[3 * k + q] = sn * akp + c * akq;
+        }
+        for (int k = 0; k < 3; k++) {
+          double apk = a[3 * p + k], aqk = a[3 * q + k];
+          a[3 * p + k] = c * apk - sn * aqk;
+          a[3 * q + k] = sn * apk + c * aqk;
+        }
+        for (int k = 0; k < 3; k++) {
+          double vkp = V[3 * k + p], vkq = V[3 * k + q];
+          V[3 * k + p] = c * vkp - sn * vkq;
+          V[3 * k + q] = sn * vkp + c * vkq;
+        }
+      }
+    }
+  }
+  for (int i = 0; i < 3; i++) l[i] = a[4 * i];
+}
+
+/* A segment's inertia as written: asymmetric, non-positive-semidefinite (a negative principal
+ * moment) or non-finite is an error at the inertia line. One that breaks the triangle
+ * inequality (the two smaller principal moments sum to less than the largest; SD/FAST and the
+ * Pipeline accepted it, Simbody does not) is repaired with a warning: each smaller moment is
+ * raised by half the deficit, about its own principal axis, so the largest moment and its
+ * axis are kept exactly (the planar dynamics about that axis do not change). */
+static dyn_status check_inertia(reader *r, dyn_jnt_segment *s, int line) {
+  double *I = s->inertia, big = 0;
+  for (int i = 0; i < 9; i++) {
+    if (!isfinite(I[i])) {
+      return dyn_error_set(r->err, DYN_ERR_VALUE, dyn_lex_file(&r->lx), line,
+                           "segment '%s': expected a finite inertia, found %g", s->name, I[i]);
+    }
+    if (fabs(I[i]) > big) big = fabs(I[i]);
+  }
+  if (big == 0) return DYN_OK;
+  const int pr[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+  for (int k = 0; k < 3; k++) {
+    int a = pr[k][0], b = pr[k][1];
+    double x = I[3 * a + b], y = I[3 * b + a];
+    /* 1e-9 of the largest entry: values as written with up to 9 significant digits */
+    if (fabs(x - y) > 1e-9 * big) {
+      return dyn_error_set(r->err, DYN_ERR_VALUE, dyn_lex_file(&r->lx), line,
+                           "segment '%s': expected a symmetric inertia, found I%d%d = %.10g but "
+                           "I%d%d = %.10g", s->name, a + 1, b + 1, x, b + 1, a + 1, y);
+    }
+    I[3 * a + b] = I[3 * b + a] = 0.5 * (x + y);
+  }
+  for (int k = 0; k < 3; k++) {
+    if (I[4 * k] < 0) {
+      return dyn_error_set(r->err, DYN_ERR_VALUE, dyn_lex_file(&r->lx), line,
+                           "segment '%s': expected moments of inertia >= 0, found I%d%d = %.10g",
+                           s->name, k + 1, k + 1, I[4 * k]);
+    }
+  }
+  double l[3], V[9];
+  sym3_eigen(I, l, V);
+  int o[3] = {0, 1, 2}; /* principal moments in increasing order */
+  for (int i = 0; i < 2; i++) {
+    for (int k = 0; k < 2 - i; k++) {
+      if (l[o[k]] > l[o[k + 1]]) {
+        int t = o[k];
+        o[k] = o[k + 1];
+        o[k + 1] = t;
+      }
+    }
+  }
+  const double lmax = l[o[2]];
+  /* round-off of the decomposition: 1e-12 of the largest moment */
+  if (l[o[0]] < -1e-12 * lmax) {
+    return dyn_error_set(r->err, DYN_ERR_VALUE, dyn_lex_file(&r->lx), line,
+                         "segment '%s': expected a positive semi-definite inertia, found a "
+                         "principal moment of %.10g (moments %.10g %.10g %.10g)", s->name,
+                         l[o[0]], l[o[0]], l[o[1]], l[o[2]]);
+  }
+  const double deficit = lmax - l[o[0]] - l[o[1]];
+  if (deficit <= 1e-12 * lmax) return DYN_OK; /* inside the engine's own allowance */
+  /* half the deficit to each smaller moment, plus 4 ulp of the largest so that the sum is not
+     below it after rounding */
+  const double raise = 0.5 * deficit + 4 * DBL_EPSILON * lmax;
+  for (int k = 0; k < 2; k++) {
+    const double *v = &V[o[k]]; /* column o[k]: v[0], v[3], v[6] */
+    for (int a = 0; a < 3; a++) {
+      for (int b = 0; b < 3; b++) I[3 * a + b] += raise * v[3 * a] * v[3 * b];
+    }
+  }
+  dyn_io_warn(&r->j->warning_list, &r->j->nwarning, dyn_lex_file(&r->lx), line,
+              "segment '%s': inertia breaks the triangle inequality (principal moments %.7g %.7g "
+              "%.7g as written); the two smaller are raised by %.7g each, the largest is kept",
+              s->name, l[o[0]], l[o[1]], l[o[2]], raise);
+  return DYN_OK;
+}
+
 static dyn_status read_segment(reader *r) {
   dyn_jnt_file *j = r->j;
   int line = dyn_lex_line(&r->lx);
@@ -207,6 +323,7 @@ static dyn_status read_segment(reader *r) {
   s->line = line;
   s->name = dyn_strdup(t);
   if (!s->name) return nomem(r);
+  int inertia_line = 0;
   for (;;) {
     t = dyn_lex_next(&r->lx);
     if (!t) {
@@ -214,7 +331,9 @@ static dyn_status read_segment(reader *r) {
                            "expected 'endsegment' to close segment '%s', found end of file",
                            s->name);
     }
-    if (!strcmp(t, "endsegment")) return DYN_OK;
+    if (!strcmp(t, "endsegment")) {
+      return inertia_line ? check_inertia(r, s, inertia_line) : DYN_OK;
+    }
     if (!strcmp(t, "mass")) {
       rc = dyn_lex_read_double(&r->lx, "mass", &s->mass_kg, r->err);
       if (rc == DYN_OK && s->mass_kg < 0) {
@@ -224,6 +343,7 @@ static dyn_status read_segment(reader *r) {
     } else if (!strcmp(t, "masscenter")) {
       rc = read_numbers(r, "masscenter", s->com_m, 3);
     } else if (!strcmp(t, "inertia")) {
+      inertia_line = dyn_lex_line(&r->lx);
       rc = read_numbers(r, "inertia", s->inertia, 9);
     } else if ((rc = check_nested(r, t, "endsegment", "segment", s->name, line)) != DYN_OK) {
       /* error set */
@@ -775,7 +895,7 @@ dyn_status dyn_jnt_read(const char *path, dyn_jnt_file *out, dyn_error *err) {
     rc = out->path ? read_top(&r) : nomem(&r);
   }
   if (rc == DYN_OK) rc = resolve(&r);
-  if (rc == DYN_OK) out->warnings[DYN_WARN_ROUNDED_BRACE] += r.lx.pp.warnings[DYN_WARN_ROUNDED_BRACE];
+  if (rc == DYN_OK) dyn_pp_take_warnings(&r.lx.pp, out->warnings, &out->warning_list, &out->nwarning);
   for (int i = 0; i < out->njoint; i++) {
     free(r.jp[i].parent);
     free(r.jp[i].child);

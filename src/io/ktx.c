@@ -17,12 +17,12 @@
  * - Frames are LINE based: each frame is read from one line. A line with fewer numbers than a
  *   row needs ends the data (frame count reduced to the complete frames,
  *   docs/formats.md#ktx-layout; remaining lines are ignored); so does the end of file before
- *   `frames` frames. A line with more numbers than a row needs, a token that is not a finite
+ *   `frames` frames. Both load with a file:line warning in warning_list that gives the counts. A line with more numbers than a row needs, a token that is not a finite
  *   number, or any token after `frames` complete frames is DYN_ERR_DATA with its file:line. A first
  *   value on the line of the last name is allowed (the frame then starts there).
  * - An element named `time` must be strictly increasing (DYN_ERR_DATA).
  * - The `otherdata` count is stored as written; checking it needs the gencoord names, so it is
- *   the caller's job (dyn_ktx_classify). dyn_ktx has no warning counters.
+ *   the caller's job (dyn_ktx_classify).
  *
  * dyn_ktx_write writes the layout of docs/formats.md#output-kinetics (values with the shortest of
  * %.15g / %.17g that reads back exactly -- lossless, F5 -- space separated; names on
@@ -172,6 +172,7 @@ static dyn_status read_header(dyn_lexer *lx, dyn_ktx *k, dyn_error *err) {
     }
     if (!strcmp(tok, "frames") || !strcmp(tok, "numframes")) {
       st = read_count(lx, "frames", 0, 0x7fffffff, &k->nframes, err);
+      k->line_of_first_row = dyn_lex_line(lx); /* the frames line until a frame is read */
       seen_f = 1;
     } else if (!strcmp(tok, "elements") || !strcmp(tok, "numelements")) {
       st = read_count(lx, "elements", 1, MAX_ELEMENTS, &k->nelements, err);
@@ -233,6 +234,8 @@ static dyn_status read_frames(dyn_lexer *lx, dyn_ktx *k, dyn_error *err) {
     if (!strcmp(k->names[i], "time")) tcol = k->offset[i];
   }
   k->nframes = 0;
+  const int frames_line = k->line_of_first_row;
+  k->line_of_first_row = 0;
   double prev_t = 0;
   /* a frame may start on the line of the last name */
   int on_name_line = dyn_lex_more_on_line(lx);
@@ -274,7 +277,21 @@ static dyn_status read_frames(dyn_lexer *lx, dyn_ktx *k, dyn_error *err) {
       }
     }
     if (got < ncol) {
-      return DYN_OK; /* a short frame ends the data (docs/formats.md#ktx-layout), dropped */
+      /* a short frame ends the data (docs/formats.md#ktx-layout), as in the Pipeline, which
+         warned: so do we, with the counts and what is used */
+      long rest = 0;
+      while (dyn_lex_next(lx) != NULL) rest++;
+      if (rest) {
+        dyn_io_warn(&k->warning_list, &k->nwarning, dyn_lex_file(lx), row_line,
+                    "frame %d has %d of %d numbers, which ends the data: %d of frames %d are "
+                    "used, the %ld values after it are ignored",
+                    k->nframes + 1, got, ncol, k->nframes, want, rest);
+      } else {
+        dyn_io_warn(&k->warning_list, &k->nwarning, dyn_lex_file(lx), row_line,
+                    "frame %d has %d of %d numbers, which ends the data: %d of frames %d are used",
+                    k->nframes + 1, got, ncol, k->nframes, want);
+      }
+      return DYN_OK;
     }
     if (dyn_lex_more_on_line(lx)) {
       const char *extra = dyn_lex_next(lx);
@@ -292,6 +309,11 @@ static dyn_status read_frames(dyn_lexer *lx, dyn_ktx *k, dyn_error *err) {
       prev_t = row[tcol];
     }
     k->nframes++;
+  }
+  if (k->nframes < want) {
+    dyn_io_warn(&k->warning_list, &k->nwarning, dyn_lex_file(lx), frames_line,
+                "frames %d, but the file has %d frames; the %d frames are used", want,
+                k->nframes, k->nframes);
   }
   if (k->nframes == want) {
     const char *tok = dyn_lex_next(lx);
@@ -322,6 +344,10 @@ dyn_status dyn_ktx_read(const char *path, const char *const *segment_names, int 
   st = read_header(&lx, &k, err);
   if (st == DYN_OK) st = read_names(&lx, &k, segment_names, nsegment, err);
   if (st == DYN_OK) st = read_frames(&lx, &k, err);
+  if (st == DYN_OK) {
+    int counts[DYN_WARN_COUNT] = {0};
+    dyn_pp_take_warnings(&lx.pp, counts, &k.warning_list, &k.nwarning);
+  }
   dyn_lex_close(&lx);
   if (st != DYN_OK) {
     dyn_ktx_free(&k);
@@ -340,6 +366,7 @@ void dyn_ktx_free(dyn_ktx *k) {
   free(k->width);
   free(k->offset);
   free(k->data);
+  free(k->warning_list);
   memset(k, 0, sizeof *k);
 }
 

@@ -20,12 +20,14 @@
  * - datacolumns (or nColumns) is required, >= 1 and <= MAX_COLUMNS; datarows (or nRows) >= 0;
  *   when absent, rows are read to the end of the data.
  * - After endheader: exactly datacolumns names (white-space separated, may span lines; the
- *   first value may follow the last name on the same line). A duplicate name is
- *   DYN_ERR_DUPLICATE; a number where a name is expected is DYN_ERR_DATA.
- * - Then rows of datacolumns numbers, read as a token stream (a row may span lines). Fewer
- *   complete rows than datarows: truncated to the rows present (the Pipeline warns); a row cut
- *   by the end of file, or any value after datarows rows, is DYN_ERR_DATA. A value that is not
- *   a finite number (text, nan, inf) is DYN_ERR_DATA naming its file:line, row and column.
+ *   first value may follow the last name on the same line). A name may repeat (the Pipeline's
+ *   two ground_force_* sets); a number where a name is expected is DYN_ERR_DATA.
+ * - Then rows of datacolumns numbers, read as a token stream (a row may span lines). Each of
+ *   these loads with a file:line warning in warning_list: fewer complete rows than datarows
+ *   (the rows present are used, as the Pipeline did with its warning); a row cut by the end of
+ *   file (the complete rows before it are used); values after datarows rows (SIMM read
+ *   datarows rows and ignored the rest). A value that is not a finite number (text, nan, inf)
+ *   is DYN_ERR_DATA naming its file:line, row and column.
  * - A column named `time` must be strictly increasing (DYN_ERR_DATA at the offending row).
  * - Values are stored as written (file units); in_degrees = 0 only for inDegrees=no or the
  *   legacy "radians" line (docs/formats.md#mot-opensim-header).
@@ -62,7 +64,7 @@ static int whole_number(const char *t, double *v) { return dyn_parse_number(t, v
 /* header state collected before the data */
 typedef struct header {
   int ncol, nrow; /* -1 when not given */
-  int ncol_line;
+  int ncol_line, nrow_line;
 } header;
 
 /* `key=value` of form 2; returns DYN_OK also for keys it ignores */
@@ -86,6 +88,7 @@ static dyn_status read_keyvalue(dyn_lexer *lx, const char *tok, dyn_motion *m, h
     }
     if (is_rows) {
       h->nrow = (int)v;
+      h->nrow_line = dyn_lex_line(lx);
     } else {
       h->ncol = (int)v;
       h->ncol_line = dyn_lex_line(lx);
@@ -155,6 +158,7 @@ static dyn_status read_header(dyn_lexer *lx, dyn_motion *m, header *h, dyn_error
       h->ncol_line = dyn_lex_line(lx);
     } else if (!strcmp(tok, "datarows")) {
       st = read_count(lx, "datarows", 0, &h->nrow, err);
+      h->nrow_line = dyn_lex_line(lx);
     } else if (!strcmp(tok, "otherdata")) {
       st = read_count(lx, "otherdata", 0, &m->otherdata, err);
     } else if (!strcmp(tok, "range")) {
@@ -204,12 +208,9 @@ static dyn_status read_names(dyn_lexer *lx, dyn_motion *m, int ncol, dyn_error *
                            "after %d names",
                            ncol, tok, c);
     }
-    for (int j = 0; j < c; j++) {
-      if (!strcmp(m->colnames[j], tok)) {
-        return dyn_lex_error(lx, err, DYN_ERR_DUPLICATE,
-                             "column \"%s\" appears twice (columns %d and %d)", tok, j + 1, c + 1);
-      }
-    }
+    /* a repeated name is legal (the Pipeline writes one ground_force_* set per force plate,
+       docs/formats.md#mot-data-and-range); consumers that look a column up by name report
+       the ambiguity (dyn_motion_find_column, name#k) */
     m->colnames[c] = dyn_strdup(tok);
     if (!m->colnames[c]) return dyn_lex_error(lx, err, DYN_ERR_NOMEM, "out of memory");
   }
@@ -217,12 +218,13 @@ static dyn_status read_names(dyn_lexer *lx, dyn_motion *m, int ncol, dyn_error *
 }
 
 /* rows of ncol numbers until nrow rows (nrow < 0: until the end) */
-static dyn_status read_rows(dyn_lexer *lx, dyn_motion *m, int nrow, dyn_error *err) {
+static dyn_status read_rows(dyn_lexer *lx, dyn_motion *m, int nrow, int nrow_line,
+                           dyn_error *err) {
   int ncol = m->ncol, cap = 0, tcol = dyn_motion_find_column(m, "time");
   double prev_t = 0;
   const char *tok;
   while (nrow < 0 || m->nrow < nrow) {
-    if (dyn_lex_peek(lx, NULL) == NULL) break; /* fewer rows than datarows: truncate */
+    if (dyn_lex_peek(lx, NULL) == NULL) break; /* fewer rows than datarows: warned below */
     long need = (long)(m->nrow + 1) * ncol;
     if (need > 0x7fffffffL || dyn_grow((void **)&m->data, &cap, (int)need, sizeof(double)) != 0) {
       return dyn_lex_error(lx, err, DYN_ERR_LIMIT, "too many values (%d rows of %d)",
@@ -230,12 +232,15 @@ static dyn_status read_rows(dyn_lexer *lx, dyn_motion *m, int nrow, dyn_error *e
     }
     int row_line = 0;
     for (int c = 0; c < ncol; c++) {
-      tok = dyn_lex_next(lx);
-      if (!tok) {
-        return dyn_error_set(err, DYN_ERR_DATA, dyn_lex_file(lx), dyn_lex_line(lx),
-                             "row %d: expected %d values, found end of file after %d",
-                             m->nrow + 1, ncol, c);
+      int pline = 0;
+      if (dyn_lex_peek(lx, &pline) == NULL) {
+        /* a row cut by the end of the file: the complete rows are used, with a warning */
+        dyn_io_warn(&m->warning_list, &m->nwarning, dyn_lex_file(lx), row_line,
+                    "row %d has %d of %d values (end of file); the %d complete rows are used",
+                    m->nrow + 1, c, ncol, m->nrow);
+        return DYN_OK;
       }
+      tok = dyn_lex_next(lx);
       if (c == 0) row_line = dyn_lex_line(lx);
       double v;
       if (!whole_number(tok, &v) || !isfinite(v)) {
@@ -262,9 +267,19 @@ static dyn_status read_rows(dyn_lexer *lx, dyn_motion *m, int nrow, dyn_error *e
     }
     m->nrow++;
   }
-  if (nrow >= 0 && (tok = dyn_lex_next(lx)) != NULL) {
-    return dyn_lex_error(lx, err, DYN_ERR_DATA,
-                         "expected end of data after %d rows (datarows), found \"%s\"", nrow, tok);
+  if (nrow >= 0 && m->nrow < nrow) {
+    dyn_io_warn(&m->warning_list, &m->nwarning, dyn_lex_file(lx), nrow_line,
+                "datarows %d, but the file has %d rows; the %d rows are used", nrow, m->nrow,
+                m->nrow);
+  }
+  int xline = 0;
+  if (nrow >= 0 && dyn_lex_peek(lx, &xline) != NULL) {
+    /* more data than datarows: SIMM read datarows rows and ignored the rest */
+    long extra = 0;
+    while (dyn_lex_next(lx) != NULL) extra++;
+    dyn_io_warn(&m->warning_list, &m->nwarning, dyn_lex_file(lx), xline,
+                "datarows %d, but %ld more values follow (%ld rows of %d); the first %d rows are "
+                "used, as SIMM did", nrow, extra, extra / ncol, ncol, nrow);
   }
   return DYN_OK;
 }
@@ -281,7 +296,8 @@ dyn_status dyn_motion_read(const char *path, dyn_motion *out, dyn_error *err) {
   memset(&m, 0, sizeof m);
   m.in_degrees = 1;
   m.otherdata = -1;
-  header h = {-1, -1, 0};
+  header h = {-1, -1, 0, 0};
+  int dummy_counts[DYN_WARN_COUNT] = {0};
   st = read_header(&lx, &m, &h, err);
   if (st == DYN_OK && h.ncol < 0) {
     st = dyn_lex_error(&lx, err, DYN_ERR_MISSING,
@@ -292,7 +308,8 @@ dyn_status dyn_motion_read(const char *path, dyn_motion *out, dyn_error *err) {
                        "expected at most %d columns, found datacolumns %d", MAX_COLUMNS, h.ncol);
   }
   if (st == DYN_OK) st = read_names(&lx, &m, h.ncol, err);
-  if (st == DYN_OK) st = read_rows(&lx, &m, h.nrow, err);
+  if (st == DYN_OK) st = read_rows(&lx, &m, h.nrow, h.nrow_line, err);
+  if (st == DYN_OK) dyn_pp_take_warnings(&lx.pp, dummy_counts, &m.warning_list, &m.nwarning);
   dyn_lex_close(&lx);
   if (st != DYN_OK) {
     dyn_motion_free(&m);

@@ -47,9 +47,27 @@ static void fmt_exact(char *buf, size_t cap, double v) {
 }
 
 int dyn_motion_find_column(const dyn_motion *mot, const char *name) {
-  if (!mot || !name) return -1;
+  if (!mot || !name || !mot->colnames) return -1;
+  int found = -1;
   for (int i = 0; i < mot->ncol; i++) {
-    if (mot->colnames && mot->colnames[i] && !strcmp(mot->colnames[i], name)) return i;
+    if (mot->colnames[i] && !strcmp(mot->colnames[i], name)) {
+      if (found >= 0) return -2; /* ambiguous */
+      found = i;
+    }
+  }
+  if (found >= 0) return found;
+  /* name#k: the k-th column called name */
+  const char *hash = strrchr(name, '#');
+  if (!hash || hash == name || !hash[1]) return -1;
+  char *end;
+  long k = strtol(hash + 1, &end, 10);
+  if (*end || k < 1) return -1;
+  size_t len = (size_t)(hash - name);
+  for (int i = 0; i < mot->ncol; i++) {
+    if (mot->colnames[i] && strlen(mot->colnames[i]) == len &&
+        !memcmp(mot->colnames[i], name, len) && --k == 0) {
+      return i;
+    }
   }
   return -1;
 }
@@ -141,5 +159,6 @@ void dyn_motion_free(dyn_motion *mot) {
   }
   free(mot->colnames);
   free(mot->data);
+  free(mot->warning_list);
   memset(mot, 0, sizeof *mot);
 }

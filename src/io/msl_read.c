@@ -880,7 +880,7 @@ dyn_status dyn_msl_read(const char *path, dyn_msl_file *out, dyn_error *err) {
   if (rc == DYN_OK && out->default_muscle && !isnan(out->default_muscle->pennation_rad)) {
     out->default_muscle->pennation_rad /= DEG_PER_RAD;
   }
-  if (rc == DYN_OK) out->warnings[DYN_WARN_ROUNDED_BRACE] += r.lx.pp.warnings[DYN_WARN_ROUNDED_BRACE];
+  if (rc == DYN_OK) dyn_pp_take_warnings(&r.lx.pp, out->warnings, &out->warning_list, &out->nwarning);
   if (rc == DYN_OK && out->nmuscle == 0) { /* any text file parses as a muscle file of nothing */
     out->warnings[DYN_WARN_UNKNOWN_KEYWORD]++;
     dyn_io_warn(&out->warning_list, &out->nwarning, path, 0,

@@ -18,8 +18,10 @@
  *  - {expr}: after expansion, every outermost {...} is replaced by the value of the arithmetic
  *    inside (numbers incl. exponents, + - * /, unary +-, parentheses, nested braces) printed
  *    like printf("%lf") = 6 decimals (SIMM's acpp `handle_c_expression`), or with %.17g under
- *    DYN_LEX_EXACT_BRACES. When rounding changes the value by more than 1 % the warning
- *    DYN_WARN_ROUNDED_BRACE is counted. A '{' without '}' on its line is an error.
+ *    DYN_LEX_EXACT_BRACES. Nested braces (typically from a macro whose body has braces used
+ *    inside another brace) are rounded at every level, innermost first, as acpp evaluates the
+ *    inner brace, prints it and rescans. Each rounding that changes a value by more than 1 %
+ *    counts the warning DYN_WARN_ROUNDED_BRACE. A '{' without '}' on its line is an error.
  *  Errors are DYN_ERR_PREPROC with the original file and line, except I/O (DYN_ERR_IO),
  *  size limits (DYN_ERR_LIMIT) and memory (DYN_ERR_NOMEM).
  */
@@ -298,7 +300,28 @@ typedef struct dparser {
   size_t i, n;
   int depth;
   const char *msg; /* first error */
+  int exact;       /* DYN_LEX_EXACT_BRACES: no rounding */
+  int nrounded;    /* brace results that rounding changed by more than 1 % */
+  dyn_pp_text *out; /* where the rounding warnings go */
+  const char *file;
+  int line;
 } dparser;
+
+/* a brace result as acpp writes it back into the text: printf("%lf"), 6 decimals */
+static double dp_round(dparser *p, double v) {
+  if (p->exact || !isfinite(v)) return v;
+  char num[400];
+  snprintf(num, sizeof num, "%f", v);
+  double r = dyn_strtod(num, NULL);
+  if (v != 0.0 && fabs(r - v) > 0.01 * fabs(v)) {
+    p->nrounded++;
+    if (p->out) {
+      dyn_io_warn(&p->out->warning_list, &p->out->nwarning, p->file, p->line,
+                  "{expr} value %.9g rounded to %s (SIMM's preprocessor keeps 6 decimals)", v, num);
+    }
+  }
+  return r;
+}
 
 static void dp_blank(dparser *p) {
   while (p->i < p->n && isspace((unsigned char)p->s[p->i])) p->i++;
@@ -327,7 +350,9 @@ static double dp_primary(dparser *p) {
       return 0;
     }
     p->i++;
-    return v;
+    /* an inner brace is rounded before the outer one uses it, as acpp evaluates the
+       innermost brace first and rescans the printed text */
+    return c == '{' ? dp_round(p, v) : v;
   }
   if (isdigit((unsigned char)c) || c == '.') {
     /* copy the number so strtod cannot run past the expression */
@@ -410,7 +435,8 @@ static dyn_status eval_braces(pp_state *st, const char *s, size_t n, sbuf *out) 
       return pp_err(st, DYN_ERR_PREPROC, "expected '}' to close '{' on this line, found end "
                                          "of line");
     }
-    dparser p = {s + i + 1, 0, j - i - 2, 0, NULL};
+    dparser p = {s + i + 1, 0, j - i - 2, 0, NULL, (st->flags & DYN_LEX_EXACT_BRACES) != 0, 0,
+                 st->out, st->cur_file, st->cur_line};
     double v = dp_expr(&p);
     dp_blank(&p);
     if (!p.msg && p.i < p.n) p.msg = "expected an operator";
@@ -423,13 +449,12 @@ static dyn_status eval_braces(pp_state *st, const char *s, size_t n, sbuf *out) 
                     (int)(j - i - 2 > 200 ? 200 : j - i - 2), s + i + 1);
     }
     char num[400];
-    if (st->flags & DYN_LEX_EXACT_BRACES) {
+    if (p.exact) {
       snprintf(num, sizeof num, "%.17g", v);
     } else {
-      snprintf(num, sizeof num, "%f", v);
-      double r = dyn_strtod(num, NULL);
-      if (v != 0.0 && fabs(r - v) > 0.01 * fabs(v)) st->out->warnings[DYN_WARN_ROUNDED_BRACE]++;
+      snprintf(num, sizeof num, "%f", dp_round(&p, v));
     }
+    st->out->warnings[DYN_WARN_ROUNDED_BRACE] += p.nrounded;
     if (sb_putn(out, num, strlen(num))) return pp_nomem(st);
     i = j;
   }
@@ -1074,5 +1099,20 @@ void dyn_pp_free(dyn_pp_text *pp) {
   free(pp->line_no);
   for (int i = 0; i < pp->nfile; i++) free(pp->files[i]);
   free(pp->files);
+  free(pp->warning_list);
   memset(pp, 0, sizeof *pp);
+}
+
+void dyn_pp_take_warnings(dyn_pp_text *pp, int *counts, dyn_read_warning **list, int *n) {
+  for (int k = 0; k < DYN_WARN_COUNT; k++) {
+    counts[k] += pp->warnings[k];
+    pp->warnings[k] = 0;
+  }
+  for (int i = 0; i < pp->nwarning; i++) {
+    dyn_io_warn(list, n, pp->warning_list[i].file, pp->warning_list[i].line, "%s",
+                pp->warning_list[i].text);
+  }
+  free(pp->warning_list);
+  pp->warning_list = NULL;
+  pp->nwarning = 0;
 }

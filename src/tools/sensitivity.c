@@ -438,8 +438,8 @@ dyn_status dyn_sensitivity_run(const char *params_path, const dyn_sensitivity_de
     goto done;
   }
   const int nq = dyn_model_nq(m);
-  if (nq < 1 || nq > 64) {
-    st = dyn_error_set(err, DYN_ERR_LIMIT, jnt, 0, "sensitivity needs 1..64 gencoords, found %d",
+  if (nq < 1) { /* every array below is sized from the model: no upper limit */
+    st = dyn_error_set(err, DYN_ERR_LIMIT, jnt, 0, "sensitivity needs at least 1 gencoord, found %d",
                        nq);
     goto done;
   }

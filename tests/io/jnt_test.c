@@ -180,6 +180,9 @@ static const bad_case bad[] = {
     {"tests/io/bad/jnt_bad_brace.jnt", DYN_ERR_PREPROC, 5, "{7.76 *}"},
     {"tests/io/bad/jnt_no_segment.jnt", DYN_ERR_MISSING, 0, "no segment"},
     {"tests/io/bad/jnt_missing_segments.jnt", DYN_ERR_MISSING, 8, "missing 'segments"},
+    {"tests/io/bad/jnt_asym_inertia.jnt", DYN_ERR_VALUE, 7, "segment 'thigh': expected a symmetric inertia, found I12 = 0.02 but I21 = 0.03"},
+    {"tests/io/bad/jnt_neg_inertia.jnt", DYN_ERR_VALUE, 7, "segment 'thigh': expected moments of inertia >= 0, found I22 = -0.1"},
+    {"tests/io/bad/jnt_indef_inertia.jnt", DYN_ERR_VALUE, 7, "segment 'thigh': expected a positive semi-definite inertia, found a principal moment of -0.1"},
     {"tests/io/bad/no_such_file.jnt", DYN_ERR_IO, 0, "cannot open"},
 };
 

@@ -95,13 +95,10 @@ typedef struct bad_case {
 static const bad_case bad[] = {
     {"mot_noendheader.mot", DYN_ERR_MISSING, 5, "expected \"endheader\", found end of file"},
     {"mot_nocolumns.mot", DYN_ERR_MISSING, 3, "expected \"datacolumns <n>\""},
-    {"mot_extra.mot", DYN_ERR_DATA, 7, "expected end of data after 2 rows (datarows), found \"2\""},
     {"mot_text.mot", DYN_ERR_DATA, 6, "row 2, column \"q\": expected a finite number, found \"abc\""},
     {"mot_nan.mot", DYN_ERR_DATA, 6, "found \"nan\""},
     {"mot_inf.mot", DYN_ERR_DATA, 5, "row 1, column \"q\": expected a finite number, found \"inf\""},
     {"mot_time.mot", DYN_ERR_DATA, 7, "row 3: expected time > 0.5 (strictly increasing), found 0.5"},
-    {"mot_partial.mot", DYN_ERR_DATA, 7, "row 3: expected 2 values, found end of file after 1"},
-    {"mot_dupcol.mot", DYN_ERR_DUPLICATE, 5, "column \"q\" appears twice (columns 2 and 3)"},
     {"mot_fewnames.mot", DYN_ERR_DATA, 5, "found the number \"0\" after 2 names"},
     {"mot_badcount.mot", DYN_ERR_VALUE, 2, "datacolumns"},
     {"mot_negrows.mot", DYN_ERR_VALUE, 3, "expected \"datarows\" >= 0, found -1"},

@@ -76,10 +76,12 @@ static void layout(void) {
   F(dyn_motion, colnames); F(dyn_motion, data); F(dyn_motion, in_degrees);
   F(dyn_motion, has_range); F(dyn_motion, range); F(dyn_motion, otherdata);
   F(dyn_motion, calc_derivatives); F(dyn_motion, opensim_header);
-  F(dyn_motion, line_of_first_row); S_END();
+  F(dyn_motion, line_of_first_row); F(dyn_motion, warning_list); F(dyn_motion, nwarning);
+  S_END();
   S_BEGIN(dyn_ktx); F(dyn_ktx, nframes); F(dyn_ktx, nelements); F(dyn_ktx, otherdata);
   F(dyn_ktx, enforce_constraints); F(dyn_ktx, names); F(dyn_ktx, width); F(dyn_ktx, offset);
-  F(dyn_ktx, ncol); F(dyn_ktx, data); F(dyn_ktx, line_of_first_row); S_END();
+  F(dyn_ktx, ncol); F(dyn_ktx, data); F(dyn_ktx, line_of_first_row);
+  F(dyn_ktx, warning_list); F(dyn_ktx, nwarning); S_END();
   S_BEGIN(dyn_run_def); F(dyn_run_def, model_jnt); F(dyn_run_def, muscle_file);
   F(dyn_run_def, output_dir); F(dyn_run_def, integrator); F(dyn_run_def, tolerance);
   F(dyn_run_def, lowpass); F(dyn_run_def, torque_file); F(dyn_run_def, no_muscles);
