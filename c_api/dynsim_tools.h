@@ -10,6 +10,12 @@
 extern "C" {
 #endif
 
+/* Progress of a run: fraction in [0, 1] of the rows (forward: simulated time; inverse: the
+ * phases kinematics, dynamics, reactions, rows), and what is being done ("forward",
+ * "inverse", "writing"). Called once per output row at most; return 0 to go on, non-zero to
+ * stop the run (DYN_ERR_CALLBACK, nothing written). */
+typedef int (*dyn_run_progress_fn)(double fraction, const char *phase, void *progress_data);
+
 typedef struct dyn_run_def {
   const char *model_jnt;      /* Nullable: joint file overriding the params' joint_file */
   const char *muscle_file;    /* Nullable: muscle file overriding the params' muscle_file */
@@ -31,6 +37,11 @@ typedef struct dyn_run_def {
                                  lengths of SIMM model-4 muscles) */
   dyn_excitation_fn excitation; /* Nullable: excitations from code (forward runs) */
   void *user_data;
+  dyn_run_progress_fn progress; /* Nullable: progress reports (the library never prints) */
+  void *progress_data;        /* passed to progress */
+  int strict;                 /* 1 = every warning of the params, model and kinetics files is an
+                                 error (DYN_ERR_VALUE at the first one's file:line; nothing is
+                                 run or written); default 0 */
   int internal_magic;
 } dyn_run_def;
 DYN_API dyn_run_def dyn_run_def_default(void);
@@ -44,6 +55,10 @@ typedef struct dyn_run_result {
   double wall_s;              /* wall-clock time of the simulation part */
   dyn_motion motion;          /* the output motion, SI-free file units (deg), owned by the
                                  result: free with dyn_run_result_free */
+  dyn_read_warning *warning_list; /* (nwarning) every warning of the run's input files (params,
+                                     joint, muscle and kinetics files) with file:line and text;
+                                     owned by the result */
+  int nwarning;
 } dyn_run_result;
 DYN_API void dyn_run_result_free(dyn_run_result *r);
 

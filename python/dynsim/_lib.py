@@ -169,13 +169,15 @@ class RunDef(C.Structure):
                 ("lowpass", C.c_int), ("torque_file", C.c_char_p), ("no_muscles", C.c_int),
                 ("muscle_law", C.c_int), ("equilibrium", C.c_int),
                 ("excitation", EXCITATION_FN),
-                ("user_data", C.c_void_p), ("internal_magic", C.c_int)]
+                ("user_data", C.c_void_p), ("progress", C.c_void_p),
+                ("progress_data", C.c_void_p), ("strict", C.c_int), ("internal_magic", C.c_int)]
 
 
 class RunResult(C.Structure):
     _fields_ = [("inverse", C.c_int), ("nrow", C.c_int), ("output_motion", C.c_char * 4096),
                 ("output_kinetics", C.c_char * 4096), ("rhs_evaluations", C.c_long),
-                ("wall_s", C.c_double), ("motion", Motion)]
+                ("wall_s", C.c_double), ("motion", Motion),
+                ("warning_list", C.c_void_p), ("nwarning", C.c_int)]
 
 
 # ---- optimizer (dynsim_optimize.h); kept in one place so header changes stay local --------

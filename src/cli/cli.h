@@ -27,6 +27,20 @@ int cli_guard_output(const char *out, const char *params, const char *const *inp
  * returns how many. */
 int cli_print_model_warnings(const dyn_model *m);
 
+/* --strict (any position after the subcommand; main.c removes it from argv): every warning of
+ * the files a command reads is an error, exit 2. */
+extern int cli_strict;
+/* One warning on stderr: "dynsim: warning: file:line: text", or under --strict
+ * "dynsim: file:line: text (warning; an error under --strict)". */
+void cli_print_warning(const char *file, int line, const char *text);
+/* The model's warnings (cli_print_model_warnings); EXIT_INPUT under --strict when there are any,
+ * else EXIT_OK. */
+int cli_model_warnings(const dyn_model *m);
+/* Under --strict: load the params file's model (joint and muscle file) and kinetics file and
+ * print their warnings; EXIT_INPUT when there are any. EXIT_OK without --strict (nothing is
+ * read) or when the files cannot be read (the command itself then reports that). */
+int cli_strict_params(const char *params);
+
 /* JSON output helpers (cli_json.c): a string literal (escaped), a number (%.10g; non-finite
  * values become null, JSON has no NaN) */
 void cli_json_str(const char *s);

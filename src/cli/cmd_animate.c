@@ -272,6 +272,23 @@ int cmd_animate(int argc, char **argv) {
     rc = cli_exit_code(err.code);
     goto done;
   }
+  {
+    /* the model's and the motions' warnings; errors under --strict */
+    int nw = cli_print_model_warnings(m);
+    const dyn_motion *ms[2] = {&mot, o.ghost ? &gmot : NULL};
+    for (int k = 0; k < 2; k++) {
+      for (int i = 0; ms[k] && i < ms[k]->nwarning; i++, nw++) {
+        cli_print_warning(ms[k]->warning_list[i].file, ms[k]->warning_list[i].line,
+                          ms[k]->warning_list[i].text);
+      }
+    }
+    if (cli_strict && nw > 0) {
+      cli_errorf("--strict: %d warning%s counted as error%s", nw, nw == 1 ? "" : "s",
+                 nw == 1 ? "" : "s");
+      rc = EXIT_INPUT;
+      goto done;
+    }
+  }
   int nframe = 0;
   double dt = 0;
   t = frame_times(&mot, o.fps, &nframe, &dt);

@@ -120,19 +120,23 @@ static file_kind detect(const char *path) {
 
 static int nwarn_total; /* warnings printed by this command */
 
-static void print_warnings(const int *w) {
+/* the count of a file's warnings: its counters, or its list when that is longer (warnings
+   such as a repaired inertia are listed without a counter of their own) */
+static int warning_count(const int *w, int nlisted) {
   int n = 0;
   for (int i = 0; i < DYN_WARN_COUNT; i++) n += w[i];
+  return n > nlisted ? n : nlisted;
+}
+
+static void print_warnings(const int *w, int nlisted) {
+  int n = warning_count(w, nlisted);
   if (n) printf(", %d warning%s", n, n == 1 ? "" : "s");
 }
 
 /* each warning with its file:line and text, on stderr */
 static void list_warnings(const dyn_read_warning *w, int n) {
   fflush(stdout);
-  for (int i = 0; i < n; i++) {
-    if (w[i].line > 0) fprintf(stderr, "dynsim: warning: %s:%d: %s\n", w[i].file, w[i].line, w[i].text);
-    else fprintf(stderr, "dynsim: warning: %s: %s\n", w[i].file, w[i].text);
-  }
+  for (int i = 0; i < n; i++) cli_print_warning(w[i].file, w[i].line, w[i].text);
   nwarn_total += n;
 }
 
@@ -145,9 +149,10 @@ static dyn_status check_one(const char *path, file_kind kind, const char *const 
       if ((st = dyn_jnt_read(path, &j, err)) != DYN_OK) return st;
       printf("%s: joint file: %d segments, %d joints, %d gencoords, %d functions", path,
              j.nsegment, j.njoint, j.ngencoord, j.nfunction);
-      print_warnings(j.warnings);
+      print_warnings(j.warnings, j.nwarning);
       printf("\n");
       list_warnings(j.warning_list, j.nwarning);
+      nwarn_total += warning_count(j.warnings, j.nwarning) - j.nwarning;
       dyn_jnt_free(&j);
       break;
     }
@@ -156,9 +161,10 @@ static dyn_status check_one(const char *path, file_kind kind, const char *const 
       if ((st = dyn_msl_read(path, &m, err)) != DYN_OK) return st;
       printf("%s: muscle file: %d muscles, %d dynamic parameters, %d functions", path, m.nmuscle,
              m.ndynamic, m.nfunction);
-      print_warnings(m.warnings);
+      print_warnings(m.warnings, m.nwarning);
       printf("\n");
       list_warnings(m.warning_list, m.nwarning);
+      nwarn_total += warning_count(m.warnings, m.nwarning) - m.nwarning;
       dyn_msl_free(&m);
       break;
     }
@@ -168,15 +174,21 @@ static dyn_status check_one(const char *path, file_kind kind, const char *const 
       printf("%s: motion: %d rows, %d columns (", path, m.nrow, m.ncol);
       for (int c = 0; c < m.ncol && c < 10; c++) printf(c ? " %s" : "%s", m.colnames[c]);
       if (m.ncol > 10) printf(" ...");
-      printf(")%s\n", m.in_degrees ? "" : ", radians");
+      printf(")%s", m.in_degrees ? "" : ", radians");
+      if (m.nwarning) printf(", %d warning%s", m.nwarning, m.nwarning == 1 ? "" : "s");
+      printf("\n");
+      list_warnings(m.warning_list, m.nwarning);
       dyn_motion_free(&m);
       break;
     }
     case K_KTX: {
       dyn_ktx k;
       if ((st = dyn_ktx_read(path, seg, nseg, &k, err)) != DYN_OK) return st;
-      printf("%s: kinetics: %d frames, %d elements, otherdata %d\n", path, k.nframes,
+      printf("%s: kinetics: %d frames, %d elements, otherdata %d", path, k.nframes,
              k.nelements, k.otherdata);
+      if (k.nwarning) printf(", %d warning%s", k.nwarning, k.nwarning == 1 ? "" : "s");
+      printf("\n");
+      list_warnings(k.warning_list, k.nwarning);
       dyn_ktx_free(&k);
       break;
     }
@@ -188,9 +200,10 @@ static dyn_status check_one(const char *path, file_kind kind, const char *const 
              path, p.start_time_s, p.end_time_s, p.step_size_s,
              p.joint_file ? p.joint_file : "none", p.muscle_file ? p.muscle_file : "none",
              p.kinetics_file ? p.kinetics_file : "none", p.ninit);
-      print_warnings(p.warnings);
+      print_warnings(p.warnings, p.nwarning);
       printf("\n");
       list_warnings(p.warning_list, p.nwarning);
+      nwarn_total += warning_count(p.warnings, p.nwarning) - p.nwarning;
       dyn_params_free(&p);
       break;
     }
@@ -208,7 +221,7 @@ static dyn_status check_one(const char *path, file_kind kind, const char *const 
 
 int cmd_check(int argc, char **argv) {
   const char *model = NULL;
-  int strict = 0;
+  int strict = cli_strict; /* main.c takes --strict out of argv */
   int first = 1;
   for (; first < argc; first++) {
     const char *a = argv[first];

@@ -276,7 +276,11 @@ int cmd_describe(int argc, char **argv) {
     cli_print_error(&err);
     return cli_exit_code(err.code ? err.code : DYN_ERR_MODEL);
   }
-  cli_print_model_warnings(m);
+  if (cli_model_warnings(m) != EXIT_OK) {
+    cli_errorf("--strict: the model's warnings are errors");
+    dyn_model_destroy(m);
+    return EXIT_INPUT;
+  }
   if (json) print_json(m, files[0], files[1]);
   else print_text(m, files[0], files[1]);
   dyn_model_destroy(m);

@@ -121,7 +121,11 @@ int cmd_geometry(int argc, char **argv) {
     cli_print_error(&err);
     return cli_exit_code(err.code ? err.code : DYN_ERR_MODEL);
   }
-  cli_print_model_warnings(m);
+  if (cli_model_warnings(m) != EXIT_OK) {
+    cli_errorf("--strict: the model's warnings are errors");
+    dyn_model_destroy(m);
+    return EXIT_INPUT;
+  }
   const int nq = dyn_model_nq(m), nm = dyn_model_nmuscle(m);
   double *qu = calloc((size_t)nq + 1, sizeof(double)), *q = calloc((size_t)nq + 1, sizeof(double));
   double *lmt = calloc((size_t)nm + 1, sizeof(double));

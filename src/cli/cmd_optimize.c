@@ -444,6 +444,7 @@ int cmd_optimize(int argc, char **argv) {
     cli_errorf("optimize: expected PARAMS and --target TARGET.mot (see dynsim optimize --help)");
     return EXIT_USAGE;
   }
+  if (cli_strict_params(params) != EXIT_OK) return EXIT_INPUT; /* --strict (main.c) */
 
   /* output names: OUT.msl (default next to the params), optimized.mot and the params copy
      next to it */

@@ -59,7 +59,9 @@ static void help(FILE *out) {
           "that mixes units gets one panel per unit, on a common time axis.\n"
           "Units come from the column names: <q> deg, <q>_vel deg/s, <q>_acc deg/s^2,\n"
           "*_torque N m, *_frc / *_reaction_* / *_resultant_* N, activations (-), *_len m.\n\n"
-          "  --columns a,b,...   columns to plot (each must exist in at least one file)\n"
+          "  --columns a,b,...   columns to plot (each must exist in at least one file; a name\n"
+          "                      that repeats, as ground_force_px with two force plates, is\n"
+          "                      named name#1, name#2, ...)\n"
           "  --preset P          angles:      the gencoords (deg)\n"
           "                      torques:     <q>_torque, the joint moments (N m)\n"
           "                      forces:      <muscle>_frc, muscle forces (N)\n"
@@ -196,6 +198,12 @@ static int select_columns(const char *list, plot_table *t, int nt, series *s, in
     int found = 0;
     for (int f = 0; f < nt; f++) {
       int c = plot_table_find(&t[f], name);
+      if (c == -2) {
+        cli_errorf("plot: column '%s' appears more than once in %s; name one as '%s#1', "
+                   "'%s#2', ...", name, t[f].path, name, name);
+        rc = EXIT_INPUT;
+        goto done;
+      }
       if (c < 0) continue;
       found = 1;
       if (add_series(s, ns, f, c, plot_unit_of(&t[f], c)) < 0) {

@@ -1,8 +1,11 @@
 /* cmd_run.c -- 'dynsim run PARAMS': the Pipeline's simulation.exe (inverse or forward dynamics
  * as the params file says). */
+#define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "cli.h"
 #include "dynsim_tools.h"
@@ -14,7 +17,7 @@ static void help(FILE *out) {
           "                  [--lowpass gcv|butterworth]\n"
           "                  [--muscle-law simm4|thelen2003|thelen2003-gait2392]\n"
           "                  [--equilibrium model|pipeline]\n"
-          "                  [--apply-torques FILE.mot] [--out-dir DIR] [--quiet]\n\n"
+          "                  [--apply-torques FILE.mot] [--out-dir DIR] [--quiet] [--strict]\n\n"
           "Runs the simulation a Dynamics Pipeline params file describes (docs/formats.md):\n"
           "  inverse dynamics when the kinetics_file prescribes every gencoord (e.g. the lab's\n"
           "  inverse.ktx with _gcv_10 columns: GCV smoothing spline, 10 Hz cut-off), writing\n"
@@ -52,7 +55,34 @@ static void help(FILE *out) {
           "                       quintic-interpolated), from F's first q and q_vel, over F's\n"
           "                       time span; use with --muscles none for torques alone\n"
           "  --out-dir DIR        write the outputs into DIR instead\n"
-          "  --quiet              no summary line on stdout\n");
+          "  --quiet              no summary line on stdout, no progress on stderr\n"
+          "  --strict             every warning of the params, model and kinetics files is an\n"
+          "                       error (exit 2, nothing is run or written)\n"
+          "Warnings ('dynsim: warning: file:line: text') go to stderr. A run longer than about\n"
+          "2 s reports its progress on stderr when stderr is a terminal (not with --quiet).\n");
+}
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* progress on a terminal's stderr, for runs longer than 2 s, at most 5 times a second */
+typedef struct run_progress {
+  double t0, last;
+  int shown;
+} run_progress;
+
+static int on_progress(double fraction, const char *phase, void *data) {
+  run_progress *p = data;
+  double t = now_s();
+  if (t - p->t0 < 2.0 || (t - p->last < 0.2 && fraction < 1.0)) return 0;
+  p->last = t;
+  p->shown = 1;
+  fprintf(stderr, "\rdynsim run: %-8s %5.1f %%  %6.1f s", phase, 100.0 * fraction, t - p->t0);
+  fflush(stderr);
+  return 0;
 }
 
 int cmd_run(int argc, char **argv) {
@@ -133,20 +163,30 @@ int cmd_run(int argc, char **argv) {
   }
   dyn_error err;
   dyn_run_result res;
+  def.strict = cli_strict;
+  run_progress prog = {now_s(), 0, 0};
+  if (!quiet && isatty(2)) {
+    def.progress = on_progress;
+    def.progress_data = &prog;
+  }
   dyn_status st = dyn_run_params(params, &def, &res, &err);
+  if (prog.shown) fputc('\n', stderr);
   if (st != DYN_OK) {
     cli_print_error(&err);
     return cli_exit_code(st);
+  }
+  /* every warning of the params, joint, muscle and kinetics files (a short .ktx row that
+     ended the data, a repaired inertia, ...) */
+  fflush(stdout);
+  for (int i = 0; i < res.nwarning; i++) {
+    cli_print_warning(res.warning_list[i].file, res.warning_list[i].line,
+                      res.warning_list[i].text);
   }
   /* say which mode was chosen and why: a kinetics file that prescribes nothing makes a
      forward run, which must not pass for an inverse one unnoticed */
   dyn_params pr;
   dyn_error perr;
   if (dyn_params_read(params, &pr, &perr) == DYN_OK) {
-    for (int i = 0; i < pr.nwarning; i++) {
-      fprintf(stderr, "dynsim: warning: %s:%d: %s\n", pr.warning_list[i].file,
-              pr.warning_list[i].line, pr.warning_list[i].text);
-    }
     if (pr.kinetics_file && !def.torque_file) {
       if (res.inverse) {
         if (!quiet) printf("inverse dynamics: every gencoord prescribed by %s\n", pr.kinetics_file);

@@ -274,6 +274,7 @@ int cmd_sensitivity(int argc, char **argv) {
   if (!convert_cases(params, def.model_jnt, raw, nraw, cases, &rc)) return rc;
   def.cases = nraw ? cases : NULL;
   def.ncase = nraw;
+  if ((rc = cli_strict_params(params)) != EXIT_OK) return rc;
   dyn_error err;
   dyn_sensitivity_result res;
   dyn_status st = dyn_sensitivity_run(params, &def, &res, &err);

@@ -108,6 +108,19 @@ int cmd_view(int argc, char **argv) {
     rc = cli_exit_code(err.code);
     goto done;
   }
+  {
+    int nw = cli_print_model_warnings(m);
+    for (int i = 0; i < mot.nwarning; i++, nw++) {
+      cli_print_warning(mot.warning_list[i].file, mot.warning_list[i].line,
+                        mot.warning_list[i].text);
+    }
+    if (cli_strict && nw > 0) {
+      cli_errorf("--strict: %d warning%s counted as error%s", nw, nw == 1 ? "" : "s",
+                 nw == 1 ? "" : "s");
+      rc = EXIT_INPUT;
+      goto done;
+    }
+  }
   dyn_status st = dyn_model_view_motion(m, tr.nframe, tr.t, tr.q, tr.nq, tr.value, tr.nmuscle,
                                         slowdown, loops, &err);
   if (st != DYN_OK) {

@@ -72,7 +72,9 @@ static void usage(FILE *out) {
           "commands:\n");
   for (int i = 0; i < ncommand; i++) fprintf(out, "  %-12s %s\n", commands[i].name, commands[i].summary);
   fprintf(out,
-          "\n'dynsim <command> --help' describes each command.\n\n"
+          "\n'dynsim <command> --help' describes each command.\n"
+          "Every command takes --strict: each warning about a file it reads (printed as\n"
+          "'dynsim: warning: file:line: text' otherwise) is an error, exit 2.\n\n"
           "exit codes: 0 ok, 1 usage error, 2 input error (file:line in the message),\n"
           "            3 simulation failure, 4 internal error.\n");
 }
@@ -100,6 +102,16 @@ int cli_guard_output(const char *out, const char *params, const char *const *inp
   return EXIT_OK;
 }
 
+int cli_strict = 0;
+
+void cli_print_warning(const char *file, int line, const char *text) {
+  char where[600];
+  if (line > 0) snprintf(where, sizeof where, "%s:%d", file, line);
+  else snprintf(where, sizeof where, "%s", file);
+  if (cli_strict) fprintf(stderr, "dynsim: %s: %s (warning; an error under --strict)\n", where, text);
+  else fprintf(stderr, "dynsim: warning: %s: %s\n", where, text);
+}
+
 int cli_print_model_warnings(const dyn_model *m) {
   const int n = dyn_model_warning_count(m);
   fflush(stdout);
@@ -107,10 +119,56 @@ int cli_print_model_warnings(const dyn_model *m) {
     const char *file = "", *text = "";
     int line = 0;
     if (dyn_model_warning(m, i, &file, &line, &text) != DYN_OK) continue;
-    if (line > 0) fprintf(stderr, "dynsim: warning: %s:%d: %s\n", file, line, text);
-    else fprintf(stderr, "dynsim: warning: %s: %s\n", file, text);
+    cli_print_warning(file, line, text);
   }
   return n;
+}
+
+int cli_model_warnings(const dyn_model *m) {
+  return cli_print_model_warnings(m) > 0 && cli_strict ? EXIT_INPUT : EXIT_OK;
+}
+
+int cli_strict_params(const char *params) {
+  if (!cli_strict || !params) return EXIT_OK;
+  dyn_params p;
+  dyn_error err;
+  if (dyn_params_read(params, &p, &err) != DYN_OK) return EXIT_OK;
+  int n = 0;
+  for (int i = 0; i < p.nwarning; i++) {
+    cli_print_warning(p.warning_list[i].file, p.warning_list[i].line, p.warning_list[i].text);
+    n++;
+  }
+  if (p.joint_file) {
+    dyn_model *m = dyn_model_load(p.joint_file, p.muscle_file, &err);
+    if (m) n += cli_print_model_warnings(m);
+    dyn_model_destroy(m);
+  }
+  if (p.kinetics_file) {
+    /* the reader's own warnings (rows, frames); segment names do not change them */
+    dyn_motion mot;
+    dyn_ktx k;
+    const char *dot = strrchr(p.kinetics_file, '.');
+    if (dot && (!strcmp(dot, ".mot") || !strcmp(dot, ".sto"))) {
+      if (dyn_motion_read(p.kinetics_file, &mot, &err) == DYN_OK) {
+        for (int i = 0; i < mot.nwarning; i++, n++) {
+          cli_print_warning(mot.warning_list[i].file, mot.warning_list[i].line,
+                            mot.warning_list[i].text);
+        }
+        dyn_motion_free(&mot);
+      }
+    } else if (dyn_ktx_read(p.kinetics_file, NULL, 0, &k, &err) == DYN_OK) {
+      for (int i = 0; i < k.nwarning; i++, n++) {
+        cli_print_warning(k.warning_list[i].file, k.warning_list[i].line, k.warning_list[i].text);
+      }
+      dyn_ktx_free(&k);
+    }
+  }
+  dyn_params_free(&p);
+  if (n > 0) {
+    cli_errorf("--strict: %d warning%s counted as error%s", n, n == 1 ? "" : "s", n == 1 ? "" : "s");
+    return EXIT_INPUT;
+  }
+  return EXIT_OK;
 }
 
 /* SIGINT, SIGTERM, SIGHUP, SIGPIPE: remove every temporary output, exit 128+n (no partial
@@ -167,6 +225,18 @@ int main(int argc, char **argv) {
   }
   for (int i = 0; i < ncommand; i++) {
     if (!strcmp(argv[1], commands[i].name)) {
+      /* --strict is common to every subcommand: taken out here, anywhere after the name */
+      int n = 2;
+      for (int k = 2; k < argc; k++) {
+        if (!strcmp(argv[k], "--")) {
+          while (k < argc) argv[n++] = argv[k++];
+          break;
+        }
+        if (!strcmp(argv[k], "--strict")) cli_strict = 1;
+        else argv[n++] = argv[k];
+      }
+      argv[n] = NULL;
+      argc = n;
       return finish_stdout(commands[i].fn(argc - 1, argv + 1));
     }
   }

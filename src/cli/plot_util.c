@@ -129,8 +129,26 @@ void plot_table_free(plot_table *t) {
 }
 
 int plot_table_find(const plot_table *t, const char *name) {
+  int found = -1;
   for (int i = 0; i < t->ncol; i++) {
-    if (t->names[i] && !strcmp(t->names[i], name)) return i;
+    if (t->names[i] && !strcmp(t->names[i], name)) {
+      if (found >= 0) return -2; /* repeated name (a Pipeline .mot with two force plates) */
+      found = i;
+    }
+  }
+  if (found >= 0) return found;
+  /* name#k: the k-th column of that name */
+  const char *hash = strrchr(name, '#');
+  if (!hash || hash == name || !hash[1]) return -1;
+  char *end;
+  long k = strtol(hash + 1, &end, 10);
+  if (*end || k < 1) return -1;
+  size_t len = (size_t)(hash - name);
+  for (int i = 0; i < t->ncol; i++) {
+    if (t->names[i] && strlen(t->names[i]) == len && !memcmp(t->names[i], name, len) &&
+        --k == 0) {
+      return i;
+    }
   }
   return -1;
 }

@@ -24,7 +24,8 @@ typedef struct plot_table {
  * the reader's status with err filled; DYN_ERR_DATA if there is no "time" column or no row. */
 dyn_status plot_table_read(const char *path, plot_table *t, dyn_error *err);
 void plot_table_free(plot_table *t);
-int plot_table_find(const plot_table *t, const char *name); /* -1 if absent */
+/* -1 if absent, -2 if the name repeats; name#k is the k-th column of that name */
+int plot_table_find(const plot_table *t, const char *name);
 
 /* Unit classes of result columns, decided from the name (see plot_unit_of). */
 typedef enum plot_unit {

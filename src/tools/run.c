@@ -39,6 +39,7 @@ dyn_run_def dyn_run_def_default(void) {
 void dyn_run_result_free(dyn_run_result *r) {
   if (!r) return;
   dyn_motion_free(&r->motion);
+  free(r->warning_list);
   memset(r, 0, sizeof *r);
 }
 
@@ -115,6 +116,9 @@ void dyn_table_free(dyn_table *t) {
 /* kinetics input -> per-coordinate functions                                                  */
 
 void dyn_kin_free(dyn_kin *k) {
+  free(k->warning_list);
+  k->warning_list = NULL;
+  k->nwarning = 0;
   for (int l = 0; l < k->nload; l++) {
     for (int c = 0; c < 6; c++) dyn_function_free(&k->ext[l].comp[c]);
   }
@@ -234,6 +238,10 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
     data = mot.data;
     in_degrees = mot.in_degrees;
     first_line = mot.line_of_first_row;
+    k->warning_list = mot.warning_list; /* rows fewer or more than datarows, a cut row */
+    k->nwarning = mot.nwarning;
+    mot.warning_list = NULL;
+    mot.nwarning = 0;
   } else {
     st = dyn_ktx_read(path, sn, nseg, &ktx, err);
     if (st) goto fail_names;
@@ -245,6 +253,10 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
     offset = ktx.offset;
     width = ktx.width;
     first_line = ktx.line_of_first_row;
+    k->warning_list = ktx.warning_list; /* a short frame, fewer frames than announced */
+    k->nwarning = ktx.nwarning;
+    ktx.warning_list = NULL;
+    ktx.nwarning = 0;
   }
   (void)ncolumns;
   k->nq = nq;
@@ -440,6 +452,38 @@ double dyn_now_s(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+dyn_status dyn_run_report(const dyn_run_ctx *c, double fraction, const char *phase,
+                          dyn_error *err) {
+  if (!c->def->progress || c->def->progress(fraction, phase, c->def->progress_data) == 0) {
+    return DYN_OK;
+  }
+  return dyn_error_set(err, DYN_ERR_CALLBACK, NULL, 0, "the progress callback stopped the run");
+}
+
+/* append n warnings to the result's list (out of memory drops them, as dyn_io_warn does) */
+static void take_warnings(dyn_run_result *res, const dyn_read_warning *w, int n) {
+  if (n <= 0) return;
+  dyn_read_warning *nl = realloc(res->warning_list, sizeof *nl * (size_t)(res->nwarning + n));
+  if (!nl) return;
+  memcpy(nl + res->nwarning, w, sizeof *nl * (size_t)n);
+  res->warning_list = nl;
+  res->nwarning += n;
+}
+
+/* the model's warnings (joint file, then muscle file) */
+static void take_model_warnings(dyn_run_result *res, const dyn_model *m) {
+  const int n = dyn_model_warning_count(m);
+  for (int i = 0; i < n; i++) {
+    dyn_read_warning w;
+    const char *file = "", *text = "";
+    memset(&w, 0, sizeof w);
+    if (dyn_model_warning(m, i, &file, &w.line, &text) != DYN_OK) continue;
+    snprintf(w.file, sizeof w.file, "%s", file ? file : "");
+    snprintf(w.text, sizeof w.text, "%s", text ? text : "");
+    take_warnings(res, &w, 1);
+  }
+}
+
 dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_run_result *result,
                           dyn_error *err) {
   dyn_error local_err; /* err is Nullable; inner calls' codes are read back from it */
@@ -456,6 +500,7 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
   dyn_params p;
   dyn_status st = dyn_params_read(params_path, &p, err);
   if (st) return st;
+  take_warnings(res, p.warning_list, p.nwarning);
   dyn_run_ctx ctx;
   memset(&ctx, 0, sizeof ctx);
   ctx.p = &p;
@@ -475,6 +520,7 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
     st = err ? err->code : DYN_ERR_MODEL;
     goto done;
   }
+  take_model_warnings(res, ctx.m);
   /* docs/formats.md#params-keys: a non-keyword name must be a segment, gencoord or muscle, in
    * either run mode */
   for (int k = 0; k < p.ninit; k++) {
@@ -492,6 +538,7 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
        file's own first state; positions in the file only give that state */
     st = dyn_kin_load_ex(&ctx.kin, d.torque_file, ctx.m, p.start_time_s, p.end_time_s, 0, 1, err);
     if (st) goto done;
+    take_warnings(res, ctx.kin.warning_list, ctx.kin.nwarning);
     if (ctx.kin.ntorque == 0) {
       st = dyn_error_set(err, DYN_ERR_DATA, d.torque_file, 0,
                          "no <gencoord>_torque columns to apply");
@@ -522,6 +569,14 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
     st = dyn_kin_load(&ctx.kin, p.kinetics_file, ctx.m, p.start_time_s, p.end_time_s, d.lowpass,
                       err);
     if (st) goto done;
+    take_warnings(res, ctx.kin.warning_list, ctx.kin.nwarning);
+  }
+  if (d.strict && res->nwarning > 0) {
+    const dyn_read_warning *w = &res->warning_list[0];
+    st = dyn_error_set(err, DYN_ERR_VALUE, w->file, w->line,
+                       "%s (a warning, an error under strict mode%s)", w->text,
+                       res->nwarning > 1 ? "; and more" : "");
+    goto done;
   }
   int nq = dyn_model_nq(ctx.m), nprescribed = 0;
   for (int i = 0; i < nq; i++) nprescribed += ctx.kin.pos ? dyn_kin_prescribes(&ctx.kin, i) : 0;

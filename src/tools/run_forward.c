@@ -260,6 +260,9 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   const int n = dyn_run_row_count(start, end, step);
   for (int row = 0; row < n; row++) {
     double tr = dyn_run_row_time(start, end, step, row, n);
+    if ((st = dyn_run_report(c, n > 1 ? (double)row / (n - 1) : 1.0, "forward", err)) != DYN_OK) {
+      goto done;
+    }
     if (row > 0) {
       st = dyn_sim_step(s, tr - dyn_sim_time_s(s));
       if (st) {
@@ -325,6 +328,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   res->rhs_evaluations = dyn_sim_rhs_count(s);
   dyn_table_to_motion(&t, &res->motion);
   res->nrow = n;
+  if ((st = dyn_run_report(c, 1.0, "writing", err)) != DYN_OK) goto done;
   st = dyn_run_write_outputs(c, res, step, err);
 done:
 #undef mname

@@ -49,11 +49,13 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
       dyn_kin_eval_loads(&c->kin, dyn_run_row_time(start, end, step, r, n), loads + (size_t)r * nl);
     }
   }
+  if ((st = dyn_run_report(c, 0.2, "inverse", err)) != DYN_OK) goto done;
   dyn_inverse_def idef = dyn_inverse_def_default();
   idef.loads = loads;
   idef.nload = nl;
   st = dyn_model_calc_inverse_dynamics(m, &idef, n, q, u, a, nq, tau, err);
   if (st) goto done;
+  if ((st = dyn_run_report(c, 0.5, "inverse", err)) != DYN_OK) goto done;
   /* columns: time, q (deg), q_vel, q_acc (the smoothed kinematics), q_torque (N m) */
   const int nj = dyn_model_njoint(m);
   const int want_reac = c->p->output_joint_reaction_forces;
@@ -78,6 +80,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
       st = dyn_model_calc_inverse_dynamics(m, &rdef, n, q, u, a, nq, tau, err);
       if (st) goto done;
       for (int r = 0; r < n; r++) reac[(size_t)r * nj + ij] = rj[r];
+      if ((st = dyn_run_report(c, 0.5 + 0.4 * (ij + 1) / nj, "inverse", err)) != DYN_OK) goto done;
     }
   }
   dyn_table_add_column(&t, "time");
@@ -106,6 +109,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   }
   dyn_table_to_motion(&t, &res->motion);
   res->nrow = n;
+  if ((st = dyn_run_report(c, 1.0, "writing", err)) != DYN_OK) goto done;
   st = dyn_run_write_outputs(c, res, step, err);
 done:
   free(reac);

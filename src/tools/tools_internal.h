@@ -35,6 +35,8 @@ typedef struct dyn_kin {
   int nq, nframe, npos, ntorque, nother;
   double t0, t1;       /* first and last abscissa */
   dyn_function *pos, *vel, *acc, *torque; /* (nq) each; x == NULL where absent */
+  dyn_read_warning *warning_list; /* (nwarning) the reader's warnings about the file; owned */
+  int nwarning;
 } dyn_kin;
 dyn_status dyn_kin_load(dyn_kin *k, const char *path, const dyn_model *m, double start,
                         double end, int lowpass, dyn_error *err);
@@ -61,6 +63,9 @@ typedef struct dyn_run_ctx {
   double *q0_torque, *u0_torque;   /* (nq) */
 } dyn_run_ctx;
 
+/* dyn_run_def.progress, if any: DYN_ERR_CALLBACK (err filled) when it asks to stop */
+dyn_status dyn_run_report(const dyn_run_ctx *c, double fraction, const char *phase,
+                          dyn_error *err);
 dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err);
 dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err);
 /* write res->motion to the params' output_motion_file (if any) and the

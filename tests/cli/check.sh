@@ -51,12 +51,12 @@ expect 0 "$g/params_full.txt: params: 0 to 1 s, step 0.005 s, joint_file $g/kick
   $g/params_full.txt
 # --strict: every warning is an error (exit 2), the summary line is still printed
 expect 2 "$g/params_full.txt: params: 0 to 1 s, step 0.005 s, joint_file $g/kick.jnt, muscle_file $g/kick muscles.msl, kinetics_file /abs/path/inverse.ktx, 5 initial values, 1 warning" \
-  "dynsim: warning: $g/params_full.txt:31: \"output_contact_forces yes\" is not supported by dynsim and is ignored
+  "dynsim: $g/params_full.txt:31: \"output_contact_forces yes\" is not supported by dynsim and is ignored (warning; an error under --strict)
 dynsim: check: --strict: 1 warning counted as error" \
   --strict $g/params_full.txt
 # issue 17 item 13: silent acceptance now warns with file:line
 printf 'name t\nbeginsegment ground\nendsegment\nbeginsegment a\nmass 1\nmasscenter 0 0 0\ninertia 1 0 0 0 1 0 0 0 1\nendsegment\nbeginjoint j\nsegments ground a\norder t r1 r2 r3\naxis1 1 0 0\naxis2 0 1 0\naxis3 0 0 1\ntx constant 0\nty constant 0\ntz constant 0\nr1 constant 0\nr2 constant 0\nr3 function f1(q)\nendjoint\nbegingencoord q\nrange -90 90\ndefault_value 120\nendgencoord\nbeginfunction f1\n(-90, -90)\n(90, 90)\nendfunction\n' >"$tmp/dv.jnt"
-expect 0 "$tmp/dv.jnt: joint file: 2 segments, 1 joints, 1 gencoords, 1 functions" \
+expect 0 "$tmp/dv.jnt: joint file: 2 segments, 1 joints, 1 gencoords, 1 functions, 1 warning" \
   "dynsim: warning: $tmp/dv.jnt:24: gencoord q: default_value 120 is outside its range [-90, 90] (used as given)" "$tmp/dv.jnt"
 printf 'begindynamicparameters\nonset\noffset\nlevel\nenddynamicparameters\nbeginmuscle m\nbeginpoints\n0 0 0 segment a\n1 0 0 segment b\nendpoints\nmax_force 100\noptimal_fiber_length 0.1\ntendon_slack_length 0.2\nmuscle_model 8\nonset 0.1\noffset 0.2\nlevel 2\nendmuscle\n' >"$tmp/lv.msl"
 expect 0 "$tmp/lv.msl: muscle file: 1 muscles, 3 dynamic parameters, 4 functions, 1 warning" \
