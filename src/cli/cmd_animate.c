@@ -262,6 +262,7 @@ int cmd_animate(int argc, char **argv) {
   memset(&gh, 0, sizeof gh);
   double *t = NULL;
   char tmp[4096] = "";
+  int frames_done = 0; /* every frame PNG was written */
   encoder enc;
   memset(&enc, 0, sizeof enc);
 
@@ -315,6 +316,7 @@ int cmd_animate(int argc, char **argv) {
     goto done;
   }
   rc = render(&o, m, &msl, &tr, o.ghost ? &gh : NULL, &enc);
+  frames_done = rc == EXIT_OK && o.frames_dir; /* render removes its frames on failure */
   if (close_encoder(&enc, &err) != 0 && rc == EXIT_OK) {
     cli_errorf("animate: %s: the encoder failed", o.out);
     rc = EXIT_INTERNAL;
@@ -340,6 +342,12 @@ int cmd_animate(int argc, char **argv) {
   }
 done:
   if (tmp[0]) cli_discard_output(tmp);
+  /* all or nothing: an animation that could not be written takes its frames away too */
+  for (int k = 0; rc != EXIT_OK && frames_done && k < tr.nframe; k++) {
+    char path[4096];
+    snprintf(path, sizeof path, "%s/frame_%04d.png", o.frames_dir, k);
+    unlink(path);
+  }
   anim_track_free(&tr);
   anim_track_free(&gh);
   free(t);

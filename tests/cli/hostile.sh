@@ -170,5 +170,26 @@ rc=$?
 [ "$rc" = 143 ] || fail "SIGTERM: exit $rc, expected 143"
 [ -z "$(ls -A "$tmp/sig")" ] || fail "SIGTERM: left $(ls -A "$tmp/sig")"
 
+# ---- item 7: optimize and animate are all-or-nothing when their last output cannot be written
+# (a symlink to /dev/full is written through, and fails with ENOSPC after the other outputs)
+mkdir -p "$tmp/full"
+params "$tmp/full/target.txt" "output_motion_file target.mot"
+"$cli" run "$tmp/full/target.txt" --quiet 2>"$tmp/err" || fail "target for /dev/full: $(cat "$tmp/err")"
+params "$tmp/full/params.txt"
+mkdir -p "$tmp/full/sub"
+ln -s /dev/full "$tmp/full/sub/optimized.mot"
+"$cli" optimize "$tmp/full/params.txt" --target "$tmp/full/target.mot" -o "$tmp/full/sub/o.msl" \
+  --max-evals 2 --quiet >/dev/null 2>"$tmp/err"
+rc=$?
+[ "$rc" = 2 ] || fail "optimize, optimized.mot on a full disk: exit $rc, expected 2 ($(cat "$tmp/err"))"
+[ "$(ls -A "$tmp/full/sub")" = optimized.mot ] || fail "optimize on a full disk left $(ls -A "$tmp/full/sub")"
+mkdir -p "$tmp/full/frames"
+ln -s /dev/full "$tmp/full/k.gif"
+"$cli" animate "$jnt" "$msl" data/kick.mot -o "$tmp/full/k.gif" --size 160x180 --fps 10 \
+  --frames-png "$tmp/full/frames" --quiet >/dev/null 2>"$tmp/err"
+rc=$?
+[ "$rc" = 2 ] || fail "animate to a full disk: exit $rc, expected 2 ($(cat "$tmp/err"))"
+[ -z "$(ls -A "$tmp/full/frames")" ] || fail "animate to a full disk left $(ls -A "$tmp/full/frames" | wc -l) frames"
+
 [ "$fails" = 0 ] && echo "hostile.sh: all checks passed"
 exit $((fails > 0))
