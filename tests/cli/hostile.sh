@@ -191,5 +191,30 @@ rc=$?
 [ "$rc" = 2 ] || fail "animate to a full disk: exit $rc, expected 2 ($(cat "$tmp/err"))"
 [ -z "$(ls -A "$tmp/full/frames")" ] || fail "animate to a full disk left $(ls -A "$tmp/full/frames" | wc -l) frames"
 
+# ---- item 12: exit 4 (internal: out of memory here). The smallest address-space limit at which
+# check reads a 3-row motion is found first (it depends on the shared libraries), then at that
+# limit a 600000-row motion (11 MB of text, about 40 MB as values and row buffers) cannot be
+# read: "out of memory", exit 4, never a crash.
+printf 'datacolumns 2\nendheader\ntime a\n0 1\n1 2\n2 3\n' >"$tmp/small.mot"
+awk 'BEGIN { print "datacolumns 4"; print "endheader"; print "time a b c";
+             for (i = 0; i < 600000; i++) print i, 1.5, 2.5, 3.5 }' >"$tmp/big.mot"
+lim=""
+# (a sanitizer runtime reserves terabytes of address space: no limit can apply there)
+if ldd "$cli" 2>/dev/null | grep -q -e libasan -e libtsan; then lim=skip; fi
+for v in 40000 60000 80000 100000 120000 160000 200000 300000 400000; do
+  [ -z "$lim" ] || break
+  if (ulimit -v $v && "$cli" check "$tmp/small.mot" >/dev/null 2>&1); then lim=$v; break; fi
+done
+if [ "$lim" = skip ]; then
+  :
+elif [ -n "$lim" ]; then
+  (ulimit -v $lim && exec "$cli" check "$tmp/big.mot") >/dev/null 2>"$tmp/err"
+  rc=$?
+  [ "$rc" = 4 ] || fail "check under ulimit -v $lim: exit $rc, expected 4 ($(cat "$tmp/err"))"
+  grep -q "out of memory" "$tmp/err" || fail "out of memory: message $(cat "$tmp/err")"
+else
+  fail "no address-space limit up to 400 MB lets check read a 3-row motion"
+fi
+
 [ "$fails" = 0 ] && echo "hostile.sh: all checks passed"
 exit $((fails > 0))
