@@ -144,5 +144,37 @@ EOF
     fail "SIGTERM in the write phase: $(cat "$tmp/out")"
 fi
 
+# ---- progress: a run longer than 2 s shows it when stderr is a terminal, not with --quiet
+# (not at all when stderr is a file: run_inverse.sh checks that stderr stays empty)
+if command -v python3 >/dev/null; then
+  sed -e "s|^joint_file .*|joint_file $PWD/models/kick/kick.jnt|; s|^muscle_file .*|muscle_file none|" \
+      -e "s|^end_time .*|end_time 4|; s|^step_size .*|step_size 0.0005|; /^output_kinetics_file/d" \
+      -e "s|^output_motion_file .*|output_motion_file $tmp/prog.mot|" \
+      data/params_forward.txt >"$tmp/prog.txt"
+  python3 - "$cli" "$tmp/prog.txt" >"$tmp/out" 2>&1 <<'EOF'
+import os, pty, subprocess, sys
+cli, params = sys.argv[1:3]
+for extra in ([], ["--quiet"]):
+    master, slave = pty.openpty()
+    p = subprocess.Popen([cli, "run", params] + extra, stdin=subprocess.DEVNULL,
+                         stdout=subprocess.DEVNULL, stderr=slave)
+    os.close(slave)
+    text = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        text += chunk
+    rc = p.wait()
+    shown = b"\rdynsim run: forward" in text and b"writing  100.0 %" in text
+    print("%s rc=%d progress=%d" % ("quiet" if extra else "plain", rc, shown))
+EOF
+  grep -q "^plain rc=0 progress=1$" "$tmp/out" || fail "progress on a terminal: $(cat "$tmp/out")"
+  grep -q "^quiet rc=0 progress=0$" "$tmp/out" || fail "--quiet progress: $(cat "$tmp/out")"
+fi
+
 [ "$fails" = 0 ] && echo "warnings.sh: all checks passed"
 exit $((fails > 0))
