@@ -77,6 +77,14 @@ dyn_status anim_track_make(const dyn_model *m, const dyn_motion *mot, const char
     int c = dyn_motion_find_column(mot, dyn_model_q_name(m, iq));
     double f = qi.user_per_si;
     if (qi.rotational && !mot->in_degrees) f *= M_PI / 180.0;
+    if (c == -2) { /* a repeated name: which one is the gencoord cannot be told */
+      char msg[400];
+      snprintf(msg, sizeof msg, "column \"%s\" appears more than once: which one is the "
+               "gencoord is ambiguous", dyn_model_q_name(m, iq));
+      anim_track_free(out);
+      set_err(err, DYN_ERR_DUPLICATE, path, msg);
+      return DYN_ERR_DUPLICATE;
+    }
     if (c < 0) {
       fprintf(stderr, "dynsim: %s: no column \"%s\": the gencoord stays at its default\n", path,
               dyn_model_q_name(m, iq));

@@ -144,6 +144,24 @@ EOF
     fail "SIGTERM in the write phase: $(cat "$tmp/out")"
 fi
 
+# ---- a repeated gencoord column is ambiguous wherever one column is needed: animate, and a
+# .mot as kinetics input
+printf 'name t\ndatacolumns 4\ndatarows 2\nendheader\ntime hip_flexion knee_flexion knee_flexion\n0 0 10 20\n1 5 15 25\n' >"$tmp/dup.mot"
+"$cli" animate models/kick/kick.jnt models/kick/kick.msl "$tmp/dup.mot" -o "$tmp/dup.gif" --size 160x180 >/dev/null 2>"$tmp/err"
+rc=$?
+[ "$rc" = 2 ] || fail "animate, repeated gencoord column: exit $rc, expected 2"
+grep -q "column \"knee_flexion\" appears more than once" "$tmp/err" || fail "animate, repeated column: $(cat "$tmp/err")"
+[ ! -e "$tmp/dup.gif" ] || fail "animate, repeated column: wrote a gif"
+mkdir "$tmp/dupk"
+printf 'name k\ndatacolumns 4\nendheader\ntime hip_flexion_gcv knee_flexion_gcv knee_flexion_gcv\n' >"$tmp/dupk/k.mot"
+for i in 0 1 2 3 4 5 6 7; do echo "0.0$i $i $((10 + i)) $((20 + i))" >>"$tmp/dupk/k.mot"; done
+printf 'joint_file %s\nkinetics_file k.mot\noutput_motion_file out.mot\n' "$PWD/models/kick/kick.jnt" >"$tmp/dupk/params.txt"
+"$cli" run "$tmp/dupk/params.txt" >/dev/null 2>"$tmp/err"
+rc=$?
+[ "$rc" = 2 ] || fail "run, repeated kinetics column: exit $rc, expected 2 ($(cat "$tmp/err"))"
+grep -q "knee_flexion_gcv.*duplicates an earlier column" "$tmp/err" || fail "run, repeated kinetics column: $(cat "$tmp/err")"
+[ ! -e "$tmp/dupk/out.mot" ] || fail "run, repeated kinetics column: wrote out.mot"
+
 # ---- progress: a run longer than 2 s shows it when stderr is a terminal, not with --quiet
 # (not at all when stderr is a file: run_inverse.sh checks that stderr stays empty)
 if command -v python3 >/dev/null; then
