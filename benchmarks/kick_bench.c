@@ -3,11 +3,14 @@
  * number of right-hand-side evaluations and ms per simulated second; plus a fixed pure-C
  * reference workload measured in the same run (1e6 FMM spline evaluations), so results from
  * different machines compare as ratios. Prints CSV (STYLE P1); never a pass/fail test.
- *   build/benchmarks/kick_bench [runs] [tolerance]   (run from the repo root)
+ * Wall times are medians of `runs` runs after a warm-up; the reference is timed right before
+ * each run and ratio_to_ref is the median of the per-run ratios (the machine may be shared).
+ *   build/benchmarks/kick_bench [runs] [tolerance] [integrator]   (run from the repo root)
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include "dynsim.h"
@@ -26,7 +29,8 @@ static double now_ms(void) {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
-static double reference_ms(void) {
+/* the fixed pure-C reference workload: 1e6 FMM spline evaluations, one timing */
+static double reference_once_ms(void) {
   dyn_function f = {0};
   double x[6] = {0, 1, 2, 3, 4, 5}, y[6] = {0, 1, 0, 2, 1, 3};
   f.id = -1;
@@ -35,38 +39,50 @@ static double reference_ms(void) {
   f.x = x;
   f.y = y;
   dyn_function_prepare(&f);
-  double best = 1e300, sink = 0;
-  for (int r = 0; r < 5; r++) {
-    double t0 = now_ms();
-    for (int i = 0; i < 1000000; i++) sink += dyn_function_eval(&f, (i % 5000) * 1e-3, NULL, NULL);
-    double dt = now_ms() - t0;
-    if (dt < best) best = dt;
-  }
+  double sink = 0, t0 = now_ms();
+  for (int i = 0; i < 1000000; i++) sink += dyn_function_eval(&f, (i % 5000) * 1e-3, NULL, NULL);
+  double dt = now_ms() - t0;
   free(f.coef);
   if (sink == 42.0) printf("#");
-  return best;
+  return dt;
+}
+
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return x < y ? -1 : x > y;
+}
+
+static double median(double *v, int n) {
+  qsort(v, (size_t)n, sizeof *v, cmp_double);
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 int main(int argc, char **argv) {
   int runs = argc > 1 ? atoi(argv[1]) : 5;
   double tol = argc > 2 ? atof(argv[2]) : 1e-6;
+  const char *only = argc > 3 ? argv[3] : NULL; /* one integrator by name */
+  if (runs < 1 || runs > 1000) runs = 5;
   dyn_error err;
   dyn_model *m = dyn_model_load("models/kick/kick.jnt", "data/kick_nominal.msl", &err);
   if (!m) {
     fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.message);
     return 2;
   }
+  /* the wind-up posture of kick.jnt and data/params_forward.txt: hip -10 deg, knee 70 deg */
   double q0[2];
-  q0[dyn_model_find_q(m, "hip_flexion")] = -25 / 57.29577951308232;
-  q0[dyn_model_find_q(m, "knee_flexion")] = 100 / 57.29577951308232;
-  double ref = reference_ms();
+  q0[dyn_model_find_q(m, "hip_flexion")] = -10 / 57.29577951308232;
+  q0[dyn_model_find_q(m, "knee_flexion")] = 70 / 57.29577951308232;
   const char *machine = getenv("DYN_MACHINE") ? getenv("DYN_MACHINE") : "unknown";
   printf("case,integrator,tolerance,muscles,steps,rhs,wall_ms,ms_per_sim_s,ratio_to_ref,ref_ms,"
-         "machine,compiler,build_type,commit\n");
+         "machine,compiler,build_type,commit,min_ms,us_per_rhs\n");
+  double *wall = malloc(sizeof(double) * (size_t)runs), *ratio = malloc(sizeof(double) * (size_t)runs);
+  double *refs = malloc(sizeof(double) * (size_t)runs);
   for (int integ = 0; integ < 3; integ++) {
-    double best = 1e300;
+    if (only && strcmp(only, dyn_integrator_name((dyn_integrator)integ)) != 0) continue;
     long rhs = 0;
     for (int r = 0; r < runs + 1; r++) { /* first run is the warm-up */
+      /* the reference right before each run, so each ratio sees the same machine load */
+      double ref = reference_once_ms();
       dyn_sim_def d = dyn_sim_def_default();
       d.integrator = (dyn_integrator)integ;
       d.accuracy = tol;
@@ -87,10 +103,18 @@ int main(int argc, char **argv) {
       double dt = now_ms() - t0;
       rhs = dyn_sim_rhs_count(s);
       dyn_sim_destroy(s);
-      if (r > 0 && dt < best) best = dt;
+      if (r > 0) {
+        wall[r - 1] = dt;
+        ratio[r - 1] = dt / ref;
+        refs[r - 1] = ref;
+      }
     }
-    printf("kick_1s,%s,%g,%d,100,%ld,%.3f,%.3f,%.3f,%.3f,%s,%s,%s,%s\n", dyn_integrator_name(integ),
-           tol, dyn_model_nmuscle(m), rhs, best, best, best / ref, ref, machine,
+    double mn = wall[0];
+    for (int r = 1; r < runs; r++) mn = wall[r] < mn ? wall[r] : mn;
+    double med = median(wall, runs), medr = median(ratio, runs), medref = median(refs, runs);
+    printf("kick_1s,%s,%g,%d,100,%ld,%.3f,%.3f,%.3f,%.3f,%s,%s,%s,%s,%.3f,%.3f\n",
+           dyn_integrator_name((dyn_integrator)integ), tol, dyn_model_nmuscle(m), rhs, med, med,
+           medr, medref, machine,
 #if defined(__clang__)
            "clang " __clang_version__,
 #elif defined(__GNUC__)
@@ -98,8 +122,11 @@ int main(int argc, char **argv) {
 #else
            "unknown",
 #endif
-           DYN_BUILD_TYPE, DYN_COMMIT);
+           DYN_BUILD_TYPE, DYN_COMMIT, mn, 1e3 * med / (double)rhs);
   }
+  free(wall);
+  free(ratio);
+  free(refs);
   dyn_model_destroy(m);
   return 0;
 }
