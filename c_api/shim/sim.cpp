@@ -626,7 +626,11 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
   if (!(dt_s > 0) || !std::isfinite(dt_s)) return sim_fail(s, DYN_ERR_BAD_ARG, "dt must be > 0");
   dyn::System &S = *s->S;
   const double t0 = S.state.getTime(), tout = t0 + dt_s;
-  State saved = S.state;
+  const Vector saved = S.state.getY();  // t0 and y restore the state after a failure
+  auto restore = [&]() {
+    S.state.setTime(t0);
+    S.state.updY() = saved;
+  };
   s->callback_failed = false;
   s->exc_t = NAN;  // the caller may have changed what the excitation callback returns
   char buf[1024];
@@ -646,7 +650,7 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
         int flag = dyn_cv_advance(s->cv, te, &treached, y.data(), buf, sizeof buf);
         if (flag != 0) {
           s->clamp_t = INFINITY;
-          S.state = saved;
+          restore();
           start_integrator(s);
           char st[512];
           describe_state(s, st, sizeof st);
@@ -673,7 +677,7 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
   } catch (const std::exception &e) {
     bool cb = s->callback_failed;
     s->clamp_t = INFINITY;
-    S.state = saved;
+    restore();
     start_integrator(s);
     char st[512];
     describe_state(s, st, sizeof st);
