@@ -56,6 +56,13 @@ struct dyn_sim {
   std::vector<double> breaks;
   double clamp_t = INFINITY;
   long rhs_extra = 0;  // Simbody integrators: realizations of the integrators replaced so far
+  // CVODE right-hand side through Simbody's operators (fast_rhs); false when the matter has
+  // constraints, which M^-1 alone ignores
+  bool fast = true;
+  SimTK::Vector mob, res, udot;          // scratch (nu): applied mobility forces, residual, udot
+  SimTK::Vector_<SimTK::SpatialVec> bodies;  // scratch (nbody): applied body forces
+  std::vector<double> r;                 // scratch (nq): one muscle's moment arms
+  std::vector<dyn_segment_load> loads;   // scratch (nload)
   ~dyn_sim() { dyn_cv_destroy(cv); }
 };
 
@@ -108,6 +115,54 @@ const double *excitations(dyn_sim *s, double t, const double *q) {
   return s->exc.data();
 }
 
+// Muscle im at time t, (q, u) (model coordinates) and states (a, lm): its path, moment arms
+// into r (nq), lengthening velocity dL/dt = -sum r_j u_j, excitation and the muscle model's
+// derivatives into c; returns the path (valid until the next path evaluation).
+const dyn_path &muscle_eval(dyn_sim *s, const State &st, int im, double t, const double *q,
+                            const double *u, double a, double lm, double *r, MuscleCache &c) {
+  const dyn::System &S = *s->S;
+  const dyn_path &pe = S.eval_path(st, im, q);
+  dyn_path_moment_arms(S.mm, &S.kin(st, q), &pe, r);
+  double vmt = 0;
+  for (int j = 0; j < S.mm->nq; j++) vmt -= r[j] * u[j];
+  c.e = excitations(s, t, q)[im];
+  c.lmt = pe.length;
+  c.F = dyn_muscle_derivs(&s->params[im], c.e, a, lm, pe.length, vmt, &c.adot, &c.lmdot, &c.out);
+  if (!std::isfinite(c.F) || !std::isfinite(c.adot) || !std::isfinite(c.lmdot)) {
+    throw std::runtime_error(std::string("muscle ") + S.mm->muscle[im].name +
+                             ": non-finite force or state derivative");
+  }
+  return pe;
+}
+
+// the torque callback's generalized forces at (t, q, u), added to mob
+void add_torques(dyn_sim *s, double t, const double *q, const double *u, Vector &mob) {
+  const dyn::System &S = *s->S;
+  const int nq = S.mm->nq;
+  double *tau = S.tau.data();
+  for (int i = 0; i < nq; i++) tau[i] = 0;
+  if (s->def.torque(input_time(s, t), nq, q, u, tau, s->def.user_data) != 0) {
+    s->callback_failed = true;
+    throw CallbackFailure();
+  }
+  for (int i = 0; i < nq; i++) mob[S.q_uindex[i]] += tau[i];
+}
+
+// the load callback's segment loads at (t, q), added to the bodies' spatial forces
+void add_loads(dyn_sim *s, const State &st, double t, const double *q,
+               Vector_<SpatialVec> &bodies) {
+  s->loads.resize(s->def.nload);
+  for (auto &L : s->loads) memset(&L, 0, sizeof L);
+  if (s->def.load(input_time(s, t), (int)s->loads.size(), s->loads.data(), s->def.user_data) != 0) {
+    s->callback_failed = true;
+    throw CallbackFailure();
+  }
+  for (const auto &L : s->loads) dyn::apply_segment_load(*s->S, st, q, L, bodies);
+}
+
+// A muscle as a Simbody force element (Simbody's integrators, and every realization of the
+// Acceleration stage: queries, reactions): its tension as point forces on the host bodies, so
+// Simbody's mobilizer reactions are the bone-on-bone loads (reaction.cpp).
 class MuscleForce : public Force::Custom::Implementation {
  public:
   MuscleForce(dyn_sim *s, int im) : s_(s), im_(im) {}
@@ -122,23 +177,12 @@ class MuscleForce : public Force::Custom::Implementation {
   void calcForce(const State &st, Vector_<SpatialVec> &bodyForces, Vector_<Vec3> &,
                  Vector &mobilityForces) const override {
     const dyn::System &S = *s_->S;
-    const int nq = S.mm->nq;
     const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
-    const dyn_path &pe = S.eval_path(st, im_, q);
-    r_.resize(nq + 1);
-    dyn_path_moment_arms(S.mm, &S.kin(st, q), &pe, r_.data());
-    double vmt = 0;  // lengthening velocity dL/dt = -sum r_j u_j
-    for (int j = 0; j < nq; j++) vmt -= r_[j] * u[j];
     const Vector &z = S.forces.getZ(st);
     MuscleCache &c = Value<MuscleCache>::updDowncast(S.forces.updCacheEntry(st, s_->cacheix[im_]));
-    c.e = excitations(s_, st.getTime(), q)[im_];
-    c.lmt = pe.length;
-    double a = z[s_->zix[im_]], lm = z[s_->zix[im_] + 1];
-    c.F = dyn_muscle_derivs(&s_->params[im_], c.e, a, lm, pe.length, vmt, &c.adot, &c.lmdot, &c.out);
-    if (!std::isfinite(c.F) || !std::isfinite(c.adot) || !std::isfinite(c.lmdot)) {
-      throw std::runtime_error(std::string("muscle ") + S.mm->muscle[im_].name +
-                               ": non-finite force or state derivative");
-    }
+    s_->r.resize(S.mm->nq + 1);
+    const dyn_path &pe = muscle_eval(s_, st, im_, st.getTime(), q, u, z[s_->zix[im_]],
+                                     z[s_->zix[im_] + 1], s_->r.data(), c);
     dyn::apply_path_force(S, st, pe, q, c.F, bodyForces, mobilityForces);
   }
   void realizeAcceleration(const State &st) const override {
@@ -153,7 +197,6 @@ class MuscleForce : public Force::Custom::Implementation {
  private:
   dyn_sim *s_;
   int im_;
-  mutable std::vector<double> r_;  // scratch moment arms (a sim is used by one thread at a time)
 };
 
 class TorqueForce : public Force::Custom::Implementation {
@@ -162,15 +205,7 @@ class TorqueForce : public Force::Custom::Implementation {
   void calcForce(const State &st, Vector_<SpatialVec> &, Vector_<Vec3> &,
                  Vector &mobilityForces) const override {
     const dyn::System &S = *s_->S;
-    const int nq = S.mm->nq;
-    const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
-    double *tau = S.tau.data();
-    for (int i = 0; i < nq; i++) tau[i] = 0;
-    if (s_->def.torque(input_time(s_, st.getTime()), nq, q, u, tau, s_->def.user_data) != 0) {
-      s_->callback_failed = true;
-      throw CallbackFailure();
-    }
-    for (int i = 0; i < nq; i++) mobilityForces[S.q_uindex[i]] += tau[i];
+    add_torques(s_, st.getTime(), dyn::state_q(S, st), dyn::state_u(S, st), mobilityForces);
   }
   Real calcPotentialEnergy(const State &) const override { return 0; }
 
@@ -180,24 +215,15 @@ class TorqueForce : public Force::Custom::Implementation {
 
 class LoadForce : public Force::Custom::Implementation {
  public:
-  explicit LoadForce(dyn_sim *s) : s_(s), loads_(s->def.nload) {}
+  explicit LoadForce(dyn_sim *s) : s_(s) {}
   void calcForce(const State &st, Vector_<SpatialVec> &bodyForces, Vector_<Vec3> &,
                  Vector &) const override {
-    const dyn::System &S = *s_->S;
-    const double *q = dyn::state_q(S, st);
-    for (auto &L : loads_) memset(&L, 0, sizeof L);
-    if (s_->def.load(input_time(s_, st.getTime()), (int)loads_.size(), loads_.data(),
-                     s_->def.user_data) != 0) {
-      s_->callback_failed = true;
-      throw CallbackFailure();
-    }
-    for (const auto &L : loads_) dyn::apply_segment_load(S, st, q, L, bodyForces);
+    add_loads(s_, st, st.getTime(), dyn::state_q(*s_->S, st), bodyForces);
   }
   Real calcPotentialEnergy(const State &) const override { return 0; }
 
  private:
   dyn_sim *s_;
-  mutable std::vector<dyn_segment_load> loads_;
 };
 
 // Thelen 2003 constants a muscle file may set per muscle as dynamic parameters (declared in
@@ -232,17 +258,88 @@ dyn_muscle_params muscle_params(const dyn_model *m, const dyn_mmuscle &M, dyn_mu
   return p;
 }
 
+// Write y's q and u into the State only where they changed, so a change of u alone (the
+// Jacobian's u columns) keeps the Position stage realized; then realize through Velocity.
+void set_y_through_velocity(dyn::System &S, const double *y) {
+  State &st = S.state;
+  const int nQ = st.getNQ(), nU = st.getNU(), nZ = st.getNZ();
+  const Vector &Q = st.getQ(), &U = st.getU(), &Z = st.getZ();
+  int k = 0;
+  while (k < nQ && Q[k] == y[k]) k++;
+  if (k < nQ) {
+    Vector &Qw = st.updQ();
+    for (int i = 0; i < nQ; i++) Qw[i] = y[i];
+  }
+  k = 0;
+  while (k < nU && U[k] == y[nQ + k]) k++;
+  if (k < nU) {
+    Vector &Uw = st.updU();
+    for (int i = 0; i < nU; i++) Uw[i] = y[nQ + i];
+  }
+  k = 0;
+  while (k < nZ && Z[k] == y[nQ + nU + k]) k++;
+  if (k < nZ) {
+    Vector &Zw = st.updZ();
+    for (int i = 0; i < nZ; i++) Zw[i] = y[nQ + nU + i];
+  }
+  S.sys.realize(st, Stage::Velocity);
+}
+
+// The ODE's right-hand side through Simbody's operators on a state realized only through
+// Velocity (docs/model.md#integrators): muscles, restraints and the torque callback as mobility
+// forces (a muscle's is F r, by virtual work), gravity and loads as body forces, then
+// udot = M^-1 (f_applied - c(q, u)) from Simbody's residual and M^-1 operators; each muscle's
+// (adot, lmdot) straight from the muscle model. No force element runs.
+void fast_rhs(dyn_sim *s, double t, const double *y, double *ydot) {
+  dyn::System &S = *s->S;
+  set_y_through_velocity(S, y);
+  const State &st = S.state;
+  const int nQ = st.getNQ(), nU = st.getNU(), nZ = st.getNZ(), nq = S.mm->nq;
+  const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
+  s->mob.resize(nU);
+  s->mob = 0;
+  s->bodies = S.gravity ? S.gravity->getBodyForces(st)
+                        : Vector_<SpatialVec>(S.matter.getNumBodies(), SpatialVec(Vec3(0), Vec3(0)));
+  for (int i = nQ + nU; i < nQ + nU + nZ; i++) ydot[i] = 0;
+  s->r.resize(nq + 1);
+  const int zy = st.getZStart() + S.forces.getZStart(st);
+  MuscleCache c;
+  for (size_t im = 0; im < s->zix.size(); im++) {
+    const int ia = zy + s->zix[im];
+    muscle_eval(s, st, (int)im, t, q, u, y[ia], y[ia + 1], s->r.data(), c);
+    for (int j = 0; j < nq; j++) s->mob[S.q_uindex[j]] += c.F * s->r[j];
+    ydot[ia] = c.adot;
+    ydot[ia + 1] = c.lmdot;
+  }
+  dyn_mmodel_restraints(S.mm, q, S.tau.data());
+  for (int j = 0; j < nq; j++) s->mob[S.q_uindex[j]] += S.tau[j];
+  if (s->def.torque) add_torques(s, t, q, u, s->mob);
+  if (s->def.load && s->def.nload > 0) add_loads(s, st, t, q, s->bodies);
+  s->udot.resize(nU);
+  s->udot = 0;
+  S.matter.calcResidualForceIgnoringConstraints(st, s->mob, s->bodies, s->udot, s->res);
+  s->res *= -1;  // f_applied - c(q, u)
+  S.matter.multiplyByMInv(st, s->res, s->udot);
+  const Vector &qdot = st.getQDot();
+  for (int i = 0; i < nQ; i++) ydot[i] = qdot[i];
+  for (int i = 0; i < nU; i++) ydot[nQ + i] = s->udot[i];
+}
+
 int cvode_rhs(double t, const double *y, double *ydot, void *ud) {
   dyn_sim *s = (dyn_sim *)ud;
   State &st = s->S->state;
   try {
-    st.setTime(t);
-    Vector &Y = st.updY();
-    for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
-    s->S->sys.realize(st, Stage::Acceleration);
-    const Vector &YD = st.getYDot();
-    for (int i = 0; i < YD.size(); i++) {
-      ydot[i] = YD[i];
+    if (s->fast) {
+      fast_rhs(s, t, y, ydot);
+    } else {
+      st.setTime(t);
+      Vector &Y = st.updY();
+      for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
+      s->S->sys.realize(st, Stage::Acceleration);
+      const Vector &YD = st.getYDot();
+      for (int i = 0; i < YD.size(); i++) ydot[i] = YD[i];
+    }
+    for (int i = 0; i < st.getNY(); i++) {
       if (!std::isfinite(ydot[i])) return 1;  // recoverable: CVODE cuts the step
     }
     return 0;
@@ -278,10 +375,7 @@ int cvode_jac(double t, const double *y, const double *fy, double *J, void *ud) 
   }
   try {
     State &st = S.state;
-    st.setTime(t);
-    Vector &Y = st.updY();
-    for (int i = 0; i < n; i++) Y[i] = y[i];
-    S.sys.realize(st, Stage::Velocity);
+    set_y_through_velocity(S, y);
     const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
     std::vector<double> r(nq + 1);
     const double *e = excitations(s, t, q);
@@ -551,6 +645,7 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
     if (d.torque) Force::Custom(s->S->forces, new TorqueForce(s));
     if (d.load && d.nload > 0) Force::Custom(s->S->forces, new LoadForce(s));
     dyn::finish_system(*s->S);
+    s->fast = s->S->matter.getNumConstraints() == 0;
     State &st = s->S->state;
     st.setTime(d.t0_s);
     std::vector<double> q(nq), u(nq, 0.0);
