@@ -93,8 +93,12 @@ void dyn_path_eval(const dyn_mmodel *m, const dyn_mkin *K, int im, const double 
     memcpy(pe->pts_host + 3 * k, ph, sizeof ph);
     pe->host[k] = P->host;
     pe->index[k] = i;
-    /* motion of the point relative to its host body per unit dq_j, in ground */
-    for (int j = 0; j < nq; j++) {
+    /* motion of the point relative to its host body per unit dq_j, in ground (none for a
+     * fixed point on a body) */
+    if (!moving && !kin) {
+      memset(pe->dlocal + (size_t)k * nq * 3, 0, (size_t)nq * 3 * sizeof(double));
+    }
+    for (int j = 0; j < nq && (moving || kin); j++) {
       double d[3] = {0, 0, 0};
       if (moving) memcpy(d, pe->dp + 3 * j, sizeof d);
       if (kin) {
