@@ -69,6 +69,12 @@ if(DYN_CVODE_SOURCES)
   target_link_libraries(dynsim_cvode PRIVATE SUNDIALS::cvode_static SUNDIALS::nvecserial_static
                         SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static
                         "-Wl,--exclude-libs,ALL")
+  # sparse direct solver for big models (issue 12 lever 4), when SUNDIALS was built with KLU
+  if(TARGET SUNDIALS::sunlinsolklu_static AND TARGET SUNDIALS::sunmatrixsparse_static)
+    target_link_libraries(dynsim_cvode PRIVATE SUNDIALS::sunlinsolklu_static
+                          SUNDIALS::sunmatrixsparse_static)
+    target_compile_definitions(dynsim_cvode PRIVATE DYN_CV_HAVE_KLU)
+  endif()
 endif()
 
 file(GLOB DYN_SHIM_SOURCES CONFIGURE_DEPENDS c_api/shim/*.cpp)

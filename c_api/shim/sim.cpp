@@ -412,6 +412,36 @@ int cvode_jac(double t, const double *y, const double *fy, double *J, void *ud) 
   }
 }
 
+// From this many states on (q, u and muscle states), CVODE solves its Newton systems with the
+// sparse direct solver (KLU) on the Jacobian's pattern: a muscle's states enter only its own
+// derivatives and the accelerations, so for many muscles most of the matrix is zero. Below it
+// the dense solver is cheaper (the kick has 18 states).
+constexpr int kSparseMinStates = 64;
+
+// the pattern of cvode_jac (CSC): q and u columns full; muscle i's (a, lm) columns the u rows
+// and its own two rows. Stays dense when this build has no KLU.
+void set_sparse(dyn_sim *s) {
+  const State &st = s->S->state;
+  const int n = st.getNY(), nqu = st.getNQ() + st.getNU(), nQ = st.getNQ(), nU = st.getNU();
+  const int zy = st.getZStart() + s->S->forces.getZStart(st);
+  std::vector<int> colptr(n + 1, 0), rowind;
+  std::vector<int> owner(n, -1);  // muscle state -> index of its muscle's first state
+  for (size_t im = 0; im < s->zix.size(); im++) {
+    owner[zy + s->zix[im]] = owner[zy + s->zix[im] + 1] = zy + s->zix[im];
+  }
+  for (int c = 0; c < n; c++) {
+    if (c < nqu || owner[c] < 0) {
+      for (int i = 0; i < n; i++) rowind.push_back(i);
+    } else {
+      for (int i = nQ; i < nQ + nU; i++) rowind.push_back(i);
+      rowind.push_back(owner[c]);
+      rowind.push_back(owner[c] + 1);
+    }
+    colptr[c + 1] = (int)rowind.size();
+  }
+  dyn_cv_set_sparse(s->cv, cvode_jac, colptr.data(), rowind.data());
+}
+
 dyn_status sim_fail(dyn_sim *s, dyn_status code, const char *fmt, ...) DYN_PRINTF(3, 4);
 dyn_status sim_fail(dyn_sim *s, dyn_status code, const char *fmt, ...) {
   va_list ap;
@@ -454,6 +484,7 @@ dyn_status start_integrator(dyn_sim *s) {
                           s->def.max_step_s, cvode_rhs, s, buf, sizeof buf);
     if (!s->cv) return sim_fail(s, DYN_ERR_STEP, "%s", buf);
     if (!s->def.cvode_dq_jacobian) dyn_cv_set_jac(s->cv, cvode_jac);
+    if (!s->def.cvode_dq_jacobian && n >= kSparseMinStates) set_sparse(s);
     return DYN_OK;
   }
   if (s->def.integrator == DYN_INTEGRATOR_RK_MERSON) {

@@ -9,6 +9,10 @@
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#ifdef DYN_CV_HAVE_KLU
+#include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+#endif
 
 struct dyn_cv {
   SUNContext ctx;
@@ -22,6 +26,9 @@ struct dyn_cv {
   void *user_data;
   long acc[6]; /* dyn_cv_stats counters summed over the integrations before the last reinit */
   char msg[512]; /* last message from CVODE's error handler */
+  /* sparse (KLU) mode: the pattern (CSC) and a dense scratch the user Jacobian writes into */
+  int *colptr, *rowind;
+  double *Jd;
 };
 
 static int rhs_adapter(realtype t, N_Vector y, N_Vector ydot, void *ud) {
@@ -38,6 +45,61 @@ static int jac_adapter(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *u
   /* dense SUNMatrix data are column-major with leading dimension n */
   return cv->jac(t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy), SUNDenseMatrix_Data(J),
                  cv->user_data);
+}
+
+#ifdef DYN_CV_HAVE_KLU
+/* the user Jacobian into the dense scratch, then its entries on the pattern into J (CSC) */
+static int sparse_jac_adapter(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *ud,
+                              N_Vector t1, N_Vector t2, N_Vector t3) {
+  dyn_cv *cv = (dyn_cv *)ud;
+  (void)t1;
+  (void)t2;
+  (void)t3;
+  const int n = cv->n;
+  int rc = cv->jac(t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy), cv->Jd, cv->user_data);
+  if (rc != 0) return rc;
+  sunindextype *cp = SUNSparseMatrix_IndexPointers(J), *ri = SUNSparseMatrix_IndexValues(J);
+  realtype *v = SUNSparseMatrix_Data(J);
+  for (int c = 0; c <= n; c++) cp[c] = cv->colptr[c];
+  for (int c = 0; c < n; c++) {
+    for (int k = cv->colptr[c]; k < cv->colptr[c + 1]; k++) {
+      ri[k] = cv->rowind[k];
+      v[k] = cv->Jd[(size_t)c * n + cv->rowind[k]];
+    }
+  }
+  return 0;
+}
+#endif
+
+int dyn_cv_set_sparse(dyn_cv *cv, dyn_cv_jac jac, const int *colptr, const int *rowind) {
+#ifdef DYN_CV_HAVE_KLU
+  const int n = cv->n, nnz = colptr[n];
+  cv->colptr = malloc(sizeof(int) * (size_t)(n + 1));
+  cv->rowind = malloc(sizeof(int) * (size_t)(nnz > 0 ? nnz : 1));
+  cv->Jd = calloc((size_t)n * (size_t)n, sizeof(double));
+  if (!cv->colptr || !cv->rowind || !cv->Jd) return -1;
+  memcpy(cv->colptr, colptr, sizeof(int) * (size_t)(n + 1));
+  memcpy(cv->rowind, rowind, sizeof(int) * (size_t)nnz);
+  SUNMatrix A = SUNSparseMatrix(n, n, nnz, CSC_MAT, cv->ctx);
+  SUNLinearSolver LS = A ? SUNLinSol_KLU(cv->y, A, cv->ctx) : NULL;
+  if (!A || !LS || CVodeSetLinearSolver(cv->mem, LS, A) != CV_SUCCESS) {
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    return -1;
+  }
+  SUNLinSolFree(cv->LS);
+  SUNMatDestroy(cv->A);
+  cv->LS = LS;
+  cv->A = A;
+  cv->jac = jac;
+  return CVodeSetJacFn(cv->mem, sparse_jac_adapter) == CV_SUCCESS ? 0 : -1;
+#else
+  (void)cv;
+  (void)jac;
+  (void)colptr;
+  (void)rowind;
+  return -1;
+#endif
 }
 
 int dyn_cv_set_jac(dyn_cv *cv, dyn_cv_jac jac) {
@@ -60,6 +122,9 @@ void dyn_cv_destroy(dyn_cv *cv) {
   if (cv->y) N_VDestroy(cv->y);
   if (cv->atol) N_VDestroy(cv->atol);
   if (cv->ctx) SUNContext_Free(&cv->ctx);
+  free(cv->colptr);
+  free(cv->rowind);
+  free(cv->Jd);
   free(cv);
 }
 

@@ -3,7 +3,8 @@
  * Why a separate library: libSimTKmath exports an old private copy of SUNDIALS symbols; linked
  * into one object with CVODE 6 they clash (docs/model.md#simbody-sundials-clash). This library
  * links the SUNDIALS static archives with hidden visibility and --exclude-libs, exporting only
- * dyn_cv_*. BDF, Newton iteration, dense direct linear solver with difference-quotient Jacobian. */
+ * dyn_cv_*. BDF, Newton iteration, dense direct linear solver with difference-quotient Jacobian,
+ * or a user Jacobian, dense or on a sparse pattern (KLU, when SUNDIALS has it). */
 #ifndef DYN_CVODE_DRIVER_H
 #define DYN_CVODE_DRIVER_H
 
@@ -37,6 +38,12 @@ DYN_CV_EXPORT int dyn_cv_advance(dyn_cv *cv, double tout, double *t_reached, dou
                                  char *errbuf, size_t errlen);
 /* Use a user Jacobian instead of CVODE's difference quotients (NULL: back to those). */
 DYN_CV_EXPORT int dyn_cv_set_jac(dyn_cv *cv, dyn_cv_jac jac);
+/* Sparse direct linear solver (KLU) on a fixed pattern instead of the dense one: jac writes
+ * the dense J as dyn_cv_jac does, and only the entries on the pattern are used (CSC: colptr
+ * (n + 1), rowind (colptr[n]), rows ascending in each column). -1 when this build has no KLU
+ * or on failure (the dense solver then stays). */
+DYN_CV_EXPORT int dyn_cv_set_sparse(dyn_cv *cv, dyn_cv_jac jac, const int *colptr,
+                                    const int *rowind);
 /* Restart from a new state (after the caller changed it). */
 DYN_CV_EXPORT int dyn_cv_reinit(dyn_cv *cv, double t0, const double *y0);
 DYN_CV_EXPORT long dyn_cv_nrhs(const dyn_cv *cv);
