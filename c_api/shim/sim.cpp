@@ -799,7 +799,7 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
       t = te;
     }
     s->clamp_t = INFINITY;
-    S.sys.realize(S.state, Stage::Acceleration);
+    S.sys.realize(S.state, Stage::Position);  // paths below; queries realize what they need
   } catch (const std::exception &e) {
     bool cb = s->callback_failed;
     s->clamp_t = INFINITY;
