@@ -70,7 +70,7 @@ int main(int argc, char **argv) {
     return 2;
   }
   double *wall = malloc(sizeof(double) * (size_t)runs), *ratio = malloc(sizeof(double) * (size_t)runs);
-  long rhs = 0, jac = 0;
+  long rhs = 0, jac = 0, steps = 0, convfail = 0, errfail = 0;
   const int nstep = (int)(tend / 0.01 + 0.5);
   for (int r = 0; r < runs + 1; r++) { /* first run is the warm-up */
     double ref = reference_once_ms();
@@ -94,7 +94,12 @@ int main(int argc, char **argv) {
     double dt = now_ms() - t0;
     dyn_cvode_stats cs;
     rhs = dyn_sim_rhs_count(s);
-    jac = dyn_sim_get_cvode_stats(s, &cs) == DYN_OK ? cs.jacobians : 0;
+    memset(&cs, 0, sizeof cs);
+    dyn_sim_get_cvode_stats(s, &cs);
+    jac = cs.jacobians;
+    steps = cs.steps;
+    convfail = cs.convergence_failures;
+    errfail = cs.error_test_failures;
     dyn_sim_destroy(s);
     if (r > 0) {
       wall[r - 1] = dt;
@@ -103,10 +108,11 @@ int main(int argc, char **argv) {
   }
   double med = median(wall, runs), medr = median(ratio, runs);
   printf("model,nq,muscles,integrator,tolerance,sim_s,rhs,jacobians,wall_ms,ms_per_sim_s,"
-         "us_per_rhs,ratio_to_ref\n");
-  printf("%s,%d,%d,%s,%g,%g,%ld,%ld,%.3f,%.3f,%.3f,%.3f\n", argv[1], dyn_model_nq(m),
+         "us_per_rhs,ratio_to_ref,steps,convergence_failures,error_test_failures\n");
+  printf("%s,%d,%d,%s,%g,%g,%ld,%ld,%.3f,%.3f,%.3f,%.3f,%ld,%ld,%ld\n", argv[1], dyn_model_nq(m),
          muscles ? dyn_model_nmuscle(m) : 0, dyn_integrator_name((dyn_integrator)integ), tol,
-         nstep * 0.01, rhs, jac, med, med / (nstep * 0.01), 1e3 * med / (double)rhs, medr);
+         nstep * 0.01, rhs, jac, med, med / (nstep * 0.01), 1e3 * med / (double)rhs, medr, steps,
+         convfail, errfail);
   free(wall);
   free(ratio);
   dyn_model_destroy(m);

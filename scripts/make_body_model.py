@@ -14,7 +14,8 @@ near its optimal length.
   lumbar 3, neck 3
   each arm   shoulder 3, elbow 1, forearm rotation 1, wrist 2
   muscles    26 per leg (the kick's 7 with their Delp 1990 paths, 19 more), 12 trunk and neck,
-             12 per arm; 2 to 5 points each; 31 of them get an excitation pulse
+             12 per arm; 2 to 5 points each; every third muscle (30) gets an excitation
+             pulse, 0.1-0.4 s or 0.4-0.7 s
 
 The knee, patella and restraint functions are copied from models/kick/kick.jnt and the
 default muscle (curves, model 8 dynamics) from models/kick/kick.msl, so both models read alike.
@@ -365,7 +366,7 @@ def write_msl(path):
     out = ["/* body40.msl -- written by scripts/make_body_model.py: 88 muscles of 2 to 5 points",
            "   for models/body40/body40.jnt. Default muscle copied from models/kick/kick.msl.",
            "   Optimal fibre length 45 % and tendon slack 55 % of the path length at the",
-           "   default pose; every third muscle gets an excitation pulse. */", "",
+           "   default pose; every third muscle gets a pulse (0.1-0.4 s or 0.4-0.7 s). */", "",
            m.group(0), d.group(0)]
     for i, (name, pts, force, pen) in enumerate(MUSCLES):
         L = active_length(pts)
@@ -379,9 +380,9 @@ def write_msl(path):
                 "optimal_fiber_length " + fmt(0.45 * L),
                 "tendon_slack_length " + fmt(0.55 * L),
                 "pennation_angle " + fmt(pen), "muscle_model 8"]
-        if i % 3 == 0:  # pulses spread over the second
-            on = round(0.05 + 0.6 * ((i * 7) % 11) / 11, 3)
-            out += ["onset " + fmt(on), "offset " + fmt(round(on + 0.25, 3)),
+        if i % 3 == 0:  # two pulse windows, so the run has three excitation edges as the kick has four
+            on = 0.1 if i % 2 == 0 else 0.4
+            out += ["onset " + fmt(on), "offset " + fmt(on + 0.3),
                     "level " + fmt(0.2 + 0.1 * (i % 5))]
         else:
             out += ["onset 0.0", "offset 0.0", "level 0.0"]
