@@ -245,8 +245,10 @@ typedef struct dyn_sim_def {
   const dyn_muscle_law *muscle_law; /* Nullable (nmuscle): contraction dynamics per muscle;
                                     NULL = the muscle file's (SIMM model 4/8) */
   int cvode_dq_jacobian;         /* CVODE only: 1 = CVODE's own difference-quotient Newton
-                                    matrix instead of the structured Jacobian; the solution is
-                                    the same, only convergence changes; default 0 */
+                                    matrix, solved densely, instead of the structured Jacobian
+                                    (solved sparsely from 64 states on); the solution is the
+                                    same within the tolerance, only convergence changes;
+                                    default 0 */
   const double *discontinuity_s; /* Nullable (ndiscontinuity): times, s, at which the callbacks'
                                     outputs jump (pulse edges of an excitation callback, rows of
                                     step-interpolated torques); the integrator stops exactly at
