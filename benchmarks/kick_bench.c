@@ -75,7 +75,8 @@ int main(int argc, char **argv) {
   const char *machine = getenv("DYN_MACHINE") ? getenv("DYN_MACHINE") : "unknown";
   printf("case,integrator,tolerance,muscles,steps,rhs,wall_ms,ms_per_sim_s,ratio_to_ref,ref_ms,"
          "machine,compiler,build_type,commit,min_ms,us_per_rhs\n");
-  double *wall = malloc(sizeof(double) * (size_t)runs), *ratio = malloc(sizeof(double) * (size_t)runs);
+  double *wall = malloc(sizeof(double) * (size_t)runs);
+  double *ratio = malloc(sizeof(double) * (size_t)runs);
   double *refs = malloc(sizeof(double) * (size_t)runs);
   for (int integ = 0; integ < 3; integ++) {
     if (only && strcmp(only, dyn_integrator_name((dyn_integrator)integ)) != 0) continue;

@@ -51,7 +51,8 @@ static double median(double *v, int n) {
 
 int main(int argc, char **argv) {
   if (argc < 3) {
-    fprintf(stderr, "usage: sim_bench JNT MSL [runs] [tolerance] [muscles] [seconds] [integrator]\n");
+    fprintf(stderr,
+            "usage: sim_bench JNT MSL [runs] [tolerance] [muscles] [seconds] [integrator]\n");
     return 1;
   }
   int runs = argc > 3 ? atoi(argv[3]) : 5;
@@ -69,7 +70,8 @@ int main(int argc, char **argv) {
     fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.message);
     return 2;
   }
-  double *wall = malloc(sizeof(double) * (size_t)runs), *ratio = malloc(sizeof(double) * (size_t)runs);
+  double *wall = malloc(sizeof(double) * (size_t)runs);
+  double *ratio = malloc(sizeof(double) * (size_t)runs);
   long rhs = 0, jac = 0, steps = 0, convfail = 0, errfail = 0;
   const int nstep = (int)(tend / 0.01 + 0.5);
   for (int r = 0; r < runs + 1; r++) { /* first run is the warm-up */

@@ -298,8 +298,9 @@ void fast_rhs(dyn_sim *s, double t, const double *y, double *ydot) {
   const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
   s->mob.resize(nU);
   s->mob = 0;
+  const SpatialVec zero(Vec3(0), Vec3(0));
   s->bodies = S.gravity ? S.gravity->getBodyForces(st)
-                        : Vector_<SpatialVec>(S.matter.getNumBodies(), SpatialVec(Vec3(0), Vec3(0)));
+                        : Vector_<SpatialVec>(S.matter.getNumBodies(), zero);
   for (int i = nQ + nU; i < nQ + nU + nZ; i++) ydot[i] = 0;
   s->r.resize(nq + 1);
   const int zy = st.getZStart() + S.forces.getZStart(st);
