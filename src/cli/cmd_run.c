@@ -56,10 +56,12 @@ static void help(FILE *out) {
           "                       time span; use with --muscles none for torques alone\n"
           "  --out-dir DIR        write the outputs into DIR instead\n"
           "  --quiet              no summary line on stdout, no progress on stderr\n"
+          "  --progress           report progress on stderr from the start, terminal or not\n"
           "  --strict             every warning of the params, model and kinetics files is an\n"
           "                       error (exit 2, nothing is run or written)\n"
           "Warnings ('dynsim: warning: file:line: text') go to stderr. A run longer than about\n"
-          "2 s reports its progress on stderr when stderr is a terminal (not with --quiet).\n");
+          "2 s reports its progress on stderr when stderr is a terminal (not with --quiet);\n"
+          "--progress reports it from the start, to a terminal or a file.\n");
 }
 
 static double now_s(void) {
@@ -71,13 +73,13 @@ static double now_s(void) {
 /* progress on a terminal's stderr, for runs longer than 2 s, at most 5 times a second */
 typedef struct run_progress {
   double t0, last;
-  int shown;
+  int shown, always; /* always: --progress, from the start and to any stderr */
 } run_progress;
 
 static int on_progress(double fraction, const char *phase, void *data) {
   run_progress *p = data;
   double t = now_s();
-  if (t - p->t0 < 2.0 || (t - p->last < 0.2 && fraction < 1.0)) return 0;
+  if ((!p->always && t - p->t0 < 2.0) || (t - p->last < 0.2 && fraction < 1.0)) return 0;
   p->last = t;
   p->shown = 1;
   fprintf(stderr, "\rdynsim run: %-8s %5.1f %%  %6.1f s", phase, 100.0 * fraction, t - p->t0);
@@ -88,7 +90,7 @@ static int on_progress(double fraction, const char *phase, void *data) {
 int cmd_run(int argc, char **argv) {
   dyn_run_def def = dyn_run_def_default();
   const char *params = NULL;
-  int quiet = 0;
+  int quiet = 0, prog_always = 0;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -147,6 +149,8 @@ int cmd_run(int argc, char **argv) {
       i++;
     } else if (!strcmp(a, "--quiet")) {
       quiet = 1;
+    } else if (!strcmp(a, "--progress")) {
+      prog_always = 1;
     } else if (a[0] == '-') {
       cli_errorf("run: unknown or incomplete option '%s' (see dynsim run --help)", a);
       return EXIT_USAGE;
@@ -164,8 +168,8 @@ int cmd_run(int argc, char **argv) {
   dyn_error err;
   dyn_run_result res;
   def.strict = cli_strict;
-  run_progress prog = {now_s(), 0, 0};
-  if (!quiet && isatty(2)) {
+  run_progress prog = {now_s(), -1.0, 0, prog_always};
+  if (!quiet && (isatty(2) || prog_always)) {
     def.progress = on_progress;
     def.progress_data = &prog;
   }

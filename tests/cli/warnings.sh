@@ -162,7 +162,8 @@ rc=$?
 grep -q "knee_flexion_gcv.*duplicates an earlier column" "$tmp/err" || fail "run, repeated kinetics column: $(cat "$tmp/err")"
 [ ! -e "$tmp/dupk/out.mot" ] || fail "run, repeated kinetics column: wrote out.mot"
 
-# ---- progress: a run longer than 2 s shows it when stderr is a terminal, not with --quiet
+# ---- progress on a terminal: --progress shows it from the start (the default, only after 2 s
+# of wall time, depends on this machine's speed), --quiet never
 # (not at all when stderr is a file: run_inverse.sh checks that stderr stays empty)
 if command -v python3 >/dev/null; then
   sed -e "s|^joint_file .*|joint_file $PWD/models/kick/kick.jnt|; s|^muscle_file .*|muscle_file none|" \
@@ -172,7 +173,7 @@ if command -v python3 >/dev/null; then
   python3 - "$cli" "$tmp/prog.txt" >"$tmp/out" 2>&1 <<'EOF'
 import os, pty, subprocess, sys
 cli, params = sys.argv[1:3]
-for extra in ([], ["--quiet"]):
+for extra in (["--progress"], ["--quiet"]):
     master, slave = pty.openpty()
     p = subprocess.Popen([cli, "run", params] + extra, stdin=subprocess.DEVNULL,
                          stdout=subprocess.DEVNULL, stderr=slave)
@@ -188,7 +189,7 @@ for extra in ([], ["--quiet"]):
         text += chunk
     rc = p.wait()
     shown = b"\rdynsim run: forward" in text and b"writing  100.0 %" in text
-    print("%s rc=%d progress=%d" % ("quiet" if extra else "plain", rc, shown))
+    print("%s rc=%d progress=%d" % ("quiet" if "--quiet" in extra else "plain", rc, shown))
 EOF
   grep -q "^plain rc=0 progress=1$" "$tmp/out" || fail "progress on a terminal: $(cat "$tmp/out")"
   grep -q "^quiet rc=0 progress=0$" "$tmp/out" || fail "--quiet progress: $(cat "$tmp/out")"
