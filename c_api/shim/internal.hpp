@@ -35,6 +35,10 @@ struct System {
   std::vector<SimTK::MobilizedBodyIndex> mobod;  // per segment: host body's mobilized body
   std::vector<SimTK::MobilizedBodyIndex> joint_mobod;  // per model joint (kinematic: invalid)
   std::vector<int> q_uindex;  // per model coordinate: its index in the State's u (and q)
+  // coupled mobilities (docs/model.md#coupled-coordinates): per joint x 6 the State index of
+  // its copy k (-1 none), and every copy as (State index, model coordinate it copies)
+  std::vector<int> shadow_uindex;
+  std::vector<std::pair<int, int>> shadow_slots;
   SimTK::State state;
   const dyn_model *m;
   const dyn_mmodel *mm;
@@ -67,6 +71,14 @@ void set_state_q(System &S, const double *q);
 void set_state_u(System &S, const double *u);
 void get_state_q(const System &S, double *q);
 void get_state_u(const System &S, double *u);
+// copy each coordinate's q and u into its coupled mobilities in st (an integrator's trial
+// state is then on the constraint manifold; no-op without couplings)
+void couple_state(const System &S, SimTK::State &st);
+// generalized forces per mobility f (State u order) -> per coordinate: each coupled
+// mobility's entry added to its coordinate's and zeroed (virtual work of q_copy = q)
+void fold_coupled(const System &S, SimTK::Vector &f);
+// the coordinate couplers of the model's coupled mobilities (build_system calls it)
+void couple_mobilities(System &S);
 const double *state_q(const System &S, const SimTK::State &st);  // into S.qs
 const double *state_u(const System &S, const SimTK::State &st);  // into S.us
 

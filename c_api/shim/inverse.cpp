@@ -96,7 +96,10 @@ void frame(Inverse &I, int f, const double *q, const double *u, const double *a,
   I.bodies += I.ext;
   I.ud = 0;
   for (int i = 0; i < nq; i++) I.ud[S.q_uindex[i]] = a[i];
+  for (const auto &c : S.shadow_slots) I.ud[c.first] = a[c.second];
   S.matter.calcResidualForceIgnoringConstraints(S.state, I.mob, I.bodies, I.ud, I.res);
+  // a coupled mobility's residual is carried by its coordinate (docs/model.md#coupled-coordinates)
+  dyn::fold_coupled(S, I.res);
   for (int i = 0; i < nq; i++) tau[i] = I.res[S.q_uindex[i]];
   if (I.discrete) reaction(I, f, q);
 }

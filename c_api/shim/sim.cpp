@@ -239,6 +239,7 @@ int cvode_rhs(double t, const double *y, double *ydot, void *ud) {
     st.setTime(t);
     Vector &Y = st.updY();
     for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
+    dyn::couple_state(*s->S, st);  // coupled mobilities on the constraint manifold
     s->S->sys.realize(st, Stage::Acceleration);
     const Vector &YD = st.getYDot();
     for (int i = 0; i < YD.size(); i++) {
@@ -281,6 +282,7 @@ int cvode_jac(double t, const double *y, const double *fy, double *J, void *ud) 
     st.setTime(t);
     Vector &Y = st.updY();
     for (int i = 0; i < n; i++) Y[i] = y[i];
+    dyn::couple_state(S, st);
     S.sys.realize(st, Stage::Velocity);
     const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
     std::vector<double> r(nq + 1);

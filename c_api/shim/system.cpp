@@ -17,17 +17,22 @@ SpatialVec spatial(const double *c) {
 }
 
 // The SIMM joint as MobilizedBody::Custom over dyn_chain_* (src/model/chain.c). The chain reads
-// q by model coordinate; a custom joint reads only its own coordinates (resolve.c), so the
-// scratch arrays need only those entries.
+// q by model coordinate; a custom joint reads only its own coordinates and its coupled
+// mobilities (resolve.c), so the scratch arrays need only those entries. Mobility i is
+// coordinate iq_[i]: the own ones first, then the coupled copies.
 class SimmMobilizer : public MobilizedBody::Custom::Implementation {
  public:
   SimmMobilizer(SimbodyMatterSubsystem &matter, const System *S, int ij)
-      : Implementation(matter, S->mm->joint[ij].nq, S->mm->joint[ij].nq, 0), S_(S),
-        J_(&S->mm->joint[ij]), qf_(S->mm->nq + 1), uf_(S->mm->nq + 1) {}
+      : Implementation(matter, S->mm->joint[ij].nq + S->mm->joint[ij].nshadow,
+                       S->mm->joint[ij].nq + S->mm->joint[ij].nshadow, 0),
+        S_(S), J_(&S->mm->joint[ij]), ij_(ij), n_(J_->nq + J_->nshadow), qf_(S->mm->nq + 1),
+        uf_(S->mm->nq + 1) {
+    for (int i = 0; i < n_; i++) iq_[i] = i < J_->nq ? J_->q[i] : J_->shadow[i - J_->nq];
+  }
   Implementation *clone() const override { return new SimmMobilizer(*this); }
 
   Transform calcMobilizerTransformFromQ(const State &, int, const Real *q) const override {
-    for (int i = 0; i < J_->nq; i++) qf_[J_->q[i]] = q[i];
+    for (int i = 0; i < n_; i++) qf_[iq_[i]] = q[i];
     dyn_xform X;
     dyn_chain_transform(&J_->chain, qf_.data(), &X);
     return to_transform(X);
@@ -65,8 +70,9 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
   const double *columns(const State &s, bool dot) const {
     const Vector &Q = s.getQ(), &U = s.getU();
     bool same = valid_[dot];
-    for (int i = 0; i < J_->nq; i++) {
-      const int iq = J_->q[i], k = S_->q_uindex[iq];
+    for (int i = 0; i < n_; i++) {
+      const int iq = iq_[i];
+      const int k = i < J_->nq ? S_->q_uindex[iq] : S_->shadow_uindex[6 * ij_ + i - J_->nq];
       same = same && key_[dot][i] == Q[k] && (!dot || key_[dot][6 + i] == U[k]);
       key_[dot][i] = qf_[iq] = Q[k];
       if (dot) key_[dot][6 + i] = uf_[iq] = U[k];
@@ -74,9 +80,9 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
     double *cols = cols_[dot];
     if (same) return cols;
     if (dot) {
-      dyn_chain_hdot(&J_->chain, qf_.data(), uf_.data(), J_->q, J_->nq, cols);
+      dyn_chain_hdot(&J_->chain, qf_.data(), uf_.data(), iq_, n_, cols);
     } else {
-      dyn_chain_jacobian(&J_->chain, qf_.data(), J_->q, J_->nq, cols);
+      dyn_chain_jacobian(&J_->chain, qf_.data(), iq_, n_, cols);
     }
     valid_[dot] = true;
     return cols;
@@ -94,6 +100,7 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
   }
   const System *S_;
   const dyn_mjoint *J_;
+  int ij_, n_, iq_[12];
   mutable std::vector<double> qf_, uf_;
   mutable double cols_[2][36], key_[2][12];  // H and HDot columns; the q (and u) they hold
   mutable bool valid_[2] = {false, false};
@@ -193,11 +200,33 @@ MobilizedBody mobilizer(System &S, int ij) {
     Rotation R0(UnitVec3(axis), ZAxis);  // maps M's z onto the pin axis
     return MobilizedBody::Pin(parent, Transform(R0, off), body, Transform(R0, Vec3(0)));
   }
-  if (S.m->use_function_based) return function_based(parent, body, S.mm, J);
+  if (S.m->use_function_based && J.nshadow == 0) return function_based(parent, body, S.mm, J);
   return MobilizedBody::Custom(parent, new SimmMobilizer(S.matter, &S, ij), body);
 }
 
 }  // namespace
+
+// Coupled mobilities (docs/model.md#coupled-coordinates): each copy of a coordinate in another
+// joint's mobilizer is held equal to it, q_copy - q_owner = 0, by a coordinate coupler, so the
+// constraint force carries the copy's load to the owner exactly (virtual work).
+void couple_mobilities(System &S) {
+  const dyn_mmodel *mm = S.mm;
+  for (int ij = 0; mm->nshadow > 0 && ij < mm->njoint; ij++) {
+    const dyn_mjoint &J = mm->joint[ij];
+    for (int k = 0; k < J.nshadow; k++) {
+      const int iq = J.shadow[k], io = mm->q[iq].joint;
+      const dyn_mjoint &O = mm->joint[io];
+      int own = 0;
+      while (own < O.nq && O.q[own] != iq) own++;
+      Vector c(3, 0.0);
+      c[0] = 1;
+      c[1] = -1;
+      Array_<MobilizedBodyIndex> bodies{S.joint_mobod[ij], S.joint_mobod[io]};
+      Array_<MobilizerQIndex> qs{MobilizerQIndex(J.nq + k), MobilizerQIndex(own)};
+      Constraint::CoordinateCoupler(S.matter, new Function::Linear(c), bodies, qs);
+    }
+  }
+}
 
 System::System(const dyn_model *model) : matter(sys), forces(sys), m(model), mm(&model->mm) {
   if (dyn_mkin_init(&kc, mm) != DYN_OK || dyn_path_init(&path, mm) != DYN_OK) {
@@ -228,6 +257,7 @@ std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity, bool
     }
     S->mobod[J.child] = S->joint_mobod[ij] = mobilizer(*S, ij).getMobilizedBodyIndex();
   }
+  couple_mobilities(*S);
   if (with_gravity) {
     const Vec3 g(mm->gravity[0], mm->gravity[1], mm->gravity[2]);
     S->gravity = std::make_unique<Force::Gravity>(S->forces, S->matter, g);
@@ -251,6 +281,17 @@ void finish_system(System &S) {
     const int u0 = S.matter.getMobilizedBody(S.joint_mobod[ij]).getFirstUIndex(S.state);
     for (int i = 0; i < J.nq; i++) S.q_uindex[J.q[i]] = u0 + i;
   }
+  S.shadow_uindex.assign(6 * (size_t)mm->njoint, -1);
+  S.shadow_slots.clear();
+  for (int ij = 0; mm->nshadow > 0 && ij < mm->njoint; ij++) {
+    const dyn_mjoint &J = mm->joint[ij];
+    if (J.nshadow == 0) continue;
+    const int u0 = S.matter.getMobilizedBody(S.joint_mobod[ij]).getFirstUIndex(S.state);
+    for (int k = 0; k < J.nshadow; k++) {
+      S.shadow_uindex[6 * ij + k] = u0 + J.nq + k;
+      S.shadow_slots.push_back({u0 + J.nq + k, J.shadow[k]});
+    }
+  }
   for (int i = 0; i < mm->nq; i++) S.qs[i] = mm->q[i].default_value;
   set_state_q(S, S.qs.data());
 }
@@ -258,10 +299,25 @@ void finish_system(System &S) {
 void set_state_q(System &S, const double *q) {
   Vector &Q = S.state.updQ();
   for (size_t i = 0; i < S.q_uindex.size(); i++) Q[S.q_uindex[i]] = q[i];
+  for (const auto &c : S.shadow_slots) Q[c.first] = q[c.second];
 }
 void set_state_u(System &S, const double *u) {
   Vector &U = S.state.updU();
   for (size_t i = 0; i < S.q_uindex.size(); i++) U[S.q_uindex[i]] = u[i];
+  for (const auto &c : S.shadow_slots) U[c.first] = u[c.second];
+}
+void couple_state(const System &S, State &st) {
+  if (S.shadow_slots.empty()) return;
+  Vector &Q = st.updQ();
+  for (const auto &c : S.shadow_slots) Q[c.first] = Q[S.q_uindex[c.second]];
+  Vector &U = st.updU();
+  for (const auto &c : S.shadow_slots) U[c.first] = U[S.q_uindex[c.second]];
+}
+void fold_coupled(const System &S, Vector &f) {
+  for (const auto &c : S.shadow_slots) {
+    f[S.q_uindex[c.second]] += f[c.first];
+    f[c.first] = 0;
+  }
 }
 void get_state_q(const System &S, double *q) {
   for (size_t i = 0; i < S.q_uindex.size(); i++) q[i] = S.state.getQ()[S.q_uindex[i]];

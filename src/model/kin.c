@@ -19,7 +19,11 @@ dyn_status dyn_mkin_init(dyn_mkin *K, const dyn_mmodel *m) {
   K->kv = calloc(ns * nq * 3 + 1, sizeof *K->kv);
   K->tw_w = calloc(nq * 3 + 1, sizeof *K->tw_w);
   K->tw_v = calloc(nq * 3 + 1, sizeof *K->tw_v);
-  if (!K->q || !K->X_G || !K->X_GH || !K->X_HS || !K->kw || !K->kv || !K->tw_w || !K->tw_v) {
+  const size_t nsw = m->nshadow > 0 ? (size_t)m->njoint * 18 : 1;
+  K->sw_w = calloc(nsw, sizeof *K->sw_w);
+  K->sw_v = calloc(nsw, sizeof *K->sw_v);
+  if (!K->q || !K->X_G || !K->X_GH || !K->X_HS || !K->kw || !K->kv || !K->tw_w || !K->tw_v ||
+      !K->sw_w || !K->sw_v) {
     dyn_mkin_free(K);
     return DYN_ERR_NOMEM;
   }
@@ -36,6 +40,8 @@ void dyn_mkin_free(dyn_mkin *K) {
   free(K->kv);
   free(K->tw_w);
   free(K->tw_v);
+  free(K->sw_w);
+  free(K->sw_v);
   memset(K, 0, sizeof *K);
 }
 
@@ -64,9 +70,9 @@ static void kinematic_twists(dyn_mkin *K, const dyn_mmodel *m, int s, const doub
   }
 }
 
-/* ground-frame twist of coordinate j at the ground origin */
-static void coordinate_twist(dyn_mkin *K, const dyn_mmodel *m, int j, const double *q) {
-  const dyn_mjoint *J = &m->joint[m->q[j].joint];
+/* ground-frame twist at the ground origin of joint J's H column for coordinate j */
+static void joint_twist(const dyn_mkin *K, const dyn_mjoint *J, int j, const double *q,
+                        double *tw_w, double *tw_v) {
   const dyn_xform *X_GP = &K->X_G[J->parent];
   const double *pM = K->X_G[J->child].p;
   double w[3], vM[3] = {0, 0, 0}, wxp[3];
@@ -80,9 +86,14 @@ static void coordinate_twist(dyn_mkin *K, const dyn_mmodel *m, int j, const doub
   }
   cross(w, pM, wxp);
   for (int i = 0; i < 3; i++) {
-    K->tw_w[3 * j + i] = w[i];
-    K->tw_v[3 * j + i] = vM[i] - wxp[i];
+    tw_w[i] = w[i];
+    tw_v[i] = vM[i] - wxp[i];
   }
+}
+
+/* ground-frame twist of coordinate j at the ground origin, through the joint owning it */
+static void coordinate_twist(dyn_mkin *K, const dyn_mmodel *m, int j, const double *q) {
+  joint_twist(K, &m->joint[m->q[j].joint], j, q, K->tw_w + 3 * j, K->tw_v + 3 * j);
 }
 
 int dyn_mkin_holds(const dyn_mkin *K, const dyn_mmodel *m, const double *q) {
@@ -117,5 +128,12 @@ void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_
     }
   }
   for (int j = 0; j < nq; j++) coordinate_twist(K, m, j, q);
+  for (int ij = 0; m->nshadow > 0 && ij < m->njoint; ij++) {  /* coupled mobilities */
+    const dyn_mjoint *J = &m->joint[ij];
+    for (int k = 0; k < J->nshadow; k++) {
+      const size_t o = ((size_t)ij * 6 + k) * 3;
+      joint_twist(K, J, J->shadow[k], q, K->sw_w + o, K->sw_v + o);
+    }
+  }
   K->valid = 1;
 }

@@ -91,6 +91,11 @@ typedef struct dyn_mjoint {
   int parent, child;   /* segments */
   int nq;              /* coordinates owned (<= 6: each is the identity DOF of one DOF) */
   int q[6];            /* model coordinates owned, mobility order */
+  /* coupled mobilities (docs/model.md#coupled-coordinates): coordinates owned by another
+   * joint that drive DOFs of this one. Mobility nq + k of its mobilizer is a copy of
+   * coordinate shadow[k], held equal to it by a constraint; 0 for kinematic joints. */
+  int nshadow;
+  int shadow[6];
   dyn_chain chain;
   double pin_axis[3], pin_offset[3];  /* PIN: rotation axis in F, constant translation first */
 } dyn_mjoint;
@@ -101,7 +106,8 @@ typedef struct dyn_mseg {
   int kinematic;     /* pose given by a joint with no own coordinates (e.g. the patella) */
   int host;          /* segment whose body carries it (itself unless kinematic) */
   double mass_kg, com[3], inertia[9];  /* of the body: kinematic children lumped in */
-  double lumped_mass_kg;               /* kinematic children's mass lumped here */
+  double lumped_mass_kg;               /* kinematic children's mass lumped here (always 0:
+                                          a massive one gets a coupled body instead) */
 } dyn_mseg;
 
 typedef struct dyn_mrange {
@@ -139,6 +145,7 @@ typedef struct dyn_mmodel {
   char *distal;         /* (njoint x nseg): segment s is distal to joint j (incl. its child) */
   double gravity[3];    /* m/s^2 */
   int max_points;       /* largest muscle point count */
+  int nshadow;          /* coupled mobilities over all joints (0: no constraints) */
 } dyn_mmodel;
 
 /* Resolve a read joint file (and muscle file, Nullable) into m (zeroed first). On failure
@@ -178,6 +185,9 @@ typedef struct dyn_mkin {
   /* (nq x 3) coordinate twists in ground at the ground origin: a point P on a body distal to
    * coordinate j moves dP/dq_j = tw_w x P + tw_v */
   double *tw_w, *tw_v;
+  /* (njoint x 6 x 3) the same twist for joint ij's coupled mobility k (coordinate
+   * joint[ij].shadow[k]), for points on bodies distal to joint ij */
+  double *sw_w, *sw_v;
 } dyn_mkin;
 
 dyn_status dyn_mkin_init(dyn_mkin *K, const dyn_mmodel *m);

@@ -142,6 +142,18 @@ void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path
       }
       r[j] -= g[0] * dP[0] + g[1] * dP[1] + g[2] * dP[2];
     }
+    /* coupled mobilities: a coordinate also turns the joints it drives without owning them */
+    for (int ij = 0; m->nshadow > 0 && ij < m->njoint; ij++) {
+      const dyn_mjoint *J = &m->joint[ij];
+      if (J->nshadow == 0 || !m->distal[(size_t)ij * m->nseg + pe->host[k]]) continue;
+      for (int s = 0; s < J->nshadow; s++) {
+        const size_t o = ((size_t)ij * 6 + s) * 3;
+        double dP[3];
+        cross(K->sw_w + o, P, dP);
+        for (int i = 0; i < 3; i++) dP[i] += K->sw_v[o + i];
+        r[J->shadow[s]] -= g[0] * dP[0] + g[1] * dP[1] + g[2] * dP[2];
+      }
+    }
   }
 }
 

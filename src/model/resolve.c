@@ -40,18 +40,34 @@ static dyn_status resolve_coordinates(dyn_mmodel *m, const dyn_jnt_file *j, int 
       gc2q[d->gencoord] = m->nq++;
     }
   }
-  /* every gencoord used by a DOF must be a coordinate */
+  /* a gencoord that drives DOFs without being the identity DOF of any joint (a spine roll
+   * spread over several vertebrae) is a coordinate too, after those, in joint-file order of
+   * first use; the first joint in build order with a body claims it (classify_joint) */
   for (int ij = 0; ij < j->njoint; ij++) {
     for (int k = 0; k < 6; k++) {
       const dyn_jnt_dof *d = &j->joints[ij].dof[k];
-      if (d->kind == DYN_DOF_FUNCTION && gc2q[d->gencoord] < 0) {
-        return dyn_error_set(err, DYN_ERR_MODEL, j->path, d->line,
-                             "joint \"%s\": gencoord \"%s\" drives this DOF but is not the "
-                             "identity DOF (function through (x,x) with slope 1) of any joint",
-                             j->joints[ij].name, j->gencoords[d->gencoord].name);
+      if (d->kind != DYN_DOF_FUNCTION || gc2q[d->gencoord] >= 0) continue;
+      const dyn_jnt_gencoord *g = &j->gencoords[d->gencoord];
+      dyn_mq *q = &m->q[m->nq];
+      q->name = g->name;
+      q->gencoord = d->gencoord;
+      q->joint = -1;
+      q->rotational = g->rotational != 0;
+      q->user_per_si = fabs(g->user_per_si);
+      q->range[0] = g->range[0];
+      q->range[1] = g->range[1];
+      q->default_value = g->default_value;
+      q->locked = g->locked != 0;
+      q->clamped = g->clamped != 0;
+      if (g->restraint_active) {
+        if (g->restraint >= 0) q->restraint = &j->functions[g->restraint];
+        if (g->min_restraint >= 0) q->min_restraint = &j->functions[g->min_restraint];
+        if (g->max_restraint >= 0) q->max_restraint = &j->functions[g->max_restraint];
       }
+      gc2q[d->gencoord] = m->nq++;
     }
   }
+  (void)err;
   return DYN_OK;
 }
 
@@ -102,41 +118,87 @@ static int pin_fast_path(dyn_mjoint *J) {
   return 1;
 }
 
-/* the joint's own coordinates and its mobilizer kind */
+static int carries_joints(const dyn_jnt_file *j, int seg) {
+  for (int ij = 0; ij < j->njoint; ij++) {
+    if (j->joints[ij].parent == seg) return 1;
+  }
+  return 0;
+}
+
+static int has_q(const int *list, int n, int iq) {
+  for (int i = 0; i < n; i++) {
+    if (list[i] == iq) return 1;
+  }
+  return 0;
+}
+
+/* The joint's own coordinates, its coupled mobilities and its mobilizer kind. Own: the
+ * gencoords whose identity DOF it holds, and non-identity coordinates no earlier joint has
+ * claimed. A joint with no own coordinate whose child is massless and carries no joints is
+ * kinematic (no body); otherwise every coordinate it does not own becomes a coupled mobility
+ * (docs/model.md#coupled-coordinates). */
 static dyn_status classify_joint(dyn_mmodel *m, const dyn_jnt_file *j, int ij, int p,
                                  dyn_mjoint *J, dyn_error *err) {
   const dyn_jnt_joint *jj = &j->joints[ij];
+  int drv[6], nd = 0;  /* coordinates driving this joint's DOFs */
+  for (int k = 0; k < 6; k++) {
+    const dyn_mdof *d = &J->chain.dof[k];
+    if (d->is_function && !has_q(drv, nd, d->iq)) drv[nd++] = d->iq;
+  }
   for (int iq = 0; iq < m->nq; iq++) {
     if (j->gencoords[m->q[iq].gencoord].joint == ij) J->q[J->nq++] = iq;
   }
-  int foreign = 0;
-  for (int k = 0; k < 6; k++) {
-    const dyn_mdof *d = &J->chain.dof[k];
-    int own = 0;
-    for (int i = 0; i < J->nq; i++) own = own || J->q[i] == d->iq;
-    foreign = foreign || (d->is_function && !own);
-  }
-  if (foreign && J->nq > 0) {
-    return dyn_error_set(err, DYN_ERR_UNSUPPORTED, j->path, jj->line,
-                         "joint \"%s\" has its own coordinates and also DOFs driven by another "
-                         "joint's gencoord; only joints without own coordinates may do that",
-                         jj->name);
-  }
-  if (J->nq == 0) {
-    J->kind = dyn_chain_all_constant(&J->chain) ? DYN_JOINT_WELD : DYN_JOINT_KINEMATIC;
+  const int leaf = j->segments[jj->child].mass_kg == 0 && !carries_joints(j, jj->child);
+  if (J->nq == 0 && nd > 0 && leaf) {
+    J->kind = DYN_JOINT_KINEMATIC;
   } else {
-    J->kind = pin_fast_path(J) ? DYN_JOINT_PIN : DYN_JOINT_CUSTOM;
+    for (int i = 0; i < nd; i++) {
+      const int iq = drv[i];
+      if (has_q(J->q, J->nq, iq)) continue;
+      if (m->q[iq].joint < 0 && j->gencoords[m->q[iq].gencoord].joint < 0) {
+        J->q[J->nq++] = iq;  /* claimed: resolve_joints records the owner */
+        m->q[iq].joint = -2;
+      } else {
+        J->shadow[J->nshadow++] = iq;
+      }
+    }
+    m->nshadow += J->nshadow;
+    if (J->nq == 0 && J->nshadow == 0) {
+      J->kind = DYN_JOINT_WELD;
+    } else {
+      J->kind = J->nshadow == 0 && pin_fast_path(J) ? DYN_JOINT_PIN : DYN_JOINT_CUSTOM;
+    }
   }
-  if (J->kind == DYN_JOINT_KINEMATIC && m->seg[p].kinematic) {
-    return dyn_error_set(err, DYN_ERR_UNSUPPORTED, j->path, jj->line,
-                         "joint \"%s\": a kinematic segment (\"%s\") cannot carry another "
-                         "kinematic segment", jj->name, j->segments[p].name);
-  }
-  if (m->seg[p].kinematic) {
+  if (m->seg[p].kinematic) {  /* cannot happen: a kinematic segment carries no joints */
     return dyn_error_set(err, DYN_ERR_UNSUPPORTED, j->path, jj->line,
                          "joint \"%s\": parent \"%s\" is a kinematic segment (its pose is a "
                          "function of another joint's gencoord); it cannot carry joints",
                          jj->name, j->segments[p].name);
+  }
+  return DYN_OK;
+}
+
+/* every coordinate has an owner joint with a body: a gencoord that only moves massless
+ * kinematic segments would have nothing to carry its dynamics */
+static dyn_status check_owners(const dyn_mmodel *m, const dyn_jnt_file *j, dyn_error *err) {
+  for (int iq = 0; iq < m->nq; iq++) {
+    if (m->q[iq].joint >= 0) continue;
+    const dyn_jnt_gencoord *g = &j->gencoords[m->q[iq].gencoord];
+    int line = g->line;
+    const char *joint = "?", *seg = "?";
+    for (int k = 0; k < m->njoint; k++) {
+      if (dyn_chain_depends_on(&m->joint[k].chain, iq)) {
+        line = j->joints[m->joint[k].jnt_index].line;
+        joint = m->joint[k].name;
+        seg = j->segments[m->joint[k].child].name;
+        break;
+      }
+    }
+    return dyn_error_set(err, DYN_ERR_MODEL, j->path, line,
+                         "joint \"%s\": gencoord \"%s\" is the identity DOF of no joint and "
+                         "moves only massless segments without joints (\"%s\"); expected it to "
+                         "drive at least one joint whose child has mass or carries joints",
+                         joint, g->name, seg);
   }
   return DYN_OK;
 }
@@ -224,7 +286,9 @@ static void add_shift(double *I, double mass, const double d[3]) {
   }
 }
 
-/* a kinematic segment's mass is lumped into its host at the default pose (models/README.md) */
+/* a kinematic segment's mass would be lumped into its host at the default pose; since a
+ * massive one gets a coupled body (classify_joint), every kinematic segment is massless and
+ * this changes nothing */
 static void lump_kinematic_masses(dyn_mmodel *m, double *q0) {
   for (int i = 0; i < m->nq; i++) q0[i] = m->q[i].default_value;
   for (int s = 0; s < m->nseg; s++) {
@@ -412,6 +476,7 @@ static dyn_status resolve_all(dyn_mmodel *m, const dyn_jnt_file *j, const dyn_ms
   if (st == DYN_OK) st = resolve_coordinates(m, j, gc2q, err);
   if (st == DYN_OK) st = check_tree(j, parent_joint, err);
   if (st == DYN_OK) st = resolve_joints(m, j, gc2q, queue, seen, err);
+  if (st == DYN_OK) st = check_owners(m, j, err);
   if (st == DYN_OK) st = resolve_segments(m, j, seen, err);
   for (int im = 0; st == DYN_OK && f && im < f->nmuscle; im++) {
     m->nmuscle++;

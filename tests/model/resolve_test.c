@@ -1,7 +1,8 @@
 /* resolve_test.c -- src/model/resolve.c without Simbody: topology of small fixtures (who owns
- * which coordinate, mobilizer kinds, kinematic segments and hosts, welds, distal sets), the
- * mass lumping of a kinematic segment by hand, and the refusals (loop, reversed joint,
- * unconnected segment, foreign DOF, missing identity DOF) with file:line. */
+ * which coordinate, mobilizer kinds, kinematic segments and hosts, welds, distal sets), a
+ * massive kinematic segment on a coupled mobilizer instead of lumped, joints with coupled
+ * mobilities, and the refusals (loop, reversed joint, unconnected segment, a gencoord that
+ * moves only massless segments) with file:line. */
 #include <math.h>
 #include <string.h>
 
@@ -44,31 +45,45 @@ static void kick(void) {
   dyn_jnt_free(&j);
 }
 
-static void planar_lumping(void) {
+/* a massive kinematic segment is no longer lumped: "cap" (0.5 kg, pose a function of q2) gets
+ * a body on j3's mobilizer, whose one mobility is a coupled copy of q2 (owned by j2) */
+static void planar_coupled(void) {
   dyn_jnt_file j;
   dyn_mmodel m;
   dyn_error err;
   CHECK_STATUS(dyn_jnt_read("tests/model/fixtures/planar2.jnt", &j, &err), DYN_OK);
   CHECK_STATUS(dyn_mmodel_resolve(&m, &j, NULL, &err), DYN_OK);
   const int l2 = seg(&j, "link2"), cap = seg(&j, "cap"), tip = seg(&j, "tip");
-  CHECK(m.seg[cap].kinematic && m.seg[cap].host == l2);
+  CHECK(!m.seg[cap].kinematic && m.seg[cap].host == cap);
+  const dyn_mjoint *J3 = &m.joint[m.seg[cap].parent_joint];
+  CHECK(J3->kind == DYN_JOINT_CUSTOM && J3->nq == 0 && J3->nshadow == 1 && J3->shadow[0] == 1);
+  CHECK(m.nshadow == 1 && m.q[1].joint == m.seg[l2].parent_joint);
   CHECK(!m.seg[tip].kinematic && m.joint[m.seg[tip].parent_joint].kind == DYN_JOINT_WELD);
-  /* by hand at the default q2 = 30 deg: cap origin (0.04 * 30/180, -0.2) in link2, its COM
-   * 0.01 further along x; lumped mass 1.5 kg at the weighted mean */
-  const double ck[2] = {0.04 * 30.0 / 180.0 + 0.01, -0.2};
-  const double c[2] = {(0.0 + 0.5 * ck[0]) / 1.5, (-0.1 + 0.5 * ck[1]) / 1.5};
-  const double dh[2] = {0 - c[0], -0.1 - c[1]}, dk[2] = {ck[0] - c[0], ck[1] - c[1]};
-  const double Izz = 0.01 + 1.0 * (dh[0] * dh[0] + dh[1] * dh[1]) + 0.001 +
-                     0.5 * (dk[0] * dk[0] + dk[1] * dk[1]);
-  const double Ixy = -(1.0 * dh[0] * dh[1] + 0.5 * dk[0] * dk[1]);
-  /* 1e-15: the same handful of products */
-  CHECK_NEAR(m.seg[l2].mass_kg, 1.5, 1e-15, 0);
-  CHECK_NEAR(m.seg[l2].lumped_mass_kg, 0.5, 1e-15, 0);
-  CHECK_NEAR(m.seg[l2].com[0], c[0], 1e-15, 0);
-  CHECK_NEAR(m.seg[l2].com[1], c[1], 1e-15, 0);
-  CHECK_NEAR(m.seg[l2].inertia[8], Izz, 1e-15, 0);
-  CHECK_NEAR(m.seg[l2].inertia[1], Ixy, 1e-15, 0);
-  CHECK_NEAR(m.seg[l2].inertia[3], Ixy, 1e-15, 0);
+  /* nothing lumped: link2 keeps its own mass properties exactly */
+  CHECK(m.seg[l2].mass_kg == 1.0 && m.seg[l2].lumped_mass_kg == 0.0);
+  CHECK(m.seg[l2].com[1] == -0.1 && m.seg[l2].inertia[8] == 0.01);
+  CHECK(m.seg[cap].mass_kg == 0.5);
+  dyn_mmodel_free(&m);
+  dyn_jnt_free(&j);
+}
+
+/* models once refused, now coupled: a joint with its own coordinate and a DOF of another
+ * joint's (j2: q2 own, q1 coupled), and a gencoord that is nobody's identity DOF (q9: owned by
+ * j2, the first joint it drives, through its non-identity function) */
+static void coupled_loads(void) {
+  dyn_jnt_file j;
+  dyn_mmodel m;
+  dyn_error err;
+  CHECK_STATUS(dyn_jnt_read("tests/unit/fixtures/bad_models/foreign_dof.jnt", &j, &err), DYN_OK);
+  CHECK_STATUS(dyn_mmodel_resolve(&m, &j, NULL, &err), DYN_OK);
+  CHECK(m.nq == 2 && m.joint[1].nq == 1 && m.joint[1].q[0] == 1 && m.joint[1].nshadow == 1 &&
+        m.joint[1].shadow[0] == 0 && m.joint[1].kind == DYN_JOINT_CUSTOM);
+  dyn_mmodel_free(&m);
+  dyn_jnt_free(&j);
+  CHECK_STATUS(dyn_jnt_read("tests/unit/fixtures/bad_models/no_identity.jnt", &j, &err), DYN_OK);
+  CHECK_STATUS(dyn_mmodel_resolve(&m, &j, NULL, &err), DYN_OK);
+  CHECK(m.nq == 2 && !strcmp(m.q[1].name, "q9") && m.q[1].joint == 1 && m.joint[1].nq == 1 &&
+        m.joint[1].nshadow == 0 && m.joint[1].kind == DYN_JOINT_CUSTOM && m.nshadow == 0);
   dyn_mmodel_free(&m);
   dyn_jnt_free(&j);
 }
@@ -93,11 +108,11 @@ static void refusal(const char *file, dyn_status code, const char *words) {
 
 int main(void) {
   kick();
-  planar_lumping();
+  planar_coupled();
+  coupled_loads();
   refusal("loop.jnt", DYN_ERR_UNSUPPORTED, "closed loops");
   refusal("reversed.jnt", DYN_ERR_UNSUPPORTED, "ground segment cannot be a child");
   refusal("unconnected.jnt", DYN_ERR_MODEL, "not connected");
-  refusal("foreign_dof.jnt", DYN_ERR_UNSUPPORTED, "another joint's gencoord");
-  refusal("no_identity.jnt", DYN_ERR_MODEL, "identity DOF");
+  refusal("only_kinematic.jnt", DYN_ERR_MODEL, "moves only massless segments");
   return check_summary();
 }

@@ -23,9 +23,8 @@ int main(void) {
   expect(DIR "loop.jnt", NULL, DYN_ERR_UNSUPPORTED, "loop.jnt", 39, "closed loops are not supported");
   expect(DIR "reversed.jnt", NULL, DYN_ERR_UNSUPPORTED, "reversed.jnt", 26, "reversed joints");
   expect(DIR "unconnected.jnt", NULL, DYN_ERR_MODEL, "unconnected.jnt", 8, "not connected");
-  expect(DIR "no_identity.jnt", NULL, DYN_ERR_MODEL, "no_identity.jnt", 32, "not the identity DOF");
-  expect(DIR "foreign_dof.jnt", NULL, DYN_ERR_UNSUPPORTED, "foreign_dof.jnt", 26,
-         "another joint's gencoord");
+  expect(DIR "only_kinematic.jnt", NULL, DYN_ERR_MODEL, "only_kinematic.jnt", 24,
+         "joint \"j2\": gencoord \"q9\" is the identity DOF of no joint");
   expect(DIR "two_link.jnt", DIR "wrap_used.msl", DYN_ERR_UNSUPPORTED, "wrap_used.msl", 1,
          "wrap objects are not supported yet");
   expect(DIR "two_link.jnt", DIR "unknown_segment.msl", DYN_ERR_UNDEFINED, "unknown_segment.msl", 4,
