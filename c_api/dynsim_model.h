@@ -125,6 +125,21 @@ DYN_API dyn_status dyn_model_calc_muscle_geometry(const dyn_model *m, const doub
                                                   double *lmt, int nmuscle, double *r,
                                                   dyn_error *err);
 
+/* METHOD. Mechanical energy at the state (q, u) (nq each, SI), docs/model.md#energy-and-mass-centres:
+ * energy[0] kinetic energy of every body (J); [1] gravitational potential -sum m_b g . c_b (J,
+ * c_b the mass centres in ground, zero at the ground origin); [2] restraint potential (J):
+ * per coordinate minus the integral of its restraint generalized force from its default value
+ * to q (Gauss-Legendre quadrature); [3] their sum. Thread-safe. */
+DYN_API dyn_status dyn_model_calc_energy(const dyn_model *m, const double *q, const double *u,
+                                         int nq, double energy[4], dyn_error *err);
+
+/* METHOD. Mass centres in ground at (q, u) (nq each, SI): pos and vel ((nsegment + 1) x 3, m
+ * and m/s): row s the mass centre of segment s (its origin for a massless one), the last row
+ * the whole body's. u Nullable (then vel is not written); vel Nullable. Thread-safe. */
+DYN_API dyn_status dyn_model_calc_mass_centers(const dyn_model *m, const double *q,
+                                               const double *u, int nq, double *pos,
+                                               double *vel, int nsegment, dyn_error *err);
+
 /* METHOD. Pose of every segment in ground at q (nq): pos (nsegment x 3, m) of the segment
  * origin, rot (nsegment x 9, row-major R_ground_segment). Thread-safe. */
 DYN_API dyn_status dyn_model_calc_segment_poses(const dyn_model *m, const double *q, int nq,
