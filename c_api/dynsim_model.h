@@ -355,6 +355,10 @@ typedef struct dyn_reaction {
 } dyn_reaction;
 /* 1 if muscle im has path points on both sides of joint ij (it can load the joint), else 0. */
 DYN_API int dyn_model_muscle_crosses(const dyn_model *m, int im, int ij);
+/* 1 if the model moves in its x-y plane only: gravity has no z component, no joint's tz varies
+ * and every rotation that is not constant 0 is about z; else 0 (also for m NULL). Reaction
+ * outputs of a non-planar model carry z components of every part (docs/formats.md#output-motion). */
+DYN_API int dyn_model_is_planar(const dyn_model *m);
 
 /* muscle_part_N: Nullable (nmuscle x 3) force contribution of each muscle (zero for muscles
  * not crossing the joint). */

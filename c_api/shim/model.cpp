@@ -164,6 +164,22 @@ dyn_status dyn_model_get_gravity(const dyn_model *m, double g[3]) {
   return DYN_OK;
 }
 
+int dyn_model_is_planar(const dyn_model *m) {
+  if (!m || m->mm.gravity[2] != 0) return 0;
+  for (int ij = 0; ij < m->mm.njoint; ij++) {
+    const dyn_chain &c = m->mm.joint[ij].chain;
+    if (c.dof[2].is_function) return 0;  // tz varies
+    for (int k = 3; k < 6; k++) {
+      const dyn_mdof &d = c.dof[k];
+      const double *ax = c.axis[k - 3];
+      if ((d.is_function || d.value != 0) && (std::fabs(ax[0]) > 1e-12 || std::fabs(ax[1]) > 1e-12)) {
+        return 0;  // a rotation about an axis out of the x-y plane's normal
+      }
+    }
+  }
+  return 1;
+}
+
 int dyn_model_muscle_crosses(const dyn_model *m, int im, int ij) {
   if (!m || im < 0 || im >= m->mm.nmuscle || ij < 0 || ij >= m->mm.njoint) return 0;
   const char *in = m->mm.distal + (size_t)ij * m->mm.nseg;  // precomputed at load

@@ -246,6 +246,7 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   }
 
   if (p->output_joint_reaction_forces) dyn_reaction_columns(&t, m, c->kin.nload > 0);
+  dyn_extra_columns(&t, m, p);
   if ((st = dyn_table_check(&t, err)) != DYN_OK) goto done;
   const int nj = dyn_model_njoint(m);
   reac = calloc((size_t)nj + 1, sizeof *reac);
@@ -312,15 +313,23 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
         out[k++] = sum;
       }
     }
-    if (p->output_joint_reaction_forces) {
+    if (p->output_joint_reaction_forces || p->output_joint_reaction_torques) {
       for (int ij = 0; ij < nj; ij++) {
         if ((st = dyn_sim_calc_reaction(s, ij, &reac[ij], nm ? mpart + (size_t)ij * nm * 3 : NULL, nm)) != DYN_OK) {
           dyn_error_copy(err, dyn_sim_error(s));
           goto done;
         }
       }
-      k += dyn_reaction_fill(out + k, m, reac, nm ? mpart : NULL, c->kin.nload > 0);
+      if (p->output_joint_reaction_forces) {
+        k += dyn_reaction_fill(out + k, m, reac, nm ? mpart : NULL, c->kin.nload > 0);
+      }
     }
+    const int ke = dyn_extra_fill(out + k, m, p, q, u, reac, err);
+    if (ke < 0) {
+      st = err ? err->code : DYN_ERR_INTERNAL;
+      goto done;
+    }
+    k += ke;
   }
   res->rhs_evaluations = dyn_sim_rhs_count(s);
   dyn_table_to_motion(&t, &res->motion);

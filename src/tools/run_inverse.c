@@ -56,7 +56,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   if (st) goto done;
   /* columns: time, q (deg), q_vel, q_acc (the smoothed kinematics), q_torque (N m) */
   const int nj = dyn_model_njoint(m);
-  const int want_reac = c->p->output_joint_reaction_forces;
+  const int want_reac = c->p->output_joint_reaction_forces || c->p->output_joint_reaction_torques;
   if (want_reac) {
     reac = calloc((size_t)n * nj + 1, sizeof *reac);
     rj = calloc((size_t)n + 1, sizeof *rj);
@@ -85,7 +85,8 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_vel", dyn_model_q_name(m, i));
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_acc", dyn_model_q_name(m, i));
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_torque", dyn_model_q_name(m, i));
-  if (want_reac) dyn_reaction_columns(&t, m, nl > 0);
+  if (c->p->output_joint_reaction_forces) dyn_reaction_columns(&t, m, nl > 0);
+  dyn_extra_columns(&t, m, c->p);
   if ((st = dyn_table_check(&t, err)) != DYN_OK) goto done;
   for (int r = 0; r < n; r++) {
     double *row = dyn_table_new_row(&t);
@@ -102,7 +103,15 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
       row[1 + 2 * nq + i] = a[r * nq + i] * qi.user_per_si;
       row[1 + 3 * nq + i] = tau[r * nq + i];
     }
-    if (want_reac) dyn_reaction_fill(row + 1 + 4 * nq, m, reac + (size_t)r * nj, NULL, nl > 0);
+    int k = 1 + 4 * nq;
+    if (c->p->output_joint_reaction_forces) {
+      k += dyn_reaction_fill(row + k, m, reac + (size_t)r * nj, NULL, nl > 0);
+    }
+    if (dyn_extra_fill(row + k, m, c->p, q + (size_t)r * nq, u + (size_t)r * nq,
+                       want_reac ? reac + (size_t)r * nj : NULL, err) < 0) {
+      st = err ? err->code : DYN_ERR_INTERNAL;
+      goto done;
+    }
   }
   dyn_table_to_motion(&t, &res->motion);
   res->nrow = n;

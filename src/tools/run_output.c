@@ -130,29 +130,34 @@ static int has_coordinates(const dyn_model *m, int ij) {
  * load on the child from the parent; J_resultant_x/y/net = muscles lumped as joint torques;
  * decomposition of the contact load: J_reaction_gravity_x/y, J_reaction_inertial_x/y,
  * J_reaction_muscles_x/y (sum), J_reaction_external_x/y (runs with external loads) and
- * J_reaction_<muscle>_x/y per crossing muscle. */
+ * J_reaction_<muscle>_x/y per crossing muscle. A model that is not planar
+ * (dyn_model_is_planar) has a _z column after every _y. */
+static void add_xyz(dyn_table *t, int z, const char *j, const char *what) {
+  dyn_table_add_column(t, "%s_%s_x", j, what);
+  dyn_table_add_column(t, "%s_%s_y", j, what);
+  if (z) dyn_table_add_column(t, "%s_%s_z", j, what);
+}
+
 dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m, int with_external) {
+  const int z = !dyn_model_is_planar(m);
+  char part[300];
   for (int ij = 0; ij < dyn_model_njoint(m); ij++) {
     if (!has_coordinates(m, ij)) continue;
     const char *j = dyn_model_joint_name(m, ij);
     const char *c3[] = {"x", "y", "z", "net"};
     for (int i = 0; i < 4; i++) dyn_table_add_column(t, "%s_reaction_%s", j, c3[i]);
-    dyn_table_add_column(t, "%s_resultant_x", j);
-    dyn_table_add_column(t, "%s_resultant_y", j);
+    add_xyz(t, z, j, "resultant");
     dyn_table_add_column(t, "%s_resultant_net", j);
     const char *parts[] = {"gravity", "inertial", "muscles"};
     for (int p = 0; p < 3; p++) {
-      dyn_table_add_column(t, "%s_reaction_%s_x", j, parts[p]);
-      dyn_table_add_column(t, "%s_reaction_%s_y", j, parts[p]);
+      snprintf(part, sizeof part, "reaction_%s", parts[p]);
+      add_xyz(t, z, j, part);
     }
-    if (with_external) {
-      dyn_table_add_column(t, "%s_reaction_external_x", j);
-      dyn_table_add_column(t, "%s_reaction_external_y", j);
-    }
+    if (with_external) add_xyz(t, z, j, "reaction_external");
     for (int im = 0; im < dyn_model_nmuscle(m); im++) {
       if (!dyn_model_muscle_crosses(m, im, ij)) continue;
-      dyn_table_add_column(t, "%s_reaction_%s_x", j, dyn_model_muscle_name(m, im));
-      dyn_table_add_column(t, "%s_reaction_%s_y", j, dyn_model_muscle_name(m, im));
+      snprintf(part, sizeof part, "reaction_%s", dyn_model_muscle_name(m, im));
+      add_xyz(t, z, j, part);
     }
   }
   return t->status;
@@ -161,7 +166,7 @@ dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m, int with_exter
 int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,
                       const double *muscle_part, int with_external) {
   int k = 0;
-  const int nm = dyn_model_nmuscle(m);
+  const int nm = dyn_model_nmuscle(m), nc = dyn_model_is_planar(m) ? 2 : 3;
   for (int ij = 0; ij < dyn_model_njoint(m); ij++) {
     if (!has_coordinates(m, ij)) continue;
     const dyn_reaction *x = &r[ij];
@@ -170,29 +175,137 @@ int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,
     row[k++] = c[1];
     row[k++] = c[2];
     row[k++] = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-    row[k++] = res[0];
-    row[k++] = res[1];
+    for (int i = 0; i < nc; i++) row[k++] = res[i];
     row[k++] = sqrt(res[0] * res[0] + res[1] * res[1] + res[2] * res[2]);
-    double mus[2] = {0, 0};
+    double mus[3] = {0, 0, 0};
     for (int im = 0; im < nm && muscle_part; im++) {
-      mus[0] += muscle_part[((size_t)ij * nm + im) * 3 + 0];
-      mus[1] += muscle_part[((size_t)ij * nm + im) * 3 + 1];
+      for (int i = 0; i < 3; i++) mus[i] += muscle_part[((size_t)ij * nm + im) * 3 + i];
     }
-    row[k++] = x->gravity_part_N[0];
-    row[k++] = x->gravity_part_N[1];
-    row[k++] = x->inertial_part_N[0];
-    row[k++] = x->inertial_part_N[1];
-    row[k++] = mus[0];
-    row[k++] = mus[1];
+    for (int i = 0; i < nc; i++) row[k++] = x->gravity_part_N[i];
+    for (int i = 0; i < nc; i++) row[k++] = x->inertial_part_N[i];
+    for (int i = 0; i < nc; i++) row[k++] = mus[i];
     if (with_external) {
-      row[k++] = x->external_part_N[0];
-      row[k++] = x->external_part_N[1];
+      for (int i = 0; i < nc; i++) row[k++] = x->external_part_N[i];
     }
     for (int im = 0; im < nm; im++) {
       if (!dyn_model_muscle_crosses(m, im, ij)) continue;
-      row[k++] = muscle_part ? muscle_part[((size_t)ij * nm + im) * 3 + 0] : 0;
-      row[k++] = muscle_part ? muscle_part[((size_t)ij * nm + im) * 3 + 1] : 0;
+      for (int i = 0; i < nc; i++) {
+        row[k++] = muscle_part ? muscle_part[((size_t)ij * nm + im) * 3 + i] : 0;
+      }
     }
   }
+  return k;
+}
+
+/* docs/formats.md#output-motion: the Pipeline's own reaction columns, per joint with
+ * coordinates named by its child segment, in the CHILD frame (SD/FAST's sdreac convention):
+ * <child>_joint_force_px,py,pz (the point, written as 0 0 0), _vx,vy,vz (the contact force);
+ * <child>_joint_torque_vx,vy,vz (the contact moment at the child's joint origin). Then the
+ * mass centres (<seg>_px/py/pz per segment with mass, mass_center_px/py/pz for the whole body;
+ * velocities v_<seg>_x/y/z, v_mass_center_x/y/z; ground frame, m and m/s) and the energies
+ * (kinetic_energy, potential_energy, restraint_energy, sys_energy; J). */
+dyn_status dyn_extra_columns(dyn_table *t, const dyn_model *m, const dyn_params *p) {
+  for (int ij = 0; ij < dyn_model_njoint(m); ij++) {
+    dyn_joint_info ji;
+    if (!has_coordinates(m, ij) || dyn_model_get_joint_info(m, ij, &ji) != DYN_OK) continue;
+    const char *c = dyn_model_segment_name(m, ji.child);
+    const char *pv[] = {"px", "py", "pz", "vx", "vy", "vz"};
+    for (int i = 0; p->output_joint_reaction_forces && i < 6; i++) {
+      dyn_table_add_column(t, "%s_joint_force_%s", c, pv[i]);
+    }
+    for (int i = 3; p->output_joint_reaction_torques && i < 6; i++) {
+      dyn_table_add_column(t, "%s_joint_torque_%s", c, pv[i]);
+    }
+  }
+  const int ns = dyn_model_nsegment(m);
+  for (int pass = 0; pass < 2; pass++) {
+    if (!(pass ? p->output_mass_center_velocities : p->output_mass_center_positions)) continue;
+    for (int s = 0; s <= ns; s++) {
+      dyn_segment_info si;
+      if (s < ns && (dyn_model_get_segment_info(m, s, &si) != DYN_OK || si.mass_kg <= 0)) continue;
+      const char *name = s < ns ? dyn_model_segment_name(m, s) : "mass_center";
+      if (pass) {
+        add_xyz(t, 1, "v", name);
+      } else {
+        dyn_table_add_column(t, "%s_px", name);
+        dyn_table_add_column(t, "%s_py", name);
+        dyn_table_add_column(t, "%s_pz", name);
+      }
+    }
+  }
+  if (p->output_system_energy) {
+    dyn_table_add_column(t, "kinetic_energy");
+    dyn_table_add_column(t, "potential_energy");
+    dyn_table_add_column(t, "restraint_energy");
+    dyn_table_add_column(t, "sys_energy");
+  }
+  return t->status;
+}
+
+/* fill the columns of dyn_extra_columns at state (q, u) (nq, SI) with the reactions r (njoint;
+ * Nullable when neither reaction flag is set); returns the count, or -1 with err set */
+int dyn_extra_fill(double *row, const dyn_model *m, const dyn_params *p, const double *q,
+                   const double *u, const dyn_reaction *r, dyn_error *err) {
+  const int nq = dyn_model_nq(m), ns = dyn_model_nsegment(m);
+  double *rot = calloc(9 * (size_t)ns + 1, sizeof *rot), *pos = calloc(6 * (size_t)ns + 7, sizeof *pos);
+  double *vel = pos + 3 * (size_t)ns + 3;
+  int k = 0;
+  if (!rot || !pos) {
+    dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    k = -1;
+    goto done;
+  }
+  if (p->output_joint_reaction_forces || p->output_joint_reaction_torques) {
+    if (dyn_model_calc_segment_poses(m, q, nq, pos, rot, ns, err) != DYN_OK) {
+      k = -1;
+      goto done;
+    }
+    for (int ij = 0; r && ij < dyn_model_njoint(m); ij++) {
+      dyn_joint_info ji;
+      if (!has_coordinates(m, ij) || dyn_model_get_joint_info(m, ij, &ji) != DYN_OK) continue;
+      /* parent frame -> child frame: R_GC^T R_GP v */
+      const double *RP = rot + 9 * ji.parent, *RC = rot + 9 * ji.child;
+      double v[2][3], g[3];
+      for (int w = 0; w < 2; w++) {
+        const double *src = w ? r[ij].contact_moment_Nm : r[ij].contact_force_N;
+        for (int i = 0; i < 3; i++) g[i] = RP[3 * i] * src[0] + RP[3 * i + 1] * src[1] + RP[3 * i + 2] * src[2];
+        for (int i = 0; i < 3; i++) v[w][i] = RC[i] * g[0] + RC[3 + i] * g[1] + RC[6 + i] * g[2];
+      }
+      if (p->output_joint_reaction_forces) {
+        row[k++] = 0;
+        row[k++] = 0;
+        row[k++] = 0;
+        for (int i = 0; i < 3; i++) row[k++] = v[0][i];
+      }
+      if (p->output_joint_reaction_torques) {
+        for (int i = 0; i < 3; i++) row[k++] = v[1][i];
+      }
+    }
+  }
+  if (p->output_mass_center_positions || p->output_mass_center_velocities) {
+    if (dyn_model_calc_mass_centers(m, q, u, nq, pos, vel, ns, err) != DYN_OK) {
+      k = -1;
+      goto done;
+    }
+    for (int pass = 0; pass < 2; pass++) {
+      if (!(pass ? p->output_mass_center_velocities : p->output_mass_center_positions)) continue;
+      for (int s = 0; s <= ns; s++) {
+        dyn_segment_info si;
+        if (s < ns && (dyn_model_get_segment_info(m, s, &si) != DYN_OK || si.mass_kg <= 0)) continue;
+        for (int i = 0; i < 3; i++) row[k++] = (pass ? vel : pos)[3 * s + i];
+      }
+    }
+  }
+  if (p->output_system_energy) {
+    double e[4];
+    if (dyn_model_calc_energy(m, q, u, nq, e, err) != DYN_OK) {
+      k = -1;
+      goto done;
+    }
+    for (int i = 0; i < 4; i++) row[k++] = e[i];
+  }
+done:
+  free(rot);
+  free(pos);
   return k;
 }

@@ -75,6 +75,12 @@ dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m, int with_exter
 int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,
                       const double *muscle_part, int with_external);
 
+/* the Pipeline's <child>_joint_force_* / _joint_torque_* columns (child frame), mass centres
+ * and energies, as the params flags ask (run_output.c) */
+dyn_status dyn_extra_columns(dyn_table *t, const dyn_model *m, const dyn_params *p);
+int dyn_extra_fill(double *row, const dyn_model *m, const dyn_params *p, const double *q,
+                   const double *u, const dyn_reaction *r, dyn_error *err);
+
 /* params' `<name> <numbers>` lines (docs/formats.md#params-initial-state) -> initial q, u (SI, nq)
  * and muscle states a0, lm0 (nmuscle; *has_a0 / *has_lm0 set when any line gives them); other names
  * are errors naming the params file and line. */
