@@ -36,15 +36,22 @@ static void compare(const char *params, const char *ref, const char *tolfile, co
   CHECK_STATUS(dyn_run_params(params, &d, &res, &err), DYN_OK);
   dyn_motion m;
   CHECK_STATUS(dyn_motion_read(ref, &m, &err), DYN_OK);
-  CHECK(res.motion.ncol == m.ncol && res.motion.nrow == m.nrow);
+  /* the reference's columns first, unchanged; after them only the Pipeline-named reaction
+   * columns added later (<child>_joint_force_* / _joint_torque_*, docs/formats.md#output-motion) */
+  CHECK(res.motion.ncol >= m.ncol && res.motion.nrow == m.nrow);
+  for (int c = m.ncol; c < res.motion.ncol; c++) {
+    CHECK(strstr(res.motion.colnames[c], "_joint_force_") ||
+          strstr(res.motion.colnames[c], "_joint_torque_"));
+  }
+  const int nc = res.motion.ncol;
   int worst_col = -1;
   double worst = 0;
-  for (int c = 0; c < m.ncol && res.motion.ncol == m.ncol && res.motion.nrow == m.nrow; c++) {
+  for (int c = 0; c < m.ncol && res.motion.ncol >= m.ncol && res.motion.nrow == m.nrow; c++) {
     CHECK(!strcmp(m.colnames[c], res.motion.colnames[c]));
     double tol = tolerance(tolfile, m.colnames[c]);
     CHECK(isfinite(tol));
     for (int r = 0; r < m.nrow; r++) {
-      double a = res.motion.data[(size_t)r * m.ncol + c], b = m.data[(size_t)r * m.ncol + c];
+      double a = res.motion.data[(size_t)r * nc + c], b = m.data[(size_t)r * m.ncol + c];
       if (!(fabs(a - b) <= tol)) {
         fprintf(stderr, "%s: column %s row %d: %.10g vs reference %.10g (tol %g)\n", ref,
                 m.colnames[c], r, a, b, tol);
