@@ -359,6 +359,11 @@ DYN_API int dyn_model_muscle_crosses(const dyn_model *m, int im, int ij);
  * and every rotation that is not constant 0 is about z; else 0 (also for m NULL). Reaction
  * outputs of a non-planar model carry z components of every part (docs/formats.md#output-motion). */
 DYN_API int dyn_model_is_planar(const dyn_model *m);
+/* The muscle file's excitation function of muscle im (owned by the model; NULL when the muscle
+ * has none, or an onset/offset/level pulse, or im is out of range); *gencoord (Nullable) is set
+ * to 1 when its abscissa is a gencoord (in user units) rather than time (s), else 0. */
+DYN_API const struct dyn_function *dyn_model_muscle_excitation(const dyn_model *m, int im,
+                                                               int *gencoord);
 
 /* muscle_part_N: Nullable (nmuscle x 3) force contribution of each muscle (zero for muscles
  * not crossing the joint). */

@@ -164,6 +164,15 @@ dyn_status dyn_model_get_gravity(const dyn_model *m, double g[3]) {
   return DYN_OK;
 }
 
+const dyn_function *dyn_model_muscle_excitation(const dyn_model *m, int im, int *gencoord) {
+  if (gencoord) *gencoord = 0;
+  if (!m || im < 0 || im >= m->mm.nmuscle) return nullptr;
+  const dyn_mmuscle &M = m->mm.muscle[im];
+  if (M.info.has_pulse || !M.excitation) return nullptr;
+  if (gencoord) *gencoord = M.excitation_iq >= 0;
+  return M.excitation;
+}
+
 int dyn_model_is_planar(const dyn_model *m) {
   if (!m || m->mm.gravity[2] != 0) return 0;
   for (int ij = 0; ij < m->mm.njoint; ij++) {

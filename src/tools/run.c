@@ -121,6 +121,9 @@ void dyn_kin_free(dyn_kin *k) {
   free(k->ext);
   k->ext = NULL;
   k->nload = 0;
+  for (int i = 0; k->exc && i < k->nmuscle; i++) dyn_function_free(&k->exc[i]);
+  free(k->exc);
+  k->exc = NULL;
   if (!k->pos) return;
   for (int i = 0; i < k->nq; i++) {
     dyn_function_free(&k->pos[i]);
@@ -252,9 +255,11 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
   k->vel = calloc((size_t)nq, sizeof(dyn_function));
   k->acc = calloc((size_t)nq, sizeof(dyn_function));
   k->torque = calloc((size_t)nq, sizeof(dyn_function));
+  k->nmuscle = dyn_model_nmuscle(m);
+  k->exc = calloc((size_t)k->nmuscle + 1, sizeof(dyn_function));
   double *x = malloc(sizeof(double) * (size_t)(nrow > 0 ? nrow : 1));
   double *y = malloc(sizeof(double) * (size_t)(nrow > 0 ? nrow : 1));
-  if (!k->pos || !k->vel || !k->acc || !k->torque || !x || !y) {
+  if (!k->pos || !k->vel || !k->acc || !k->torque || !k->exc || !x || !y) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, path, 0, "out of memory");
     goto done;
   }
@@ -333,7 +338,16 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
         }
         continue;
       }
-      default: k->nother++; continue;
+      default: {
+        /* a column named as a muscle: its excitation (forward runs) */
+        const int im = torques_only ? -1 : dyn_model_find_muscle(m, names[e]);
+        if (im < 0 || k->exc[im].x) {
+          k->nother++;
+          continue;
+        }
+        dst = &k->exc[im];
+        break;
+      }
     }
     if (dst->x) {
       st = dyn_error_set(err, DYN_ERR_DUPLICATE, path, 0, "element \"%s\" duplicates an earlier "
@@ -343,9 +357,12 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
     int col = offset ? offset[e] : e;
     (void)width;
     dyn_q_info qi;
-    dyn_model_get_q_info(m, el.index, &qi);
+    memset(&qi, 0, sizeof qi);
+    qi.user_per_si = 1;
+    if (dst < k->exc || dst >= k->exc + k->nmuscle) dyn_model_get_q_info(m, el.index, &qi);
     /* torques are N m whatever the gencoord; angles: degrees unless the .mot says radians */
     double scale = el.quantity == DYN_KTX_Q_TORQUE ? 1.0 : (in_degrees ? 1.0 : qi.user_per_si);
+    if (dst >= k->exc && dst < k->exc + k->nmuscle) scale = 1.0;  /* excitation, 0..1 */
     for (int r = 0; r < nrow; r++) {
       y[r] = data[(size_t)r * rowlen + col] * scale;
       if (!isfinite(y[r])) {
@@ -356,6 +373,7 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
     }
     st = make_function(dst, x, y, nrow, el, lowpass, path, names[e], err);
     if (st) goto done;
+    if (dst >= k->exc && dst < k->exc + k->nmuscle) k->nexc++;
     if (el.quantity == DYN_KTX_POS) k->npos++;
     if (el.quantity == DYN_KTX_Q_TORQUE) k->ntorque++;
   }

@@ -35,9 +35,11 @@ static int kin_step_times(const dyn_kin *k, double **out) {
   *out = NULL;
   for (int pass = 0; pass < 2; pass++) {
     size_t j = 0;
-    for (int i = 0; i < k->nq + 6 * k->nload; i++) {
+    for (int i = 0; i < k->nq + 6 * k->nload + k->nmuscle; i++) {
+      const int il = i - k->nq, ie = il - 6 * k->nload;
       const dyn_function *f = i < k->nq ? (k->torque ? &k->torque[i] : NULL)
-                                        : &k->ext[(i - k->nq) / 6].comp[(i - k->nq) % 6];
+                              : ie < 0  ? &k->ext[il / 6].comp[il % 6]
+                                        : (k->exc ? &k->exc[ie] : NULL);
       if (!f || !f->x || f->kind != DYN_FUNC_STEP) continue;
       for (int r = 1; r < f->n; r++) {
         if (f->y[r] == f->y[r - 1]) continue;
@@ -59,11 +61,61 @@ typedef struct both_src {
   torque_src ts;
   dyn_excitation_fn exc;
   void *exc_ud;
+  const dyn_muscle_info *info;      /* (nmuscle) for kin_exc */
+  const dyn_function *const *own;  /* (nmuscle) muscle-file excitation of time, Nullable */
 } both_src;
 
 static int user_exc(double t, int n, double *e, void *ud) {
   both_src *b = ud;
   return b->exc(t, n, e, b->exc_ud);
+}
+
+/* kinetics-file excitation columns (docs/formats.md#msl-excitations): a muscle with a column
+ * follows it, the others their muscle-file pattern of time (pulse, or excitation function with
+ * the step rule 0 before its first knot) */
+static int kin_exc(double t, int n, double *e, void *ud) {
+  const both_src *b = ud;
+  const dyn_kin *k = b->ts.kin;
+  for (int im = 0; im < n; im++) {
+    const dyn_function *f = &k->exc[im];
+    if (f->x) {
+      e[im] = dyn_function_eval(f, t, NULL, NULL);
+      continue;
+    }
+    const dyn_muscle_info *mi = &b->info[im];
+    const dyn_function *own = b->own[im];
+    if (mi->has_pulse) {
+      e[im] = t >= mi->onset_s && t < mi->offset_s ? mi->level : 0.0;
+    } else if (own) {
+      e[im] = dyn_function_eval(own, t, NULL, NULL);
+      if (own->kind == DYN_FUNC_STEP && t < own->x[0]) e[im] = 0;
+    } else {
+      e[im] = 0;
+    }
+  }
+  return 0;
+}
+
+/* each muscle's info and its muscle-file excitation as a function of time, for kin_exc; a
+ * muscle whose pattern has a gencoord abscissa cannot be mixed with kinetics columns */
+static dyn_status own_excitations(const dyn_model *m, const char *params, dyn_muscle_info **info,
+                                  const dyn_function ***own, dyn_error *err) {
+  const int nm = dyn_model_nmuscle(m);
+  *info = calloc((size_t)nm + 1, sizeof **info);
+  *own = calloc((size_t)nm + 1, sizeof **own);
+  if (!*info || !*own) return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  for (int im = 0; im < nm; im++) {
+    dyn_model_get_muscle_info(m, im, &(*info)[im]);
+    int gencoord = 0;
+    (*own)[im] = dyn_model_muscle_excitation(m, im, &gencoord);
+    if (gencoord) {
+      return dyn_error_set(err, DYN_ERR_UNSUPPORTED, params, 0,
+                           "muscle \"%s\": its excitation is a function of a gencoord; the "
+                           "kinetics file's excitation columns can only be combined with "
+                           "excitations of time", dyn_model_muscle_name(m, im));
+    }
+  }
+  return DYN_OK;
 }
 
 /* lm0 (nm, m) from dyn_run_apply_inits onto sim s: NaN entries (muscles without a
@@ -140,6 +192,8 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   dyn_sim *s = NULL;
   dyn_reaction *reac = NULL;
   double *mpart = NULL;
+  dyn_muscle_info *minfo = NULL;
+  const dyn_function **mown = NULL;
   dyn_status st = DYN_OK;
   if (!q || !u || !qd || !tau || !a0 || !lm0 || !ms || !r) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
@@ -188,13 +242,20 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     for (int im = 0; im < nm; im++) laws[im] = (dyn_muscle_law)c->def->muscle_law;
     sd.muscle_law = laws;
   }
-  both_src src = {{&c->kin}, c->def->excitation, c->def->user_data};
+  both_src src = {{&c->kin}, c->def->excitation, c->def->user_data, NULL, NULL};
   if (c->kin.ntorque > 0) sd.torque = kin_torque;
   if (c->kin.nload > 0) {
     sd.load = kin_loads;
     sd.nload = c->kin.nload;
   }
-  if (c->def->excitation) sd.excitation = user_exc;
+  if (c->def->excitation) {
+    sd.excitation = user_exc;
+  } else if (c->kin.nexc > 0 && nm > 0) {
+    if ((st = own_excitations(m, c->params_path, &minfo, &mown, err)) != DYN_OK) goto done;
+    src.info = minfo;
+    src.own = (const dyn_function *const *)mown;
+    sd.excitation = kin_exc;
+  }
   sd.user_data = &src;
   /* the rows of step-interpolated kinetics torques and loads are jumps of the applied forces:
      the integrator stops at each (dyn_sim_def.discontinuity_s) */
@@ -337,6 +398,8 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   st = dyn_run_write_outputs(c, res, step, err);
 done:
 #undef mname
+  free(minfo);
+  free(mown);
   free(q);
   free(u);
   free(qd);

@@ -35,6 +35,10 @@ typedef struct dyn_kin {
   int nq, nframe, npos, ntorque, nother;
   double t0, t1;       /* first and last abscissa */
   dyn_function *pos, *vel, *acc, *torque; /* (nq) each; x == NULL where absent */
+  /* muscle excitations: columns named exactly as a muscle (the 2005 Pipeline,
+   * docs/formats.md#msl-excitations), functions of time replacing that muscle's pattern */
+  int nmuscle, nexc;
+  dyn_function *exc;  /* (nmuscle) x == NULL where absent */
 } dyn_kin;
 dyn_status dyn_kin_load(dyn_kin *k, const char *path, const dyn_model *m, double start,
                         double end, int lowpass, dyn_error *err);
