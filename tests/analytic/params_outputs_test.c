@@ -12,7 +12,8 @@
  *  - output_joint_reaction_forces / _torques: the Pipeline's <child>_joint_force_v* and
  *    <child>_joint_torque_v* (child frame) have the norms of our parent-frame
  *    <joint>_reaction_net and moment (a rotation keeps lengths; 1e-9 relative), the point
- *    columns are 0, and the model being non-planar, every reaction part has a _z column. */
+ *    columns are 0, and the model being non-planar, every reaction part has a _z column;
+ *  - the child frame itself, on SD/FAST's hanging-pendulum check (pendulum() below). */
 #define _POSIX_C_SOURCE 200809L
 #define _DEFAULT_SOURCE
 #include <math.h>
@@ -31,6 +32,64 @@ static int col(const dyn_motion *mo, const char *name) {
   return c;
 }
 static double at(const dyn_motion *mo, int r, int c) { return mo->data[(size_t)r * mo->ncol + c]; }
+
+/* SD/FAST's check (docs/model.md#conventions-of-sdfast): a pendulum (2 kg, mass centre 0.5 m
+ * below the pin) held still at theta = 30 deg by an inverse run. The parent (ground) pushes the
+ * bob up by m|g|: in the bob's frame, turned by theta about z, that is
+ * (m g sin theta, m g cos theta, 0); the moment at the pin is the holding torque
+ * m g l sin theta about z. Closed form; 1e-9 relative (GCV spline of constant data). */
+static void pendulum(const char *dir) {
+  char jnt[4200], ktx[4200], par[4200];
+  snprintf(jnt, sizeof jnt, "%s/pend.jnt", dir);
+  snprintf(ktx, sizeof ktx, "%s/pend.ktx", dir);
+  snprintf(par, sizeof par, "%s/pend.txt", dir);
+  FILE *f = fopen(jnt, "w");
+  fprintf(f, "name pend\ngravity -Y\nbeginsegment ground\nendsegment\nbeginsegment bob\n"
+             "mass 2.0\nmasscenter 0 -0.5 0\ninertia 0.01 0 0 0 0.01 0 0 0 0.01\nendsegment\n"
+             "beginjoint pin\nsegments ground bob\norder t r1 r2 r3\naxis1 1 0 0\naxis2 0 1 0\n"
+             "axis3 0 0 1\ntx constant 0\nty constant 0\ntz constant 0\nr1 constant 0\n"
+             "r2 constant 0\nr3 function f1(theta)\nendjoint\nbegingencoord theta\n"
+             "range -180 180\nendgencoord\nbeginfunction f1\n(-360,-360)\n(360,360)\n"
+             "endfunction\n");
+  fclose(f);
+  f = fopen(ktx, "w");
+  fprintf(f, "frames 10\nelements 2\notherdata 0\ntime theta_gcv\n");
+  for (int r = 0; r < 10; r++) fprintf(f, "%g 30\n", 0.01 * r);
+  fclose(f);
+  f = fopen(par, "w");
+  fprintf(f, "joint_file %s\nkinetics_file %s\noutput_motion_file none\n"
+             "output_joint_reaction_forces yes\noutput_joint_reaction_torques yes\n", jnt, ktx);
+  fclose(f);
+  dyn_run_def rd = dyn_run_def_default();
+  rd.output_dir = dir;
+  dyn_run_result res;
+  dyn_error err;
+  dyn_status st = dyn_run_params(par, &rd, &res, &err);
+  CHECK_STATUS(st, DYN_OK);
+  if (st) {
+    fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.message);
+    return;
+  }
+  dyn_model *m = dyn_model_load(jnt, NULL, &err);
+  double g[3];
+  dyn_model_get_gravity(m, g);
+  CHECK(dyn_model_is_planar(m));
+  dyn_model_destroy(m);
+  const double th = 30 / 57.295779513082320876798154814105, mg = 2.0 * -g[1];
+  const dyn_motion *mo = &res.motion;
+  const int fv = col(mo, "bob_joint_force_vx"), tv = col(mo, "bob_joint_torque_vx");
+  for (int r = 0; fv >= 0 && tv >= 0 && r < mo->nrow; r++) {
+    CHECK_NEAR(at(mo, r, fv), mg * sin(th), 1e-9, 1e-9);
+    CHECK_NEAR(at(mo, r, fv + 1), mg * cos(th), 1e-9, 1e-9);
+    CHECK_NEAR(at(mo, r, fv + 2), 0, 1e-9, 0);
+    CHECK_NEAR(at(mo, r, tv), 0, 1e-9, 0);
+    CHECK_NEAR(at(mo, r, tv + 1), 0, 1e-9, 0);
+    CHECK_NEAR(at(mo, r, tv + 2), mg * 0.5 * sin(th), 1e-9, 1e-9);
+  }
+  printf("params outputs: pendulum at 30 deg, child-frame joint force (%.6f, %.6f), torque %.6f\n",
+         at(mo, 0, fv), at(mo, 0, fv + 1), at(mo, 0, tv + 2));
+  dyn_run_result_free(&res);
+}
 
 int main(void) {
   char dir[] = "/tmp/dyn_parXXXXXX", jnt[4096], par[4200];
@@ -131,6 +190,7 @@ int main(void) {
   CHECK(wr < 1e-9);
   CHECK(wz < 1e-9);
   dyn_run_result_free(&res);
+  pendulum(dir);
   char cmd[4300];
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
   CHECK(system(cmd) == 0);
