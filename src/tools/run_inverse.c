@@ -66,9 +66,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     }
     /* the inverse-dynamics torques applied as mobility forces (docs/model.md#reactions) */
     for (int ij = 0; ij < nj; ij++) {
-      dyn_joint_info ji;
-      dyn_model_get_joint_info(m, ij, &ji);
-      if (ji.nmobility == 0) continue;
+      if (!dyn_joint_has_mobilities(m, ij)) continue;
       dyn_inverse_def rdef = dyn_inverse_def_default();
       rdef.reaction_joint = ij;
       rdef.reactions = rj;

@@ -121,10 +121,15 @@ done:
   return st;
 }
 
-static int has_coordinates(const dyn_model *m, int ij) {
+/* joints with mobilities: their own coordinates, or coupled copies (a massive patella, the
+ * vertebrae of a spread spine roll; docs/model.md#coupled-coordinates) */
+int dyn_joint_has_mobilities(const dyn_model *m, int ij) {
   dyn_joint_info ji;
-  return dyn_model_get_joint_info(m, ij, &ji) == DYN_OK && ji.nmobility > 0;
+  return dyn_model_get_joint_info(m, ij, &ji) == DYN_OK && ji.kind != DYN_JOINT_WELD &&
+         ji.kind != DYN_JOINT_KINEMATIC;
 }
+
+static int has_coordinates(const dyn_model *m, int ij) { return dyn_joint_has_mobilities(m, ij); }
 
 /* per joint J (parent-frame components, N): J_reaction_x/y/z/net = contact (bone-on-bone)
  * load on the child from the parent; J_resultant_x/y/net = muscles lumped as joint torques;

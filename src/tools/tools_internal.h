@@ -72,8 +72,10 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err);
 dyn_status dyn_run_write_outputs(dyn_run_ctx *c, dyn_run_result *res, double step,
                                  dyn_error *err);
 
+/* 1 if joint ij has mobilities (own coordinates or coupled copies): its reactions are reported */
+int dyn_joint_has_mobilities(const dyn_model *m, int ij);
 /* reaction-load columns (docs/model.md#reactions, README "Outputs") for every joint with
- * coordinates */
+ * mobilities */
 dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m, int with_external);
 /* fill them from per-joint reactions (njoint) and muscle parts (njoint x nmuscle x 3) */
 int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,

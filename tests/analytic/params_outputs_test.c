@@ -12,7 +12,8 @@
  *  - output_joint_reaction_forces / _torques: the Pipeline's <child>_joint_force_v* and
  *    <child>_joint_torque_v* (child frame) have the norms of our parent-frame
  *    <joint>_reaction_net and moment (a rotation keeps lengths; 1e-9 relative), the point
- *    columns are 0, and the model being non-planar, every reaction part has a _z column;
+ *    columns are 0, the model being non-planar every reaction part has a _z column, and a joint
+ *    with only coupled mobilities satisfies the Newton decomposition;
  *  - the child frame itself, on SD/FAST's hanging-pendulum check (pendulum() below). */
 #define _POSIX_C_SOURCE 200809L
 #define _DEFAULT_SOURCE
@@ -185,7 +186,21 @@ int main(void) {
     CHECK(at(mo, r, fp) == 0 && at(mo, r, fp + 2) == 0);
     wz = fmax(wz, fabs(at(mo, r, cgz) + at(mo, r, ciz) - at(mo, r, cz)));  /* no muscles */
   }
-  printf("params outputs: child-frame joint force norm vs reaction net %.2e, z parts %.2e N\n",
+  /* a joint whose mobilities are all coupled copies (L5-L4) reports reactions too, and Newton
+   * holds there: contact = gravity + inertial parts (no muscles), so the coordinate couplers'
+   * loads are inside Simbody's reaction; 1e-9 N (round-off of sums of ~100 N) */
+  const char *ax[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; i++) {
+    char a1[64], a2[64], a3[64];
+    snprintf(a1, sizeof a1, "L5_L4_reaction_%s", ax[i]);
+    snprintf(a2, sizeof a2, "L5_L4_reaction_gravity_%s", ax[i]);
+    snprintf(a3, sizeof a3, "L5_L4_reaction_inertial_%s", ax[i]);
+    const int k1 = col(mo, a1), k2 = col(mo, a2), k3 = col(mo, a3);
+    for (int r = 0; k1 >= 0 && k2 >= 0 && k3 >= 0 && r < n; r++) {
+      wz = fmax(wz, fabs(at(mo, r, k2) + at(mo, r, k3) - at(mo, r, k1)));
+    }
+  }
+  printf("params outputs: child-frame joint force norm vs reaction net %.2e, Newton parts %.2e N\n",
          wr, wz);
   CHECK(wr < 1e-9);
   CHECK(wz < 1e-9);
