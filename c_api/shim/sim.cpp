@@ -282,6 +282,7 @@ void set_y_through_velocity(dyn::System &S, const double *y) {
     Vector &Zw = st.updZ();
     for (int i = 0; i < nZ; i++) Zw[i] = y[nQ + nU + i];
   }
+  dyn::couple_state(S, st);  // coupled mobilities on the constraint manifold (no-op without)
   S.sys.realize(st, Stage::Velocity);
 }
 
@@ -336,6 +337,7 @@ int cvode_rhs(double t, const double *y, double *ydot, void *ud) {
       st.setTime(t);
       Vector &Y = st.updY();
       for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
+      dyn::couple_state(*s->S, st);  // coupled mobilities on the constraint manifold
       s->S->sys.realize(st, Stage::Acceleration);
       const Vector &YD = st.getYDot();
       for (int i = 0; i < YD.size(); i++) ydot[i] = YD[i];

@@ -37,6 +37,10 @@ typedef struct dyn_kin {
   dyn_function *pos, *vel, *acc, *torque; /* (nq) each; x == NULL where absent */
   dyn_read_warning *warning_list; /* (nwarning) the reader's warnings about the file; owned */
   int nwarning;
+  /* muscle excitations: columns named exactly as a muscle (the 2005 Pipeline,
+   * docs/formats.md#msl-excitations), functions of time replacing that muscle's pattern */
+  int nmuscle, nexc;
+  dyn_function *exc;  /* (nmuscle) x == NULL where absent */
 } dyn_kin;
 dyn_status dyn_kin_load(dyn_kin *k, const char *path, const dyn_model *m, double start,
                         double end, int lowpass, dyn_error *err);
@@ -73,12 +77,20 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err);
 dyn_status dyn_run_write_outputs(dyn_run_ctx *c, dyn_run_result *res, double step,
                                  dyn_error *err);
 
+/* 1 if joint ij has mobilities (own coordinates or coupled copies): its reactions are reported */
+int dyn_joint_has_mobilities(const dyn_model *m, int ij);
 /* reaction-load columns (docs/model.md#reactions, README "Outputs") for every joint with
- * coordinates */
+ * mobilities */
 dyn_status dyn_reaction_columns(dyn_table *t, const dyn_model *m, int with_external);
 /* fill them from per-joint reactions (njoint) and muscle parts (njoint x nmuscle x 3) */
 int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,
                       const double *muscle_part, int with_external);
+
+/* the Pipeline's <child>_joint_force_* / _joint_torque_* columns (child frame), mass centres
+ * and energies, as the params flags ask (run_output.c) */
+dyn_status dyn_extra_columns(dyn_table *t, const dyn_model *m, const dyn_params *p);
+int dyn_extra_fill(double *row, const dyn_model *m, const dyn_params *p, const double *q,
+                   const double *u, const dyn_reaction *r, dyn_error *err);
 
 /* params' `<name> <numbers>` lines (docs/formats.md#params-initial-state) -> initial q, u (SI, nq)
  * and muscle states a0, lm0 (nmuscle; *has_a0 / *has_lm0 set when any line gives them); other names
