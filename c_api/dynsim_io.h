@@ -120,6 +120,12 @@ typedef struct dyn_jnt_gencoord {
   int line;
 } dyn_jnt_gencoord;
 
+/* `wrapmethod` (docs/formats.md#wrap-objects); DYN_WRAP_DEFAULT in a muscle's `wrapobject` line
+ * means the object's own method. */
+typedef enum dyn_wrap_method {
+  DYN_WRAP_DEFAULT = 0, DYN_WRAP_HYBRID = 1, DYN_WRAP_MIDPOINT = 2, DYN_WRAP_AXIAL = 3
+} dyn_wrap_method;
+
 typedef struct dyn_jnt_wrap {
   char *name;       /* owned */
   char *type;       /* sphere | cylinder | ellipsoid | torus; owned */
@@ -127,7 +133,12 @@ typedef struct dyn_jnt_wrap {
   double radius[3]; /* as given (unused entries 0), m */
   double height_m;  /* cylinder */
   double translation_m[3];
-  double rotation_rad[3];  /* xyz body rotation */
+  double rotation_rad[3];  /* xyz body rotation (any of the rotation keywords, converted) */
+  double R[9];      /* orientation of the wrap frame in the segment frame, row-major */
+  int quadrant_axis;  /* -1 `all` (default), 0..2 = x, y, z */
+  int quadrant_sign;  /* +1 or -1 with an axis, 0 for `all` */
+  int active;         /* `active`, default 1 */
+  int method;         /* dyn_wrap_method (`wrapmethod`), default DYN_WRAP_HYBRID */
   int line;
 } dyn_jnt_wrap;
 
@@ -211,6 +222,9 @@ typedef struct dyn_msl_muscle {
   double onset_s, offset_s, level;
   double *dyn_params;            /* (ndynamic) values of declared dynamic parameters, NAN unset */
   char **wrap_objects; int nwrap; /* names; owned */
+  int *wrap_method;              /* (nwrap) dyn_wrap_method of each `wrapobject` line; owned */
+  int *wrap_range;               /* (nwrap x 2) `range p1 p2` (1-based points), 0 0 if none */
+  int *wrap_line;                /* (nwrap) line of each `wrapobject`; owned */
   int output;                    /* `output yes/no`, default 1 */
   int line;
 } dyn_msl_muscle;

@@ -511,7 +511,106 @@ static dyn_status read_gencoord(reader *r) {
 }
 
 /* ---- wrap object --------------------------------------------------------------------- */
+/* rotation R (row-major) by angle a (rad) about the coordinate axis k */
+static void axis_rot(int k, double a, double R[9]) {
+  const double c = cos(a), s = sin(a);
+  for (int i = 0; i < 9; i++) R[i] = (i % 4 == 0) ? 1.0 : 0.0;
+  const int i1 = (k + 1) % 3, i2 = (k + 2) % 3;
+  R[3 * i1 + i1] = c;
+  R[3 * i1 + i2] = -s;
+  R[3 * i2 + i1] = s;
+  R[3 * i2 + i2] = c;
+}
+
+static void mat_mul(const double A[9], const double B[9], double out[9]) {
+  for (int i = 0; i < 3; i++) {
+    for (int k = 0; k < 3; k++) {
+      out[3 * i + k] = A[3 * i] * B[k] + A[3 * i + 1] * B[3 + k] + A[3 * i + 2] * B[6 + k];
+    }
+  }
+}
+
+/* the wrap frame's orientation from one rotation keyword (docs/formats.md#wrap-objects):
+ * body: R = Rx(a) Ry(b) Rz(c); space: R = Rz(c) Ry(b) Rx(a); axis-angle: Rodrigues */
+static void wrap_rotation(int kind, const double v[3], const double axis[3], double angle,
+                          double R[9]) {
+  double A[9], B[9], C[9], T[9];
+  if (kind == 2) {
+    double u[3], n = sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
+    for (int i = 0; i < 3; i++) u[i] = n > 0 ? axis[i] / n : (i == 0);
+    const double c = cos(angle), s = sin(angle), t = 1 - c;
+    R[0] = c + t * u[0] * u[0];
+    R[1] = t * u[0] * u[1] - s * u[2];
+    R[2] = t * u[0] * u[2] + s * u[1];
+    R[3] = t * u[1] * u[0] + s * u[2];
+    R[4] = c + t * u[1] * u[1];
+    R[5] = t * u[1] * u[2] - s * u[0];
+    R[6] = t * u[2] * u[0] - s * u[1];
+    R[7] = t * u[2] * u[1] + s * u[0];
+    R[8] = c + t * u[2] * u[2];
+    return;
+  }
+  axis_rot(0, v[0], A);
+  axis_rot(1, v[1], B);
+  axis_rot(2, v[2], C);
+  if (kind == 0) {
+    mat_mul(A, B, T);
+    mat_mul(T, C, R);
+  } else {
+    mat_mul(C, B, T);
+    mat_mul(T, A, R);
+  }
+}
+
+static dyn_status wrap_word(reader *r, const char *kw, const char *const *words, int n,
+                            const char *what, int *out) {
+  const char *t;
+  char qb[80];
+  dyn_status rc = dyn_lex_read_name(&r->lx, what, kw, &t, r->err);
+  if (rc != DYN_OK) return rc;
+  for (int i = 0; i < n; i++) {
+    if (!strcmp(t, words[i])) {
+      *out = i;
+      return DYN_OK;
+    }
+  }
+  return dyn_lex_error(&r->lx, r->err, DYN_ERR_VALUE, "expected %s after '%s', found %s", what,
+                       kw, quote(t, qb, sizeof qb));
+}
+
+/* radii of each type: how many must be > 0 (docs/formats.md#wrap-objects) */
+static dyn_status check_wrap(reader *r, dyn_jnt_wrap *w, int radius_line) {
+  static const char *const types[] = {"sphere", "cylinder", "ellipsoid", "torus"};
+  static const int nrad[] = {1, 1, 3, 2};
+  const char *file = dyn_lex_file(&r->lx);
+  int it = -1;
+  for (int i = 0; w->type && i < 4; i++) {
+    if (!strcmp(w->type, types[i])) it = i;
+  }
+  if (it < 0) {
+    return dyn_error_set(r->err, DYN_ERR_MISSING, file, w->line,
+                         "wrap object '%s': expected 'wraptype sphere|cylinder|ellipsoid|torus', "
+                         "found none", w->name);
+  }
+  for (int i = 0; i < nrad[it]; i++) {
+    if (!(w->radius[i] > 0)) {
+      return dyn_error_set(r->err, DYN_ERR_VALUE, file, radius_line ? radius_line : w->line,
+                           "wrap object '%s' (%s): expected %d radius value%s > 0, found "
+                           "%.10g", w->name, w->type, nrad[it], nrad[it] > 1 ? "s" : "",
+                           w->radius[i]);
+    }
+  }
+  if (it == 3 && !(w->radius[0] < w->radius[1])) {
+    return dyn_error_set(r->err, DYN_ERR_VALUE, file, radius_line ? radius_line : w->line,
+                         "wrap object '%s' (torus): expected radius r_in r_out with r_in < "
+                         "r_out, found %.10g %.10g", w->name, w->radius[0], w->radius[1]);
+  }
+  return DYN_OK;
+}
+
 static dyn_status read_wrap(reader *r) {
+  static const char *const quads[] = {"all", "x", "+x", "-x", "y", "+y", "-y", "z", "+z", "-z"};
+  static const char *const methods[] = {"hybrid", "midpoint", "axial"};
   dyn_jnt_file *j = r->j;
   int line = dyn_lex_line(&r->lx);
   const char *t;
@@ -535,8 +634,13 @@ static dyn_status read_wrap(reader *r) {
   *wseg = NULL;
   w->line = line;
   w->segment = -1;
+  w->quadrant_axis = -1;
+  w->active = 1;
+  w->method = DYN_WRAP_HYBRID;
   w->name = dyn_strdup(t);
   if (!w->name) return nomem(r);
+  int rot_kind = 0, radius_line = 0;
+  double rot_v[3] = {0, 0, 0}, rot_axis[3] = {1, 0, 0}, rot_angle = 0;
   for (;;) {
     t = dyn_lex_next(&r->lx);
     if (!t) {
@@ -546,11 +650,20 @@ static dyn_status read_wrap(reader *r) {
     }
     if (!strcmp(t, "endwrapobject")) break;
     if (!strcmp(t, "wraptype")) {
-      rc = read_name_arg(r, "wraptype", "sphere|cylinder|ellipsoid|torus", &w->type);
+      static const char *const types[] = {"sphere", "cylinder", "ellipsoid", "torus"};
+      int it = 0;
+      rc = wrap_word(r, "wraptype", types, 4, "sphere, cylinder, ellipsoid or torus", &it);
+      if (rc == DYN_OK) {
+        free(w->type);
+        w->type = dyn_strdup(types[it]);
+        if (!w->type) rc = nomem(r);
+      }
     } else if (!strcmp(t, "segment")) {
       rc = read_name_arg(r, "segment", "a segment name", wseg);
     } else if (!strcmp(t, "radius")) {
       /* 1 (sphere, cylinder), 2 (torus) or 3 (ellipsoid) numbers */
+      radius_line = dyn_lex_line(&r->lx);
+      w->radius[1] = w->radius[2] = 0;
       rc = dyn_lex_read_double(&r->lx, "radius", &w->radius[0], r->err);
       for (int i = 1; i < 3 && rc == DYN_OK && dyn_lex_more_on_line(&r->lx); i++) {
         double v;
@@ -567,16 +680,32 @@ static dyn_status read_wrap(reader *r) {
     } else if (!strcmp(t, "xyz_body_rotation") || !strcmp(t, "xyz_space_rotation")) {
       char kw[24];
       snprintf(kw, sizeof kw, "%s", t);
-      rc = read_numbers(r, kw, w->rotation_rad, 3);
-      for (int i = 0; i < 3; i++) w->rotation_rad[i] /= DEG_PER_RAD;
+      rot_kind = !strcmp(t, "xyz_space_rotation");
+      rc = read_numbers(r, kw, rot_v, 3);
+      for (int i = 0; i < 3; i++) rot_v[i] /= DEG_PER_RAD;
     } else if (!strcmp(t, "rotationaxis")) {
-      double v[3];
-      rc = read_numbers(r, "rotationaxis", v, 3);
+      rot_kind = 2;
+      rc = read_numbers(r, "rotationaxis", rot_axis, 3);
+      if (rc == DYN_OK && rot_axis[0] == 0 && rot_axis[1] == 0 && rot_axis[2] == 0) {
+        rc = dyn_lex_error(&r->lx, r->err, DYN_ERR_VALUE,
+                           "expected a non-zero axis after 'rotationaxis', found 0 0 0");
+      }
     } else if (!strcmp(t, "rotationangle")) {
-      double v;
-      rc = dyn_lex_read_double(&r->lx, "rotationangle", &v, r->err);
-    } else if (!strcmp(t, "quadrant") || !strcmp(t, "wrapmethod") || !strcmp(t, "active") ||
-               !strcmp(t, "visible") || !strcmp(t, "show_wrap_pts")) {
+      rot_kind = 2;
+      rc = dyn_lex_read_double(&r->lx, "rotationangle", &rot_angle, r->err);
+      rot_angle /= DEG_PER_RAD;
+    } else if (!strcmp(t, "quadrant")) {
+      int iq = 0;
+      rc = wrap_word(r, "quadrant", quads, 10, "all, x, +x, -x, y, +y, -y, z, +z or -z", &iq);
+      w->quadrant_axis = iq == 0 ? -1 : (iq - 1) / 3;
+      w->quadrant_sign = iq == 0 ? 0 : ((iq - 1) % 3 == 2 ? -1 : 1);
+    } else if (!strcmp(t, "active")) {
+      rc = dyn_lex_read_bool(&r->lx, "active", &w->active, r->err);
+    } else if (!strcmp(t, "wrapmethod")) {
+      int im = 0;
+      rc = wrap_word(r, "wrapmethod", methods, 3, "hybrid, midpoint or axial", &im);
+      w->method = DYN_WRAP_HYBRID + im;
+    } else if (!strcmp(t, "visible") || !strcmp(t, "show_wrap_pts")) {
       dyn_lex_skip_line(&r->lx);
     } else if ((rc = check_nested(r, t, "endwrapobject", "wrap object", w->name, line)) != DYN_OK) {
       /* error set */
@@ -585,7 +714,13 @@ static dyn_status read_wrap(reader *r) {
     }
     if (rc != DYN_OK) return rc;
   }
-  return DYN_OK;
+  /* one orientation; kept as equivalent xyz body angles for the writer */
+  wrap_rotation(rot_kind, rot_v, rot_axis, rot_angle, w->R);
+  const double *R = w->R;
+  w->rotation_rad[1] = asin(fmax(-1.0, fmin(1.0, R[2])));
+  w->rotation_rad[0] = atan2(-R[5], R[8]);
+  w->rotation_rad[2] = atan2(-R[1], R[0]);
+  return check_wrap(r, w, radius_line);
 }
 
 static dyn_status read_gravity(reader *r) {

@@ -205,6 +205,13 @@ dyn_status dyn_jnt_write(const char *path, const dyn_jnt_file *j, dyn_error *err
             num(c, w->translation_m[2]));
     fprintf(fp, "xyz_body_rotation %s %s %s\n", num(a, w->rotation_rad[0] * DEG_PER_RAD),
             num(b, w->rotation_rad[1] * DEG_PER_RAD), num(c, w->rotation_rad[2] * DEG_PER_RAD));
+    if (w->quadrant_axis >= 0 && w->quadrant_axis < 3) {
+      fprintf(fp, "quadrant %c%c\n", w->quadrant_sign < 0 ? '-' : '+', "xyz"[w->quadrant_axis]);
+    }
+    if (!w->active) fprintf(fp, "active no\n");
+    if (w->method == DYN_WRAP_MIDPOINT || w->method == DYN_WRAP_AXIAL) {
+      fprintf(fp, "wrapmethod %s\n", w->method == DYN_WRAP_MIDPOINT ? "midpoint" : "axial");
+    }
     fprintf(fp, "endwrapobject\n");
   }
   return dyn_atomic_commit(&af, err);

@@ -19,7 +19,7 @@
  *    ... endexcitation (abscissa default `time`), excitation f<N>(<abscissa>),
  *    begin{tendonforcelength,activeforcelength,passiveforcelength,forcevelocity}curve blocks,
  *    {tendon_force_length,active_force_length,passive_force_length,force_velocity}_curve f<N>,
- *    wrapobject <name> [...] (rest of line ignored), activation <a>, output yes/no,
+ *    wrapobject <name> [hybrid|midpoint|axial] [range p1 p2], activation <a>, output yes/no,
  *    begingroups ... endgroups, min/max_thickness, min/max_material, visible (ignored), and
  *    `<declared dynamic parameter> <value>`. The model-4 constants timescale, activation1,
  *    activation2, damping are accepted even when not declared (superset of the Pipeline).
@@ -329,6 +329,50 @@ static dyn_status set_dynamic(reader *r, dyn_msl_muscle *mu, const char *name, d
   return DYN_OK;
 }
 
+/* `wrapobject <name> [hybrid|midpoint|axial] [range p1 p2]` (docs/formats.md#wrap-objects);
+ * the range is checked against the points at the end of the muscle (finish_muscle) */
+static dyn_status read_wrapobject(reader *r, dyn_msl_muscle *mu) {
+  const char *t;
+  char qb[80];
+  const int line = dyn_lex_line(&r->lx);
+  dyn_status rc = dyn_lex_read_name(&r->lx, "a wrap object name", "wrapobject", &t, r->err);
+  if (rc != DYN_OK) return rc;
+  const int n = mu->nwrap;
+  char **w = realloc(mu->wrap_objects, (size_t)(n + 1) * sizeof(char *));
+  if (w) mu->wrap_objects = w;
+  int *wm = realloc(mu->wrap_method, (size_t)(n + 1) * sizeof(int));
+  if (wm) mu->wrap_method = wm;
+  int *wr = realloc(mu->wrap_range, (size_t)(n + 1) * 2 * sizeof(int));
+  if (wr) mu->wrap_range = wr;
+  int *wl = realloc(mu->wrap_line, (size_t)(n + 1) * sizeof(int));
+  if (wl) mu->wrap_line = wl;
+  if (!w || !wm || !wr || !wl) return nomem(r);
+  w[n] = dyn_strdup(t);
+  if (!w[n]) return nomem(r);
+  wm[n] = DYN_WRAP_DEFAULT;
+  wr[2 * n] = wr[2 * n + 1] = 0;
+  wl[n] = line;
+  mu->nwrap++;
+  while (rc == DYN_OK && dyn_lex_more_on_line(&r->lx)) {
+    t = dyn_lex_next(&r->lx);
+    if (!strcmp(t, "hybrid")) {
+      wm[n] = DYN_WRAP_HYBRID;
+    } else if (!strcmp(t, "midpoint")) {
+      wm[n] = DYN_WRAP_MIDPOINT;
+    } else if (!strcmp(t, "axial")) {
+      wm[n] = DYN_WRAP_AXIAL;
+    } else if (!strcmp(t, "range")) {
+      rc = dyn_lex_read_int(&r->lx, "range", &wr[2 * n], r->err);
+      if (rc == DYN_OK) rc = dyn_lex_read_int(&r->lx, "range", &wr[2 * n + 1], r->err);
+    } else {
+      rc = dyn_lex_error(&r->lx, r->err, DYN_ERR_VALUE,
+                         "expected hybrid, midpoint, axial or 'range p1 p2' after 'wrapobject "
+                         "%s', found %s", w[n], quote(t, qb, sizeof qb));
+    }
+  }
+  return rc;
+}
+
 static dyn_status read_muscle(reader *r) {
   dyn_msl_file *m = r->m;
   int line = dyn_lex_line(&r->lx);
@@ -520,22 +564,7 @@ static dyn_status read_muscle(reader *r) {
         *curve_slot(mu, c) = -1;
       }
     } else if (!strcmp(kw, "wrapobject")) {
-      rc = dyn_lex_read_name(&r->lx, "a wrap object name", "wrapobject", &t, r->err);
-      if (rc == DYN_OK) {
-        char **w = realloc(mu->wrap_objects, (size_t)(mu->nwrap + 1) * sizeof(char *));
-        if (!w) {
-          rc = nomem(r);
-        } else {
-          mu->wrap_objects = w;
-          w[mu->nwrap] = dyn_strdup(t);
-          if (!w[mu->nwrap]) {
-            rc = nomem(r);
-          } else {
-            mu->nwrap++;
-          }
-        }
-        dyn_lex_skip_line(&r->lx); /* method and point range: not used */
-      }
+      rc = read_wrapobject(r, mu);
     } else if (!strcmp(kw, "activation")) {
       rc = dyn_lex_read_double(&r->lx, kw, &mu->activation, r->err);
       if (rc == DYN_OK) rc = set_dynamic(r, mu, kw, mu->activation);
@@ -683,6 +712,15 @@ static dyn_status finish_muscle(reader *r, dyn_msl_muscle *mu, mpend *mp) {
       return dyn_error_set(r->err, DYN_ERR_MISSING, file, mu->line,
                            "muscle %s: missing '%s' (not given by the muscle nor by "
                            "defaultmuscle)", mu->name, req[i]);
+    }
+  }
+  for (int k = 0; k < mu->nwrap; k++) {
+    const int p1 = mu->wrap_range[2 * k], p2 = mu->wrap_range[2 * k + 1];
+    if ((p1 || p2) && (p1 < 1 || p2 < 1 || p1 > mu->npoint || p2 > mu->npoint || p1 >= p2)) {
+      return dyn_error_set(r->err, DYN_ERR_VALUE, file, mu->wrap_line[k],
+                           "muscle %s, wrapobject %s: expected 'range p1 p2' with 1 <= p1 < p2 "
+                           "<= %d (the muscle's points), found %d %d", mu->name,
+                           mu->wrap_objects[k], mu->npoint, p1, p2);
     }
   }
   mu->pennation_rad = pick(mu->pennation_rad, d ? d->pennation_rad : NAN, 0.0);
@@ -858,6 +896,9 @@ static void free_muscle(dyn_msl_muscle *mu) {
   free(mu->dyn_params);
   for (int i = 0; i < mu->nwrap; i++) free(mu->wrap_objects[i]);
   free(mu->wrap_objects);
+  free(mu->wrap_method);
+  free(mu->wrap_range);
+  free(mu->wrap_line);
 }
 
 dyn_status dyn_msl_read(const char *path, dyn_msl_file *out, dyn_error *err) {

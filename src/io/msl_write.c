@@ -151,7 +151,15 @@ static void write_muscle(FILE *fp, const dyn_msl_file *m, const dyn_msl_muscle *
       fprintf(fp, "endexcitation\n");
     }
   }
-  for (int k = 0; k < mu->nwrap; k++) fprintf(fp, "wrapobject %s\n", mu->wrap_objects[k]);
+  static const char *const wm[] = {"", " hybrid", " midpoint", " axial"};
+  for (int k = 0; k < mu->nwrap; k++) {
+    const int im = mu->wrap_method ? mu->wrap_method[k] : 0;
+    fprintf(fp, "wrapobject %s%s", mu->wrap_objects[k], wm[im >= 0 && im < 4 ? im : 0]);
+    if (mu->wrap_range && mu->wrap_range[2 * k] > 0) {
+      fprintf(fp, " range %d %d", mu->wrap_range[2 * k], mu->wrap_range[2 * k + 1]);
+    }
+    fprintf(fp, "\n");
+  }
   if (!mu->output) fprintf(fp, "output no\n");
   fprintf(fp, "endmuscle\n");
 }

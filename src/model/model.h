@@ -120,10 +120,37 @@ typedef struct dyn_mpoint {
   int line;
 } dyn_mpoint;
 
+/* A wrap object (docs/formats.md#wrap-objects): a surface fixed in a segment. Its frame W is
+ * placed in the segment by X_SW; the surface is centred at W's origin (cylinder axis = W's z,
+ * torus axis = W's z). */
+typedef enum dyn_wrap_type {
+  DYN_WRAPOBJ_SPHERE = 0, DYN_WRAPOBJ_CYLINDER, DYN_WRAPOBJ_ELLIPSOID, DYN_WRAPOBJ_TORUS
+} dyn_wrap_type;
+
+typedef struct dyn_mwrap {
+  const char *name;     /* the jnt file's */
+  dyn_wrap_type type;
+  int segment, host;    /* segment as written; the body carrying it */
+  dyn_xform X_SW;       /* wrap frame in the segment frame */
+  double radius[3];     /* m: sphere/cylinder r; ellipsoid rx ry rz; torus r_in r_out */
+  int quad_axis, quad_sign;  /* -1 0: all sides; else axis 0..2 of W and side +1/-1 */
+  int active, method;   /* `active`; dyn_wrap_method */
+  int line;
+} dyn_mwrap;
+
+/* one `wrapobject` line of a muscle */
+typedef struct dyn_mwrapuse {
+  int iw;      /* model wrap object */
+  int method;  /* dyn_wrap_method actually used (the muscle's, else the object's) */
+  int p1, p2;  /* 0-based point range (p1 < p2), or -1 -1: the whole path */
+} dyn_mwrapuse;
+
 typedef struct dyn_mmuscle {
   const char *name;
   int npoint;
   dyn_mpoint *points;  /* (npoint) */
+  int nwrap;
+  dyn_mwrapuse *wraps; /* (nwrap) in file order */
   dyn_muscle_info info;
   const dyn_msl_muscle *src;
   const dyn_function *tendon, *active, *passive, *fv, *excitation;  /* passive..: Nullable */
@@ -138,7 +165,9 @@ typedef struct dyn_mmodel {
   dyn_mmuscle *muscle;  /* (nmuscle) */
   char *distal;         /* (njoint x nseg): segment s is distal to joint j (incl. its child) */
   double gravity[3];    /* m/s^2 */
-  int max_points;       /* largest muscle point count */
+  int max_points;       /* largest muscle point count plus 2 per wrap object it uses */
+  int nwrap;
+  dyn_mwrap *wrap;      /* (nwrap) every wrap object of the jnt file, same order */
 } dyn_mmodel;
 
 /* Resolve a read joint file (and muscle file, Nullable) into m (zeroed first). On failure
@@ -202,6 +231,11 @@ typedef struct dyn_path {
                         dq_j, in ground (moving points, kinematic segments) */
   double length;     /* m */
   double *dp;        /* (nq x 3) scratch: a moving point's coordinates per unit dq_j */
+  /* wrapping (wrap.c): tangent points are points of the path too, fixed in the wrap object's
+   * segment, with index -1 */
+  int *wrapuse;      /* (n) the muscle's wrap use a tangent point belongs to, -1 for points */
+  double *arc;       /* (n) > 0: the piece from point k to k+1 is this surface arc (m), not
+                        the straight chord (their hosts are equal, so it carries no force) */
 } dyn_path;
 
 dyn_status dyn_path_init(dyn_path *pe, const dyn_mmodel *m);
@@ -210,7 +244,16 @@ int dyn_point_active(const dyn_mpoint *P, const double *q);
 /* K must hold q (dyn_mkin_eval) */
 void dyn_path_eval(const dyn_mmodel *m, const dyn_mkin *K, int im, const double *q,
                    dyn_path *pe);
-/* g = dL/dP_k (3): unit vectors along the path, e_{k-1} - e_k */
+/* wrap.c: add the wrap objects of muscle im to the active points in pe (dyn_path_eval calls
+ * it), tangent points inserted, pe->length recomputed. */
+void dyn_wrap_path(const dyn_mmodel *m, const dyn_mkin *K, int im, dyn_path *pe);
+/* One wrap object against one straight piece from P to S, both in the wrap frame: 1 if it
+ * wraps, with the tangent points T1 (from P) and T2 (toward S) and the surface length *arc
+ * between them; 0 if the piece stays straight (it clears the surface, or an end is inside).
+ * DYN_WRAPOBJ_ELLIPSOID with equal radii is the sphere. */
+int dyn_wrap_solve(const dyn_mwrap *w, const double P[3], const double S[3], double T1[3],
+                   double T2[3], double *arc);
+/* g = dL/dP_k (3): unit vectors along the path, e_{k-1} - e_k (arc pieces skipped) */
 void dyn_path_gradient(const dyn_path *pe, int k, double g[3]);
 /* moment arms r = -dL/dq (nq, m or dimensionless) */
 void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path *pe,

@@ -1,7 +1,7 @@
 /* path.c -- muscle path geometry (docs/formats.md#msl-path-points): active points (conditional
  * ranges), moving points, kinematic-segment points, length, moment arms r = -dL/dq, and the
  * generalized forces of the points' motion relative to their bodies. Inputs: one dyn_mkin
- * evaluation. */
+ * evaluation. Wrap objects add tangent points and surface arcs (wrap.c). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,7 +18,10 @@ dyn_status dyn_path_init(dyn_path *pe, const dyn_mmodel *m) {
   pe->index = calloc(np, sizeof *pe->index);
   pe->dlocal = calloc(np * nq * 3 + 1, sizeof *pe->dlocal);
   pe->dp = calloc(nq * 3 + 1, sizeof *pe->dp);
-  if (!pe->pts_G || !pe->pts_host || !pe->host || !pe->index || !pe->dlocal || !pe->dp) {
+  pe->wrapuse = calloc(np, sizeof *pe->wrapuse);
+  pe->arc = calloc(np, sizeof *pe->arc);
+  if (!pe->pts_G || !pe->pts_host || !pe->host || !pe->index || !pe->dlocal || !pe->dp ||
+      !pe->wrapuse || !pe->arc) {
     dyn_path_free(pe);
     return DYN_ERR_NOMEM;
   }
@@ -33,6 +36,8 @@ void dyn_path_free(dyn_path *pe) {
   free(pe->index);
   free(pe->dlocal);
   free(pe->dp);
+  free(pe->wrapuse);
+  free(pe->arc);
   memset(pe, 0, sizeof *pe);
 }
 
@@ -93,6 +98,8 @@ void dyn_path_eval(const dyn_mmodel *m, const dyn_mkin *K, int im, const double 
     memcpy(pe->pts_host + 3 * k, ph, sizeof ph);
     pe->host[k] = P->host;
     pe->index[k] = i;
+    pe->wrapuse[k] = -1;
+    pe->arc[k] = 0;
     /* motion of the point relative to its host body per unit dq_j, in ground */
     for (int j = 0; j < nq; j++) {
       double d[3] = {0, 0, 0};
@@ -108,6 +115,7 @@ void dyn_path_eval(const dyn_mmodel *m, const dyn_mkin *K, int im, const double 
     }
     pe->n++;
   }
+  if (M->nwrap > 0) dyn_wrap_path(m, K, im, pe);
 }
 
 static void add_unit(double *g, const double *from, const double *to, double sign) {
@@ -118,8 +126,11 @@ static void add_unit(double *g, const double *from, const double *to, double sig
 
 void dyn_path_gradient(const dyn_path *pe, int k, double g[3]) {
   g[0] = g[1] = g[2] = 0;
-  if (k > 0) add_unit(g, pe->pts_G + 3 * (k - 1), pe->pts_G + 3 * k, 1.0);
-  if (k + 1 < pe->n) add_unit(g, pe->pts_G + 3 * k, pe->pts_G + 3 * (k + 1), -1.0);
+  /* an arc piece lies on one body: its length does not change with that body's motion */
+  if (k > 0 && !(pe->arc[k - 1] > 0)) add_unit(g, pe->pts_G + 3 * (k - 1), pe->pts_G + 3 * k, 1.0);
+  if (k + 1 < pe->n && !(pe->arc[k] > 0)) {
+    add_unit(g, pe->pts_G + 3 * k, pe->pts_G + 3 * (k + 1), -1.0);
+  }
 }
 
 void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path *pe,

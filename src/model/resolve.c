@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "common/dyn_internal.h"
+#include "io/io_internal.h"
 #include "model/model.h"
 
 static const double kDegPerRad = 57.295779513082320876798154814105;
@@ -361,16 +362,85 @@ static dyn_status resolve_curves(const dyn_jnt_file *j, const dyn_msl_file *f, c
   return DYN_OK;
 }
 
+/* the jnt file's wrap objects (docs/formats.md#wrap-objects) */
+static dyn_status resolve_wraps(dyn_mmodel *m, const dyn_jnt_file *j, dyn_error *err) {
+  static const char *const types[] = {"sphere", "cylinder", "ellipsoid", "torus"};
+  m->wrap = calloc((size_t)j->nwrap + 1, sizeof *m->wrap);
+  if (!m->wrap) return dyn_error_set(err, DYN_ERR_NOMEM, j->path, 0, "out of memory");
+  for (int i = 0; i < j->nwrap; i++) {
+    const dyn_jnt_wrap *w = &j->wraps[i];
+    dyn_mwrap *W = &m->wrap[i];
+    m->nwrap++;
+    W->name = w->name;
+    W->type = DYN_WRAPOBJ_SPHERE;
+    for (int t = 0; w->type && t < 4; t++) {
+      if (!strcmp(w->type, types[t])) W->type = (dyn_wrap_type)t;
+    }
+    if (w->segment < 0 || w->segment >= m->nseg) {
+      return dyn_error_set(err, DYN_ERR_UNDEFINED, j->path, w->line,
+                           "wrap object \"%s\": expected a segment of the model, found index %d",
+                           w->name, w->segment);
+    }
+    W->segment = w->segment;
+    W->host = m->seg[w->segment].host;
+    memcpy(W->X_SW.R, w->R, sizeof W->X_SW.R);
+    memcpy(W->X_SW.p, w->translation_m, sizeof W->X_SW.p);
+    memcpy(W->radius, w->radius, sizeof W->radius);
+    W->quad_axis = w->quadrant_axis;
+    W->quad_sign = w->quadrant_sign;
+    W->active = w->active;
+    W->method = w->method;
+    W->line = w->line;
+    const double *r = w->radius;
+    const int equal = W->type == DYN_WRAPOBJ_ELLIPSOID && r[0] == r[1] && r[1] == r[2];
+    if (W->type == DYN_WRAPOBJ_ELLIPSOID && equal) W->type = DYN_WRAPOBJ_SPHERE;
+  }
+  return DYN_OK;
+}
+
+/* a muscle's `wrapobject` lines: the object by name, its method, its point range */
+static dyn_status resolve_wrap_uses(dyn_mmodel *m, const dyn_msl_file *f,
+                                    const dyn_msl_muscle *src, dyn_mmuscle *M, dyn_error *err) {
+  if (src->nwrap == 0) return DYN_OK;
+  M->wraps = calloc((size_t)src->nwrap, sizeof *M->wraps);
+  if (!M->wraps) return dyn_error_set(err, DYN_ERR_NOMEM, f->path, src->line, "out of memory");
+  for (int k = 0; k < src->nwrap; k++) {
+    const int line = src->wrap_line ? src->wrap_line[k] : src->line;
+    int iw = -1;
+    for (int i = 0; i < m->nwrap; i++) {
+      if (dyn_name_eq(m->wrap[i].name, src->wrap_objects[k])) iw = i;
+    }
+    if (iw < 0) {
+      return dyn_error_set(err, DYN_ERR_UNDEFINED, f->path, line,
+                           "muscle \"%s\": expected a wrap object of the joint file after "
+                           "'wrapobject', found \"%s\"", src->name, src->wrap_objects[k]);
+    }
+    const dyn_mwrap *W = &m->wrap[iw];
+    if (W->type == DYN_WRAPOBJ_ELLIPSOID || W->type == DYN_WRAPOBJ_TORUS) {
+      return dyn_error_set(err, DYN_ERR_UNSUPPORTED, f->path, line,
+                           "muscle \"%s\" uses wrap object \"%s\": %s wrap objects (other "
+                           "than an ellipsoid with three equal radii) are not supported yet",
+                           src->name, W->name,
+                           W->type == DYN_WRAPOBJ_TORUS ? "torus" : "ellipsoid");
+    }
+    dyn_mwrapuse *U = &M->wraps[k];
+    M->nwrap++;
+    U->iw = iw;
+    U->method = src->wrap_method && src->wrap_method[k] ? src->wrap_method[k] : W->method;
+    U->p1 = U->p2 = -1;
+    if (src->wrap_range && src->wrap_range[2 * k] > 0) {
+      U->p1 = src->wrap_range[2 * k] - 1;
+      U->p2 = src->wrap_range[2 * k + 1] - 1;
+    }
+  }
+  return DYN_OK;
+}
+
 static dyn_status resolve_muscle(dyn_mmodel *m, const dyn_jnt_file *j, const dyn_msl_file *f,
                                  const int *gc2q, const dyn_msl_muscle *src, dyn_mmuscle *M,
                                  dyn_error *err) {
   M->name = src->name;
   M->src = src;
-  if (src->nwrap > 0) {
-    return dyn_error_set(err, DYN_ERR_UNSUPPORTED, f->path, src->line,
-                         "muscle \"%s\" uses wrap object \"%s\": wrap objects are not supported "
-                         "yet", src->name, src->wrap_objects[0]);
-  }
   if (src->npoint < 2) {
     return dyn_error_set(err, DYN_ERR_MODEL, f->path, src->line,
                          "muscle \"%s\" has %d path points; at least 2 are needed", src->name,
@@ -383,7 +453,9 @@ static dyn_status resolve_muscle(dyn_mmodel *m, const dyn_jnt_file *j, const dyn
     dyn_status st = resolve_point(m, j, f, gc2q, src, &src->points[ip], &M->points[ip], err);
     if (st != DYN_OK) return st;
   }
-  if (src->npoint > m->max_points) m->max_points = src->npoint;
+  dyn_status st = resolve_wrap_uses(m, f, src, M, err);
+  if (st != DYN_OK) return st;
+  if (src->npoint + 2 * src->nwrap > m->max_points) m->max_points = src->npoint + 2 * src->nwrap;
   muscle_info(src, &M->info);
   return resolve_curves(j, f, gc2q, src, M, err);
 }
@@ -413,6 +485,7 @@ static dyn_status resolve_all(dyn_mmodel *m, const dyn_jnt_file *j, const dyn_ms
   if (st == DYN_OK) st = check_tree(j, parent_joint, err);
   if (st == DYN_OK) st = resolve_joints(m, j, gc2q, queue, seen, err);
   if (st == DYN_OK) st = resolve_segments(m, j, seen, err);
+  if (st == DYN_OK) st = resolve_wraps(m, j, err);
   for (int im = 0; st == DYN_OK && f && im < f->nmuscle; im++) {
     m->nmuscle++;
     st = resolve_muscle(m, j, f, gc2q, &f->muscles[im], &m->muscle[im], err);
@@ -446,7 +519,9 @@ void dyn_mmodel_free(dyn_mmodel *m) {
   for (int im = 0; m->muscle && im < m->nmuscle; im++) {
     for (int ip = 0; ip < m->muscle[im].npoint; ip++) free(m->muscle[im].points[ip].ranges);
     free(m->muscle[im].points);
+    free(m->muscle[im].wraps);
   }
+  free(m->wrap);
   free(m->q);
   free(m->joint);
   free(m->seg);

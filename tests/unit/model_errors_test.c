@@ -26,8 +26,23 @@ int main(void) {
   expect(DIR "no_identity.jnt", NULL, DYN_ERR_MODEL, "no_identity.jnt", 32, "not the identity DOF");
   expect(DIR "foreign_dof.jnt", NULL, DYN_ERR_UNSUPPORTED, "foreign_dof.jnt", 26,
          "another joint's gencoord");
-  expect(DIR "two_link.jnt", DIR "wrap_used.msl", DYN_ERR_UNSUPPORTED, "wrap_used.msl", 1,
-         "wrap objects are not supported yet");
+  /* wrap objects (docs/formats.md#wrap-objects): an unknown name, a bad segment, radius <= 0,
+     an unknown method (joint and muscle file), a range outside the muscle's points, a torus */
+  expect(DIR "two_link.jnt", DIR "wrap_used.msl", DYN_ERR_UNDEFINED, "wrap_used.msl", 10,
+         "expected a wrap object of the joint file after 'wrapobject', found \"cyl1\"");
+  expect(DIR "wrap_segment.jnt", DIR "wrap_used.msl", DYN_ERR_UNDEFINED, "wrap_segment.jnt", 61,
+         "segment 'shin' is not defined");
+  expect(DIR "wrap_radius.jnt", DIR "wrap_used.msl", DYN_ERR_VALUE, "wrap_radius.jnt", 64,
+         "expected 1 radius value > 0, found 0");
+  expect(DIR "wrap_method.jnt", DIR "wrap_used.msl", DYN_ERR_VALUE, "wrap_method.jnt", 65,
+         "expected hybrid, midpoint or axial after 'wrapmethod', found 'shortest'");
+  expect(DIR "wrap_two_link.jnt", DIR "wrap_msl_method.msl", DYN_ERR_VALUE, "wrap_msl_method.msl",
+         10, "expected hybrid, midpoint, axial or 'range p1 p2' after 'wrapobject cyl1', found "
+         "'geodesic'");
+  expect(DIR "wrap_two_link.jnt", DIR "wrap_range.msl", DYN_ERR_VALUE, "wrap_range.msl", 10,
+         "expected 'range p1 p2' with 1 <= p1 < p2 <= 2 (the muscle's points), found 1 3");
+  expect(DIR "wrap_torus.jnt", DIR "wrap_ring.msl", DYN_ERR_UNSUPPORTED, "wrap_ring.msl", 10,
+         "torus wrap objects");
   expect(DIR "two_link.jnt", DIR "unknown_segment.msl", DYN_ERR_UNDEFINED, "unknown_segment.msl", 4,
          "segment \"shin\"");
   expect(DIR "two_link.jnt", DIR "one_point.msl", DYN_ERR_MODEL, "one_point.msl", 1, "1 path points");
