@@ -112,6 +112,8 @@ typedef struct dyn_muscle_info {
   dyn_muscle_law law;
   int has_pulse; double onset_s, offset_s, level;  /* onset/offset/level excitation */
   int npoint;
+  int nwrap;  /* its `wrapobject` lines; its path at a pose has at most npoint + 2 nwrap points
+                 (dyn_model_calc_muscle_path: tangent points included) */
 } dyn_muscle_info;
 DYN_API dyn_status dyn_model_get_muscle_info(const dyn_model *m, int imuscle,
                                              dyn_muscle_info *info);
@@ -131,11 +133,22 @@ DYN_API dyn_status dyn_model_calc_segment_poses(const dyn_model *m, const double
                                                 double *pos, double *rot, int nsegment,
                                                 dyn_error *err);
 
-/* METHOD. Active path points of muscle im at q, in ground (max_points x 3, m); *npoint gets
- * the count. DYN_ERR_BAD_ARG if max_points is too small. */
+/* METHOD. Active path points of muscle im at q, in ground (max_points x 3, m), with the tangent
+ * points of its wrap objects in path order; *npoint gets the count. DYN_ERR_BAD_ARG if
+ * max_points is too small (npoint + 2 nwrap of dyn_muscle_info always suffices). */
 DYN_API dyn_status dyn_model_calc_muscle_path(const dyn_model *m, const double *q, int nq, int im,
                                               double *pts, int max_points, int *npoint,
                                               dyn_error *err);
+
+/* The wrap object named by `wrapobject` line k (0 .. nwrap-1) of muscle im, or NULL. */
+DYN_API const char *dyn_model_muscle_wrap_name(const dyn_model *m, int im, int k);
+/* METHOD. The wrap objects of muscle im at q (docs/formats.md#wrap-objects): wrapping (nwrap)
+ * 1 where line k's object wraps the path at q, else 0; tangent (nwrap x 6, m, Nullable) its
+ * two tangent points in ground, where the path meets and leaves the surface, NAN when not
+ * wrapping. nwrap must be the muscle's (dyn_muscle_info). */
+DYN_API dyn_status dyn_model_calc_muscle_wraps(const dyn_model *m, const double *q, int nq,
+                                               int im, int *wrapping, double *tangent, int nwrap,
+                                               dyn_error *err);
 
 /* ---------------------------------------------------------------------------------------- */
 /* external loads (docs/formats.md#ktx-element-names: `<segment>_force` and `<segment>_torque`

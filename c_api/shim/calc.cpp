@@ -94,6 +94,40 @@ dyn_status dyn_model_calc_muscle_path(const dyn_model *m, const double *q, int n
   DYN_SHIM_CATCH(err)
 }
 
+const char *dyn_model_muscle_wrap_name(const dyn_model *m, int im, int k) {
+  if (!m || im < 0 || im >= m->mm.nmuscle) return NULL;
+  const dyn_mmuscle &M = m->mm.muscle[im];
+  if (k < 0 || k >= M.nwrap) return NULL;
+  return m->mm.wrap[M.wraps[k].iw].name;
+}
+
+dyn_status dyn_model_calc_muscle_wraps(const dyn_model *m, const double *q, int nq, int im,
+                                       int *wrapping, double *tangent, int nwrap,
+                                       dyn_error *err) {
+  dyn_status st = check_q(m, q, nq, err);
+  if (st) return st;
+  if (im < 0 || im >= m->mm.nmuscle || !wrapping || nwrap != m->mm.muscle[im].nwrap) {
+    return dyn::fail(err, DYN_ERR_BAD_ARG, "bad muscle index %d, NULL output or nwrap %d", im,
+                     nwrap);
+  }
+  DYN_SHIM_TRY
+  auto S = posed_system(m, q);
+  const dyn_path &pe = S->eval_path(S->state, im, q);
+  for (int k = 0; k < nwrap; k++) {
+    wrapping[k] = 0;
+    for (int c = 0; tangent && c < 6; c++) tangent[6 * k + c] = NAN;
+  }
+  for (int i = 0; i + 1 < pe.n; i++) {
+    const int k = pe.wrapuse[i];
+    if (k < 0 || k >= nwrap || pe.wrapuse[i + 1] != k) continue;
+    wrapping[k] = 1;
+    if (tangent) memcpy(tangent + 6 * k, pe.pts_G + 3 * i, 6 * sizeof(double));
+    i++;
+  }
+  return DYN_OK;
+  DYN_SHIM_CATCH(err)
+}
+
 dyn_inverse_def dyn_inverse_def_default(void) {
   dyn_inverse_def d;
   memset(&d, 0, sizeof d);

@@ -170,6 +170,8 @@ int dyn_model_muscle_crosses(const dyn_model *m, int im, int ij) {
   const dyn_mmuscle &M = m->mm.muscle[im];
   bool inside = false, outside = false;
   for (int k = 0; k < M.npoint; k++) (in[M.points[k].host] ? inside : outside) = true;
+  // a wrap object's segment is loaded by the path too (docs/formats.md#wrap-objects)
+  for (int k = 0; k < M.nwrap; k++) (in[m->mm.wrap[M.wraps[k].iw].host] ? inside : outside) = true;
   return inside && outside;
 }
 

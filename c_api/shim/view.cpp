@@ -46,7 +46,9 @@ class Scene : public DecorationGenerator {
     int maxp = 1;
     for (int im = 0; im < nmuscle; im++) {
       dyn_muscle_info mi;
-      if (dyn_model_get_muscle_info(m, im, &mi) == DYN_OK && mi.npoint > maxp) maxp = mi.npoint;
+      if (dyn_model_get_muscle_info(m, im, &mi) == DYN_OK && mi.npoint + 2 * mi.nwrap > maxp) {
+        maxp = mi.npoint + 2 * mi.nwrap;  // tangent points of wrap objects
+      }
     }
     pts_.resize(3 * maxp);
   }

@@ -104,7 +104,8 @@ class MuscleInfo(C.Structure):
         "max_force_N", "opt_fiber_length_m", "tendon_slack_length_m", "pennation_rad",
         "max_contraction_velocity", "timescale_s", "activation1", "activation2", "damping")] + [
         ("model", C.c_int), ("law", C.c_int), ("has_pulse", C.c_int), ("onset_s", C.c_double),
-        ("offset_s", C.c_double), ("level", C.c_double), ("npoint", C.c_int)]
+        ("offset_s", C.c_double), ("level", C.c_double), ("npoint", C.c_int),
+        ("nwrap", C.c_int)]
 
 
 class SegmentLoad(C.Structure):

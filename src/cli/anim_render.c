@@ -238,7 +238,9 @@ anim_scene *anim_scene_create(const dyn_model *m, const dyn_msl_file *msl, int w
   sc->maxpts = 1;
   for (int im = 0; im < sc->nmus; im++) {
     dyn_muscle_info mi;
-    if (dyn_model_get_muscle_info(m, im, &mi) == DYN_OK && mi.npoint > sc->maxpts) sc->maxpts = mi.npoint;
+    if (dyn_model_get_muscle_info(m, im, &mi) == DYN_OK && mi.npoint + 2 * mi.nwrap > sc->maxpts) {
+      sc->maxpts = mi.npoint + 2 * mi.nwrap;  /* tangent points of wrap objects */
+    }
   }
   size_t ns = (size_t)sc->nseg;
   sc->pos = calloc(ns * 3 + 3, sizeof(double));

@@ -336,6 +336,7 @@ static void muscle_info(const dyn_msl_muscle *src, dyn_muscle_info *I) {
   I->offset_s = src->offset_s;
   I->level = src->level;
   I->npoint = src->npoint;
+  I->nwrap = src->nwrap;
 }
 
 static dyn_status resolve_curves(const dyn_jnt_file *j, const dyn_msl_file *f, const int *gc2q,
