@@ -27,13 +27,33 @@ static void help(FILE *out) {
           "            as in the joint file; locked / clamped flags;\n"
           "  muscles:  max force (N), optimal fiber length (m), tendon slack length (m),\n"
           "            pennation (deg), max contraction velocity (L0/s), muscle model,\n"
-          "            path points, excitation pulse (onset/offset s, level).\n\n"
+          "            path points, excitation pulse (onset/offset s, level), wrap objects and\n"
+          "            whether each wraps the path at the default pose.\n\n"
           "  --json       print one JSON object instead of text\n"
           "  -h, --help   this text\n\n"
           "exit codes: 0 ok, 1 usage error, 2 the model did not load (file:line on stderr).\n");
 }
 
 
+
+/* the model's default pose (SI) into q (nq + 1) */
+static void default_pose(const dyn_model *m, double *q) {
+  for (int i = 0; i < dyn_model_nq(m); i++) {
+    dyn_q_info qi;
+    dyn_model_get_q_info(m, i, &qi);
+    q[i] = qi.default_value;
+  }
+}
+
+/* which of muscle im's wrap objects wrap its path at the default pose (wrapping: nwrap) */
+static void wraps_at_default(const dyn_model *m, int im, int nwrap, int *wrapping) {
+  double q[64];
+  dyn_error err;
+  for (int k = 0; k < nwrap; k++) wrapping[k] = 0;
+  if (dyn_model_nq(m) >= 64) return;
+  default_pose(m, q);
+  dyn_model_calc_muscle_wraps(m, q, dyn_model_nq(m), im, wrapping, NULL, nwrap, &err);
+}
 
 static void json_vec(const double *v, int n) {
   putchar('[');
@@ -165,6 +185,18 @@ static void print_json(const dyn_model *m, const char *jnt, const char *msl) {
     } else {
       printf("null");
     }
+    if (mi.nwrap > 0) {  /* docs/formats.md#wrap-objects: at the default pose */
+      int w[64];
+      const int nw = mi.nwrap < 64 ? mi.nwrap : 64;
+      wraps_at_default(m, im, nw, w);
+      printf(", \"wraps\": [");
+      for (int k = 0; k < nw; k++) {
+        printf("%s{\"object\": ", k ? ", " : "");
+        cli_json_str(dyn_model_muscle_wrap_name(m, im, k));
+        printf(", \"wrapping_at_default_pose\": %s}", w[k] ? "true" : "false");
+      }
+      printf("]");
+    }
     printf("}");
   }
   printf("\n  ]\n}\n");
@@ -243,6 +275,21 @@ static void print_text(const dyn_model *m, const char *jnt, const char *msl) {
            dyn_model_muscle_name(m, im), mi.max_force_N, mi.opt_fiber_length_m,
            mi.tendon_slack_length_m, mi.pennation_rad * 180.0 / M_PI, mi.max_contraction_velocity,
            mi.model, law_name(mi.law), mi.npoint, exc);
+  }
+  int any = 0;
+  for (int im = 0; im < dyn_model_nmuscle(m); im++) {
+    dyn_muscle_info mi;
+    dyn_model_get_muscle_info(m, im, &mi);
+    if (mi.nwrap <= 0) continue;
+    if (!any++) printf("\nwrap objects per muscle (* = wrapping at the default pose):\n");
+    int w[64];
+    const int nw = mi.nwrap < 64 ? mi.nwrap : 64;
+    wraps_at_default(m, im, nw, w);
+    printf("  %-12s", dyn_model_muscle_name(m, im));
+    for (int k = 0; k < nw; k++) {
+      printf(" %s%s", dyn_model_muscle_wrap_name(m, im, k), w[k] ? "*" : "");
+    }
+    printf("\n");
   }
 }
 

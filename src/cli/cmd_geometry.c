@@ -20,7 +20,10 @@ static void help(FILE *out) {
           "               gencoords (m for translational); --at may be repeated. Gencoords\n"
           "               not given take their default_value from the joint file.\n"
           "  --json       print {\"pose\": {NAME: deg, ...}, \"muscles\": {MUSCLE:\n"
-          "               {\"length\": m, \"moment_arm\": {NAME: m, ...}}, ...}}\n"
+          "               {\"length\": m, \"moment_arm\": {NAME: m, ...}}, ...}}; a muscle\n"
+          "               with wrap objects adds \"wraps\": [{\"object\": NAME, \"wrapping\":\n"
+          "               true|false, \"tangent_points_m\": [[x,y,z], [x,y,z]]}, ...]\n"
+          "               (where the path meets and leaves the surface, in ground)\n"
           "  -h, --help   this text\n\n"
           "exit codes: 0 ok, 1 usage error (unknown gencoord, bad number), 2 the model did not\n"
           "load (file:line on stderr), 4 internal error.\n");
@@ -185,7 +188,34 @@ int cmd_geometry(int argc, char **argv) {
         printf(": ");
         cli_json_num(r[im * nq + i]);
       }
-      printf("}}");
+      printf("}");
+      dyn_muscle_info mi;
+      if (dyn_model_get_muscle_info(m, im, &mi) == DYN_OK && mi.nwrap > 0) {
+        /* docs/formats.md#wrap-objects: tangent points in ground, m */
+        int w[64];
+        double tp[64 * 6];
+        const int nw = mi.nwrap < 64 ? mi.nwrap : 64;
+        if (nw == mi.nwrap &&
+            dyn_model_calc_muscle_wraps(m, q, nq, im, w, tp, nw, &err) == DYN_OK) {
+          printf(", \"wraps\": [");
+          for (int k = 0; k < nw; k++) {
+            printf("%s{\"object\": ", k ? ", " : "");
+            cli_json_str(dyn_model_muscle_wrap_name(m, im, k));
+            printf(", \"wrapping\": %s", w[k] ? "true" : "false");
+            if (w[k]) {
+              printf(", \"tangent_points_m\": [[");
+              for (int c = 0; c < 6; c++) {
+                printf("%s", c == 3 ? "], [" : c ? ", " : "");
+                cli_json_num(tp[6 * k + c]);
+              }
+              printf("]]");
+            }
+            printf("}");
+          }
+          printf("]");
+        }
+      }
+      printf("}");
     }
     printf("\n}}\n");
   } else {

@@ -85,6 +85,11 @@ static void test_leg(void) {
     CHECK(j.wraps[0].segment == femur && !strcmp(j.wraps[0].type, "cylinder"));
     CHECK(j.wraps[0].radius[0] == 0.05 && j.wraps[0].height_m == 0.2);
     CHECK_NEAR(j.wraps[0].rotation_rad[2], 90 * D2R, 0, 1e-12);
+    /* quadrant -y, active yes; the frame rotated 90 deg about z: R = [0 -1 0; 1 0 0; 0 0 1] */
+    CHECK(j.wraps[0].quadrant_axis == 1 && j.wraps[0].quadrant_sign == -1 && j.wraps[0].active);
+    CHECK_NEAR(j.wraps[0].R[1], -1, 1e-15, 0);
+    CHECK_NEAR(j.wraps[0].R[3], 1, 1e-15, 0);
+    CHECK_NEAR(j.wraps[0].R[8], 1, 1e-15, 0);
   }
 
   /* round trip: write -> read -> equal (F5) */

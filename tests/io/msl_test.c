@@ -83,6 +83,8 @@ static void check_leg(const dyn_msl_file *m) {
     CHECK(p2->nrange == 1 && p2->ranges[0].hi == 90);
   }
   CHECK(a->nwrap == 1 && !strcmp(a->wrap_objects[0], "cyl"));
+  CHECK(a->nwrap == 1 && a->wrap_method[0] == DYN_WRAP_HYBRID && a->wrap_range[0] == 1 &&
+        a->wrap_range[1] == 2);
   CHECK(a->output == 0);
   /* own_values */
   CHECK(o->max_force_N == 800 && o->opt_fiber_length_m == 0.08);

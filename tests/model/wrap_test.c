@@ -6,12 +6,17 @@
  *  3. quadrant +x: a cylinder that must not wrap from the -x side (it wraps the +x way, also
  *     when the straight line passes clear on the -x side; never when it passes clear of +x);
  *  4. an ellipsoid with equal radii equals the sphere;
+ *  4b. the wrap frame's orientation from xyz_space_rotation, xyz_body_rotation and
+ *     rotationaxis + rotationangle against hand-multiplied matrices, and it survives the
+ *     writer (which writes xyz_body_rotation);
  *  5. tests/model/fixtures/wraplimb (shoulder, elbow, knee, patella; two objects meeting on one
  *     piece): r = -dL/dq by central differences at 100 random poses, for several seeds, on
  *     every muscle; and each muscle does wrap at a share of those poses. */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "check.h"
 #include "model/model.h"
@@ -274,6 +279,41 @@ static void ellipsoid_sphere(void) {
   CHECK(nw > 10);
 }
 
+/* 4b. orientations (tests/model/fixtures/wrapfixed.jnt): with Rx(90) = [1 0 0; 0 0 -1; 0 1 0]
+ * and Ry(90) = [0 0 1; 0 1 0; -1 0 0], space 90 90 0 is Ry Rx = [0 1 0; 0 0 -1; -1 0 0], body
+ * 90 90 0 is Rx Ry = [0 0 1; 1 0 0; 0 1 0], and 90 deg about z is [0 -1 0; 1 0 0; 0 0 1]. */
+static void orientations(void) {
+  dyn_jnt_file j, b;
+  dyn_error err;
+  CHECK_STATUS(dyn_jnt_read("tests/model/fixtures/wrapfixed.jnt", &j, &err), DYN_OK);
+  if (err.code) return;
+  const double ref[3][9] = {{0, 1, 0, 0, 0, -1, -1, 0, 0},
+                            {0, 0, 1, 1, 0, 0, 0, 1, 0},
+                            {0, -1, 0, 1, 0, 0, 0, 0, 1}};
+  CHECK(j.nwrap == 5);
+  char path[] = "/tmp/dyn_wrapjntXXXXXX";
+  const int fd = mkstemp(path);
+  if (fd >= 0) close(fd);
+  CHECK_STATUS(dyn_jnt_write(path, &j, &err), DYN_OK);
+  CHECK_STATUS(dyn_jnt_read(path, &b, &err), DYN_OK);
+  remove(path);
+  for (int i = 0; i < 3 && j.nwrap == 5 && b.nwrap == 5; i++) {
+    /* 1e-15: sines and cosines of 90 deg; 1e-9 after the writer's %.10g angles */
+    for (int k = 0; k < 9; k++) CHECK_NEAR(j.wraps[2 + i].R[k], ref[i][k], 1e-15, 0);
+    for (int k = 0; k < 9; k++) CHECK_NEAR(b.wraps[2 + i].R[k], ref[i][k], 1e-9, 0);
+  }
+  if (j.nwrap == 5 && b.nwrap == 5) {
+    const dyn_jnt_wrap *w = &j.wraps[3], *v = &b.wraps[3];
+    CHECK(w->quadrant_axis == 1 && w->quadrant_sign == -1 && !w->active);
+    CHECK(w->method == DYN_WRAP_AXIAL);
+    CHECK(v->quadrant_axis == 1 && v->quadrant_sign == -1 && !v->active);
+    CHECK(v->method == DYN_WRAP_AXIAL);
+    CHECK(j.wraps[0].quadrant_axis == -1 && j.wraps[0].active && j.wraps[0].method == DYN_WRAP_HYBRID);
+  }
+  dyn_jnt_free(&b);
+  dyn_jnt_free(&j);
+}
+
 static double urand(unsigned *s, double lo, double hi) {
   *s = *s * 1103515245u + 12345u;
   return lo + (hi - lo) * ((*s >> 8) & 0xffffff) / (double)0xffffff;
@@ -326,6 +366,7 @@ int main(int argc, char **argv) {
   sphere_sweep();
   quadrant();
   ellipsoid_sphere();
+  orientations();
   /* several seeds; one more may be given on the command line */
   unsigned seeds[4] = {1u, 77u, 20261216u, 0};
   int nseed = 3;
