@@ -10,10 +10,13 @@
  *    the equality at every coordinate between a wrap segment and the muscle's ends.
  *    1e-8 relative, as in tests/analytic/forward_test.c (same computation in two routes);
  * 3. energy: with passive (unexcited) muscles the skeleton's energy E = 1/2 u'M u + potential
- *    changes only by the work of the muscle tensions, so E(t) + int F dL = E(0). A muscle of
- *    model 4 is not a lossless spring (its fibre is damped), so this balance is the check;
- *    int F dL is a trapezoid sum over the sampling steps (accuracy 1e-9). Bounds below, for
- *    the wrapped model and for the same muscles with their wrapobject lines removed;
+ *    changes only by the work of the muscle tensions, so E(t) + int F dL = E(0). A Hill
+ *    muscle is not a lossless spring (its fibre is damped), so this balance is the check;
+ *    int F dL is a trapezoid sum over the sampling steps (accuracy 1e-9). The muscles run the
+ *    Thelen law here: SIMM model 4's piecewise fibre-velocity law puts kinks in F(t) that
+ *    make the trapezoid sum converge at first order only (measured: 2.3e-4 J at 0.5 ms,
+ *    4.8e-4 J at 1 ms, the same with and without wrapping). Bounds below, for the wrapped
+ *    model and for the same muscles with their wrapobject lines removed;
  * 4. reactions: along the run, knee and shoulder contact forces equal the inertial, gravity
  *    and per-muscle parts (1e-8 relative, as tests/analytic/reaction_test.c), wrapping
  *    muscles crossing the joint. */
@@ -97,6 +100,9 @@ static double balance_drift(const dyn_model *m, double dt, double *scale) {
   d.q0 = q0;
   d.u0 = u0;
   d.enforce_ranges = 0;
+  dyn_muscle_law laws[16];
+  for (int i = 0; i < 16; i++) laws[i] = DYN_MUSCLE_THELEN2003;
+  d.muscle_law = laws;  /* smooth in its state (model 4's fibre law has kinks) */
   dyn_error err;
   dyn_sim *s = dyn_sim_create(m, &d, &err);
   if (!s) {
@@ -234,15 +240,14 @@ int main(void) {
            "every 1 ms: %.3g J), unwrapped %.3g J (kinetic energy up to %.3g J and %.3g J)\n",
            dw, dw2, dn, scale_w, scale_n);
     CHECK(isfinite(dw) && isfinite(dw2) && isfinite(dn));
-    /* the residual is the quadrature of int F dL: it halves with the sampling interval (the
-     * passive model-4 force has kinks where its fibre-velocity branches meet, so the sum
-     * converges at first order), and the no-wrap twin shows the same size. A wrap force not
-     * reaching the wrap segment would leave a residual of the order of its work,
-     * F R dtheta ~ 20 N x 0.03 m x 1 rad ~ 0.6 J, that does not shrink. */
-    CHECK(dw < 0.6 * dw2);
-    CHECK(dw <= 5e-4 * scale_w);
-    CHECK(dn <= 5e-4 * scale_n);
-    CHECK(dw <= 2 * dn);
+    /* the residual is the trapezoid error of int F dL, second order in the sampling step
+     * (it falls by 4 when the step halves), and the no-wrap twin shows the same size; bound
+     * 1e-5 of the kinetic energy, as the passive swing of tests/analytic/forward_test.c. A
+     * wrap force not reaching the wrap segment would leave a residual of the order of its
+     * work, F R dtheta ~ 20 N x 0.03 m x 1 rad ~ 0.6 J, that does not shrink with the step. */
+    CHECK(dw < 0.35 * dw2);
+    CHECK(dw <= 1e-5 * scale_w);
+    CHECK(dn <= 1e-5 * scale_n);
     dyn_model_destroy(plain);
   }
   dyn_model_destroy(m);
