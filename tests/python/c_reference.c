@@ -51,7 +51,8 @@ static void layout(void) {
   F(dyn_muscle_info, timescale_s); F(dyn_muscle_info, activation1);
   F(dyn_muscle_info, activation2); F(dyn_muscle_info, damping); F(dyn_muscle_info, model);
   F(dyn_muscle_info, law); F(dyn_muscle_info, has_pulse); F(dyn_muscle_info, onset_s);
-  F(dyn_muscle_info, offset_s); F(dyn_muscle_info, level); F(dyn_muscle_info, npoint); S_END();
+  F(dyn_muscle_info, offset_s); F(dyn_muscle_info, level); F(dyn_muscle_info, npoint);
+  F(dyn_muscle_info, nwrap); S_END();
   S_BEGIN(dyn_segment_load); F(dyn_segment_load, segment); F(dyn_segment_load, point_m);
   F(dyn_segment_load, force_N); F(dyn_segment_load, torque_Nm); S_END();
   S_BEGIN(dyn_reaction); F(dyn_reaction, contact_force_N); F(dyn_reaction, contact_moment_Nm);
