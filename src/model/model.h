@@ -250,7 +250,8 @@ void dyn_wrap_path(const dyn_mmodel *m, const dyn_mkin *K, int im, dyn_path *pe)
 /* One wrap object against one straight piece from P to S, both in the wrap frame: 1 if it
  * wraps, with the tangent points T1 (from P) and T2 (toward S) and the surface length *arc
  * between them; 0 if the piece stays straight (it clears the surface, or an end is inside).
- * DYN_WRAPOBJ_ELLIPSOID with equal radii is the sphere. */
+ * DYN_WRAPOBJ_ELLIPSOID with equal radii is the sphere; other ellipsoids are solved by geodesic
+ * shooting (wrap.c) and ignore the quadrant (resolve.c refuses one). */
 int dyn_wrap_solve(const dyn_mwrap *w, const double P[3], const double S[3], double T1[3],
                    double T2[3], double *arc);
 /* g = dL/dP_k (3): unit vectors along the path, e_{k-1} - e_k (arc pieces skipped) */

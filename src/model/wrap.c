@@ -17,6 +17,7 @@
  *     taut path is a straight line, so z grows in proportion to the projected length.
  * At phi = 0 the wrapped path is the straight line tangent to the surface, so the length and
  * its first derivative are continuous where wrapping starts and stops.
+ *   ellipsoid (unequal radii): geodesic shooting, Newton on two unknowns to 1e-12 (below).
  */
 #include <math.h>
 #include <string.h>
@@ -152,6 +153,160 @@ static int solve_cylinder(const dyn_mwrap *w, const double P[3], const double S[
   return 1;
 }
 
+/* ---- ellipsoid: geodesic shooting ------------------------------------------------------- */
+
+/* With radii a, the surface F = sum x_i^2 / a_i^2 - 1 = 0. A geodesic (unit speed) obeys
+ * x'' = -(x' . H x' / |g|^2) g with g = (x_i / a_i^2), H = diag(1 / a_i^2) (F's gradient and
+ * Hessian over 2). The tangent points from P form the plane section sum x_i P_i / a_i^2 = 1
+ * (P's horizon); in coordinates scaled by 1/a it is a circle on the unit sphere, so T1 is one
+ * angle theta. From T1 the geodesic starts along T1 - P; after length s it must end at T2 on
+ * S's horizon, heading at S. Newton on (theta, s) solves those two conditions. */
+#define ELL_STEPS 400      /* RK4 steps over the geodesic */
+#define ELL_TOL 1e-12      /* both residuals (dimensionless) */
+#define ELL_ITER 60
+
+typedef struct ell {
+  double a[3], P[3], S[3];
+  double c[3], e1[3], e2[3], rho;  /* P's horizon circle, scaled coordinates */
+} ell;
+
+static void ell_rhs(const double a[3], const double y[6], double dy[6]) {
+  double g[3], vhv = 0, gg = 0;
+  for (int i = 0; i < 3; i++) {
+    const double ia = 1.0 / (a[i] * a[i]);
+    g[i] = y[i] * ia;
+    vhv += y[3 + i] * y[3 + i] * ia;
+    gg += g[i] * g[i];
+  }
+  for (int i = 0; i < 3; i++) {
+    dy[i] = y[3 + i];
+    dy[3 + i] = -(vhv / gg) * g[i];
+  }
+}
+
+static void ell_t1(const ell *E, double th, double T1[3]) {
+  for (int i = 0; i < 3; i++) {
+    T1[i] = E->a[i] * (E->c[i] + E->rho * (cos(th) * E->e1[i] + sin(th) * E->e2[i]));
+  }
+}
+
+/* shoot from theta over length s: residuals r[2], end point and unit tangent */
+static void ell_shoot(const ell *E, double th, double s, double T1[3], double T2[3],
+                      double t[3], double r[2]) {
+  double y[6], k1[6], k2[6], k3[6], k4[6], yt[6];
+  ell_t1(E, th, T1);
+  const double d = dist3(E->P, T1);
+  for (int i = 0; i < 3; i++) {
+    y[i] = T1[i];
+    y[3 + i] = (T1[i] - E->P[i]) / d;
+  }
+  const double h = s / ELL_STEPS;
+  for (int n = 0; n < ELL_STEPS; n++) {
+    ell_rhs(E->a, y, k1);
+    for (int i = 0; i < 6; i++) yt[i] = y[i] + 0.5 * h * k1[i];
+    ell_rhs(E->a, yt, k2);
+    for (int i = 0; i < 6; i++) yt[i] = y[i] + 0.5 * h * k2[i];
+    ell_rhs(E->a, yt, k3);
+    for (int i = 0; i < 6; i++) yt[i] = y[i] + h * k3[i];
+    ell_rhs(E->a, yt, k4);
+    for (int i = 0; i < 6; i++) y[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+  }
+  double n[3], w[3], nxt[3], vn = sqrt(dot3(y + 3, y + 3)), gn = 0, h1 = 0;
+  for (int i = 0; i < 3; i++) {
+    T2[i] = y[i];
+    t[i] = y[3 + i] / vn;
+    n[i] = y[i] / (E->a[i] * E->a[i]);
+    gn += n[i] * n[i];
+    w[i] = E->S[i] - y[i];
+    h1 += y[i] * E->S[i] / (E->a[i] * E->a[i]);
+  }
+  gn = sqrt(gn);
+  for (int i = 0; i < 3; i++) n[i] /= gn;
+  cross3(n, t, nxt);
+  r[0] = h1 - 1;                                  /* T2 on S's horizon */
+  r[1] = dot3(nxt, w) / sqrt(dot3(w, w));         /* heading at S */
+}
+
+static int solve_ellipsoid(const dyn_mwrap *w, const double P[3], const double S[3],
+                           double T1[3], double T2[3], double *arc) {
+  ell E;
+  double Ps[3], Ss[3], U1[3], U2[3], uarc;
+  memcpy(E.a, w->radius, sizeof E.a);
+  memcpy(E.P, P, sizeof E.P);
+  memcpy(E.S, S, sizeof E.S);
+  for (int i = 0; i < 3; i++) {
+    Ps[i] = P[i] / E.a[i];
+    Ss[i] = S[i] / E.a[i];
+  }
+  /* the scaling maps lines to lines and tangency to tangency: the straight piece cuts the
+   * ellipsoid exactly when its image cuts the unit sphere, and the unit sphere's tangent
+   * points map to exact tangent points (the start of the iteration) */
+  dyn_mwrap unit = *w;
+  unit.quad_axis = -1;
+  unit.quad_sign = 0;
+  if (!solve_sphere(&unit, 1.0, Ps, Ss, U1, U2, &uarc)) return 0;
+  const double p2 = dot3(Ps, Ps);
+  E.rho = sqrt(1 - 1 / p2);
+  for (int i = 0; i < 3; i++) E.c[i] = Ps[i] / p2;
+  {
+    double u[3], tmp[3];
+    for (int i = 0; i < 3; i++) u[i] = U1[i] - E.c[i];
+    const double nu = sqrt(dot3(u, u));
+    for (int i = 0; i < 3; i++) E.e1[i] = u[i] / nu;
+    cross3(Ps, E.e1, tmp);
+    const double nt = sqrt(dot3(tmp, tmp));
+    for (int i = 0; i < 3; i++) E.e2[i] = tmp[i] / nt;
+  }
+  /* length guess: the image of the unit sphere's arc, 32 chords */
+  double th = 0, sl = 0, prev[3] = {0, 0, 0};
+  {
+    double n[3], v[3];
+    cross3(U1, U2, n);
+    double nn = sqrt(dot3(n, n));
+    if (!(nn > 0)) {
+      cross3(U1, E.e2, n);
+      nn = sqrt(dot3(n, n));
+    }
+    for (int i = 0; i < 3; i++) n[i] /= nn;
+    cross3(n, U1, v);
+    for (int k = 0; k <= 32; k++) {
+      const double ang = uarc * k / 32.0;
+      double x[3];
+      for (int i = 0; i < 3; i++) x[i] = E.a[i] * (cos(ang) * U1[i] + sin(ang) * v[i]);
+      if (k) sl += dist3(prev, x);
+      memcpy(prev, x, sizeof prev);
+    }
+  }
+  const double scale = (E.a[0] + E.a[1] + E.a[2]) / 3;
+  double t[3], r[2];
+  for (int it = 0; it < ELL_ITER; it++) {
+    ell_shoot(&E, th, sl, T1, T2, t, r);
+    if (fabs(r[0]) < ELL_TOL && fabs(r[1]) < ELL_TOL) {
+      if (dot3(t, (double[3]){S[0] - T2[0], S[1] - T2[1], S[2] - T2[2]}) <= 0) return 0;
+      *arc = sl;
+      return 1;
+    }
+    /* Jacobian by forward differences */
+    double a1[3], a2[3], at[3], rt[2], rs[2];
+    const double dth = 1e-7, ds = 1e-7 * scale;
+    ell_shoot(&E, th + dth, sl, a1, a2, at, rt);
+    ell_shoot(&E, th, sl + ds, a1, a2, at, rs);
+    const double J00 = (rt[0] - r[0]) / dth, J10 = (rt[1] - r[1]) / dth;
+    const double J01 = (rs[0] - r[0]) / ds, J11 = (rs[1] - r[1]) / ds;
+    const double det = J00 * J11 - J01 * J10;
+    if (!(fabs(det) > 0)) return 0;
+    double dt = -(J11 * r[0] - J01 * r[1]) / det, dsl = -(-J10 * r[0] + J00 * r[1]) / det;
+    /* damped: at most half the length and 0.5 rad per step */
+    double f = 1;
+    if (fabs(dsl) > 0.5 * sl) f = fmin(f, 0.5 * sl / fabs(dsl));
+    if (fabs(dt) > 0.5) f = fmin(f, 0.5 / fabs(dt));
+    th += f * dt;
+    sl += f * dsl;
+    if (!(sl > 0)) return 0;
+  }
+  return 0;  /* not converged: the piece stays straight (docs/formats.md#wrap-objects) */
+}
+
 int dyn_wrap_solve(const dyn_mwrap *w, const double P[3], const double S[3], double T1[3],
                    double T2[3], double *arc) {
   switch (w->type) {
@@ -163,7 +318,7 @@ int dyn_wrap_solve(const dyn_mwrap *w, const double P[3], const double S[3], dou
       if (w->radius[0] == w->radius[1] && w->radius[1] == w->radius[2]) {
         return solve_sphere(w, w->radius[0], P, S, T1, T2, arc);
       }
-      return 0;  /* refused at model load (resolve.c) */
+      return solve_ellipsoid(w, P, S, T1, T2, arc);
     case DYN_WRAPOBJ_TORUS:
     default:
       return 0;

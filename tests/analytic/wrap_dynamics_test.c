@@ -145,7 +145,7 @@ int main(void) {
     return 1;
   }
   const int nq = dyn_model_nq(m), nm = dyn_model_nmuscle(m);
-  CHECK(nq == 5 && nm == 8);
+  CHECK(nq == 5 && nm == 9);
 
   /* 1. inverse dynamics at the default pose, at rest */
   {

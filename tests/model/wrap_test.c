@@ -6,6 +6,10 @@
  *  3. quadrant +x: a cylinder that must not wrap from the -x side (it wraps the +x way, also
  *     when the straight line passes clear on the -x side; never when it passes clear of +x);
  *  4. an ellipsoid with equal radii equals the sphere;
+ *  4a. an ellipsoid with unequal radii (geodesic shooting): ends in a principal plane give the
+ *     arc of the plane ellipse, checked against Simpson quadrature of its arc length; tangent
+ *     points on the surface with the straight pieces tangent there; a nearly round ellipsoid
+ *     agrees with the sphere;
  *  4b. the wrap frame's orientation from xyz_space_rotation, xyz_body_rotation and
  *     rotationaxis + rotationangle against hand-multiplied matrices, and it survives the
  *     writer (which writes xyz_body_rotation);
@@ -308,10 +312,99 @@ static void orientations(void) {
     CHECK(w->method == DYN_WRAP_AXIAL);
     CHECK(v->quadrant_axis == 1 && v->quadrant_sign == -1 && !v->active);
     CHECK(v->method == DYN_WRAP_AXIAL);
-    CHECK(j.wraps[0].quadrant_axis == -1 && j.wraps[0].active && j.wraps[0].method == DYN_WRAP_HYBRID);
+    CHECK(j.wraps[0].quadrant_axis == -1 && j.wraps[0].active);
+    CHECK(j.wraps[0].method == DYN_WRAP_HYBRID);
   }
   dyn_jnt_free(&b);
   dyn_jnt_free(&j);
+}
+
+/* Simpson's rule for the arc of the ellipse (a cos t, b sin t) from t0 to t1 (20000 panels:
+ * error ~ h^4 times the fourth derivative, ~1e-19 m) */
+static double ellipse_arc(double a, double b, double t0, double t1) {
+  const int n = 20000;
+  const double h = (t1 - t0) / n;
+  double s = 0;
+  for (int i = 0; i <= n; i++) {
+    const double t = t0 + i * h, f = sqrt(a * a * sin(t) * sin(t) + b * b * cos(t) * cos(t));
+    s += f * (i == 0 || i == n ? 1 : (i % 2 ? 4 : 2));
+  }
+  return s * h / 3;
+}
+
+/* on the surface (1e-10 in F = sum x^2/a^2 - 1: T2 ends an RK4 integration that drifts off
+ * the surface by ~1e-11, i.e. ~3e-13 m) and (T - E) normal to the surface there (1e-9: the
+ * residual bound of the iteration, 1e-12, times the lengths) */
+static void check_tangent(const double a[3], const double T[3], const double E[3]) {
+  double f = 0, gn = 0, dn = 0, dot = 0;
+  for (int i = 0; i < 3; i++) {
+    const double g = T[i] / (a[i] * a[i]);
+    f += T[i] * T[i] / (a[i] * a[i]);
+    gn += g * g;
+    dn += (T[i] - E[i]) * (T[i] - E[i]);
+    dot += g * (T[i] - E[i]);
+  }
+  CHECK_NEAR(f, 1, 1e-10, 0);
+  CHECK_NEAR(dot / sqrt(gn * dn), 0, 1e-9, 0);
+}
+
+static void ellipsoid_general(void) {
+  dyn_mwrap w = make_wrap(DYN_WRAPOBJ_ELLIPSOID, 0.05, -1, 0);
+  w.radius[1] = 0.03;
+  w.radius[2] = 0.04;
+  /* in the z = 0 principal plane: the shortest path stays in it (mirror symmetry), so the
+   * surface part is the plane ellipse's arc between the tangent points */
+  double T1[3], T2[3], arc;
+  int nplane = 0;
+  for (int k = 0; k < 12; k++) {
+    /* the line crosses x = 0 at y = 0.0082 + 0.00145 k: inside, clear of the centre */
+    const double P[3] = {0.12, 0.03 + 0.002 * k, 0}, S[3] = {-0.1, -0.01 + 0.001 * k, 0};
+    if (!dyn_wrap_solve(&w, P, S, T1, T2, &arc)) continue;
+    nplane++;
+    CHECK_NEAR(T1[2], 0, 1e-12, 0);
+    CHECK_NEAR(T2[2], 0, 1e-12, 0);
+    double t0 = atan2(T1[1] / 0.03, T1[0] / 0.05), t1 = atan2(T2[1] / 0.03, T2[0] / 0.05);
+    double dt = t1 - t0;  /* the path goes either way round: the shorter way, |dt| < pi */
+    while (dt > PI) dt -= 2 * PI;
+    while (dt < -PI) dt += 2 * PI;
+    if (dt < 0) t0 = t1;
+    t1 = t0 + fabs(dt);
+    /* 1e-11 m: the RK4 geodesic (400 steps of ~1e-4 m over curvature ~60 /m) */
+    CHECK_NEAR(arc, ellipse_arc(0.05, 0.03, t0, t1), 1e-11, 0);
+    check_tangent(w.radius, T1, P);
+    check_tangent(w.radius, T2, S);
+  }
+  CHECK(nplane == 12);
+  /* off the principal planes: tangency at both ends, never shorter than the straight line */
+  unsigned seed = 11;
+  int ngen = 0;
+  for (int t = 0; t < 40; t++) {
+    double P[3], S[3];
+    for (int i = 0; i < 3; i++) {
+      seed = seed * 1103515245u + 12345u;
+      P[i] = 0.12 * (((seed >> 8) & 0xffff) / 65535.0 - 0.5);
+      seed = seed * 1103515245u + 12345u;
+      S[i] = 0.12 * (((seed >> 8) & 0xffff) / 65535.0 - 0.5);
+    }
+    P[0] += 0.08;
+    S[0] -= 0.08;
+    if (!dyn_wrap_solve(&w, P, S, T1, T2, &arc)) continue;
+    ngen++;
+    check_tangent(w.radius, T1, P);
+    check_tangent(w.radius, T2, S);
+    double d = 0;
+    for (int i = 0; i < 3; i++) d += (S[i] - P[i]) * (S[i] - P[i]);
+    CHECK(path_len(P, T1, T2, S, arc) >= sqrt(d) - 1e-15);
+  }
+  CHECK(ngen >= 10);
+  /* nearly round (radii 0.03, 0.03, 0.03 + 1e-10): the sphere's arc to ~1e-10 m */
+  dyn_mwrap e = make_wrap(DYN_WRAPOBJ_ELLIPSOID, 0.03, -1, 0);
+  const dyn_mwrap s = make_wrap(DYN_WRAPOBJ_SPHERE, 0.03, -1, 0);
+  e.radius[2] = 0.03 + 1e-10;
+  const double P[3] = {0.1, 0.03, 0.05}, S[3] = {-0.08, -0.02, -0.06};
+  double a_e = 0, a_s = 0, U1[3], U2[3];
+  CHECK(dyn_wrap_solve(&e, P, S, T1, T2, &a_e) && dyn_wrap_solve(&s, P, S, U1, U2, &a_s));
+  CHECK_NEAR(a_e, a_s, 3e-10, 0);
 }
 
 static double urand(unsigned *s, double lo, double hi) {
@@ -367,6 +460,7 @@ int main(int argc, char **argv) {
   quadrant();
   ellipsoid_sphere();
   orientations();
+  ellipsoid_general();
   /* several seeds; one more may be given on the command line */
   unsigned seeds[4] = {1u, 77u, 20261216u, 0};
   int nseed = 3;
@@ -375,7 +469,7 @@ int main(int argc, char **argv) {
   for (int i = 0; i < nseed; i++) limb_fd(seeds[i], nw, np, nb);
   /* every muscle of the limb model wraps at some poses and not at others (its wrap is
    * exercised, boundaries included) */
-  for (int im = 0; im < 8; im++) {
+  for (int im = 0; im < 9; im++) {
     printf("wraplimb muscle %d: wrapped at %d of %d poses, both objects at %d\n", im, nw[im],
            np[im], nb[im]);
     CHECK(nw[im] > np[im] / 10);

@@ -42,7 +42,7 @@ int main(void) {
   expect(DIR "wrap_two_link.jnt", DIR "wrap_range.msl", DYN_ERR_VALUE, "wrap_range.msl", 10,
          "expected 'range p1 p2' with 1 <= p1 < p2 <= 2 (the muscle's points), found 1 3");
   expect(DIR "wrap_torus.jnt", DIR "wrap_ring.msl", DYN_ERR_UNSUPPORTED, "wrap_ring.msl", 10,
-         "torus wrap objects");
+         "torus wrap objects are not supported yet");
   expect(DIR "two_link.jnt", DIR "unknown_segment.msl", DYN_ERR_UNDEFINED, "unknown_segment.msl", 4,
          "segment \"shin\"");
   expect(DIR "two_link.jnt", DIR "one_point.msl", DYN_ERR_MODEL, "one_point.msl", 1, "1 path points");
