@@ -27,7 +27,8 @@ int main(void) {
   expect(DIR "foreign_dof.jnt", NULL, DYN_ERR_UNSUPPORTED, "foreign_dof.jnt", 26,
          "another joint's gencoord");
   /* wrap objects (docs/formats.md#wrap-objects): an unknown name, a bad segment, radius <= 0,
-     an unknown method (joint and muscle file), a range outside the muscle's points, a torus */
+     an unknown method (joint and muscle file), a range outside the muscle's points, a torus,
+     an ellipsoid with a quadrant */
   expect(DIR "two_link.jnt", DIR "wrap_used.msl", DYN_ERR_UNDEFINED, "wrap_used.msl", 10,
          "expected a wrap object of the joint file after 'wrapobject', found \"cyl1\"");
   expect(DIR "wrap_segment.jnt", DIR "wrap_used.msl", DYN_ERR_UNDEFINED, "wrap_segment.jnt", 61,
@@ -43,6 +44,8 @@ int main(void) {
          "expected 'range p1 p2' with 1 <= p1 < p2 <= 2 (the muscle's points), found 1 3");
   expect(DIR "wrap_torus.jnt", DIR "wrap_ring.msl", DYN_ERR_UNSUPPORTED, "wrap_ring.msl", 10,
          "torus wrap objects are not supported yet");
+  expect(DIR "wrap_ellquad.jnt", DIR "wrap_egg.msl", DYN_ERR_UNSUPPORTED, "wrap_egg.msl", 10,
+         "an ellipsoid with a quadrant is not supported yet");
   expect(DIR "two_link.jnt", DIR "unknown_segment.msl", DYN_ERR_UNDEFINED, "unknown_segment.msl", 4,
          "segment \"shin\"");
   expect(DIR "two_link.jnt", DIR "one_point.msl", DYN_ERR_MODEL, "one_point.msl", 1, "1 path points");
