@@ -107,6 +107,11 @@ void apply_segment_load(const System &S, const SimTK::State &st, const double *q
 // exceptions -> dyn_error
 dyn_status fail(dyn_error *err, dyn_status code, const char *fmt, ...);
 
+// the one-line reason inside an engine exception's text (Simbody's "SimTK Exception thrown at
+// file:line / Error detected by method: reason / (Required condition ...)" becomes "reason"),
+// so no engine source location or multi-line dump reaches a user's message; buf of n chars
+const char *engine_reason(const char *what, char *buf, size_t n);
+
 }  // namespace dyn
 
 #define DYN_SHIM_TRY try {
@@ -116,7 +121,9 @@ dyn_status fail(dyn_error *err, dyn_status code, const char *fmt, ...);
     return dyn::fail(err, DYN_ERR_NOMEM, "out of memory");                                   \
   }                                                                                          \
   catch (const std::exception &e) {                                                          \
-    return dyn::fail(err, DYN_ERR_INTERNAL, "Simbody: %s", e.what());                        \
+    char why_[512];                                                                          \
+    return dyn::fail(err, DYN_ERR_INTERNAL, "the multibody engine failed: %s",               \
+                     dyn::engine_reason(e.what(), why_, sizeof why_));                       \
   }                                                                                          \
   catch (...) {                                                                              \
     return dyn::fail(err, DYN_ERR_INTERNAL, "unknown C++ exception");                        \

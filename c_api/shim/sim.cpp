@@ -708,7 +708,9 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
     }
     return s;
   } catch (const std::exception &e) {
-    dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "cannot create the simulation: %s", e.what());
+    char why[512];
+    dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "cannot create the simulation: %s",
+                  dyn::engine_reason(e.what(), why, sizeof why));
   } catch (...) {
     dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "unknown exception creating the simulation");
   }
@@ -808,11 +810,11 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
     s->clamp_t = INFINITY;
     restore();
     start_integrator(s);
-    char st[512];
+    char st[512], why[512];
     describe_state(s, st, sizeof st);
     return sim_fail(s, cb ? DYN_ERR_CALLBACK : DYN_ERR_STEP,
-                    "integration from t = %.9g s failed: %s; state: %s (deg, deg/s)", t0, e.what(),
-                    st);
+                    "integration from t = %.9g s failed: %s; state: %s (deg, deg/s)", t0,
+                    dyn::engine_reason(e.what(), why, sizeof why), st);
   }
   // conditional path points that switched on or off during the step
   // (docs/formats.md#msl-path-points: counted)

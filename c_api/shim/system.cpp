@@ -1,6 +1,7 @@
 // system.cpp -- build a Simbody system from the resolved model (src/model): bodies,
 // mobilizers (Weld, Pin, the SIMM custom mobilizer over the C joint kinematics, or the
 // FunctionBased oracle), gravity, restraints; state access; path and load force spreading.
+#include <cstring>
 #include <cmath>
 #include <cstdarg>
 
@@ -399,6 +400,30 @@ void apply_segment_load(const System &S, const State &st, const double *q,
   const Vec3 T = X.R() * Vec3(L.torque_Nm[0], L.torque_Nm[1], L.torque_Nm[2]);
   const double *o = K.X_GH[L.segment].p;
   bodyForces[b] += SpatialVec((pG - Vec3(o[0], o[1], o[2])) % F + T, F);
+}
+
+const char *engine_reason(const char *what, char *buf, size_t n) {
+  if (!what) what = "";
+  const char *r = what;
+  if (strncmp(what, "SimTK Exception", 15) == 0) {
+    const char *d = strstr(what, "Error detected by");
+    const char *c = d ? strstr(d, ": ") : nullptr;
+    const char *nl = d ? strchr(d, '\n') : nullptr;
+    if (c && (!nl || c < nl)) {
+      r = c + 2;
+    } else if (d) {
+      r = d;
+    } else {
+      const char *first = strchr(what, '\n');
+      r = first ? first + 1 : what;
+    }
+  }
+  while (*r == ' ' || *r == '\t' || *r == '\n') r++;
+  size_t k = 0;
+  for (; r[k] && r[k] != '\n' && k + 1 < n; k++) buf[k] = r[k];
+  while (k > 0 && (buf[k - 1] == ' ' || buf[k - 1] == '\t')) k--;
+  if (n) buf[k] = 0;
+  return buf;
 }
 
 dyn_status fail(dyn_error *err, dyn_status code, const char *fmt, ...) {
