@@ -4,8 +4,11 @@
  *
  * What is optimized: one rectangular excitation pulse per chosen muscle (muscle model 8,
  * docs/formats.md#onset-offset-and-level: e = level for onset <= t < offset, else 0), three numbers
- * per muscle. Muscles not chosen keep the excitation of the muscle file. Node-based curves
- * (`--excitation nodes:N`) and several pulses per muscle are not supported yet.
+ * per muscle. Muscles not chosen keep the excitation of the muscle file. With def.nodes = N
+ * (`--excitation nodes:N`) each chosen muscle's excitation is instead N piecewise-linear nodes
+ * equally spaced over the span (N numbers per muscle, see dyn_optimize_def.nodes); everything
+ * below that says "pulse" then reads "nodes" (x = node values, E = integral of e^2 over the
+ * span / T). Several pulses per muscle are not supported.
  *
  * The simulation is the forward run of a params file (docs/formats.md#params-file): model =
  * joint_file + muscle_file, initial state from the `<gencoord> <deg> <deg/s>` lines (and `<muscle>
@@ -65,8 +68,11 @@ extern "C" {
 typedef struct dyn_optimize_progress {
   int phase;              /* 1 = global (CMA-ES or sampling), 2 = local (LM polish, or NLopt
                              runs of the sampling method), 3 = final run */
-  int stage, nstage;      /* horizon stage (1 .. nstage) */
-  double horizon_s;       /* end of this stage's horizon, s; best_* refer to it */
+  int stage, nstage;      /* SAMPLING: horizon stage (1 .. nstage). CMAES: nstage = 0 (no
+                             horizon stages) and stage = the CMA-ES runs started so far (0
+                             during the guess and its polish, r during run r and its polish) */
+  double horizon_s;       /* end of this stage's horizon (CMAES: the span's end), s; best_*
+                             refer to it */
   long evaluations;       /* objective evaluations so far */
   long max_evaluations;   /* the budget (max_evals) */
   long failures;          /* failed simulations so far */
@@ -150,6 +156,12 @@ typedef struct dyn_optimize_def {
   double time_limit_s;         /* wall-time limit of dyn_optimizer_run, s; 0 = none (default).
                                   Checked between CMA-ES generations and LM iterations; the best
                                   point so far is returned (result.time_limited = 1). */
+  int nodes;                   /* excitation of each optimized muscle: 0 (default) = one pulse
+                                  (onset_s, offset_s, level); N >= 2 = N nodes, the values
+                                  e_0 .. e_{N-1} in [0, 1] at t_k = t0 + k T / (N - 1) over the
+                                  span [t0, t1] (T = t1 - t0), e linear between nodes (`--excitation
+                                  nodes:N`). N times the number of optimized muscles must not
+                                  exceed 3 DYN_OPTIMIZE_MAX_MUSCLES; method CMAES only. */
   int internal_magic;
 } dyn_optimize_def;
 

@@ -222,7 +222,7 @@ _OPT_RESULT_FIELDS = [
 _OPT_DEF_CMAES = [("method", C.c_int), ("use_static", C.c_int), ("sigma0", C.c_double),
                   ("polish_tolerance", C.c_double), ("handover_deg", C.c_double),
                   ("done_deg", C.c_double), ("polish_evals", C.c_long),
-                  ("time_limit_s", C.c_double)]
+                  ("time_limit_s", C.c_double), ("nodes", C.c_int)]
 _OPT_RESULT_CMAES = [("has_static", C.c_int), ("static_x", C.c_double * (3 * OPT_MAX_MUSCLES)),
                      ("static_eval", OptEval), ("static_max_residual_Nm", C.c_double),
                      ("static_nfeasible", C.c_int), ("static_nframe", C.c_int),

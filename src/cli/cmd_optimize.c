@@ -44,6 +44,11 @@ static void help(FILE *out) {
           "  --muscles LIST|all   muscles to optimize (default rect_fem,glut_max2,med_gas;\n"
           "                       all = every muscle of the model)\n"
           "  --coords LIST        gencoords compared (default hip_flexion,knee_flexion)\n"
+          "  --excitation E       pulse (default: onset, offset, level per muscle) or nodes:N\n"
+          "                       (N = 2 .. 48 excitation values per muscle at equally spaced\n"
+          "                       times over the target's span, linear between; the guess is\n"
+          "                       the least-squares curve through the static excitations; the\n"
+          "                       .msl gets a linear_function excitation of time; cmaes only)\n"
           "  --threads N          worker threads (default 0 = all cores)\n"
           "  --seed S             seed of CMA-ES (default %lu)\n"
           "  --max-evals N        evaluation budget, simulations (default %ld)\n"
@@ -96,22 +101,31 @@ static int progress(const dyn_optimize_progress *p, void *ud) {
   const char *ph = p->phase >= 1 && p->phase <= 3 ? phase[p->phase] : "";
   double frac = p->max_evaluations > 0 ? (double)p->evaluations / p->max_evaluations : 0;
   if (frac > 1) frac = 1;
+  /* where the search is: the horizon stage (sampling), or the step of the default method */
+  char where[64];
+  if (p->nstage > 0) {
+    snprintf(where, sizeof where, "stage %d/%d to %.2f s", p->stage, p->nstage, p->horizon_s);
+  } else if (p->phase == 3) {
+    snprintf(where, sizeof where, "final run");
+  } else if (p->stage == 0) {
+    snprintf(where, sizeof where, "%s", p->phase == 2 ? "guess polish" : "static guess");
+  } else {
+    snprintf(where, sizeof where, "CMA-ES run %d%s", p->stage, p->phase == 2 ? " polish" : "");
+  }
   if (c->tty) {
     char bar[31];
     int nfill = (int)(frac * 30 + 0.5);
     for (int i = 0; i < 30; i++) bar[i] = i < nfill ? '#' : '.';
     bar[30] = 0;
-    fprintf(stderr, "\r[%s] %5ld/%ld evals  stage %d/%d to %.2f s: best RMS %8.3f deg  "
-            "failures %ld  %6.1f s  %-8s", bar, p->evaluations, p->max_evaluations, p->stage,
-            p->nstage, p->horizon_s, isfinite(p->best_rms_deg) ? p->best_rms_deg : 0.0,
-            p->failures, p->elapsed_s, ph);
+    fprintf(stderr, "\r[%s] %5ld/%ld evals  %-22s best RMS %8.3f deg  "
+            "failures %ld  %6.1f s  %-8s", bar, p->evaluations, p->max_evaluations, where,
+            isfinite(p->best_rms_deg) ? p->best_rms_deg : 0.0, p->failures, p->elapsed_s, ph);
     if (p->phase == 3) fputc('\n', stderr);
   } else if (p->phase == 3 || p->elapsed_s - c->last_s >= 2.0) {
     c->last_s = p->elapsed_s;
-    fprintf(stderr, "dynsim optimize: %ld/%ld evaluations, stage %d/%d (to %.2f s) best RMS %.3f "
-            "deg, %ld failures, %.1f s (%s)\n", p->evaluations, p->max_evaluations, p->stage,
-            p->nstage, p->horizon_s, isfinite(p->best_rms_deg) ? p->best_rms_deg : 0.0,
-            p->failures, p->elapsed_s, ph);
+    fprintf(stderr, "dynsim optimize: %ld/%ld evaluations, %s, best RMS %.3f deg, %ld failures, "
+            "%.1f s (%s)\n", p->evaluations, p->max_evaluations, where,
+            isfinite(p->best_rms_deg) ? p->best_rms_deg : 0.0, p->failures, p->elapsed_s, ph);
   }
   fflush(stderr);
   return 0;
@@ -129,15 +143,39 @@ static void dir_of(const char *path, char *buf, size_t n) {
 }
 
 /* the lab's questions: kinematics against the target, r*F against inverse dynamics */
-static void print_report(const dyn_optimizer *o, const dyn_optimize_result *r,
-                         const dyn_run_result *run) {
-  const int nm = r->nmuscle, nc = dyn_optimizer_ncoord(o);
-  printf("\nexcitations found (one pulse per muscle)\n");
-  printf("  %-12s %9s %9s %7s\n", "muscle", "onset s", "offset s", "level");
-  for (int j = 0; j < nm; j++) {
-    printf("  %-12s %9.4f %9.4f %7.4f\n", dyn_optimizer_muscle_name(o, j), r->x[3 * j],
-           r->x[3 * j + 1], r->x[3 * j + 2]);
+/* x per muscle: a pulse (onset, offset, level) or the node values */
+static void print_x(const dyn_optimizer *o, int nm, int nodes, const double *x) {
+  if (!nodes) {
+    for (int j = 0; j < nm; j++) {
+      printf("  %-12s %9.4f %9.4f %7.4f\n", dyn_optimizer_muscle_name(o, j), x[3 * j],
+             x[3 * j + 1], x[3 * j + 2]);
+    }
+    return;
   }
+  for (int j = 0; j < nm; j++) {
+    printf("  %-12s", dyn_optimizer_muscle_name(o, j));
+    for (int k = 0; k < nodes; k++) printf(" %6.3f", x[nodes * j + k]);
+    printf("\n");
+  }
+}
+
+static void print_x_header(const dyn_optimizer *o, int nodes) {
+  if (!nodes) {
+    printf("  %-12s %9s %9s %7s\n", "muscle", "onset s", "offset s", "level");
+    return;
+  }
+  double t0, t1;
+  dyn_optimizer_get_span(o, &t0, &t1);
+  printf("  %-12s excitation at %d nodes, t = %.4f .. %.4f s every %.4f s (linear between)\n",
+         "muscle", nodes, t0, t1, (t1 - t0) / (nodes - 1));
+}
+
+static void print_report(const dyn_optimizer *o, const dyn_optimize_result *r,
+                         const dyn_run_result *run, int nodes) {
+  const int nm = r->nmuscle, nc = dyn_optimizer_ncoord(o);
+  printf("\nexcitations found (%s)\n", nodes ? "piecewise-linear nodes" : "one pulse per muscle");
+  print_x_header(o, nodes);
+  print_x(o, nm, nodes, r->x);
   printf("\nsimulated vs target kinematics (params tolerance)%s\n",
          r->best.failed ? "  ** the final simulation FAILED **" : "");
   printf("  %-14s %9s\n", "gencoord", "RMS deg");
@@ -152,10 +190,7 @@ static void print_report(const dyn_optimizer *o, const dyn_optimize_result *r,
     printf("\nfirst guess (static optimization, %d of %d rows feasible, largest torque residual "
            "%.2f N m): RMS %.4f deg\n", r->static_nfeasible, r->static_nframe,
            r->static_max_residual_Nm, r->static_eval.rms_deg);
-    for (int j = 0; j < nm; j++) {
-      printf("  %-12s %9.4f %9.4f %7.4f\n", dyn_optimizer_muscle_name(o, j), r->static_x[3 * j],
-             r->static_x[3 * j + 1], r->static_x[3 * j + 2]);
-    }
+    print_x(o, nm, nodes, r->static_x);
   }
   printf("\nsearch: %ld evaluations (%ld global, %ld LM polish; %d CMA-ES runs), %ld failed "
          "simulations, %d threads, %.2f s wall%s\n",
@@ -216,7 +251,7 @@ static void print_report(const dyn_optimizer *o, const dyn_optimize_result *r,
 }
 
 /* --static-only: the first guess alone, written as a .mot for `dynsim plot` */
-static dyn_status static_report(const dyn_optimizer *o, const char *path, int quiet,
+static dyn_status static_report(const dyn_optimizer *o, const char *path, int quiet, int nodes,
                                 dyn_error *err) {
   dyn_optimize_static so;
   dyn_status st = dyn_optimizer_static(o, &so, err);
@@ -240,7 +275,7 @@ static dyn_status static_report(const dyn_optimizer *o, const char *path, int qu
   int c = 0;
   mot.colnames[c++] = strdup("time");
   /* three columns per muscle, then three per coordinate, in the order the rows fill them */
-  static const char *const msuf[3] = {"_act", "_exc", "_pulse_exc"};
+  const char *const msuf[3] = {"_act", "_exc", nodes ? "_nodes_exc" : "_pulse_exc"};
   static const char *const qsuf[3] = {"_torque", "_musc_torque", "_resid_torque"};
   for (int j = 0; j < nm; j++) {
     for (int i = 0; i < 3; i++) {
@@ -259,10 +294,19 @@ static dyn_status static_report(const dyn_optimizer *o, const char *path, int qu
     c = 0;
     row[c++] = t;
     for (int j = 0; j < nm; j++) {
-      const double *x = so.x + 3 * j;
+      const double *x = so.x + (nodes ? nodes : 3) * j;
       row[c++] = so.activation[(size_t)r * nm + j];
       row[c++] = so.excitation[(size_t)r * nm + j];
-      row[c++] = (t >= x[0] && t < x[1]) ? x[2] : 0.0;
+      if (nodes) { /* the fitted curve, linear between the node times */
+        double t0, t1;
+        dyn_optimizer_get_span(o, &t0, &t1);
+        double sx = (t - t0) / ((t1 - t0) / (nodes - 1));
+        int k = sx <= 0 ? 0 : sx >= nodes - 1 ? nodes - 2 : (int)sx;
+        double w = sx <= 0 ? 0 : sx >= nodes - 1 ? 1 : sx - k;
+        row[c++] = (1 - w) * x[k] + w * x[k + 1];
+      } else {
+        row[c++] = (t >= x[0] && t < x[1]) ? x[2] : 0.0;
+      }
     }
     for (int k = 0; k < nc; k++) {
       row[c++] = so.tau_Nm[(size_t)r * nc + k];
@@ -273,16 +317,14 @@ static dyn_status static_report(const dyn_optimizer *o, const char *path, int qu
   double step = n > 1 ? so.t_s[1] - so.t_s[0] : 0.01;
   st = dyn_motion_write(path, &mot, step, err);
   dyn_optimize_eval ev;
-  if (st == DYN_OK) st = dyn_optimizer_evaluate(o, so.x, 3 * nm, 1, &ev, err);
+  if (st == DYN_OK) st = dyn_optimizer_evaluate(o, so.x, dyn_optimizer_nx(o), 1, &ev, err);
   if (st == DYN_OK && !quiet) {
     printf("static optimization along the target (tendon in static equilibrium), %d rows: %d feasible, largest\n"
            "torque residual %.3f N m (tau - sum r F)\n", n, so.nfeasible, so.max_residual_Nm);
-    printf("\nfirst guess (one pulse per muscle fitted to the excitations)\n");
-    printf("  %-12s %9s %9s %7s\n", "muscle", "onset s", "offset s", "level");
-    for (int j = 0; j < nm; j++) {
-      printf("  %-12s %9.4f %9.4f %7.4f\n", dyn_optimizer_muscle_name(o, j), so.x[3 * j],
-             so.x[3 * j + 1], so.x[3 * j + 2]);
-    }
+    printf("\nfirst guess (%s fitted to the excitations)\n",
+           nodes ? "piecewise-linear nodes" : "one pulse per muscle");
+    print_x_header(o, nodes);
+    print_x(o, nm, nodes, so.x);
     printf("\nforward run of the guess vs target: RMS %.4f deg%s\n", ev.rms_deg,
            ev.failed ? " (the simulation FAILED)" : "");
     printf("\nwrote %s\n", path);
@@ -313,7 +355,7 @@ static dyn_status run_restarts(dyn_optimizer *o, const dyn_optimize_def *def, in
   if (st == DYN_OK) {
     *best = r[ib];
     if (k > 1 && !quiet) {
-      const int nx = 3 * r[ib].nmuscle;
+      const int nx = dyn_optimizer_nx(o), per = def->nodes ? def->nodes : 3;
       int nnear = 0;
       double lo[3 * DYN_OPTIMIZE_MAX_MUSCLES], hi[3 * DYN_OPTIMIZE_MAX_MUSCLES];
       for (int j = 0; j < nx; j++) lo[j] = hi[j] = r[ib].x[j];
@@ -331,8 +373,10 @@ static dyn_status run_restarts(dyn_optimizer *o, const dyn_optimize_def *def, in
              def->seed + (unsigned long)ib);
       printf("  %-12s %-9s %9s %9s %9s\n", "muscle", "parameter", "best", "min", "spread");
       for (int j = 0; j < nx; j++) {
-        printf("  %-12s %-9s %9.4f %9.4f %9.4f\n", dyn_optimizer_muscle_name(o, j / 3), pn[j % 3],
-               r[ib].x[j], lo[j], hi[j] - lo[j]);
+        char node[32];
+        snprintf(node, sizeof node, "node %d", j % per);
+        printf("  %-12s %-9s %9.4f %9.4f %9.4f\n", dyn_optimizer_muscle_name(o, j / per),
+               def->nodes ? node : pn[j % 3], r[ib].x[j], lo[j], hi[j] - lo[j]);
       }
     }
   }
@@ -384,11 +428,15 @@ int cmd_optimize(int argc, char **argv) {
       }
       restarts = (int)n;
     } else if (!strcmp(a, "--excitation")) {
-      if (strcmp(v, "pulse")) {
-        cli_errorf("optimize: --excitation expects pulse (nodes:N is not implemented yet), "
-                   "found '%s'", v);
+      long n = 0;
+      if (!strncmp(v, "nodes:", 6)) n = strtol(v + 6, &end, 10);
+      if (strcmp(v, "pulse") && (strncmp(v, "nodes:", 6) || end == v + 6 || *end || n < 2 ||
+                                 n > 3 * DYN_OPTIMIZE_MAX_MUSCLES)) {
+        cli_errorf("optimize: --excitation expects pulse or nodes:N with N = 2 .. %d, found '%s'",
+                   3 * DYN_OPTIMIZE_MAX_MUSCLES, v);
         return EXIT_USAGE;
       }
+      def.nodes = (int)n;
     } else if (!strcmp(a, "--muscles") || !strcmp(a, "--coords")) {
       int is_m = a[2] == 'm';
       int max = is_m ? DYN_OPTIMIZE_MAX_MUSCLES : DYN_OPTIMIZE_MAX_COORDS;
@@ -484,7 +532,7 @@ int cmd_optimize(int argc, char **argv) {
     char static_path[4096];
     snprintf(static_path, sizeof static_path, "%s/static.mot", dir);
     dyn_status st = dyn_optimizer_check_outputs(o, msl_path, static_path, copy_path, &err);
-    if (st == DYN_OK) st = static_report(o, static_path, quiet, &err);
+    if (st == DYN_OK) st = static_report(o, static_path, quiet, def.nodes, &err);
     if (st != DYN_OK && err.code != DYN_OK) cli_print_error(&err);
     dyn_optimizer_destroy(o);
     return cli_exit_code(st);
@@ -500,7 +548,7 @@ int cmd_optimize(int argc, char **argv) {
   }
   if (st == DYN_OK) {
     if (!quiet) {
-      print_report(o, &res, &run);
+      print_report(o, &res, &run, def.nodes);
       printf("\nwrote %s\nwrote %s\nwrote %s\n", msl_path, copy_path, mot_path);
     }
     dyn_run_result_free(&run);

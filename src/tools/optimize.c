@@ -15,6 +15,9 @@
 
 #define OPT_MAGIC 0x0b7e
 
+static double clip(double v, double lo, double hi) { return v < lo ? lo : v > hi ? hi : v; }
+static double clip01(double v) { return clip(v, 0, 1); }
+
 static const char *const default_muscles[] = {"rect_fem", "glut_max2", "med_gas"};
 static const char *const default_coords[] = {"hip_flexion", "knee_flexion"};
 
@@ -62,6 +65,7 @@ void dyn_optimizer_destroy(dyn_optimizer *o) {
     for (int i = 0; i < o->nm; i++) dyn_function_free(&o->base[i].f);
   }
   free(o->base);
+  free(o->base_jump);
   free(o->user_per_si);
   free(o->q0);
   free(o->u0);
@@ -102,6 +106,14 @@ dyn_status dyn_opt_check_def(const dyn_optimize_def *d, dyn_error *err) {
                          "run options out of range: threads >= 0, max_evals >= 1, global_fraction "
                          "in (0, 1], starts >= 0, local_step in (0, 1], ftol_abs_deg >= 0, "
                          "time_limit_s >= 0, sigma0 in (0, 1], polish_tolerance >= 0, method known");
+  }
+  if (d->nodes != 0 && (d->nodes < 2 || d->nodes > 3 * DYN_OPTIMIZE_MAX_MUSCLES)) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "nodes must be 0 (one pulse) or 2 .. %d, "
+                         "found %d", 3 * DYN_OPTIMIZE_MAX_MUSCLES, d->nodes);
+  }
+  if (d->nodes != 0 && d->method == DYN_OPT_METHOD_SAMPLING) {
+    return dyn_error_set(err, DYN_ERR_UNSUPPORTED, NULL, 0,
+                         "the sampling method searches pulses only: nodes need method cmaes");
   }
   return DYN_OK;
 }
@@ -152,6 +164,32 @@ static dyn_status read_base_excitations(dyn_optimizer *o, dyn_error *err) {
       }
       b->kind = 2;
       st = dyn_function_copy(&b->f, &msl.functions[mu->excitation]);
+    }
+  }
+  /* jump times of the muscles not optimized, as the sim collects them for the muscle file's
+     own excitations (0 before a step function's first knot) */
+  int cap = 0;
+  for (int im = 0; im < o->nm && st == DYN_OK; im++) {
+    const opt_base_exc *b = &o->base[im];
+    cap += b->kind == 1 ? 2 : b->kind == 2 && b->f.kind == DYN_FUNC_STEP ? b->f.n : 0;
+  }
+  if (st == DYN_OK && !(o->base_jump = malloc(sizeof(double) * ((size_t)cap + 1)))) {
+    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  }
+  for (int im = 0; im < o->nm && st == DYN_OK; im++) {
+    const opt_base_exc *b = &o->base[im];
+    int is_opt = 0;
+    for (int j = 0; j < o->nopt; j++) is_opt |= o->im[j] == im;
+    if (is_opt) continue;
+    if (b->kind == 1 && b->level != 0 && b->offset_s > b->onset_s) {
+      o->base_jump[o->nbase_jump++] = b->onset_s;
+      o->base_jump[o->nbase_jump++] = b->offset_s;
+    } else if (b->kind == 2 && b->f.kind == DYN_FUNC_STEP) {
+      double prev = 0;
+      for (int k = 0; k < b->f.n; k++) {
+        if (b->f.y[k] != prev) o->base_jump[o->nbase_jump++] = b->f.x[k];
+        prev = b->f.y[k];
+      }
     }
   }
   /* start point: the optimized muscles' own pulses (zeros without one) */
@@ -344,6 +382,14 @@ dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_
     if (!(o->cname[c] = dyn_strdup(cn[c]))) goto fail;
     o->ncoord = c + 1;
   }
+  o->nodes = d.nodes;
+  o->nper = d.nodes ? d.nodes : 3;
+  if (o->nper * o->nopt > 3 * DYN_OPTIMIZE_MAX_MUSCLES) {
+    st = dyn_error_set(err, DYN_ERR_LIMIT, NULL, 0,
+                       "expected at most %d design variables (nodes x muscles), found %d x %d",
+                       3 * DYN_OPTIMIZE_MAX_MUSCLES, o->nper, o->nopt);
+    goto fail;
+  }
   if ((st = read_inits(o, &p, err)) != DYN_OK) goto fail;
   o->t0_s = p.start_time_s;
   o->t_end_s = p.end_time_s;
@@ -354,8 +400,21 @@ dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_
   o->tol_final = p.tolerance > 0 ? p.tolerance : 1e-6;
   o->tol_search = d.tolerance > 0 ? d.tolerance : o->tol_final;
   o->tol_polish = d.polish_tolerance > 0 ? d.polish_tolerance : o->tol_final;
+  /* the run's own equilibrium rule (run_forward.c does the same), so the search simulates
+     the motion `dynsim run` of the saved params copy makes */
+  o->equilibrium = p.equilibrium == DYN_EQUILIBRIUM_PIPELINE ? DYN_EQUILIBRIUM_PIPELINE
+                                                               : DYN_EQUILIBRIUM_MODEL;
   if ((st = read_base_excitations(o, err)) != DYN_OK) goto fail;
   if ((st = read_target(o, err)) != DYN_OK) goto fail;
+  if (o->nodes) { /* start point: the muscle file's excitations at the node times */
+    double *e = malloc(sizeof(double) * ((size_t)o->nm + 1));
+    if (!e) goto fail;
+    for (int k = 0; k < o->nodes; k++) {
+      dyn_opt_base_excitation(o, dyn_opt_node_time(o, k), o->nm, e);
+      for (int j = 0; j < o->nopt; j++) o->x0[o->nodes * j + k] = clip01(e[o->im[j]]);
+    }
+    free(e);
+  }
   d.muscles = NULL;
   d.coords = NULL;
   o->def = d;
@@ -368,7 +427,7 @@ fail:
   return NULL;
 }
 
-int dyn_optimizer_nx(const dyn_optimizer *o) { return o ? 3 * o->nopt : 0; }
+int dyn_optimizer_nx(const dyn_optimizer *o) { return o ? dyn_opt_nx(o) : 0; }
 const char *dyn_optimizer_muscle_name(const dyn_optimizer *o, int i) {
   return o && i >= 0 && i < o->nopt ? o->mname[i] : NULL;
 }
@@ -381,15 +440,35 @@ void dyn_optimizer_get_span(const dyn_optimizer *o, double *t_start_s, double *t
   if (t_end_s) *t_end_s = o ? o->t1_s : 0;
 }
 dyn_status dyn_optimizer_get_initial_x(const dyn_optimizer *o, double *x, int nx) {
-  if (!o || !x || nx != 3 * o->nopt) return DYN_ERR_BAD_ARG;
+  if (!o || !x || nx != dyn_opt_nx(o)) return DYN_ERR_BAD_ARG;
   memcpy(x, o->x0, sizeof(double) * (size_t)nx);
   return DYN_OK;
 }
 
-static double clip(double v, double lo, double hi) { return v < lo ? lo : v > hi ? hi : v; }
+
+double dyn_opt_node_time(const dyn_optimizer *o, int k) {
+  if (k >= o->nodes - 1) return o->t1_s;
+  return o->t0_s + (o->t1_s - o->t0_s) * k / (o->nodes - 1);
+}
+
+double dyn_opt_node_excitation(const dyn_optimizer *o, const double *v, double t) {
+  const int n = o->nodes;
+  const double h = (o->t1_s - o->t0_s) / (n - 1);
+  double s = (t - o->t0_s) / h;
+  if (!(s > 0)) return clip(v[0], 0, 1);
+  if (s >= n - 1) return clip(v[n - 1], 0, 1);
+  int k = (int)s;
+  if (k > n - 2) k = n - 2;
+  double w = s - k;
+  return clip((1 - w) * v[k] + w * v[k + 1], 0, 1);
+}
 
 void dyn_opt_u_to_x(const dyn_optimizer *o, const double *u, double *x) {
   const double T = o->t1_s - o->t0_s;
+  if (o->nodes) {
+    for (int i = 0; i < dyn_opt_nx(o); i++) x[i] = clip(u[i], 0, 1);
+    return;
+  }
   for (int j = 0; j < o->nopt; j++) {
     double on = o->t0_s + clip(u[3 * j], 0, 1) * T;
     x[3 * j + 0] = on;
@@ -400,6 +479,10 @@ void dyn_opt_u_to_x(const dyn_optimizer *o, const double *u, double *x) {
 
 void dyn_opt_x_to_u(const dyn_optimizer *o, const double *x, double *u) {
   const double T = o->t1_s - o->t0_s;
+  if (o->nodes) {
+    for (int i = 0; i < dyn_opt_nx(o); i++) u[i] = clip(x[i], 0, 1);
+    return;
+  }
   for (int j = 0; j < o->nopt; j++) {
     double on = clip(x[3 * j], o->t0_s, o->t1_s), off = clip(x[3 * j + 1], o->t0_s, o->t1_s);
     u[3 * j + 0] = (on - o->t0_s) / T;
@@ -411,7 +494,8 @@ void dyn_opt_x_to_u(const dyn_optimizer *o, const double *x, double *u) {
 /* excitation callback of one evaluation */
 typedef struct exc_ctx {
   const dyn_optimizer *o;
-  double pulse[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* clipped (onset, offset, level) */
+  double pulse[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* clipped (onset, offset, level), or the
+                                                 node values (o->nodes per muscle) */
 } exc_ctx;
 
 void dyn_opt_base_excitation(const dyn_optimizer *o, double t, int nm, double *e) {
@@ -434,6 +518,10 @@ static int excitation(double t, int nm, double *e, void *ud) {
   dyn_opt_base_excitation(o, t, nm, e);
   /* docs/formats.md#onset-offset-and-level: e = level for onset <= t < offset, else 0 */
   for (int j = 0; j < o->nopt; j++) {
+    if (o->nodes) { /* e linear between the nodes (dyn_optimize_def.nodes) */
+      e[o->im[j]] = dyn_opt_node_excitation(o, c->pulse + o->nodes * j, t);
+      continue;
+    }
     const double *p = c->pulse + 3 * j;
     e[o->im[j]] = (t >= p[0] && t < p[1]) ? p[2] : 0.0;
   }
@@ -456,10 +544,10 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
                                   dyn_optimize_eval *out, dyn_error *err) {
   dyn_error_clear(err);
   if (!o || !x || !out) return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "NULL argument");
-  if (nx != 3 * o->nopt) {
+  if (nx != dyn_opt_nx(o)) {
     return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0,
-                         "expected nx = 3 * %d optimized muscles = %d, found %d", o->nopt,
-                         3 * o->nopt, nx);
+                         "expected nx = %d * %d optimized muscles = %d, found %d", o->nper,
+                         o->nopt, dyn_opt_nx(o), nx);
   }
   for (int i = 0; i < nx; i++) {
     if (!isfinite(x[i])) {
@@ -470,7 +558,15 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
   exc_ctx ctx;
   ctx.o = o;
   double T = o->t1_s - o->t0_s, E = 0;
-  for (int j = 0; j < o->nopt; j++) {
+  for (int j = 0; j < o->nopt && o->nodes; j++) {
+    /* E = integral of e^2 over the span / T; e linear on each of the N - 1 intervals */
+    double *v = ctx.pulse + o->nodes * j;
+    for (int k = 0; k < o->nodes; k++) v[k] = clip(x[o->nodes * j + k], 0, 1);
+    for (int k = 0; k + 1 < o->nodes; k++) {
+      E += (v[k] * v[k] + v[k] * v[k + 1] + v[k + 1] * v[k + 1]) / (3.0 * (o->nodes - 1));
+    }
+  }
+  for (int j = 0; j < o->nopt && !o->nodes; j++) {
     double on = clip(x[3 * j], o->t0_s, o->t1_s), off = clip(x[3 * j + 1], o->t0_s, o->t1_s);
     double lev = clip(x[3 * j + 2], 0, 1);
     ctx.pulse[3 * j] = on;
@@ -493,13 +589,30 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
   sd.muscles = 1;
   sd.excitation = excitation;
   sd.user_data = &ctx;
+  sd.equilibrium = o->equilibrium;
   double *q = calloc((size_t)o->nq + 1, sizeof *q), *u = calloc((size_t)o->nq + 1, sizeof *u);
-  if (!q || !u) {
+  /* every jump of the excitations: the integrator stops exactly at each, so the objective is
+     as smooth in the pulse times as the integrator accuracy allows (issue 18 part 1) */
+  double *jump = malloc(sizeof(double) * ((size_t)o->nbase_jump + 2 * (size_t)o->nopt + 1));
+  if (!q || !u || !jump) {
     free(q);
     free(u);
+    free(jump);
     return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
   }
+  int njump = o->nbase_jump;
+  if (njump) memcpy(jump, o->base_jump, sizeof(double) * (size_t)njump);
+  for (int j = 0; j < o->nopt && !o->nodes; j++) { /* node curves are continuous */
+    const double *p = ctx.pulse + 3 * j;
+    if (p[1] > p[0] && p[2] != 0) {
+      jump[njump++] = p[0];
+      jump[njump++] = p[1];
+    }
+  }
+  sd.discontinuity_s = jump;
+  sd.ndiscontinuity = njump;
   dyn_sim *s = dyn_sim_create(o->m, &sd, NULL);
+  free(jump); /* copied by dyn_sim_create */
   int failed = s == NULL;
   if (s && o->lm0 && dyn_run_set_fiber_inits(s, o->lm0, o->nm) != DYN_OK) failed = 1;
 

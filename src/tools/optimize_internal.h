@@ -19,6 +19,8 @@ struct dyn_optimizer {
   dyn_model *m;
   int nq, nm;                     /* model sizes */
   int nopt;                       /* optimized muscles */
+  int nodes;                      /* def.nodes: 0 = one pulse per muscle, N >= 2 nodes */
+  int nper;                       /* design variables per muscle: 3, or nodes */
   int im[DYN_OPTIMIZE_MAX_MUSCLES];   /* their model indices */
   char *mname[DYN_OPTIMIZE_MAX_MUSCLES];
   int ncoord;
@@ -32,6 +34,11 @@ struct dyn_optimizer {
   double t0_s, step_s, t_end_s; /* start_time, step_size, end_time of the params */
   int integrator;
   double tol_search, tol_final, tol_polish;
+  dyn_equilibrium equilibrium;    /* the params' `equilibrium` rule (default model) */
+  /* jump times of the muscles not optimized (their pulse edges, time step-function knots),
+     declared to every sim with the optimized pulses' edges (dyn_sim_def.discontinuity_s) */
+  double *base_jump;
+  int nbase_jump;
   /* target rows (t >= t0_s), degrees */
   int nrow;
   double *t;                      /* (nrow) s */
@@ -39,7 +46,15 @@ struct dyn_optimizer {
   double t1_s;                    /* last target time */
 };
 
-/* map the unit-cube search variables u (3 nopt) to x = (onset, offset, level) per muscle */
+/* design variables of an optimizer: nper per optimized muscle */
+static inline int dyn_opt_nx(const dyn_optimizer *o) { return o->nper * o->nopt; }
+/* time of node k of the nodes parametrization, s */
+double dyn_opt_node_time(const dyn_optimizer *o, int k);
+/* piecewise-linear excitation through the nodes v (o->nodes values) at t, clipped to [0, 1] */
+double dyn_opt_node_excitation(const dyn_optimizer *o, const double *v, double t);
+
+/* map the unit-cube search variables u (nx) to x: (onset, offset, level) per muscle, or the
+   node values (u itself, clipped) */
 void dyn_opt_u_to_x(const dyn_optimizer *o, const double *u, double *x);
 /* and back (x clipped first); used for the start point */
 void dyn_opt_x_to_u(const dyn_optimizer *o, const double *x, double *u);
@@ -78,6 +93,10 @@ void dyn_opt_fit_pulse(const double *t, const double *e, int n, int stride, doub
                        double *x);
 /* the same through activation samples, the pulse's activation from model 4's dynamics
  * starting at a_start (the fit the guess uses) */
+/* least-squares piecewise-linear curve through samples e[k * stride] at t (n): the o->nodes
+   node values, clipped to [0, 1], into v */
+void dyn_opt_fit_nodes(const dyn_optimizer *o, const double *t, const double *e, int n,
+                       int stride, double *v);
 void dyn_opt_fit_pulse_activation(const double *t, const double *a, int n, int stride,
                                   double t_end, double a_start, double c1, double c2,
                                   double tau_s, double *x);

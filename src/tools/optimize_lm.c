@@ -41,7 +41,7 @@ typedef struct lm_pool {
 static void run_task(lm_task *t) {
   double x[LM_MAXNX];
   dyn_opt_u_to_x(t->o, t->u, x);
-  t->st = dyn_opt_evaluate_resid(t->o, x, 3 * t->o->nopt, 2, t->nrow, t->r, &t->ev, &t->err);
+  t->st = dyn_opt_evaluate_resid(t->o, x, dyn_opt_nx(t->o), 2, t->nrow, t->r, &t->ev, &t->err);
 }
 
 static void *worker(void *arg) {
@@ -106,7 +106,7 @@ dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, lo
                       int nthread, double deadline, dyn_opt_lm_tick tick, void *tick_ud,
                       long *evals, long *failures, dyn_error *err) {
   if (nrow > o->nrow || nrow < 1) nrow = o->nrow;
-  const int nx = 3 * o->nopt, nres = nrow * o->ncoord;
+  const int nx = dyn_opt_nx(o), nres = nrow * o->ncoord;
   if (nx > LM_MAXNX || budget < nx + 3 || nres < 1) return DYN_OK;
   const int ntask = nx + 2;
   lm_task *t = calloc((size_t)ntask, sizeof *t);

@@ -458,8 +458,8 @@ static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_sta
   double ucand[3 * DYN_OPTIMIZE_MAX_MUSCLES], x0[3 * DYN_OPTIMIZE_MAX_MUSCLES];
   dyn_status st = DYN_OK;
   rs->nrow_h = o->nrow;
-  rs->nstage = 1;
-  rs->stage = 1;
+  rs->nstage = 0; /* no horizon stages: stage counts the CMA-ES runs (dynsim_optimize.h) */
+  rs->stage = 0;
   /* 1. the first guess: static optimization (no simulation), else the muscle file's pulses */
   memcpy(x0, o->x0, sizeof(double) * (size_t)nx);
   if (d->use_static) {
@@ -520,7 +520,10 @@ static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_sta
     if (cd.max_evals < 2 * cd.lambda) break;
     long ev_r = 0;
     double fr;
+    pthread_mutex_lock(&rs->mu);
     rs->phase = 1;
+    rs->stage = r + 1;
+    pthread_mutex_unlock(&rs->mu);
     rs->handover = d->handover_deg;
     rs->handed_over = 0;
     int rc = dyn_opt_cmaes_run(&cd, u0, out->static_eval.objective, batch_eval, rs, ucand, &fr,
@@ -577,7 +580,7 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   memset(&rs, 0, sizeof rs);
   rs.o = o;
   rs.d = d;
-  rs.nx = 3 * o->nopt;
+  rs.nx = dyn_opt_nx(o);
   rs.best_f = HUGE_VAL;
   rs.best_rms = HUGE_VAL;
   pthread_mutex_init(&rs.mu, NULL);

@@ -62,12 +62,72 @@ static int param_slot(dyn_msl_file *m, const dyn_msl_muscle *mu, const char *con
   return first >= 0 ? first : add_dynamic(m, names[0]);
 }
 
+/* nodes: muscle k's excitation becomes a linear_function of time through the node values
+   (held after the last node until the params' end_time, where a linear function would
+   extrapolate); its pulse parameters, if any, are cleared and model 8 becomes model 4 */
+static dyn_status set_nodes(const dyn_optimizer *o, dyn_msl_file *msl, int k, const double *v,
+                            dyn_error *err) {
+  const int N = o->nodes, n = N + (o->t_end_s > o->t1_s + 1e-9);
+  dyn_function *fs = realloc(msl->functions, sizeof *fs * (size_t)(msl->nfunction + 1));
+  if (!fs) return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  msl->functions = fs;
+  dyn_function *f = &fs[msl->nfunction];
+  memset(f, 0, sizeof *f);
+  f->id = -1;
+  f->kind = DYN_FUNC_LINEAR;
+  f->n = n;
+  f->x = malloc(sizeof(double) * (size_t)n);
+  f->y = malloc(sizeof(double) * (size_t)n);
+  if (!f->x || !f->y) {
+    free(f->x);
+    free(f->y);
+    return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  }
+  for (int i = 0; i < N; i++) {
+    f->x[i] = dyn_opt_node_time(o, i);
+    f->y[i] = v[i];
+  }
+  if (n > N) {
+    f->x[N] = o->t_end_s;
+    f->y[N] = v[N - 1];
+  }
+  dyn_status st = dyn_function_prepare(f);
+  if (st) {
+    free(f->x);
+    free(f->y);
+    free(f->coef);
+    return dyn_error_set(err, st, NULL, 0, "cannot build the node excitation");
+  }
+  msl->nfunction++;
+  dyn_msl_muscle *mu = &msl->muscles[k];
+  char *ab = dyn_strdup("time");
+  if (!ab) return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  free(mu->excitation_abscissa);
+  mu->excitation_abscissa = ab;
+  mu->excitation = msl->nfunction - 1;
+  mu->excitation_format = DYN_EXC_LINEAR;
+  mu->has_pulse = 0;
+  if (mu->model == 8) mu->model = 4;
+  const char *const *lists[3] = {onset_names, offset_names, level_names};
+  for (int c = 0; c < 3; c++) {
+    for (int i = 0; lists[c][i]; i++) {
+      int d = find_dynamic(msl, lists[c][i]);
+      if (d >= 0 && mu->dyn_params) mu->dyn_params[d] = NAN;
+    }
+  }
+  return DYN_OK;
+}
+
 static dyn_status write_msl(const dyn_optimizer *o, const double *x, const char *path,
                             dyn_error *err) {
   dyn_msl_file msl;
   dyn_status st = dyn_msl_read(o->msl_path, &msl, err);
   if (st) return st;
-  for (int j = 0; j < o->nopt && st == DYN_OK; j++) {
+  for (int j = 0; j < o->nopt && st == DYN_OK && o->nodes; j++) {
+    int k = dyn_msl_find_muscle(&msl, o->mname[j]);
+    if (k >= 0) st = set_nodes(o, &msl, k, x + o->nodes * j, err);
+  }
+  for (int j = 0; j < o->nopt && st == DYN_OK && !o->nodes; j++) {
     int k = dyn_msl_find_muscle(&msl, o->mname[j]);
     int ks[3];
     for (int c = 0; c < 3 && k >= 0; c++) {
@@ -149,14 +209,14 @@ dyn_status dyn_optimizer_save(const dyn_optimizer *o, const double *x, int nx,
   if (!o || !x || !msl_path || !mot_path || !params_copy_path) {
     return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "NULL argument");
   }
-  if (nx != 3 * o->nopt) {
-    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "expected nx = %d, found %d", 3 * o->nopt,
+  if (nx != dyn_opt_nx(o)) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "expected nx = %d, found %d", dyn_opt_nx(o),
                          nx);
   }
   dyn_status st = dyn_optimizer_check_outputs(o, msl_path, mot_path, params_copy_path, err);
   if (st) return st;
   double xc[3 * DYN_OPTIMIZE_MAX_MUSCLES], u[3 * DYN_OPTIMIZE_MAX_MUSCLES];
-  dyn_opt_x_to_u(o, x, u); /* clip into the span, onset <= offset */
+  dyn_opt_x_to_u(o, x, u); /* clip into the span, onset <= offset (nodes: into [0, 1]) */
   dyn_opt_u_to_x(o, u, xc);
   st = write_msl(o, xc, msl_path, err);
   if (st == DYN_OK) st = write_params(o, msl_path, mot_path, params_copy_path, err);

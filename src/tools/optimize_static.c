@@ -321,6 +321,44 @@ done:
   free(fall);
 }
 
+/* least-squares piecewise-linear curve through the samples (hat functions on the node times,
+   normal equations, a 1e-9 ridge for node intervals without samples), clipped to [0, 1] */
+void dyn_opt_fit_nodes(const dyn_optimizer *o, const double *t, const double *e, int n,
+                       int stride, double *v) {
+  const int N = o->nodes;
+  double A[3 * DYN_OPTIMIZE_MAX_MUSCLES][3 * DYN_OPTIMIZE_MAX_MUSCLES], b[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+  memset(A, 0, sizeof A);
+  memset(b, 0, sizeof b);
+  const double h = (o->t1_s - o->t0_s) / (N - 1);
+  for (int k = 0; k < n; k++) {
+    double sx = (t[k] - o->t0_s) / h;
+    sx = sx < 0 ? 0 : sx > N - 1 ? N - 1 : sx;
+    int i = (int)sx;
+    if (i > N - 2) i = N - 2;
+    double w = sx - i, ek = e[(size_t)k * stride], phi[2] = {1 - w, w};
+    for (int a = 0; a < 2; a++) {
+      b[i + a] += phi[a] * ek;
+      for (int c = 0; c < 2; c++) A[i + a][i + c] += phi[a] * phi[c];
+    }
+  }
+  for (int i = 0; i < N; i++) A[i][i] += 1e-9;
+  /* Gaussian elimination (symmetric positive definite: no pivoting needed) */
+  for (int i = 0; i < N; i++) {
+    for (int r = i + 1; r < N; r++) {
+      double f = A[r][i] / A[i][i];
+      if (f == 0) continue;
+      for (int c = i; c < N; c++) A[r][c] -= f * A[i][c];
+      b[r] -= f * b[i];
+    }
+  }
+  for (int i = N - 1; i >= 0; i--) {
+    double sum = b[i];
+    for (int c = i + 1; c < N; c++) sum -= A[i][c] * v[c];
+    v[i] = sum / A[i][i];
+  }
+  for (int i = 0; i < N; i++) v[i] = v[i] < 0 ? 0 : v[i] > 1 ? 1 : v[i];
+}
+
 void dyn_optimize_static_free(dyn_optimize_static *s) {
   if (!s) return;
   free(s->t_s);
@@ -433,6 +471,10 @@ dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out
                     (o->t[k1] - o->t[k0]);
       out->excitation[(size_t)k * no + j] =
           dyn_opt_invert_activation(ak, adot, p->c1, p->c2, p->timescale_s);
+    }
+    if (o->nodes) { /* nodes: the curve through the excitations */
+      dyn_opt_fit_nodes(o, o->t, out->excitation + j, n, no, out->x + o->nodes * j);
+      continue;
     }
     double a_start = o->a0 ? o->a0[o->im[j]] : 0;
     dyn_opt_fit_pulse_activation(o->t, out->activation + j, n, no, o->t1_s, a_start, p->c1,

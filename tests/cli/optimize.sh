@@ -54,7 +54,9 @@ rm -f "$tmp/optimized.mot"
   --threads 2 --seed 3 -o "$tmp/out.msl" >"$tmp/out" 2>"$tmp/err"
 [ $? = 0 ] || fail "run: exit code; stderr: $(cat "$tmp/err")"
 for f in out.msl optimized.mot optimized_params.txt; do [ -s "$tmp/$f" ] || fail "run: $f missing"; done
-grep -q '^dynsim optimize: .* evaluations, stage 1/1 .* best RMS .* (final)$' "$tmp/err" || fail "run: progress lines: $(cat "$tmp/err")"
+grep -q '^dynsim optimize: .* evaluations, final run, best RMS .* (final)$' "$tmp/err" || fail "run: progress lines: $(cat "$tmp/err")"
+# the default method has no horizon stages: the progress never claims one
+! grep -q 'stage [0-9]*/' "$tmp/err" || fail "run: progress names a horizon stage: $(cat "$tmp/err")"
 grep -q '^  hip_flexion ' "$tmp/out" || fail "run: per-joint RMS table"
 grep -q 'inv.dyn.' "$tmp/out" || fail "run: moments table"
 "$cli" check "$tmp/out.msl" >/dev/null 2>&1 || fail "run: dynsim check out.msl"
@@ -111,8 +113,26 @@ printf 'name t\ndatacolumns 3\ndatarows 3\nendheader\ntime hip_flexion knee_flex
 [ $? = 2 ] || fail "target past end_time: exit code"
 grep -q "long.mot:8: expected target times within the params' span \[0, 0.3\] s" "$tmp/err" ||
   fail "target past end_time: stderr: $(cat "$tmp/err")"
-"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --excitation nodes:4 >"$tmp/out" 2>"$tmp/err"
-[ $? = 1 ] || fail "--excitation nodes:4: exit code (not implemented)"
+# --excitation nodes:N: N piecewise-linear nodes per muscle, written as a linear_function
+# excitation of time with the N node times (plus the params' end_time, holding the last value)
+mkdir -p "$tmp/nd"
+"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --excitation nodes:4 --max-evals 30 \
+  --threads 2 -o "$tmp/nd/out.msl" >"$tmp/out" 2>"$tmp/err" || fail "nodes:4: exit code: $(cat "$tmp/err")"
+grep -q 'excitation at 4 nodes, t = 0.0000 .. 0.3000 s every 0.1000 s' "$tmp/out" ||
+  fail "nodes:4: node table header: $(cat "$tmp/out")"
+[ "$(awk '$1 == "rect_fem" && NF == 5' "$tmp/out" | wc -l)" -ge 1 ] || fail "nodes:4: node values row"
+"$cli" check "$tmp/nd/out.msl" >/dev/null 2>&1 || fail "nodes:4: dynsim check out.msl"
+npt="$(awk '$1 == "beginmuscle" {cur = $2} cur == "rect_fem" && $1 == "beginexcitation" {on = 1; next}
+            on && $1 == "endexcitation" {on = 0} on && NF == 2 {n++} END {print n + 0}' "$tmp/nd/out.msl")"
+[ "$npt" = 4 ] || fail "nodes:4: rect_fem excitation has $npt points, expected 4"
+grep -q '^excitation_format linear' "$tmp/nd/out.msl" || fail "nodes:4: no linear excitation"
+"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --excitation nodes:1 >"$tmp/out" 2>"$tmp/err"
+[ $? = 1 ] || fail "--excitation nodes:1: exit code"
+grep -q 'expects pulse or nodes:N with N = 2 .. 48' "$tmp/err" || fail "nodes:1: $(cat "$tmp/err")"
+"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --excitation nodes:4 --method sampling \
+  >"$tmp/out" 2>"$tmp/err"
+[ $? = 2 ] || fail "nodes with sampling: exit code"
+grep -q 'nodes need method cmaes' "$tmp/err" || fail "nodes with sampling: $(cat "$tmp/err")"
 
 # --restarts: K searches, the spread table of the runs near the best
 mkdir -p "$tmp/rs"
