@@ -82,7 +82,8 @@ add_test(NAME unit/headers_alone COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY
 # slow = more than about 5 s on this 2-core machine, or heavy (compiles, installs, Xvfb).
 set(DYN_SLOW_TESTS analytic/forward_test regression/optimize_recovery_test unit/optimize_test
     unit/geometry_test unit/muscle_equilibrium_test cli/view cli/geometry cli/plot cli/animate
-    install/install unit/headers_alone regression/optimize_heldout_test)
+    install/install unit/headers_alone regression/optimize_heldout_test
+    regression/optimize_nodes_test)
 get_property(dyn_all_tests DIRECTORY PROPERTY TESTS)
 foreach(t ${dyn_all_tests})
   if(t IN_LIST DYN_SLOW_TESTS)
