@@ -196,7 +196,7 @@ DYN_API dyn_optimizer *dyn_optimizer_create(const char *params_path, const char 
 /* DESTRUCTOR. NULL is a no-op. */
 DYN_API void dyn_optimizer_destroy(dyn_optimizer *o);
 
-/* METHOD. Number of design variables, 3 * number of optimized muscles. */
+/* METHOD. Number of design variables: 3 (pulse) or def.nodes per optimized muscle. */
 DYN_API int dyn_optimizer_nx(const dyn_optimizer *o);
 /* METHOD. Name of optimized muscle i (owned by the optimizer), NULL if out of range. */
 DYN_API const char *dyn_optimizer_muscle_name(const dyn_optimizer *o, int i);
@@ -224,7 +224,8 @@ DYN_API dyn_status dyn_optimizer_evaluate(const dyn_optimizer *o, const double *
 /* Result of dyn_optimizer_run. Plain data, nothing to free. */
 typedef struct dyn_optimize_result {
   int nmuscle;                                   /* optimized muscles */
-  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES];        /* (3 nmuscle) best (onset_s, offset_s, level),
+  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES];        /* (nx) best (onset_s, offset_s, level) per
+                                                    muscle, or N node values with def.nodes;
                                                     offset clipped to the span, onset <= offset */
   dyn_optimize_eval best;                        /* its evaluation at the params' tolerance */
   dyn_optimize_eval best_search;                 /* the same point at the search tolerance */
@@ -315,21 +316,23 @@ typedef struct dyn_optimize_static {
                            1e-4 (1 + |tau|) before the effort solve, 1e-6 after) */
   int nfeasible;        /* rows with feasible = 1 */
   double max_residual_Nm; /* largest |residual| */
-  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* (3 nmuscle) one pulse per muscle fitted to the
-                                             excitations (onset_s, offset_s, level) */
+  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* (nx = 3 nmuscle) one pulse per muscle fitted to
+                                             the activations (onset_s, offset_s, level); with
+                                             nodes (nx = N nmuscle) the node values */
 } dyn_optimize_static;
 
 /* METHOD. Static optimization along the target (the search's first guess): at every target row
  * the activations a (0 .. 1) of the optimized muscles that minimize sum a^2 subject to
  * sum_i r_ci(q) F_i(a_i, q, qdot) = tau_c - other_c for each compared coordinate c, tau from
- * the inverse dynamics of the target (dyn_optimizer_calc_target_torques's splines) and F_i the
- * muscle's own model-4 force-length-velocity curves along the target kinematics with a RIGID
- * tendon (tendon length = slack length; the forward runs keep the elastic tendon). Solved per
- * row with NLopt SLSQP; a row the muscles cannot make keeps its least-squares activations and
- * reports its residual. Then excitations by inverting the activation dynamics (central
- * differences of a), and one least-squares pulse per muscle fitted to them. No forward
- * simulation is run (evaluate out->x with dyn_optimizer_evaluate for its RMS). Model-4/8
- * muscle files only. Thread-safe. Returns DYN_OK, DYN_ERR_NOMEM, or a model/muscle-file error. */
+ * the inverse dynamics of the target (dyn_optimizer_calc_target_torques's splines) and F_i from
+ * the muscle's own law and parameters as the simulation resolves them (model 4 curves, or Thelen
+ * 2003 constants) along the target kinematics, the tendon in static equilibrium with the fibre
+ * and the rigid-tendon fibre speed. Solved per row with NLopt SLSQP; a row the muscles cannot
+ * make keeps its least-squares activations and reports its residual. Then excitations by
+ * inverting the activation dynamics (central differences of a), and one least-squares pulse per
+ * muscle fitted to the activations (with def.nodes: x holds the N node values per muscle of the
+ * least-squares piecewise-linear curve through the excitations). No forward
+ * simulation is run (evaluate out->x with dyn_optimizer_evaluate for its RMS). Thread-safe. Returns DYN_OK, DYN_ERR_NOMEM, or a model/muscle-file error. */
 DYN_API dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out, dyn_error *err);
 /* DESTRUCTOR of the arrays of a dyn_optimize_static (zeroes it); NULL is a no-op. */
 DYN_API void dyn_optimize_static_free(dyn_optimize_static *s);

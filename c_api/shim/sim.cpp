@@ -449,6 +449,15 @@ dyn_status check_ranges(dyn_sim *s) {
 
 extern "C" {
 
+// Internal (not exported; declared in src/tools/optimize_internal.h): the parameters a sim gives
+// muscle im under the muscle file's law, so the optimizer's static guess models the same muscle
+dyn_status dyn_sim_muscle_params_internal(const dyn_model *m, int im, dyn_muscle_params *p) {
+  if (!m || !p || im < 0 || im >= m->mm.nmuscle) return DYN_ERR_BAD_ARG;
+  const dyn_mmuscle &M = m->mm.muscle[im];
+  *p = muscle_params(m, M, M.info.law);
+  return DYN_OK;
+}
+
 const char *dyn_integrator_name(dyn_integrator integ) {
   switch (integ) {
     case DYN_INTEGRATOR_CVODE: return "cvode";

@@ -100,6 +100,10 @@ void dyn_opt_fit_nodes(const dyn_optimizer *o, const double *t, const double *e,
 void dyn_opt_fit_pulse_activation(const double *t, const double *a, int n, int stride,
                                   double t_end, double a_start, double c1, double c2,
                                   double tau_s, double *x);
+/* the parameters (law, constants, curves borrowed from the model) a sim gives model muscle im
+   (c_api/shim/sim.cpp); DYN_ERR_BAD_ARG for a bad index */
+struct dyn_muscle_params;
+dyn_status dyn_sim_muscle_params_internal(const dyn_model *m, int im, struct dyn_muscle_params *p);
 /* check a def's fields (optimize.c) */
 dyn_status dyn_opt_check_def(const dyn_optimize_def *d, dyn_error *err);
 

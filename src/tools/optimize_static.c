@@ -8,10 +8,11 @@
  *     target angles; the inverse-dynamics torques tau of the model (gravity, restraints,
  *     muscles off) along them.
  *  2. Per row, the tendon force of each muscle as a function of its activation along the
- *     target kinematics, from the muscle's own model-4 curves (the file's tendon and active
- *     force-length curves, the exponential passive law, Hill force-velocity with damping,
- *     docs/model.md#muscle-model-4): the tendon in static equilibrium with the fibre (tendon_force
- *     below), the fibre speed taken as the RIGID-tendon one, vmt cos(alpha). (A fully rigid tendon,
+ *     target kinematics, from the muscle's own law and parameters exactly as the simulation
+ *     resolves them from the model (dyn_sim_muscle_params_internal: model 4 with the file's
+ *     curves, docs/model.md#muscle-model-4, or Thelen 2003 with its per-muscle constants): the
+ *     tendon in static equilibrium with the fibre (tendon_force below), the fibre speed taken as
+ *     the RIGID-tendon one, vmt cos(alpha). (A fully rigid tendon,
  *     tendon length = slack length, put the fibres of the long-tendon muscles up to 0.14 L0 too
  *     long at the kick's wind-up and their exponential passive forces several times too large.)
  *  3. Per row: minimize sum a_i^2 subject to sum_i r_ci(q) F_i(a_i) = tau_c - (torque of the
@@ -19,11 +20,14 @@
  *     compared coordinate c, 0 <= a <= 1, with NLopt SLSQP (Kraft 1988). A first SLSQP solve
  *     minimizes the squared torque mismatch over the box; when it cannot reach zero the row is
  *     infeasible, its least-squares activations are kept and the residual is reported.
- *  4. Excitations by inverting model 4's activation dynamics (docs/model.md#muscle-model-4 item 1)
+ *  4. Excitations by inverting the activation dynamics (Thelen 2003: invert_thelen_activation;
+ *     model 4, docs/model.md#muscle-model-4 item 1)
  *     with central differences of a in time: for da/dt >= 0 the root e >= a of
  *     c1 e^2 + (c2 - c1 a) e - c2 a - tau da/dt = 0, else e = a + tau da/dt / c2; clipped to
  *     [0, 1].
- *  5. One pulse per muscle fitted by least squares to the ACTIVATIONS: the pulse's activation
+ *  5. One pulse per muscle fitted by least squares to the ACTIVATIONS (Thelen muscles: to the
+ *     excitations; nodes: the least-squares piecewise-linear curve through the excitations,
+ *     dyn_opt_fit_nodes): the pulse's activation
  *     is model 4's activation dynamics integrated exactly between rows; onset and offset range
  *     over the target rows, the level over a grid of 0.02. (Fitting the excitations instead,
  *     dyn_opt_fit_pulse, follows the frame-to-frame noise that differentiation amplifies.)
@@ -40,60 +44,43 @@
 #define SO_MAXM DYN_OPTIMIZE_MAX_MUSCLES
 #define SO_MAXC DYN_OPTIMIZE_MAX_COORDS
 
-/* model-4 parameters of model muscle im from the muscle file (curves borrowed from msl) */
-static dyn_status muscle_params(const dyn_optimizer *o, const dyn_msl_file *msl, int im,
-                                dyn_muscle_params *p, dyn_error *err) {
-  const char *name = dyn_model_muscle_name(o->m, im);
-  int k = dyn_msl_find_muscle(msl, name);
-  if (k < 0) {
-    return dyn_error_set(err, DYN_ERR_INTERNAL, o->msl_path, 0,
-                         "muscle \"%s\" of the model not found in its muscle file", name);
-  }
-  const dyn_msl_muscle *mu = &msl->muscles[k];
-  *p = dyn_muscle_params_default(DYN_MUSCLE_SIMM4);
-  p->F0_N = mu->max_force_N;
-  p->L0_m = mu->opt_fiber_length_m;
-  p->Ls_m = mu->tendon_slack_length_m;
-  p->alpha0_rad = mu->pennation_rad;
-  p->timescale_s = mu->timescale_s;
-  p->c1 = mu->activation1;
-  p->c2 = mu->activation2;
-  p->damping = mu->damping;
-  p->tendon = mu->tendon_curve >= 0 ? &msl->functions[mu->tendon_curve] : NULL;
-  p->active = mu->active_curve >= 0 ? &msl->functions[mu->active_curve] : NULL;
-  return dyn_muscle_params_check(p, name, err);
+/* the parameters the simulation gives model muscle im (its law, constants and curves, as the
+   sim resolves them from the model; curves borrowed from the model) */
+static dyn_status muscle_params(const dyn_optimizer *o, int im, dyn_muscle_params *p,
+                                dyn_error *err) {
+  dyn_status st = dyn_sim_muscle_params_internal(o->m, im, p);
+  if (st) return dyn_error_set(err, st, NULL, 0, "no muscle %d in the model", im);
+  return dyn_muscle_params_check(p, dyn_model_muscle_name(o->m, im), err);
 }
 
-/* Tendon force (N) of a model-4 muscle at activation a, musculotendon length lmt (m) and
- * lengthening speed vmt (m/s): the tendon in static equilibrium with the fibre, F_T(strain) =
- * cos(alpha) (F~_V(v~, a fA) + F~_P) (docs/model.md#muscle-model-4 items 2-4), solved by bisection
- * on the fibre's projection x = lm cos(alpha) in (0, lmt - Ls]; the fibre speed is the rigid-tendon
- * one, d(lm)/dt = vmt cos(alpha) (the tendon's own stretch rate is neglected). 0 when the tendon
- * is slack. */
+/* Tendon force (N) of a muscle at activation a, musculotendon length lmt (m) and lengthening
+ * speed vmt (m/s), with the muscle's own law (dyn_muscle_derivs: model 4, docs/model.md#muscle-
+ * model-4 items 2-4, or Thelen 2003): the fibre length at which the law's fibre velocity equals
+ * the rigid-tendon one, d(lm)/dt = vmt cos(alpha) (the tendon's own stretch rate is neglected),
+ * by bisection on lm between the fibre's width and the length at which the tendon is just
+ * slack. The law's fibre velocity falls as lm grows (the tendon shortens, its force drops, the
+ * passive force rises), so the root is bracketed when one exists. 0 when the tendon is slack. */
 static double tendon_force(const dyn_muscle_params *p, double lmt, double vmt, double a) {
   const double L0 = p->L0_m, Ls = p->Ls_m, w = L0 * sin(p->alpha0_rad);
   const double xmax = lmt - Ls;
   if (!(xmax > 0)) return 0;
-  double lo = 0, hi = xmax, ft_hi = 0;
-  /* g(x) = F~_T - cos(alpha) (F~_V + F~_P): > 0 near x = 0 (tendon stretched to lmt - Ls),
-     and at x = xmax the tendon is slack */
+  double lo = fmax(w * (1 + 1e-9), p->lm_min_norm * L0), hi = sqrt(xmax * xmax + w * w);
+  if (!(hi > lo)) return 0;
+  double F = 0;
   for (int it = 0; it < 60; it++) {
-    double x = 0.5 * (lo + hi);
-    double lm = sqrt(x * x + w * w), ca = x / lm, ln = lm / L0;
-    double v = vmt * ca * p->timescale_s / L0;
-    double fT = dyn_muscle_simm4_tendon(p->tendon, (xmax - x) / Ls);
-    double fA = dyn_muscle_simm4_active(p->active, ln), fP = dyn_muscle_simm4_passive(ln);
-    double g = fT - ca * (dyn_muscle_simm4_fv_forward(v, a * fA, p->damping) + fP);
-    if (g > 0) {
-      lo = x;
+    double lm = 0.5 * (lo + hi), lmdot = 0;
+    dyn_muscle_out mo;
+    dyn_muscle_derivs(p, a, a, lm, lmt, vmt, NULL, &lmdot, &mo);
+    if (lmdot - vmt * mo.cos_alpha > 0) {
+      lo = lm;
     } else {
-      hi = x;
-      ft_hi = fT;
+      hi = lm;
     }
   }
-  (void)ft_hi;
-  double fT = dyn_muscle_simm4_tendon(p->tendon, (xmax - 0.5 * (lo + hi)) / Ls);
-  return fT > 0 ? fT * p->F0_N : 0;
+  dyn_muscle_out mo;
+  double lmdot;
+  F = dyn_muscle_derivs(p, a, a, 0.5 * (lo + hi), lmt, vmt, NULL, &lmdot, &mo);
+  return F > 0 ? F : 0;
 }
 
 /* one row's problem: h_c(a) = sum_i R[c][i] F_i(a_i) - tau_c */
@@ -217,6 +204,15 @@ double dyn_opt_invert_activation(double a, double adot, double c1, double c2, do
   } else {
     e = a + tau_s * adot / c2;
   }
+  return e < 0 ? 0 : e > 1 ? 1 : e;
+}
+
+/* inverse of Thelen 2003's activation dynamics (dyn_thelen_activation_deriv: da/dt = (e - a) /
+   tau, tau = tau_act (0.5 + 1.5 a) when e > a, tau_deact / (0.5 + 1.5 a) otherwise; the sign of
+   da/dt picks the branch), clipped to [0, 1] */
+static double invert_thelen_activation(const dyn_thelen_params *t, double a, double adot) {
+  double e = adot > 0 ? a + adot * t->tau_act_s * (0.5 + 1.5 * a)
+                      : a + adot * t->tau_deact_s / (0.5 + 1.5 * a);
   return e < 0 ? 0 : e > 1 ? 1 : e;
 }
 
@@ -378,9 +374,7 @@ dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out
   if (!o || !out) return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "NULL argument");
   memset(out, 0, sizeof *out);
   const int n = o->nrow, nq = o->nq, nm = o->nm, nc = o->ncoord, no = o->nopt;
-  dyn_msl_file msl;
-  dyn_status st = dyn_msl_read(o->msl_path, &msl, err);
-  if (st) return st;
+  dyn_status st = DYN_OK;
   dyn_muscle_params *mp = calloc((size_t)nm + 1, sizeof *mp);
   double *q = malloc(sizeof(double) * (size_t)n * nq), *u = malloc(sizeof(double) * (size_t)n * nq);
   double *ud = malloc(sizeof(double) * (size_t)n * nq), *tau = malloc(sizeof(double) * (size_t)n * nq);
@@ -403,7 +397,7 @@ dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
     goto done;
   }
-  for (int im = 0; im < nm && st == DYN_OK; im++) st = muscle_params(o, &msl, im, &mp[im], err);
+  for (int im = 0; im < nm && st == DYN_OK; im++) st = muscle_params(o, im, &mp[im], err);
   if (st) goto done;
   memcpy(out->t_s, o->t, sizeof(double) * (size_t)n);
   if ((st = dyn_opt_target_kinematics(o, o->t, n, q, u, ud, err)) != DYN_OK) goto done;
@@ -470,10 +464,16 @@ dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out
       double adot = (out->activation[(size_t)k1 * no + j] - out->activation[(size_t)k0 * no + j]) /
                     (o->t[k1] - o->t[k0]);
       out->excitation[(size_t)k * no + j] =
-          dyn_opt_invert_activation(ak, adot, p->c1, p->c2, p->timescale_s);
+          DYN_MUSCLE_IS_THELEN(p->law) ? invert_thelen_activation(&p->thelen, ak, adot)
+                                       : dyn_opt_invert_activation(ak, adot, p->c1, p->c2,
+                                                                   p->timescale_s);
     }
     if (o->nodes) { /* nodes: the curve through the excitations */
       dyn_opt_fit_nodes(o, o->t, out->excitation + j, n, no, out->x + o->nodes * j);
+      continue;
+    }
+    if (DYN_MUSCLE_IS_THELEN(p->law)) { /* no closed-form activation: fit the excitations */
+      dyn_opt_fit_pulse(o->t, out->excitation + j, n, no, o->t1_s, out->x + 3 * j);
       continue;
     }
     double a_start = o->a0 ? o->a0[o->im[j]] : 0;
@@ -488,7 +488,6 @@ done:
   free(tau);
   free(lmt);
   free(r);
-  dyn_msl_free(&msl);
   if (st) dyn_optimize_static_free(out);
   return st;
 }
