@@ -83,7 +83,7 @@ add_test(NAME unit/headers_alone COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY
 set(DYN_SLOW_TESTS analytic/forward_test regression/optimize_recovery_test unit/optimize_test
     unit/geometry_test unit/muscle_equilibrium_test cli/view cli/geometry cli/plot cli/animate
     install/install unit/headers_alone regression/optimize_heldout_test
-    regression/optimize_nodes_test)
+    regression/optimize_nodes_test regression/objective_smooth_test)
 get_property(dyn_all_tests DIRECTORY PROPERTY TESTS)
 foreach(t ${dyn_all_tests})
   if(t IN_LIST DYN_SLOW_TESTS)
