@@ -545,6 +545,21 @@ static dyn_status read_muscle(reader *r) {
     } else if (find_dynamic(m, kw) >= 0) {
       double v;
       rc = dyn_lex_read_double(&r->lx, kw, &v, r->err);
+      /* per-muscle Thelen 2003 constants (docs/muscle-laws.md): what the law needs
+         (dyn_muscle_params_check), at the line: each > 0 and finite, Flen > 1 */
+      static const char *const thelen_keys[] = {
+          "activation_time_constant", "deactivation_time_constant", "FmaxTendonStrain",
+          "FmaxMuscleStrain", "KshapeActive", "KshapePassive", "Af", "minimum_activation",
+          "fv_linear_extrap_threshold", "Flen"};
+      for (size_t i = 0; rc == DYN_OK && i < sizeof thelen_keys / sizeof thelen_keys[0]; i++) {
+        if (strcmp(kw, thelen_keys[i])) continue;
+        const int flen = !strcmp(kw, "Flen");
+        if (!isfinite(v) || v <= (flen ? 1.0 : 0.0)) {
+          rc = dyn_lex_error(&r->lx, r->err, DYN_ERR_VALUE,
+                             "muscle %s: expected %s %s (Thelen 2003), found %.10g", mu->name,
+                             kw, flen ? "> 1" : "> 0", v);
+        }
+      }
       if (rc == DYN_OK) rc = set_dynamic(r, mu, kw, v);
     } else if (starts_with(kw, "begin")) {
       rc = skip_block(r, kw);

@@ -218,6 +218,9 @@ static const bad_case bad[] = {
     {"tests/io/bad/msl_unterminated_points.msl", DYN_ERR_PARSE, 12, "expected a point line or 'endpoints' (beginpoints at line 9), found 'optimal_fiber_length'"},
     {"tests/io/bad/msl_dyn_after_muscle.msl", DYN_ERR_PARSE, 17, "must come before"},
     {"tests/io/bad/msl_bad_curve_ref.msl", DYN_ERR_PARSE, 15, "expected a function name f<N> after 'tendon_force_length_curve', found '3'"},
+    /* per-muscle Thelen constants out of the law's range, at their line (hand-written fixtures) */
+    {"tests/io/bad/msl_thelen_flen.msl", DYN_ERR_VALUE, 14, "muscle rf: expected Flen > 1 (Thelen 2003), found 0.9"},
+    {"tests/io/bad/msl_thelen_tau.msl", DYN_ERR_VALUE, 14, "expected activation_time_constant > 0 (Thelen 2003), found -0.01"},
 };
 
 static void test_bad(void) {
