@@ -204,18 +204,24 @@ static void print_report(const dyn_optimizer *o, const dyn_optimize_result *r,
   double t0, t1;
   dyn_optimizer_get_span(o, &t0, &t1);
   enum { NT = 6 };
-  double ts[NT], tau[NT * 64];
+  double ts[NT];
   for (int k = 0; k < NT; k++) ts[k] = t0 + (t1 - t0) * (k + 0.5) / NT;
   dyn_error err;
-  if (nq > 64 || dyn_optimizer_calc_target_torques(o, ts, NT, tau, nq, &err) != DYN_OK) return;
+  double *tau = malloc(sizeof(double) * NT * (size_t)nq);
+  int *cols = malloc(sizeof(int) * ((size_t)nmus + 1));
+  if (!tau || !cols || dyn_optimizer_calc_target_torques(o, ts, NT, tau, nq, &err) != DYN_OK) {
+    free(tau);
+    free(cols);
+    return;
+  }
   int tcol = dyn_motion_find_column(mot, "time");
   for (int c = 0; c < nc; c++) {
     const char *qn = dyn_optimizer_coord_name(o, c);
     int iq = dyn_model_find_q(m, qn);
     printf("\n%s moments, N m: r*F per muscle and their sum (forward run of the result) vs the\n"
            "inverse-dynamics torque of the target motion\n  %7s", qn, "t s");
-    int cols[256], ncols = 0;
-    for (int im = 0; im < nmus && ncols < 256; im++) {
+    int ncols = 0;
+    for (int im = 0; im < nmus; im++) {
       char name[300];
       snprintf(name, sizeof name, "%s_torque_%s", dyn_model_muscle_name(m, im), qn);
       int col = dyn_motion_find_column(mot, name);
@@ -248,6 +254,8 @@ static void print_report(const dyn_optimizer *o, const dyn_optimize_result *r,
   }
   printf("  (inverse dynamics at the listed target times, splined target angles; restraint\n"
          "   torques at the joint limits are part of inverse dynamics, not of r*F)\n");
+  free(tau);
+  free(cols);
 }
 
 /* --static-only: the first guess alone, written as a .mot for `dynsim plot` */

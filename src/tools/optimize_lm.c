@@ -58,15 +58,16 @@ static void *worker(void *arg) {
 /* evaluate n tasks on nthread threads (results in their own slots) */
 static void run_all(lm_task *t, int n, int nthread) {
   lm_pool p = {t, n, 0, PTHREAD_MUTEX_INITIALIZER};
-  pthread_t th[64];
-  int nt = nthread < n ? nthread : n;
-  if (nt > 64) nt = 64;
+  int nt = nthread < n ? nthread : n; /* one thread per task at most, the caller is one */
+  pthread_t *th = nt > 1 ? malloc(sizeof *th * (size_t)nt) : NULL;
+  if (!th) nt = 1; /* no memory for thread ids: the caller does every task itself */
   int started = 0;
   for (int i = 1; i < nt; i++) {
     if (pthread_create(&th[started], NULL, worker, &p) == 0) started++;
   }
   worker(&p);
   for (int i = 0; i < started; i++) pthread_join(th[i], NULL);
+  free(th);
 }
 
 static double sumsq(const double *r, int n) {

@@ -237,17 +237,19 @@ static int report(run_state *rs, double t_start) {
 /* run ntask tasks of `phase` on nthread workers; the calling thread reports progress */
 static dyn_status run_phase(run_state *rs, int phase, int ntask, int nthread, double t_start,
                             dyn_error *err) {
-  pthread_t th[256];
   rs->phase = phase;
   rs->ntask = ntask;
   rs->next_task = 0;
   rs->done_task = 0;
-  int n = nthread < ntask ? nthread : ntask;
+  int n = nthread < ntask ? nthread : ntask; /* sized by the run: no fixed cap */
+  pthread_t *th = malloc(sizeof *th * (size_t)(n > 0 ? n : 1));
+  if (!th) return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
   rs->running = 0;
   for (int i = 0; i < n; i++) {
     if (pthread_create(&th[i], NULL, worker, rs) != 0) {
       /* fewer threads: the queue still gets done by those that started */
       if (i == 0) {
+        free(th);
         return dyn_error_set(err, DYN_ERR_INTERNAL, NULL, 0, "cannot start a worker thread");
       }
       n = i;
@@ -277,6 +279,7 @@ static dyn_status run_phase(run_state *rs, int phase, int ntask, int nthread, do
     if (finished) break;
   }
   for (int i = 0; i < n; i++) pthread_join(th[i], NULL);
+  free(th);
   return DYN_OK;
 }
 
@@ -354,7 +357,7 @@ static int rank_cmp(const void *a, const void *b) {
 
 static int online_cores(void) {
   long n = sysconf(_SC_NPROCESSORS_ONLN);
-  return n < 1 ? 1 : n > 256 ? 256 : (int)n;
+  return n < 1 ? 1 : n > 65536 ? 65536 : (int)n;
 }
 
 static int horizon_rows(const dyn_optimizer *o, int stage, int nstage) {
@@ -586,7 +589,7 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   pthread_mutex_init(&rs.mu, NULL);
   pthread_cond_init(&rs.cv, NULL);
   const int nx = rs.nx;
-  int nthread = d->threads > 0 ? (d->threads > 256 ? 256 : d->threads) : online_cores();
+  int nthread = d->threads > 0 ? d->threads : online_cores();
   out->threads = nthread;
   out->nmuscle = o->nopt;
   out->best_start = -1;

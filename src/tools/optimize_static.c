@@ -380,6 +380,7 @@ dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out
   double *ud = malloc(sizeof(double) * (size_t)n * nq), *tau = malloc(sizeof(double) * (size_t)n * nq);
   double *lmt = malloc(sizeof(double) * ((size_t)nm + 1));
   double *r = malloc(sizeof(double) * ((size_t)nm * nq + 1));
+  double *e_other = malloc(sizeof(double) * ((size_t)nm + 1)); /* (nm) muscle-file excitations */
   out->nframe = n;
   out->nmuscle = no;
   out->ncoord = nc;
@@ -391,7 +392,7 @@ dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out
   out->musc_Nm = malloc(sizeof(double) * (size_t)n * nc);
   out->residual_Nm = malloc(sizeof(double) * (size_t)n * nc);
   out->feasible = malloc(sizeof(int) * (size_t)n);
-  if (!mp || !q || !u || !ud || !tau || !lmt || !r || !out->t_s || !out->activation ||
+  if (!mp || !q || !u || !ud || !tau || !lmt || !r || !e_other || !out->t_s || !out->activation ||
       !out->excitation || !out->tau_Nm || !out->other_Nm || !out->musc_Nm || !out->residual_Nm ||
       !out->feasible) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
@@ -414,9 +415,8 @@ dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out
     memset(&row, 0, sizeof row);
     row.n = no;
     row.nc = nc;
-    double e_other[256];
-    double *eo = nm <= 256 ? e_other : NULL;
-    if (eo) dyn_opt_base_excitation(o, o->t[k], nm, eo);
+    double *eo = e_other;
+    dyn_opt_base_excitation(o, o->t[k], nm, eo);
     for (int c = 0; c < nc; c++) {
       int iq = o->iq[c];
       double other = 0;
@@ -488,6 +488,7 @@ done:
   free(tau);
   free(lmt);
   free(r);
+  free(e_other);
   if (st) dyn_optimize_static_free(out);
   return st;
 }
