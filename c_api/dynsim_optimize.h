@@ -12,7 +12,8 @@
  *
  * The simulation is the forward run of a params file (docs/formats.md#params-file): model =
  * joint_file + muscle_file, initial state from the `<gencoord> <deg> <deg/s>` lines (and `<muscle>
- * <a> [<lm>]` lines), start_time, the internal step capped at step_size, as `dynsim run` does. It
+ * <a> [<lm>]` lines), start_time, the `equilibrium` rule, the internal step capped at step_size,
+ * the integrator stopped at every pulse edge and excitation jump, as `dynsim run` does. It
  * runs from start_time to the last target time and is compared at the target's rows.
  *
  * Objective (deg): f = rms_q + weight_vel * rms_u + effort * E, where
@@ -145,7 +146,8 @@ typedef struct dyn_optimize_def {
                                   variable's range, default 0.15 (restarts widen it) */
   double polish_tolerance;     /* integrator accuracy of the LM polish, default 1e-7: at the
                                   search tolerance the objective is jagged in the pulse times
-                                  (the integrator steps over the pulse edges), which a
+                                  (CVODE's step and order choices change discontinuously with
+                                  them, even with the edge stops; docs/muscle-laws.md), which a
                                   finite-difference Jacobian reads as slope; <= 0 = params' */
   double handover_deg;         /* CMAES: a CMA-ES run hands over to the LM polish once a point
                                   scores below this, deg; default 0.3 */
