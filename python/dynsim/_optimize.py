@@ -69,7 +69,9 @@ class Evaluator(_Closing):
         self._h = h
         lib = self._lib
         self.nx = lib.dyn_optimizer_nx(h)
-        self.muscles = [_s(lib.dyn_optimizer_muscle_name(h, i)) for i in range(self.nx // 3)]
+        self.muscles = []   # 3 numbers (pulse) or `nodes` values per muscle: count the names
+        while lib.dyn_optimizer_muscle_name(h, len(self.muscles)):
+            self.muscles.append(_s(lib.dyn_optimizer_muscle_name(h, len(self.muscles))))
         self.coords = [_s(lib.dyn_optimizer_coord_name(h, i))
                        for i in range(lib.dyn_optimizer_ncoord(h))]
         t0, t1 = C.c_double(), C.c_double()
@@ -120,7 +122,7 @@ class Evaluator(_Closing):
             if isinstance(v, L.OptEval):
                 v = _eval_dict(v, len(self.coords))
             elif isinstance(v, C.Array):
-                v = np.array(v[:3 * r.nmuscle])
+                v = np.array(v[:self.nx])
             out[f] = v
         return out
 
