@@ -126,6 +126,10 @@ npt="$(awk '$1 == "beginmuscle" {cur = $2} cur == "rect_fem" && $1 == "beginexci
             on && $1 == "endexcitation" {on = 0} on && NF == 2 {n++} END {print n + 0}' "$tmp/nd/out.msl")"
 [ "$npt" = 4 ] || fail "nodes:4: rect_fem excitation has $npt points, expected 4"
 grep -q '^excitation_format linear' "$tmp/nd/out.msl" || fail "nodes:4: no linear excitation"
+mkdir -p "$tmp/nd1"
+"$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --excitation nodes:4 --max-evals 30 \
+  --threads 1 --quiet -o "$tmp/nd1/out.msl" || fail "nodes:4 --threads 1: exit code"
+cmp -s "$tmp/nd/out.msl" "$tmp/nd1/out.msl" || fail "nodes:4: --threads 1 and 2 give different .msl files"
 "$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --excitation nodes:1 >"$tmp/out" 2>"$tmp/err"
 [ $? = 1 ] || fail "--excitation nodes:1: exit code"
 grep -q 'expects pulse or nodes:N with N = 2 .. 48' "$tmp/err" || fail "nodes:1: $(cat "$tmp/err")"
