@@ -150,7 +150,8 @@ class Motion(C.Structure):
                 ("colnames", C.POINTER(C.c_char_p)), ("data", C.POINTER(C.c_double)),
                 ("in_degrees", C.c_int), ("has_range", C.c_int), ("range", C.c_double * 2),
                 ("otherdata", C.c_int), ("calc_derivatives", C.c_double),
-                ("opensim_header", C.c_int), ("line_of_first_row", C.c_int)]
+                ("opensim_header", C.c_int), ("line_of_first_row", C.c_int),
+                ("warning_list", C.c_void_p), ("nwarning", C.c_int)]
 
 
 class Ktx(C.Structure):
@@ -158,7 +159,8 @@ class Ktx(C.Structure):
                 ("enforce_constraints", C.c_int), ("names", C.POINTER(C.c_char_p)),
                 ("width", C.POINTER(C.c_int)), ("offset", C.POINTER(C.c_int)),
                 ("ncol", C.c_int), ("data", C.POINTER(C.c_double)),
-                ("line_of_first_row", C.c_int)]
+                ("line_of_first_row", C.c_int), ("warning_list", C.c_void_p),
+                ("nwarning", C.c_int)]
 
 
 class RunDef(C.Structure):
@@ -167,13 +169,15 @@ class RunDef(C.Structure):
                 ("lowpass", C.c_int), ("torque_file", C.c_char_p), ("no_muscles", C.c_int),
                 ("muscle_law", C.c_int), ("equilibrium", C.c_int),
                 ("excitation", EXCITATION_FN),
-                ("user_data", C.c_void_p), ("internal_magic", C.c_int)]
+                ("user_data", C.c_void_p), ("progress", C.c_void_p),
+                ("progress_data", C.c_void_p), ("strict", C.c_int), ("internal_magic", C.c_int)]
 
 
 class RunResult(C.Structure):
     _fields_ = [("inverse", C.c_int), ("nrow", C.c_int), ("output_motion", C.c_char * 4096),
                 ("output_kinetics", C.c_char * 4096), ("rhs_evaluations", C.c_long),
-                ("wall_s", C.c_double), ("motion", Motion)]
+                ("wall_s", C.c_double), ("motion", Motion),
+                ("warning_list", C.c_void_p), ("nwarning", C.c_int)]
 
 
 # ---- optimizer (dynsim_optimize.h); kept in one place so header changes stay local --------

@@ -262,6 +262,7 @@ int cmd_animate(int argc, char **argv) {
   memset(&gh, 0, sizeof gh);
   double *t = NULL;
   char tmp[4096] = "";
+  int frames_done = 0; /* every frame PNG was written */
   encoder enc;
   memset(&enc, 0, sizeof enc);
 
@@ -271,6 +272,23 @@ int cmd_animate(int argc, char **argv) {
     cli_print_error(&err);
     rc = cli_exit_code(err.code);
     goto done;
+  }
+  {
+    /* the model's and the motions' warnings; errors under --strict */
+    int nw = cli_print_model_warnings(m);
+    const dyn_motion *ms[2] = {&mot, o.ghost ? &gmot : NULL};
+    for (int k = 0; k < 2; k++) {
+      for (int i = 0; ms[k] && i < ms[k]->nwarning; i++, nw++) {
+        cli_print_warning(ms[k]->warning_list[i].file, ms[k]->warning_list[i].line,
+                          ms[k]->warning_list[i].text);
+      }
+    }
+    if (cli_strict && nw > 0) {
+      cli_errorf("--strict: %d warning%s counted as error%s", nw, nw == 1 ? "" : "s",
+                 nw == 1 ? "" : "s");
+      rc = EXIT_INPUT;
+      goto done;
+    }
   }
   int nframe = 0;
   double dt = 0;
@@ -298,6 +316,7 @@ int cmd_animate(int argc, char **argv) {
     goto done;
   }
   rc = render(&o, m, &msl, &tr, o.ghost ? &gh : NULL, &enc);
+  frames_done = rc == EXIT_OK && o.frames_dir; /* render removes its frames on failure */
   if (close_encoder(&enc, &err) != 0 && rc == EXIT_OK) {
     cli_errorf("animate: %s: the encoder failed", o.out);
     rc = EXIT_INTERNAL;
@@ -323,6 +342,12 @@ int cmd_animate(int argc, char **argv) {
   }
 done:
   if (tmp[0]) cli_discard_output(tmp);
+  /* all or nothing: an animation that could not be written takes its frames away too */
+  for (int k = 0; rc != EXIT_OK && frames_done && k < tr.nframe; k++) {
+    char path[4096];
+    snprintf(path, sizeof path, "%s/frame_%04d.png", o.frames_dir, k);
+    unlink(path);
+  }
   anim_track_free(&tr);
   anim_track_free(&gh);
   free(t);

@@ -93,8 +93,12 @@ void dyn_path_eval(const dyn_mmodel *m, const dyn_mkin *K, int im, const double 
     memcpy(pe->pts_host + 3 * k, ph, sizeof ph);
     pe->host[k] = P->host;
     pe->index[k] = i;
-    /* motion of the point relative to its host body per unit dq_j, in ground */
-    for (int j = 0; j < nq; j++) {
+    /* motion of the point relative to its host body per unit dq_j, in ground (none for a
+     * fixed point on a body) */
+    if (!moving && !kin) {
+      memset(pe->dlocal + (size_t)k * nq * 3, 0, (size_t)nq * 3 * sizeof(double));
+    }
+    for (int j = 0; j < nq && (moving || kin); j++) {
       double d[3] = {0, 0, 0};
       if (moving) memcpy(d, pe->dp + 3 * j, sizeof d);
       if (kin) {
@@ -141,6 +145,18 @@ void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path
         for (int i = 0; i < 3; i++) dP[i] += wxp[i] + K->tw_v[3 * j + i];
       }
       r[j] -= g[0] * dP[0] + g[1] * dP[1] + g[2] * dP[2];
+    }
+    /* coupled mobilities: a coordinate also turns the joints it drives without owning them */
+    for (int ij = 0; m->nshadow > 0 && ij < m->njoint; ij++) {
+      const dyn_mjoint *J = &m->joint[ij];
+      if (J->nshadow == 0 || !m->distal[(size_t)ij * m->nseg + pe->host[k]]) continue;
+      for (int s = 0; s < J->nshadow; s++) {
+        const size_t o = ((size_t)ij * 6 + s) * 3;
+        double dP[3];
+        cross(K->sw_w + o, P, dP);
+        for (int i = 0; i < 3; i++) dP[i] += K->sw_v[o + i];
+        r[J->shadow[s]] -= g[0] * dP[0] + g[1] * dP[1] + g[2] * dP[2];
+      }
     }
   }
 }
