@@ -4,12 +4,16 @@
  *
  * What is optimized: one rectangular excitation pulse per chosen muscle (muscle model 8,
  * docs/formats.md#onset-offset-and-level: e = level for onset <= t < offset, else 0), three numbers
- * per muscle. Muscles not chosen keep the excitation of the muscle file. Node-based curves
- * (`--excitation nodes:N`) and several pulses per muscle are not supported yet.
+ * per muscle. Muscles not chosen keep the excitation of the muscle file. With def.nodes = N
+ * (`--excitation nodes:N`) each chosen muscle's excitation is instead N piecewise-linear nodes
+ * equally spaced over the span (N numbers per muscle, see dyn_optimize_def.nodes); everything
+ * below that says "pulse" then reads "nodes" (x = node values, E = integral of e^2 over the
+ * span / T). Several pulses per muscle are not supported.
  *
  * The simulation is the forward run of a params file (docs/formats.md#params-file): model =
  * joint_file + muscle_file, initial state from the `<gencoord> <deg> <deg/s>` lines (and `<muscle>
- * <a> [<lm>]` lines), start_time, the internal step capped at step_size, as `dynsim run` does. It
+ * <a> [<lm>]` lines), start_time, the `equilibrium` rule, the internal step capped at step_size,
+ * the integrator stopped at every pulse edge and excitation jump, as `dynsim run` does. It
  * runs from start_time to the last target time and is compared at the target's rows.
  *
  * Objective (deg): f = rms_q + weight_vel * rms_u + effort * E, where
@@ -65,8 +69,11 @@ extern "C" {
 typedef struct dyn_optimize_progress {
   int phase;              /* 1 = global (CMA-ES or sampling), 2 = local (LM polish, or NLopt
                              runs of the sampling method), 3 = final run */
-  int stage, nstage;      /* horizon stage (1 .. nstage) */
-  double horizon_s;       /* end of this stage's horizon, s; best_* refer to it */
+  int stage, nstage;      /* SAMPLING: horizon stage (1 .. nstage). CMAES: nstage = 0 (no
+                             horizon stages) and stage = the CMA-ES runs started so far (0
+                             during the guess and its polish, r during run r and its polish) */
+  double horizon_s;       /* end of this stage's horizon (CMAES: the span's end), s; best_*
+                             refer to it */
   long evaluations;       /* objective evaluations so far */
   long max_evaluations;   /* the budget (max_evals) */
   long failures;          /* failed simulations so far */
@@ -139,7 +146,8 @@ typedef struct dyn_optimize_def {
                                   variable's range, default 0.15 (restarts widen it) */
   double polish_tolerance;     /* integrator accuracy of the LM polish, default 1e-7: at the
                                   search tolerance the objective is jagged in the pulse times
-                                  (the integrator steps over the pulse edges), which a
+                                  (CVODE's step and order choices change discontinuously with
+                                  them, even with the edge stops; docs/muscle-laws.md), which a
                                   finite-difference Jacobian reads as slope; <= 0 = params' */
   double handover_deg;         /* CMAES: a CMA-ES run hands over to the LM polish once a point
                                   scores below this, deg; default 0.3 */
@@ -150,6 +158,12 @@ typedef struct dyn_optimize_def {
   double time_limit_s;         /* wall-time limit of dyn_optimizer_run, s; 0 = none (default).
                                   Checked between CMA-ES generations and LM iterations; the best
                                   point so far is returned (result.time_limited = 1). */
+  int nodes;                   /* excitation of each optimized muscle: 0 (default) = one pulse
+                                  (onset_s, offset_s, level); N >= 2 = N nodes, the values
+                                  e_0 .. e_{N-1} in [0, 1] at t_k = t0 + k T / (N - 1) over the
+                                  span [t0, t1] (T = t1 - t0), e linear between nodes (`--excitation
+                                  nodes:N`). N times the number of optimized muscles must not
+                                  exceed 3 DYN_OPTIMIZE_MAX_MUSCLES; method CMAES only. */
   int internal_magic;
 } dyn_optimize_def;
 
@@ -184,7 +198,7 @@ DYN_API dyn_optimizer *dyn_optimizer_create(const char *params_path, const char 
 /* DESTRUCTOR. NULL is a no-op. */
 DYN_API void dyn_optimizer_destroy(dyn_optimizer *o);
 
-/* METHOD. Number of design variables, 3 * number of optimized muscles. */
+/* METHOD. Number of design variables: 3 (pulse) or def.nodes per optimized muscle. */
 DYN_API int dyn_optimizer_nx(const dyn_optimizer *o);
 /* METHOD. Name of optimized muscle i (owned by the optimizer), NULL if out of range. */
 DYN_API const char *dyn_optimizer_muscle_name(const dyn_optimizer *o, int i);
@@ -212,7 +226,8 @@ DYN_API dyn_status dyn_optimizer_evaluate(const dyn_optimizer *o, const double *
 /* Result of dyn_optimizer_run. Plain data, nothing to free. */
 typedef struct dyn_optimize_result {
   int nmuscle;                                   /* optimized muscles */
-  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES];        /* (3 nmuscle) best (onset_s, offset_s, level),
+  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES];        /* (nx) best (onset_s, offset_s, level) per
+                                                    muscle, or N node values with def.nodes;
                                                     offset clipped to the span, onset <= offset */
   dyn_optimize_eval best;                        /* its evaluation at the params' tolerance */
   dyn_optimize_eval best_search;                 /* the same point at the search tolerance */
@@ -303,21 +318,23 @@ typedef struct dyn_optimize_static {
                            1e-4 (1 + |tau|) before the effort solve, 1e-6 after) */
   int nfeasible;        /* rows with feasible = 1 */
   double max_residual_Nm; /* largest |residual| */
-  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* (3 nmuscle) one pulse per muscle fitted to the
-                                             excitations (onset_s, offset_s, level) */
+  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* (nx = 3 nmuscle) one pulse per muscle fitted to
+                                             the activations (onset_s, offset_s, level); with
+                                             nodes (nx = N nmuscle) the node values */
 } dyn_optimize_static;
 
 /* METHOD. Static optimization along the target (the search's first guess): at every target row
  * the activations a (0 .. 1) of the optimized muscles that minimize sum a^2 subject to
  * sum_i r_ci(q) F_i(a_i, q, qdot) = tau_c - other_c for each compared coordinate c, tau from
- * the inverse dynamics of the target (dyn_optimizer_calc_target_torques's splines) and F_i the
- * muscle's own model-4 force-length-velocity curves along the target kinematics with a RIGID
- * tendon (tendon length = slack length; the forward runs keep the elastic tendon). Solved per
- * row with NLopt SLSQP; a row the muscles cannot make keeps its least-squares activations and
- * reports its residual. Then excitations by inverting the activation dynamics (central
- * differences of a), and one least-squares pulse per muscle fitted to them. No forward
- * simulation is run (evaluate out->x with dyn_optimizer_evaluate for its RMS). Model-4/8
- * muscle files only. Thread-safe. Returns DYN_OK, DYN_ERR_NOMEM, or a model/muscle-file error. */
+ * the inverse dynamics of the target (dyn_optimizer_calc_target_torques's splines) and F_i from
+ * the muscle's own law and parameters as the simulation resolves them (model 4 curves, or Thelen
+ * 2003 constants) along the target kinematics, the tendon in static equilibrium with the fibre
+ * and the rigid-tendon fibre speed. Solved per row with NLopt SLSQP; a row the muscles cannot
+ * make keeps its least-squares activations and reports its residual. Then excitations by
+ * inverting the activation dynamics (central differences of a), and one least-squares pulse per
+ * muscle fitted to the activations (with def.nodes: x holds the N node values per muscle of the
+ * least-squares piecewise-linear curve through the excitations). No forward
+ * simulation is run (evaluate out->x with dyn_optimizer_evaluate for its RMS). Thread-safe. Returns DYN_OK, DYN_ERR_NOMEM, or a model/muscle-file error. */
 DYN_API dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out, dyn_error *err);
 /* DESTRUCTOR of the arrays of a dyn_optimize_static (zeroes it); NULL is a no-op. */
 DYN_API void dyn_optimize_static_free(dyn_optimize_static *s);

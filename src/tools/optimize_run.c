@@ -237,17 +237,19 @@ static int report(run_state *rs, double t_start) {
 /* run ntask tasks of `phase` on nthread workers; the calling thread reports progress */
 static dyn_status run_phase(run_state *rs, int phase, int ntask, int nthread, double t_start,
                             dyn_error *err) {
-  pthread_t th[256];
   rs->phase = phase;
   rs->ntask = ntask;
   rs->next_task = 0;
   rs->done_task = 0;
-  int n = nthread < ntask ? nthread : ntask;
+  int n = nthread < ntask ? nthread : ntask; /* sized by the run: no fixed cap */
+  pthread_t *th = malloc(sizeof *th * (size_t)(n > 0 ? n : 1));
+  if (!th) return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
   rs->running = 0;
   for (int i = 0; i < n; i++) {
     if (pthread_create(&th[i], NULL, worker, rs) != 0) {
       /* fewer threads: the queue still gets done by those that started */
       if (i == 0) {
+        free(th);
         return dyn_error_set(err, DYN_ERR_INTERNAL, NULL, 0, "cannot start a worker thread");
       }
       n = i;
@@ -277,6 +279,7 @@ static dyn_status run_phase(run_state *rs, int phase, int ntask, int nthread, do
     if (finished) break;
   }
   for (int i = 0; i < n; i++) pthread_join(th[i], NULL);
+  free(th);
   return DYN_OK;
 }
 
@@ -354,7 +357,7 @@ static int rank_cmp(const void *a, const void *b) {
 
 static int online_cores(void) {
   long n = sysconf(_SC_NPROCESSORS_ONLN);
-  return n < 1 ? 1 : n > 256 ? 256 : (int)n;
+  return n < 1 ? 1 : n > 65536 ? 65536 : (int)n;
 }
 
 static int horizon_rows(const dyn_optimizer *o, int stage, int nstage) {
@@ -458,8 +461,8 @@ static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_sta
   double ucand[3 * DYN_OPTIMIZE_MAX_MUSCLES], x0[3 * DYN_OPTIMIZE_MAX_MUSCLES];
   dyn_status st = DYN_OK;
   rs->nrow_h = o->nrow;
-  rs->nstage = 1;
-  rs->stage = 1;
+  rs->nstage = 0; /* no horizon stages: stage counts the CMA-ES runs (dynsim_optimize.h) */
+  rs->stage = 0;
   /* 1. the first guess: static optimization (no simulation), else the muscle file's pulses */
   memcpy(x0, o->x0, sizeof(double) * (size_t)nx);
   if (d->use_static) {
@@ -520,7 +523,10 @@ static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_sta
     if (cd.max_evals < 2 * cd.lambda) break;
     long ev_r = 0;
     double fr;
+    pthread_mutex_lock(&rs->mu);
     rs->phase = 1;
+    rs->stage = r + 1;
+    pthread_mutex_unlock(&rs->mu);
     rs->handover = d->handover_deg;
     rs->handed_over = 0;
     int rc = dyn_opt_cmaes_run(&cd, u0, out->static_eval.objective, batch_eval, rs, ucand, &fr,
@@ -577,13 +583,13 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   memset(&rs, 0, sizeof rs);
   rs.o = o;
   rs.d = d;
-  rs.nx = 3 * o->nopt;
+  rs.nx = dyn_opt_nx(o);
   rs.best_f = HUGE_VAL;
   rs.best_rms = HUGE_VAL;
   pthread_mutex_init(&rs.mu, NULL);
   pthread_cond_init(&rs.cv, NULL);
   const int nx = rs.nx;
-  int nthread = d->threads > 0 ? (d->threads > 256 ? 256 : d->threads) : online_cores();
+  int nthread = d->threads > 0 ? d->threads : online_cores();
   out->threads = nthread;
   out->nmuscle = o->nopt;
   out->best_start = -1;
