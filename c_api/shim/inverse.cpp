@@ -2,6 +2,7 @@
 // restraints, muscle tensions, external loads) by Simbody's residual, and optionally the
 // reaction of one joint with those torques applied (docs/model.md#conventions-of-sdfast).
 #include <cmath>
+#include <cstring>
 
 #include "internal.hpp"
 
@@ -75,7 +76,8 @@ void reaction(Inverse &I, int f, const double *q) {
                       I.d.loads ? I.d.loads + (size_t)f * I.d.nload : nullptr, I.d.nload);
 }
 
-void frame(Inverse &I, int f, const double *q, const double *u, const double *a, double *tau) {
+void frame(Inverse &I, int f, const double *q, const double *u, const double *a, double *tau,
+           double *rot) {
   dyn::System &S = *I.S;
   const int nq = I.m->mm.nq;
   dyn::set_state_q(S, q);
@@ -101,16 +103,21 @@ void frame(Inverse &I, int f, const double *q, const double *u, const double *a,
   // a coupled mobility's residual is carried by its coordinate (docs/model.md#coupled-coordinates)
   dyn::fold_coupled(S, I.res);
   for (int i = 0; i < nq; i++) tau[i] = I.res[S.q_uindex[i]];
+  if (rot) {  // segment orientations at q, the same engine poses dyn_model_calc_segment_poses gives
+    const dyn_mkin &K = S.kin(S.state, q);
+    for (int is = 0; is < S.mm->nseg; is++) memcpy(rot + 9 * is, K.X_G[is].R, 9 * sizeof(double));
+  }
   if (I.discrete) reaction(I, f, q);
 }
 
 }  // namespace
 
-extern "C" dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m,
-                                                      const dyn_inverse_def *def, int nframe,
-                                                      const double *q, const double *u,
-                                                      const double *udot, int nq, double *tau,
-                                                      dyn_error *err) {
+// internal (src/tools/tools_internal.h): dyn_model_calc_inverse_dynamics that also writes each
+// frame's segment rotations (Nullable rot, nframe x nseg x 9, ground from segment, row-major)
+extern "C" dyn_status dyn_inverse_dynamics_rot(const dyn_model *m, const dyn_inverse_def *def,
+                                               int nframe, const double *q, const double *u,
+                                               const double *udot, int nq, double *tau,
+                                               double *rot, dyn_error *err) {
   const dyn_inverse_def d = def ? *def : dyn_inverse_def_default();
   dyn_status st = check_args(m, d, nframe, q, u, udot, nq, tau, err);
   if (st != DYN_OK) return st;
@@ -131,8 +138,16 @@ extern "C" dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m,
     const size_t o = (size_t)f * nq;
     st = check_frame(m, f, q + o, u + o, udot + o, err);
     if (st != DYN_OK) return st;
-    frame(I, f, q + o, u + o, udot + o, tau + o);
+    frame(I, f, q + o, u + o, udot + o, tau + o, rot ? rot + (size_t)f * 9 * m->mm.nseg : nullptr);
   }
   return DYN_OK;
   DYN_SHIM_CATCH(err)
+}
+
+extern "C" dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m,
+                                                      const dyn_inverse_def *def, int nframe,
+                                                      const double *q, const double *u,
+                                                      const double *udot, int nq, double *tau,
+                                                      dyn_error *err) {
+  return dyn_inverse_dynamics_rot(m, def, nframe, q, u, udot, nq, tau, nullptr, err);
 }

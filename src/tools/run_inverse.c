@@ -26,6 +26,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   memset(&t, 0, sizeof t);
   dyn_reaction *reac = NULL, *rj = NULL;
   dyn_segment_load *loads = NULL;
+  double *rot = NULL;
   dyn_status st = DYN_OK;
   if (!q || !u || !a || !tau) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
@@ -53,12 +54,18 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   dyn_inverse_def idef = dyn_inverse_def_default();
   idef.loads = loads;
   idef.nload = nl;
-  st = dyn_model_calc_inverse_dynamics(m, &idef, n, q, u, a, nq, tau, err);
+  const int nj = dyn_model_njoint(m), ns = dyn_model_nsegment(m);
+  const int want_reac = c->p->output_joint_reaction_forces || c->p->output_joint_reaction_torques;
+  /* the segment rotations of every frame come from the same posed engine state (the child-frame
+   * reaction columns need them), not from one posed system per frame */
+  if (want_reac && !(rot = malloc(sizeof(double) * 9 * ((size_t)n * ns + 1)))) {
+    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    goto done;
+  }
+  st = dyn_inverse_dynamics_rot(m, &idef, n, q, u, a, nq, tau, rot, err);
   if (st) goto done;
   if ((st = dyn_run_report(c, 0.5, "inverse", err)) != DYN_OK) goto done;
   /* columns: time, q (deg), q_vel, q_acc (the smoothed kinematics), q_torque (N m) */
-  const int nj = dyn_model_njoint(m);
-  const int want_reac = c->p->output_joint_reaction_forces || c->p->output_joint_reaction_torques;
   if (want_reac) {
     reac = calloc((size_t)n * nj + 1, sizeof *reac);
     rj = calloc((size_t)n + 1, sizeof *rj);
@@ -108,8 +115,9 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
     if (c->p->output_joint_reaction_forces) {
       k += dyn_reaction_fill(row + k, m, reac + (size_t)r * nj, NULL, nl > 0);
     }
-    if (dyn_extra_fill(row + k, m, c->p, q + (size_t)r * nq, u + (size_t)r * nq,
-                       want_reac ? reac + (size_t)r * nj : NULL, err) < 0) {
+    if (dyn_extra_fill_rot(row + k, m, c->p, q + (size_t)r * nq, u + (size_t)r * nq,
+                           want_reac ? reac + (size_t)r * nj : NULL,
+                           rot ? rot + (size_t)r * 9 * ns : NULL, err) < 0) {
       st = err ? err->code : DYN_ERR_INTERNAL;
       goto done;
     }
@@ -119,6 +127,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   if ((st = dyn_run_report(c, 1.0, "writing", err)) != DYN_OK) goto done;
   st = dyn_run_write_outputs(c, res, step, err);
 done:
+  free(rot);
   free(reac);
   free(rj);
   free(loads);

@@ -251,6 +251,12 @@ dyn_status dyn_extra_columns(dyn_table *t, const dyn_model *m, const dyn_params 
  * Nullable when neither reaction flag is set); returns the count, or -1 with err set */
 int dyn_extra_fill(double *row, const dyn_model *m, const dyn_params *p, const double *q,
                    const double *u, const dyn_reaction *r, dyn_error *err) {
+  return dyn_extra_fill_rot(row, m, p, q, u, r, NULL, err);
+}
+
+int dyn_extra_fill_rot(double *row, const dyn_model *m, const dyn_params *p, const double *q,
+                       const double *u, const dyn_reaction *r, const double *rot_given,
+                       dyn_error *err) {
   const int nq = dyn_model_nq(m), ns = dyn_model_nsegment(m);
   double *rot = calloc(9 * (size_t)ns + 1, sizeof *rot), *pos = calloc(6 * (size_t)ns + 7, sizeof *pos);
   double *vel = pos + 3 * (size_t)ns + 3;
@@ -261,7 +267,9 @@ int dyn_extra_fill(double *row, const dyn_model *m, const dyn_params *p, const d
     goto done;
   }
   if (p->output_joint_reaction_forces || p->output_joint_reaction_torques) {
-    if (dyn_model_calc_segment_poses(m, q, nq, pos, rot, ns, err) != DYN_OK) {
+    if (rot_given) {
+      memcpy(rot, rot_given, 9 * sizeof(double) * (size_t)ns);
+    } else if (dyn_model_calc_segment_poses(m, q, nq, pos, rot, ns, err) != DYN_OK) {
       k = -1;
       goto done;
     }

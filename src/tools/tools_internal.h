@@ -91,6 +91,16 @@ int dyn_reaction_fill(double *row, const dyn_model *m, const dyn_reaction *r,
 dyn_status dyn_extra_columns(dyn_table *t, const dyn_model *m, const dyn_params *p);
 int dyn_extra_fill(double *row, const dyn_model *m, const dyn_params *p, const double *q,
                    const double *u, const dyn_reaction *r, dyn_error *err);
+/* the same with the segment rotations at q given (Nullable rot, nseg x 9, as
+ * dyn_model_calc_segment_poses writes them): no pose computation of its own */
+int dyn_extra_fill_rot(double *row, const dyn_model *m, const dyn_params *p, const double *q,
+                       const double *u, const dyn_reaction *r, const double *rot, dyn_error *err);
+/* c_api/shim/inverse.cpp: dyn_model_calc_inverse_dynamics that also writes the segment rotations
+ * of every frame (Nullable rot, nframe x nseg x 9) from the engine state it poses anyway */
+dyn_status dyn_inverse_dynamics_rot(const dyn_model *m, const struct dyn_inverse_def *def,
+                                    int nframe, const double *q, const double *u,
+                                    const double *udot, int nq, double *tau, double *rot,
+                                    dyn_error *err);
 
 /* params' `<name> <numbers>` lines (docs/formats.md#params-initial-state) -> initial q, u (SI, nq)
  * and muscle states a0, lm0 (nmuscle; *has_a0 / *has_lm0 set when any line gives them); other names
