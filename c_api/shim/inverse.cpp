@@ -17,6 +17,8 @@ struct Inverse {
   std::unique_ptr<Force::DiscreteForces> discrete;  // handle; the subsystem owns the element
   Vector mob, ud, res;
   Vector_<SpatialVec> bodies, ext;
+  dyn_reaction *all = nullptr;           // Nullable (nframe x njoint): every masked joint's reaction
+  const unsigned char *mask = nullptr;   // (njoint) with `all`: the joints to compute
 };
 
 dyn_status check_args(const dyn_model *m, const dyn_inverse_def &d, int nframe, const double *q,
@@ -72,8 +74,19 @@ void reaction(Inverse &I, int f, const double *q) {
   I.discrete->setAllBodyForces(I.S->state, mus);
   I.S->sys.realize(I.S->state, Stage::Acceleration);
   const double *F = I.d.muscle_force_N ? I.d.muscle_force_N + (size_t)f * nmus : nullptr;
-  dyn::joint_reaction(*I.S, I.S->state, I.d.reaction_joint, q, F, &I.d.reactions[f], nullptr,
-                      I.d.loads ? I.d.loads + (size_t)f * I.d.nload : nullptr, I.d.nload);
+  const dyn_segment_load *L = I.d.loads ? I.d.loads + (size_t)f * I.d.nload : nullptr;
+  if (!I.all) {
+    dyn::joint_reaction(*I.S, I.S->state, I.d.reaction_joint, q, F, &I.d.reactions[f], nullptr, L,
+                        I.d.nload);
+    return;
+  }
+  // the applied forces do not depend on the joint asked for: one realized state serves them all
+  const int nj = I.m->mm.njoint;
+  for (int ij = 0; ij < nj; ij++) {
+    if (!I.mask[ij]) continue;
+    dyn::joint_reaction(*I.S, I.S->state, ij, q, F, &I.all[(size_t)f * nj + ij], nullptr, L,
+                        I.d.nload);
+  }
 }
 
 void frame(Inverse &I, int f, const double *q, const double *u, const double *a, double *tau,
@@ -114,17 +127,24 @@ void frame(Inverse &I, int f, const double *q, const double *u, const double *a,
 
 // internal (src/tools/tools_internal.h): dyn_model_calc_inverse_dynamics that also writes each
 // frame's segment rotations (Nullable rot, nframe x nseg x 9, ground from segment, row-major)
+// and, with reac_all (Nullable, nframe x njoint), the reaction of every joint joint_mask names,
+// all from one system and one realized state per frame
 extern "C" dyn_status dyn_inverse_dynamics_rot(const dyn_model *m, const dyn_inverse_def *def,
                                                int nframe, const double *q, const double *u,
                                                const double *udot, int nq, double *tau,
-                                               double *rot, dyn_error *err) {
+                                               double *rot, dyn_reaction *reac_all,
+                                               const unsigned char *joint_mask, dyn_error *err) {
   const dyn_inverse_def d = def ? *def : dyn_inverse_def_default();
   dyn_status st = check_args(m, d, nframe, q, u, udot, nq, tau, err);
   if (st != DYN_OK) return st;
   DYN_SHIM_TRY
   // restraints are applied as mobility forces (include_restraints), never twice
   Inverse I{m, d, dyn::build_system(m, d.include_gravity != 0, false), nullptr, {}, {}, {}, {}, {}};
-  if (d.reactions && d.reaction_joint >= 0) {
+  if (reac_all && joint_mask) {
+    I.all = reac_all;
+    I.mask = joint_mask;
+  }
+  if ((d.reactions && d.reaction_joint >= 0) || I.all) {
     I.discrete = std::make_unique<Force::DiscreteForces>(I.S->forces, I.S->matter);
   }
   dyn::finish_system(*I.S);
@@ -149,5 +169,6 @@ extern "C" dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m,
                                                       const double *q, const double *u,
                                                       const double *udot, int nq, double *tau,
                                                       dyn_error *err) {
-  return dyn_inverse_dynamics_rot(m, def, nframe, q, u, udot, nq, tau, nullptr, err);
+  return dyn_inverse_dynamics_rot(m, def, nframe, q, u, udot, nq, tau, nullptr, nullptr, nullptr,
+                                  err);
 }

@@ -24,7 +24,8 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   double *a = malloc(sizeof(double) * (size_t)n * nq), *tau = malloc(sizeof(double) * (size_t)n * nq);
   dyn_table t;
   memset(&t, 0, sizeof t);
-  dyn_reaction *reac = NULL, *rj = NULL;
+  dyn_reaction *reac = NULL;
+  unsigned char *mask = NULL;
   dyn_segment_load *loads = NULL;
   double *rot = NULL;
   dyn_status st = DYN_OK;
@@ -56,38 +57,23 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   idef.nload = nl;
   const int nj = dyn_model_njoint(m), ns = dyn_model_nsegment(m);
   const int want_reac = c->p->output_joint_reaction_forces || c->p->output_joint_reaction_torques;
-  /* the segment rotations of every frame come from the same posed engine state (the child-frame
-   * reaction columns need them), not from one posed system per frame */
-  if (want_reac && !(rot = malloc(sizeof(double) * 9 * ((size_t)n * ns + 1)))) {
-    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
-    goto done;
-  }
-  st = dyn_inverse_dynamics_rot(m, &idef, n, q, u, a, nq, tau, rot, err);
-  if (st) goto done;
-  if ((st = dyn_run_report(c, 0.5, "inverse", err)) != DYN_OK) goto done;
-  /* columns: time, q (deg), q_vel, q_acc (the smoothed kinematics), q_torque (N m) */
+  /* one pass over the frames: the torques, every segment's rotation (the child-frame reaction
+   * columns) and, with the torques applied as mobility forces, every joint's reaction
+   * (docs/model.md#reactions), all from one Simbody system and one realized state per frame */
   if (want_reac) {
+    rot = malloc(sizeof(double) * 9 * ((size_t)n * ns + 1));
     reac = calloc((size_t)n * nj + 1, sizeof *reac);
-    rj = calloc((size_t)n + 1, sizeof *rj);
-    if (!reac || !rj) {
+    mask = calloc((size_t)nj + 1, 1);
+    if (!rot || !reac || !mask) {
       st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
       goto done;
     }
-    /* the inverse-dynamics torques applied as mobility forces (docs/model.md#reactions) */
-    for (int ij = 0; ij < nj; ij++) {
-      if (!dyn_joint_has_mobilities(m, ij)) continue;
-      dyn_inverse_def rdef = dyn_inverse_def_default();
-      rdef.reaction_joint = ij;
-      rdef.reactions = rj;
-      rdef.loads = loads;
-      rdef.nload = nl;
-      /* one call over all frames (one Simbody system per joint, not per frame) */
-      st = dyn_model_calc_inverse_dynamics(m, &rdef, n, q, u, a, nq, tau, err);
-      if (st) goto done;
-      for (int r = 0; r < n; r++) reac[(size_t)r * nj + ij] = rj[r];
-      if ((st = dyn_run_report(c, 0.5 + 0.4 * (ij + 1) / nj, "inverse", err)) != DYN_OK) goto done;
-    }
+    for (int ij = 0; ij < nj; ij++) mask[ij] = (unsigned char)dyn_joint_has_mobilities(m, ij);
   }
+  st = dyn_inverse_dynamics_rot(m, &idef, n, q, u, a, nq, tau, rot, reac, mask, err);
+  if (st) goto done;
+  if ((st = dyn_run_report(c, 0.9, "inverse", err)) != DYN_OK) goto done;
+  /* columns: time, q (deg), q_vel, q_acc (the smoothed kinematics), q_torque (N m) */
   dyn_table_add_column(&t, "time");
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s", dyn_model_q_name(m, i));
   for (int i = 0; i < nq; i++) dyn_table_add_column(&t, "%s_vel", dyn_model_q_name(m, i));
@@ -129,7 +115,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
 done:
   free(rot);
   free(reac);
-  free(rj);
+  free(mask);
   free(loads);
   dyn_table_free(&t);
   free(q);

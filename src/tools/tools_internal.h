@@ -96,10 +96,13 @@ int dyn_extra_fill(double *row, const dyn_model *m, const dyn_params *p, const d
 int dyn_extra_fill_rot(double *row, const dyn_model *m, const dyn_params *p, const double *q,
                        const double *u, const dyn_reaction *r, const double *rot, dyn_error *err);
 /* c_api/shim/inverse.cpp: dyn_model_calc_inverse_dynamics that also writes the segment rotations
- * of every frame (Nullable rot, nframe x nseg x 9) from the engine state it poses anyway */
+ * of every frame (Nullable rot, nframe x nseg x 9) from the engine state it poses anyway, and
+ * (Nullable reac_all, nframe x njoint) the reaction of every joint with joint_mask[ij] set, the
+ * torques applied, from one system (not one per joint) */
 dyn_status dyn_inverse_dynamics_rot(const dyn_model *m, const struct dyn_inverse_def *def,
                                     int nframe, const double *q, const double *u,
                                     const double *udot, int nq, double *tau, double *rot,
+                                    struct dyn_reaction *reac_all, const unsigned char *joint_mask,
                                     dyn_error *err);
 
 /* params' `<name> <numbers>` lines (docs/formats.md#params-initial-state) -> initial q, u (SI, nq)
