@@ -2,6 +2,7 @@
 // restraints, muscle tensions, external loads) by Simbody's residual, and optionally the
 // reaction of one joint with those torques applied (docs/model.md#conventions-of-sdfast).
 #include <cmath>
+#include <cstring>
 
 #include "internal.hpp"
 
@@ -16,6 +17,8 @@ struct Inverse {
   std::unique_ptr<Force::DiscreteForces> discrete;  // handle; the subsystem owns the element
   Vector mob, ud, res;
   Vector_<SpatialVec> bodies, ext;
+  dyn_reaction *all = nullptr;           // Nullable (nframe x njoint): every masked joint's reaction
+  const unsigned char *mask = nullptr;   // (njoint) with `all`: the joints to compute
 };
 
 dyn_status check_args(const dyn_model *m, const dyn_inverse_def &d, int nframe, const double *q,
@@ -71,11 +74,23 @@ void reaction(Inverse &I, int f, const double *q) {
   I.discrete->setAllBodyForces(I.S->state, mus);
   I.S->sys.realize(I.S->state, Stage::Acceleration);
   const double *F = I.d.muscle_force_N ? I.d.muscle_force_N + (size_t)f * nmus : nullptr;
-  dyn::joint_reaction(*I.S, I.S->state, I.d.reaction_joint, q, F, &I.d.reactions[f], nullptr,
-                      I.d.loads ? I.d.loads + (size_t)f * I.d.nload : nullptr, I.d.nload);
+  const dyn_segment_load *L = I.d.loads ? I.d.loads + (size_t)f * I.d.nload : nullptr;
+  if (!I.all) {
+    dyn::joint_reaction(*I.S, I.S->state, I.d.reaction_joint, q, F, &I.d.reactions[f], nullptr, L,
+                        I.d.nload);
+    return;
+  }
+  // the applied forces do not depend on the joint asked for: one realized state serves them all
+  const int nj = I.m->mm.njoint;
+  for (int ij = 0; ij < nj; ij++) {
+    if (!I.mask[ij]) continue;
+    dyn::joint_reaction(*I.S, I.S->state, ij, q, F, &I.all[(size_t)f * nj + ij], nullptr, L,
+                        I.d.nload);
+  }
 }
 
-void frame(Inverse &I, int f, const double *q, const double *u, const double *a, double *tau) {
+void frame(Inverse &I, int f, const double *q, const double *u, const double *a, double *tau,
+           double *rot) {
   dyn::System &S = *I.S;
   const int nq = I.m->mm.nq;
   dyn::set_state_q(S, q);
@@ -101,23 +116,35 @@ void frame(Inverse &I, int f, const double *q, const double *u, const double *a,
   // a coupled mobility's residual is carried by its coordinate (docs/model.md#coupled-coordinates)
   dyn::fold_coupled(S, I.res);
   for (int i = 0; i < nq; i++) tau[i] = I.res[S.q_uindex[i]];
+  if (rot) {  // segment orientations at q, the same engine poses dyn_model_calc_segment_poses gives
+    const dyn_mkin &K = S.kin(S.state, q);
+    for (int is = 0; is < S.mm->nseg; is++) memcpy(rot + 9 * is, K.X_G[is].R, 9 * sizeof(double));
+  }
   if (I.discrete) reaction(I, f, q);
 }
 
 }  // namespace
 
-extern "C" dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m,
-                                                      const dyn_inverse_def *def, int nframe,
-                                                      const double *q, const double *u,
-                                                      const double *udot, int nq, double *tau,
-                                                      dyn_error *err) {
+// internal (src/tools/tools_internal.h): dyn_model_calc_inverse_dynamics that also writes each
+// frame's segment rotations (Nullable rot, nframe x nseg x 9, ground from segment, row-major)
+// and, with reac_all (Nullable, nframe x njoint), the reaction of every joint joint_mask names,
+// all from one system and one realized state per frame
+extern "C" dyn_status dyn_inverse_dynamics_rot(const dyn_model *m, const dyn_inverse_def *def,
+                                               int nframe, const double *q, const double *u,
+                                               const double *udot, int nq, double *tau,
+                                               double *rot, dyn_reaction *reac_all,
+                                               const unsigned char *joint_mask, dyn_error *err) {
   const dyn_inverse_def d = def ? *def : dyn_inverse_def_default();
   dyn_status st = check_args(m, d, nframe, q, u, udot, nq, tau, err);
   if (st != DYN_OK) return st;
   DYN_SHIM_TRY
   // restraints are applied as mobility forces (include_restraints), never twice
   Inverse I{m, d, dyn::build_system(m, d.include_gravity != 0, false), nullptr, {}, {}, {}, {}, {}};
-  if (d.reactions && d.reaction_joint >= 0) {
+  if (reac_all && joint_mask) {
+    I.all = reac_all;
+    I.mask = joint_mask;
+  }
+  if ((d.reactions && d.reaction_joint >= 0) || I.all) {
     I.discrete = std::make_unique<Force::DiscreteForces>(I.S->forces, I.S->matter);
   }
   dyn::finish_system(*I.S);
@@ -131,8 +158,17 @@ extern "C" dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m,
     const size_t o = (size_t)f * nq;
     st = check_frame(m, f, q + o, u + o, udot + o, err);
     if (st != DYN_OK) return st;
-    frame(I, f, q + o, u + o, udot + o, tau + o);
+    frame(I, f, q + o, u + o, udot + o, tau + o, rot ? rot + (size_t)f * 9 * m->mm.nseg : nullptr);
   }
   return DYN_OK;
   DYN_SHIM_CATCH(err)
+}
+
+extern "C" dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m,
+                                                      const dyn_inverse_def *def, int nframe,
+                                                      const double *q, const double *u,
+                                                      const double *udot, int nq, double *tau,
+                                                      dyn_error *err) {
+  return dyn_inverse_dynamics_rot(m, def, nframe, q, u, udot, nq, tau, nullptr, nullptr, nullptr,
+                                  err);
 }
