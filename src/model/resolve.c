@@ -481,10 +481,10 @@ static dyn_status resolve_wrap_uses(dyn_mmodel *m, const dyn_msl_file *f,
                            "'wrapobject', found \"%s\"", src->name, src->wrap_objects[k]);
     }
     const dyn_mwrap *W = &m->wrap[iw];
-    if (W->type == DYN_WRAPOBJ_TORUS) {
+    if (W->type == DYN_WRAPOBJ_TORUS && W->quad_axis >= 0) {
       return dyn_error_set(err, DYN_ERR_UNSUPPORTED, f->path, line,
-                           "muscle \"%s\" uses wrap object \"%s\": torus wrap objects are not "
-                           "supported yet", src->name, W->name);
+                           "muscle \"%s\" uses wrap object \"%s\": a torus with a quadrant "
+                           "is not supported yet (use quadrant all)", src->name, W->name);
     }
     if (W->type == DYN_WRAPOBJ_ELLIPSOID && W->quad_axis >= 0) {
       return dyn_error_set(err, DYN_ERR_UNSUPPORTED, f->path, line,

@@ -18,6 +18,7 @@
  * At phi = 0 the wrapped path is the straight line tangent to the surface, so the length and
  * its first derivative are continuous where wrapping starts and stops.
  *   ellipsoid (unequal radii): geodesic shooting, Newton on two unknowns to 1e-12 (below).
+ *   torus: SIMM's cylinder at the binding ring angle, golden-section search (below).
  */
 #include <math.h>
 #include <string.h>
@@ -307,6 +308,93 @@ static int solve_ellipsoid(const dyn_mwrap *w, const double P[3], const double S
   return 0;  /* not converged: the piece stays straight (docs/formats.md#wrap-objects) */
 }
 
+/* ---- torus: SIMM's moving cylinder ------------------------------------------------------ */
+
+/* The torus (axis W's z) has its tube centre on the ring of radius r_out in W's xy plane and
+ * the tube radius r_in (radius[0] = r_in, radius[1] = r_out). A path threads the ring and
+ * presses on the tube's face towards the axis. As SIMM did, the tube is replaced by a cylinder
+ * of radius r_in whose axis is the ring's tangent at a ring angle al; the piece wraps that
+ * cylinder when its straight line crosses it on the side facing the torus axis (the shorter
+ * arc lies on that side). The binding cylinder is the one that lengthens the piece most:
+ * al maximises the excess length E(al) = wrapped - straight. A grid of TOR_GRID angles finds
+ * the bracket; golden-section search narrows it (TOR_ITER steps: bracket below 1e-12 rad;
+ * the maximiser is found to ~1e-8 rad where E is flat to double precision, which moves the
+ * length by ~1e-17 m and the moment arms by ~1e-10 m). The maximum makes dE/dal = 0, so the
+ * tangent points held in the segment give the exact derivative (envelope), as elsewhere. */
+#define TOR_GRID 72
+#define TOR_ITER 60
+
+/* the cylinder at ring angle al: tangent points (W), arc, excess length; 0 if no wrap there */
+static int torus_at(const dyn_mwrap *w, double al, const double P[3], const double S[3],
+                    double T1[3], double T2[3], double *arc, double *excess) {
+  const double c = cos(al), s = sin(al), R = w->radius[1];
+  const double O[3] = {R * c, R * s, 0};
+  /* cylinder frame: x towards the torus axis, y = W's z, z (the cylinder axis) = x cross y */
+  const double ex[3] = {-c, -s, 0}, ey[3] = {0, 0, 1}, ez[3] = {-s, c, 0};
+  double p[3], q[3], dp[3], dq[3], U1[3], U2[3];
+  for (int i = 0; i < 3; i++) {
+    dp[i] = P[i] - O[i];
+    dq[i] = S[i] - O[i];
+  }
+  p[0] = dot3(ex, dp), p[1] = dot3(ey, dp), p[2] = dot3(ez, dp);
+  q[0] = dot3(ex, dq), q[1] = dot3(ey, dq), q[2] = dot3(ez, dq);
+  /* always on the axis side, as SIMM's hemi-cylinder (quadrant +x of this frame) */
+  dyn_mwrap cyl = *w;
+  cyl.type = DYN_WRAPOBJ_CYLINDER;
+  cyl.quad_axis = 0;
+  cyl.quad_sign = +1;
+  *excess = 0;
+  if (!solve_cylinder(&cyl, p, q, U1, U2, arc)) return 0;
+  /* the infinite cylinder stands for the tube only near its ring point: contact further than
+   * r_in along the tangent is not the tube's (the real tube has curved away there) */
+  if (fabs(U1[2]) > w->radius[0] || fabs(U2[2]) > w->radius[0]) return 0;
+  for (int i = 0; i < 3; i++) {
+    T1[i] = O[i] + U1[0] * ex[i] + U1[1] * ey[i] + U1[2] * ez[i];
+    T2[i] = O[i] + U2[0] * ex[i] + U2[1] * ey[i] + U2[2] * ez[i];
+  }
+  *excess = dist3(P, T1) + *arc + dist3(T2, S) - dist3(P, S);
+  return 1;
+}
+
+static int solve_torus(const dyn_mwrap *w, const double P[3], const double S[3], double T1[3],
+                       double T2[3], double *arc) {
+  double best = 0, bal = 0, a1[3], a2[3], ar, e;
+  int found = 0;
+  for (int k = 0; k < TOR_GRID; k++) {
+    const double al = 2 * WRAP_PI * k / TOR_GRID;
+    if (torus_at(w, al, P, S, a1, a2, &ar, &e) && e > best) {
+      best = e;
+      bal = al;
+      found = 1;
+    }
+  }
+  if (!found) return 0;
+  const double g = 0.5 * (sqrt(5.0) - 1);
+  double lo = bal - 2 * WRAP_PI / TOR_GRID, hi = bal + 2 * WRAP_PI / TOR_GRID;
+  double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo), f1, f2;
+  torus_at(w, x1, P, S, a1, a2, &ar, &f1);
+  torus_at(w, x2, P, S, a1, a2, &ar, &f2);
+  for (int it = 0; it < TOR_ITER; it++) {
+    if (f1 >= f2) {
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - g * (hi - lo);
+      torus_at(w, x1, P, S, a1, a2, &ar, &f1);
+    } else {
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + g * (hi - lo);
+      torus_at(w, x2, P, S, a1, a2, &ar, &f2);
+    }
+  }
+  double al = f1 >= f2 ? x1 : x2;
+  if (!(fmax(f1, f2) >= best)) al = bal;  /* never worse than the grid's best */
+  if (!torus_at(w, al, P, S, T1, T2, arc, &e) || !(e > 0)) return 0;
+  return 1;
+}
+
 int dyn_wrap_solve(const dyn_mwrap *w, const double P[3], const double S[3], double T1[3],
                    double T2[3], double *arc) {
   switch (w->type) {
@@ -320,6 +408,7 @@ int dyn_wrap_solve(const dyn_mwrap *w, const double P[3], const double S[3], dou
       }
       return solve_ellipsoid(w, P, S, T1, T2, arc);
     case DYN_WRAPOBJ_TORUS:
+      return solve_torus(w, P, S, T1, T2, arc);
     default:
       return 0;
   }

@@ -26,7 +26,8 @@ int main(void) {
   expect(DIR "only_kinematic.jnt", NULL, DYN_ERR_MODEL, "only_kinematic.jnt", 24,
          "joint \"j2\": gencoord \"q9\" is the identity DOF of no joint");
   /* wrap objects (docs/formats.md#wrap-objects): an unknown name, a bad segment, radius <= 0,
-     an unknown method (joint and muscle file), a range outside the muscle's points, a torus,
+     an unknown method (joint and muscle file), a range outside the muscle's points, a torus
+     with r_in >= r_out,
      an ellipsoid with a quadrant */
   expect(DIR "two_link.jnt", DIR "wrap_used.msl", DYN_ERR_UNDEFINED, "wrap_used.msl", 10,
          "expected a wrap object of the joint file after 'wrapobject', found \"cyl1\"");
@@ -41,8 +42,8 @@ int main(void) {
          "'geodesic'");
   expect(DIR "wrap_two_link.jnt", DIR "wrap_range.msl", DYN_ERR_VALUE, "wrap_range.msl", 10,
          "expected 'range p1 p2' with 1 <= p1 < p2 <= 2 (the muscle's points), found 1 3");
-  expect(DIR "wrap_torus.jnt", DIR "wrap_ring.msl", DYN_ERR_UNSUPPORTED, "wrap_ring.msl", 10,
-         "torus wrap objects are not supported yet");
+  expect(DIR "wrap_torus_radii.jnt", DIR "wrap_ring.msl", DYN_ERR_VALUE, "wrap_torus_radii.jnt",
+         64, "expected radius r_in r_out with r_in < r_out, found 0.05 0.01");
   expect(DIR "wrap_ellquad.jnt", DIR "wrap_egg.msl", DYN_ERR_UNSUPPORTED, "wrap_egg.msl", 10,
          "an ellipsoid with a quadrant is not supported yet");
   expect(DIR "two_link.jnt", DIR "unknown_segment.msl", DYN_ERR_UNDEFINED, "unknown_segment.msl", 4,
@@ -55,7 +56,11 @@ int main(void) {
      f3(0 - q2_deg), above it pushes down by f3(q2_deg - 90). Inverse dynamics with and without
      restraints differ by exactly that torque (1e-9 N m: same computation, round-off). */
   dyn_error err;
-  dyn_model *m = dyn_model_load(DIR "two_link.jnt", NULL, &err);
+  /* a good torus loads (it used to be refused) */
+  dyn_model *m = dyn_model_load(DIR "wrap_torus.jnt", DIR "wrap_ring.msl", &err);
+  CHECK(m != NULL);
+  dyn_model_destroy(m);
+  m = dyn_model_load(DIR "two_link.jnt", NULL, &err);
   CHECK(m != NULL);
   if (m) {
     const double deg = 57.29577951308232;
