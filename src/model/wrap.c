@@ -314,12 +314,13 @@ static int solve_ellipsoid(const dyn_mwrap *w, const double P[3], const double S
  * the tube radius r_in (radius[0] = r_in, radius[1] = r_out). A path threads the ring and
  * presses on the tube's face towards the axis. As SIMM did, the tube is replaced by a cylinder
  * of radius r_in whose axis is the ring's tangent at a ring angle al; the piece wraps that
- * cylinder when its straight line crosses it on the side facing the torus axis (the shorter
- * arc lies on that side). The binding cylinder is the one that lengthens the piece most:
+ * cylinder on the side facing the torus axis, also when its line passes the cylinder on the
+ * outer side (the torus is always threaded, like a quadrant), with contact only within r_in
+ * of the ring point along the axis. The binding cylinder is the one that lengthens the piece most:
  * al maximises the excess length E(al) = wrapped - straight. A grid of TOR_GRID angles finds
  * the bracket; golden-section search narrows it (TOR_ITER steps: bracket below 1e-12 rad;
- * the maximiser is found to ~1e-8 rad where E is flat to double precision, which moves the
- * length by ~1e-17 m and the moment arms by ~1e-10 m). The maximum makes dE/dal = 0, so the
+ * the maximiser is found to ~1e-7 rad where E is flat to double precision, which moves the
+ * length by < 1e-15 m and the moment arms by ~1e-9 m). The maximum makes dE/dal = 0, so the
  * tangent points held in the segment give the exact derivative (envelope), as elsewhere. */
 #define TOR_GRID 72
 #define TOR_ITER 60

@@ -27,7 +27,7 @@ int main(void) {
          "joint \"j2\": gencoord \"q9\" is the identity DOF of no joint");
   /* wrap objects (docs/formats.md#wrap-objects): an unknown name, a bad segment, radius <= 0,
      an unknown method (joint and muscle file), a range outside the muscle's points, a torus
-     with r_in >= r_out,
+     with r_in >= r_out, a torus with a quadrant,
      an ellipsoid with a quadrant */
   expect(DIR "two_link.jnt", DIR "wrap_used.msl", DYN_ERR_UNDEFINED, "wrap_used.msl", 10,
          "expected a wrap object of the joint file after 'wrapobject', found \"cyl1\"");
@@ -44,6 +44,8 @@ int main(void) {
          "expected 'range p1 p2' with 1 <= p1 < p2 <= 2 (the muscle's points), found 1 3");
   expect(DIR "wrap_torus_radii.jnt", DIR "wrap_ring.msl", DYN_ERR_VALUE, "wrap_torus_radii.jnt",
          64, "expected radius r_in r_out with r_in < r_out, found 0.05 0.01");
+  expect(DIR "wrap_torus_quad.jnt", DIR "wrap_ring.msl", DYN_ERR_UNSUPPORTED, "wrap_ring.msl", 10,
+         "a torus with a quadrant is not supported yet");
   expect(DIR "wrap_ellquad.jnt", DIR "wrap_egg.msl", DYN_ERR_UNSUPPORTED, "wrap_egg.msl", 10,
          "an ellipsoid with a quadrant is not supported yet");
   expect(DIR "two_link.jnt", DIR "unknown_segment.msl", DYN_ERR_UNDEFINED, "unknown_segment.msl", 4,
