@@ -40,6 +40,8 @@ typedef struct anim_scene anim_scene;
 anim_scene *anim_scene_create(const dyn_model *m, const dyn_msl_file *msl, int w, int h,
                               const anim_track *const *tracks, int ntrack, dyn_error *err);
 void anim_scene_destroy(anim_scene *sc);
+/* Draw the wrap objects of jnt (Nullable; kept, not copied: it must outlive sc) as outlines. */
+void anim_scene_set_wraps(anim_scene *sc, const dyn_jnt_file *jnt);
 
 /* Draw frame k of `tr` (with frame k of `ghost`, Nullable, in light grey behind it) into cr,
  * with the time stamp and a colour key; `caption` (Nullable) goes top right. */

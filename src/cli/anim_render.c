@@ -176,6 +176,7 @@ struct anim_scene {
   double *mass;           /* (nseg) */
   int ground;
   double scale, xmid, ymid;  /* px per m, and the world point at the image centre */
+  const dyn_jnt_file *jnt;   /* Nullable: its wrap objects are drawn */
 };
 
 void anim_scene_destroy(anim_scene *sc) {
@@ -423,6 +424,74 @@ static void outlines(const anim_scene *sc, cairo_t *cr) {
   }
 }
 
+void anim_scene_set_wraps(anim_scene *sc, const dyn_jnt_file *jnt) { sc->jnt = jnt; }
+
+/* one closed or open curve of a wrap object: c(t) = o + a cos t + b sin t (wrap frame),
+ * t over [0, span], drawn in the image plane */
+static void wrap_curve(const anim_scene *sc, cairo_t *cr, int s, const dyn_jnt_wrap *w,
+                       const double o[3], const double a[3], const double b[3], double span) {
+  for (int k = 0; k <= 48; k++) {
+    const double t = span * k / 48.0, c = cos(t), sn = sin(t);
+    double pw[3], ps[3], g[3];
+    for (int i = 0; i < 3; i++) pw[i] = o[i] + a[i] * c + b[i] * sn;
+    for (int i = 0; i < 3; i++) {
+      ps[i] = w->translation_m[i] + w->R[3 * i] * pw[0] + w->R[3 * i + 1] * pw[1] +
+              w->R[3 * i + 2] * pw[2];
+    }
+    to_ground(sc, s, ps, g);
+    px p = world_to_px(sc, g[0], g[1]);
+    if (k == 0) cairo_move_to(cr, p.x, p.y);
+    else cairo_line_to(cr, p.x, p.y);
+  }
+  cairo_stroke(cr);
+}
+
+/* wrap objects as outlines: three principal sections (sphere, ellipsoid), the end circles and
+ * four lines along the height (cylinder), the inner and outer rings and four tube sections
+ * (torus) */
+static void wrap_outlines(const anim_scene *sc, cairo_t *cr) {
+  if (!sc->jnt) return;
+  cairo_set_source_rgb(cr, 0.25, 0.45, 0.75);
+  cairo_set_line_width(cr, 1.2);
+  for (int i = 0; i < sc->jnt->nwrap; i++) {
+    const dyn_jnt_wrap *w = &sc->jnt->wraps[i];
+    const int s = dyn_model_find_segment(sc->m, sc->jnt->segments[w->segment].name);
+    if (s < 0 || !w->type) continue;
+    const double z0[3] = {0, 0, 0}, r0 = w->radius[0], r1 = w->radius[1];
+    if (!strcmp(w->type, "sphere") || !strcmp(w->type, "ellipsoid")) {
+      const int sph = w->type[0] == 's';
+      const double rx = r0, ry = sph ? r0 : r1, rz = sph ? r0 : w->radius[2];
+      const double ex[3] = {rx, 0, 0}, ey[3] = {0, ry, 0}, ez[3] = {0, 0, rz};
+      wrap_curve(sc, cr, s, w, z0, ex, ey, 2 * M_PI);
+      wrap_curve(sc, cr, s, w, z0, ey, ez, 2 * M_PI);
+      wrap_curve(sc, cr, s, w, z0, ez, ex, 2 * M_PI);
+    } else if (!strcmp(w->type, "cylinder")) {
+      const double hh = 0.5 * (w->height_m > 0 ? w->height_m : 2 * r0);
+      const double ex[3] = {r0, 0, 0}, ey[3] = {0, r0, 0};
+      for (int e = -1; e <= 1; e += 2) {
+        const double o[3] = {0, 0, e * hh};
+        wrap_curve(sc, cr, s, w, o, ex, ey, 2 * M_PI);
+      }
+      for (int k = 0; k < 4; k++) {
+        const double c = cos(k * M_PI / 2), sn = sin(k * M_PI / 2);
+        const double o[3] = {r0 * c, r0 * sn, 0}, a[3] = {0, 0, -hh}, b[3] = {0, 0, 0};
+        wrap_curve(sc, cr, s, w, o, a, b, M_PI);  /* cos over [0, pi]: -hh .. +hh */
+      }
+    } else if (!strcmp(w->type, "torus")) {
+      const double ri = r0, ro = r1;
+      for (int e = -1; e <= 1; e += 2) {
+        const double a[3] = {ro + e * ri, 0, 0}, b[3] = {0, ro + e * ri, 0};
+        wrap_curve(sc, cr, s, w, z0, a, b, 2 * M_PI);
+      }
+      for (int k = 0; k < 4; k++) {
+        const double c = cos(k * M_PI / 2), sn = sin(k * M_PI / 2);
+        const double o[3] = {ro * c, ro * sn, 0}, a[3] = {ri * c, ri * sn, 0}, b[3] = {0, 0, ri};
+        wrap_curve(sc, cr, s, w, o, a, b, 2 * M_PI);
+      }
+    }
+  }
+}
+
 static void com_symbol(cairo_t *cr, px c, double r) {
   cairo_new_path(cr);
   cairo_arc(cr, c.x, c.y, r, 0, 2 * M_PI);
@@ -509,6 +578,7 @@ dyn_status anim_scene_draw(anim_scene *sc, cairo_t *cr, const anim_track *tr, in
   dyn_status st = poses(sc, q, err);
   if (st != DYN_OK) return st;
   outlines(sc, cr);
+  wrap_outlines(sc, cr);
   cairo_set_source_rgb(cr, 0.30, 0.28, 0.25);
   cairo_set_line_width(cr, bone_w);
   bone_lines(sc, cr);

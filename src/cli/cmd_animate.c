@@ -25,7 +25,8 @@ static void help(FILE *out) {
           "                      [--size WxH] [--fps N] [--frames-png DIR] [--quiet]\n\n"
           "Renders the motion headless in the sagittal plane (x anterior to the right, y up) at\n"
           "one fixed scale that fits the whole motion: segments as outlines with bone lines,\n"
-          "joint centres, centres of mass, and each muscle as a line along its path coloured\n"
+          "joint centres, centres of mass, wrap objects as thin blue outlines, and each\n"
+          "muscle as a line along its path coloured\n"
           "blue (0) .. red (1) by activation (columns named after the muscles) or, without\n"
           "them, by force (<muscle>_frc / the largest force of the motion); the time in each\n"
           "frame. The motion columns <gencoord> are in degrees (radians if the header says\n"
@@ -181,7 +182,8 @@ static int close_encoder(encoder *e, dyn_error *err) {
 
 /* render every frame into the encoder (and PNGs); exit code */
 static int render(const anim_opts *o, const dyn_model *m, const dyn_msl_file *msl,
-                  const anim_track *tr, const anim_track *gh, encoder *enc) {
+                  const dyn_jnt_file *jnt, const anim_track *tr, const anim_track *gh,
+                  encoder *enc) {
   dyn_error err;
   const anim_track *tracks[2] = {tr, gh};
   anim_scene *sc = anim_scene_create(m, msl, o->w, o->h, tracks, gh ? 2 : 1, &err);
@@ -189,6 +191,7 @@ static int render(const anim_opts *o, const dyn_model *m, const dyn_msl_file *ms
     cli_print_error(&err);
     return EXIT_INPUT;
   }
+  anim_scene_set_wraps(sc, jnt);
   cairo_surface_t *surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, o->w, o->h);
   cairo_t *cr = cairo_create(surf);
   const char *caption = strrchr(o->mot, '/') ? strrchr(o->mot, '/') + 1 : o->mot;
@@ -253,8 +256,10 @@ int cmd_animate(int argc, char **argv) {
   dyn_error err;
   dyn_model *m = NULL;
   dyn_msl_file msl;
+  dyn_jnt_file jnt;
   dyn_motion mot, gmot;
   memset(&msl, 0, sizeof msl);
+  memset(&jnt, 0, sizeof jnt);
   memset(&mot, 0, sizeof mot);
   memset(&gmot, 0, sizeof gmot);
   anim_track tr, gh;
@@ -267,6 +272,7 @@ int cmd_animate(int argc, char **argv) {
   memset(&enc, 0, sizeof enc);
 
   if (!(m = dyn_model_load(o.jnt, o.msl, &err)) || dyn_msl_read(o.msl, &msl, &err) != DYN_OK ||
+      dyn_jnt_read(o.jnt, &jnt, &err) != DYN_OK ||
       dyn_motion_read(o.mot, &mot, &err) != DYN_OK ||
       (o.ghost && dyn_motion_read(o.ghost, &gmot, &err) != DYN_OK)) {
     cli_print_error(&err);
@@ -315,7 +321,7 @@ int cmd_animate(int argc, char **argv) {
     if (enc.gif == NULL && !strcmp(ext, "gif")) cli_print_error(&err);
     goto done;
   }
-  rc = render(&o, m, &msl, &tr, o.ghost ? &gh : NULL, &enc);
+  rc = render(&o, m, &msl, &jnt, &tr, o.ghost ? &gh : NULL, &enc);
   frames_done = rc == EXIT_OK && o.frames_dir; /* render removes its frames on failure */
   if (close_encoder(&enc, &err) != 0 && rc == EXIT_OK) {
     cli_errorf("animate: %s: the encoder failed", o.out);
@@ -354,6 +360,7 @@ done:
   dyn_motion_free(&mot);
   dyn_motion_free(&gmot);
   dyn_msl_free(&msl);
+  dyn_jnt_free(&jnt);
   dyn_model_destroy(m);
   return rc;
 }
