@@ -89,6 +89,26 @@ else
   [ ! -e "$tmp/kick.mp4" ] || fail "mp4 without ffmpeg: a file was left"
 fi
 
+# wrap objects are drawn: the ring of tests/model/fixtures/wrapring in its outline colour
+# (rgb 64 115 191), against the same model with the wrap object taken out (the count of
+# outline-coloured pixels must grow by the ring's outline; shades of muscles and text match
+# both, e.g. the colour key; at 600x640 the ring adds about 100)
+wj="$PWD/tests/model/fixtures/wrapring.jnt"
+wm="$PWD/tests/model/fixtures/wrapring.msl"
+sed '/^beginwrapobject/,/^endwrapobject/d' "$wj" >"$tmp/nowrap.jnt"
+grep -v '^wrapobject' "$wm" >"$tmp/nowrap.msl"
+printf 'name r\ndatacolumns 3\ndatarows 1\nendheader\ntime\tq1\tq2\n0\t0\t60\n' >"$tmp/ring.mot"
+mkdir "$tmp/rw" "$tmp/rn"
+"$cli" animate "$wj" "$wm" "$tmp/ring.mot" -o "$tmp/rw.gif" --size 600x640 --quiet \
+  --frames-png "$tmp/rw" || fail "animate wrapring"
+"$cli" animate "$tmp/nowrap.jnt" "$tmp/nowrap.msl" "$tmp/ring.mot" -o "$tmp/rn.gif" \
+  --size 600x640 --quiet --frames-png "$tmp/rn" || fail "animate wrapring without the ring"
+blue() { convert "$1" -fuzz 6% -fill black -opaque "rgb(64,115,191)" -fill white +opaque black \
+  -negate -format "%[fx:int(mean*w*h+0.5)]" info:; }
+bw=$(blue "$tmp/rw/frame_0000.png"); bn=$(blue "$tmp/rn/frame_0000.png")
+echo "wrap outline: $bw outline-coloured pixels with the ring, $bn without"
+[ $((bw - bn)) -gt 50 ] || fail "wrap outline: $bw outline pixels with the ring, $bn without"
+
 # errors
 "$cli" animate "$jnt" "$msl" "$mot" >/dev/null 2>"$tmp/err"
 [ $? = 1 ] || fail "missing -o: expected exit 1"
