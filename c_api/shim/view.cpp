@@ -3,6 +3,7 @@
 // DecorationGenerator from the public pose and path calls, so this file translates only
 // (STYLE S1): a ground-only MultibodySystem, one State whose time is the frame time.
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <thread>
 #include <vector>
@@ -94,9 +95,71 @@ class Scene : public DecorationGenerator {
         geom.push_back(DecorativeLine(a, b).setLineThickness(3).setColor(col));
       }
     }
+    wrap_outlines(geom, ns);
   }
 
  private:
+  // wrap objects as thin outlines, the same curves as `animate` draws
+  // (docs/formats.md#wrap-objects): c(t) = o + a cos t + b sin t in the wrap frame
+  void wrap_curve(Array_<DecorativeGeometry> &geom, const dyn_mwrap &w, const Vec3 &o,
+                  const Vec3 &a, const Vec3 &b, double span) {
+    const double *R = &rot_[9 * w.segment];
+    Vec3 prev;
+    for (int k = 0; k <= 48; k++) {
+      const double t = span * k / 48.0;
+      const Vec3 pw = o + a * std::cos(t) + b * std::sin(t);
+      double ps[3];
+      for (int i = 0; i < 3; i++) {
+        ps[i] = w.X_SW.p[i] + w.X_SW.R[3 * i] * pw[0] + w.X_SW.R[3 * i + 1] * pw[1] +
+                w.X_SW.R[3 * i + 2] * pw[2];
+      }
+      Vec3 g;
+      for (int i = 0; i < 3; i++) {
+        g[i] = pos_[3 * w.segment + i] + R[3 * i] * ps[0] + R[3 * i + 1] * ps[1] +
+               R[3 * i + 2] * ps[2];
+      }
+      if (k) {
+        geom.push_back(
+            DecorativeLine(prev, g).setLineThickness(1).setColor(Vec3(0.25, 0.45, 0.75)));
+      }
+      prev = g;
+    }
+  }
+  void wrap_outlines(Array_<DecorativeGeometry> &geom, int ns) {
+    const dyn_mmodel &mm = m_->mm;
+    const Vec3 z0(0, 0, 0);
+    for (int i = 0; i < mm.nwrap; i++) {
+      const dyn_mwrap &w = mm.wrap[i];
+      if (w.segment < 0 || w.segment >= ns) continue;
+      const double r0 = w.radius[0], r1 = w.radius[1];
+      if (w.type == DYN_WRAPOBJ_SPHERE || w.type == DYN_WRAPOBJ_ELLIPSOID) {
+        const bool sph = w.type == DYN_WRAPOBJ_SPHERE;
+        const Vec3 ex(r0, 0, 0), ey(0, sph ? r0 : r1, 0), ez(0, 0, sph ? r0 : w.radius[2]);
+        wrap_curve(geom, w, z0, ex, ey, 2 * Pi);
+        wrap_curve(geom, w, z0, ey, ez, 2 * Pi);
+        wrap_curve(geom, w, z0, ez, ex, 2 * Pi);
+      } else if (w.type == DYN_WRAPOBJ_CYLINDER) {
+        const double hh = r0;  // the model keeps no height (infinite in the wrap): one radius
+        for (int e = -1; e <= 1; e += 2) {
+          wrap_curve(geom, w, Vec3(0, 0, e * hh), Vec3(r0, 0, 0), Vec3(0, r0, 0), 2 * Pi);
+        }
+        for (int k = 0; k < 4; k++) {
+          const Vec3 o(r0 * std::cos(k * Pi / 2), r0 * std::sin(k * Pi / 2), 0);
+          wrap_curve(geom, w, o, Vec3(0, 0, -hh), z0, Pi);
+        }
+      } else if (w.type == DYN_WRAPOBJ_TORUS) {
+        for (int e = -1; e <= 1; e += 2) {
+          wrap_curve(geom, w, z0, Vec3(r1 + e * r0, 0, 0), Vec3(0, r1 + e * r0, 0), 2 * Pi);
+        }
+        for (int k = 0; k < 4; k++) {
+          const double c = std::cos(k * Pi / 2), sn = std::sin(k * Pi / 2);
+          wrap_curve(geom, w, Vec3(r1 * c, r1 * sn, 0), Vec3(r0 * c, r0 * sn, 0),
+                     Vec3(0, 0, r0), 2 * Pi);
+        }
+      }
+    }
+  }
+
   const dyn_model *m_;
   int nq_, nm_;
   std::vector<double> pos_, rot_, pts_, mass_, com_;
