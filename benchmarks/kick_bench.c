@@ -15,6 +15,7 @@
 
 #include "dynsim.h"
 #include "dynsim_io.h"
+#include "bench_common.h"
 
 #ifndef DYN_COMMIT
 #define DYN_COMMIT "unknown"
@@ -22,40 +23,6 @@
 #ifndef DYN_BUILD_TYPE
 #define DYN_BUILD_TYPE "unknown"
 #endif
-
-static double now_ms(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-/* the fixed pure-C reference workload: 1e6 FMM spline evaluations, one timing */
-static double reference_once_ms(void) {
-  dyn_function f = {0};
-  double x[6] = {0, 1, 2, 3, 4, 5}, y[6] = {0, 1, 0, 2, 1, 3};
-  f.id = -1;
-  f.kind = DYN_FUNC_NATURAL_CUBIC;
-  f.n = 6;
-  f.x = x;
-  f.y = y;
-  dyn_function_prepare(&f);
-  double sink = 0, t0 = now_ms();
-  for (int i = 0; i < 1000000; i++) sink += dyn_function_eval(&f, (i % 5000) * 1e-3, NULL, NULL);
-  double dt = now_ms() - t0;
-  free(f.coef);
-  if (sink == 42.0) printf("#");
-  return dt;
-}
-
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n) {
-  qsort(v, (size_t)n, sizeof *v, cmp_double);
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 int main(int argc, char **argv) {
   int runs = argc > 1 ? atoi(argv[1]) : 5;

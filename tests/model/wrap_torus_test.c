@@ -14,40 +14,9 @@
 
 #include "check.h"
 #include "model/model.h"
+#include "model_fixture.h"
 
 #define PI 3.14159265358979323846
-
-typedef struct fixture {
-  dyn_jnt_file j;
-  dyn_msl_file f;
-  dyn_mmodel m;
-  dyn_mkin K;
-  dyn_path pe;
-} fixture;
-
-static int load(fixture *x, const char *jnt, const char *msl) {
-  dyn_error err;
-  int ok = dyn_jnt_read(jnt, &x->j, &err) == DYN_OK && dyn_msl_read(msl, &x->f, &err) == DYN_OK &&
-           dyn_mmodel_resolve(&x->m, &x->j, &x->f, &err) == DYN_OK &&
-           dyn_mkin_init(&x->K, &x->m) == DYN_OK && dyn_path_init(&x->pe, &x->m) == DYN_OK;
-  if (!ok) fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.message);
-  CHECK(ok);
-  return ok;
-}
-
-static void unload(fixture *x) {
-  dyn_path_free(&x->pe);
-  dyn_mkin_free(&x->K);
-  dyn_mmodel_free(&x->m);
-  dyn_msl_free(&x->f);
-  dyn_jnt_free(&x->j);
-}
-
-static double length(fixture *x, int im, const double *q) {
-  dyn_mkin_eval(&x->K, &x->m, q, NULL);
-  dyn_path_eval(&x->m, &x->K, im, q, &x->pe);
-  return x->pe.length;
-}
 
 static dyn_mwrap torus(double r_in, double r_out) {
   dyn_mwrap w;
