@@ -259,6 +259,7 @@ typedef struct dyn_motion {
   double calc_derivatives;  /* header value or 0 */
   int opensim_header;       /* 1 if read from an OpenSim-style header */
   int line_of_first_row;    /* for data errors */
+  int line_of_names;        /* line of the first column name (the header), for column errors */
   dyn_read_warning *warning_list; /* (nwarning) reader warnings with file:line (fewer or more
                                      rows than datarows, a row cut by the end of file); owned */
   int nwarning;
@@ -289,6 +290,7 @@ typedef struct dyn_ktx {
   int ncol;                 /* numbers per row = sum of width */
   double *data;             /* (nframes x ncol) row-major, file units */
   int line_of_first_row;
+  int line_of_names;        /* line of the first element name (the header), for column errors */
   dyn_read_warning *warning_list; /* (nwarning) reader warnings with file:line (fewer frames
                                      than `frames`, a short row); owned */
   int nwarning;

@@ -216,6 +216,7 @@ static dyn_status read_names(dyn_lexer *lx, dyn_ktx *k, const char *const *seg, 
                            "%d names",
                            n, tok, i);
     }
+    if (i == 0) k->line_of_names = dyn_lex_line(lx);
     k->names[i] = dyn_strdup(tok);
     if (!k->names[i]) return dyn_lex_error(lx, err, DYN_ERR_NOMEM, "out of memory");
     dyn_ktx_element e = dyn_ktx_classify(tok, NULL, 0, seg, nseg);

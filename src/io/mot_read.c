@@ -211,6 +211,7 @@ static dyn_status read_names(dyn_lexer *lx, dyn_motion *m, int ncol, dyn_error *
     /* a repeated name is legal (the Pipeline writes one ground_force_* set per force plate,
        docs/formats.md#mot-data-and-range); consumers that look a column up by name report
        the ambiguity (dyn_motion_find_column, name#k) */
+    if (c == 0) m->line_of_names = dyn_lex_line(lx);
     m->colnames[c] = dyn_strdup(tok);
     if (!m->colnames[c]) return dyn_lex_error(lx, err, DYN_ERR_NOMEM, "out of memory");
   }

@@ -156,9 +156,10 @@ static dyn_function_kind tag_kind(dyn_ktx_tag tag) {
   }
 }
 
-/* make f from (x, y) samples per the column's tag (docs/formats.md#ktx-element-names) */
+/* make f from (x, y) samples per the column's tag (docs/formats.md#ktx-element-names); an error
+ * names file:line, line being the one that names the columns */
 static dyn_status make_function(dyn_function *f, const double *x, const double *y, int n,
-                                dyn_ktx_element el, int lowpass, const char *file,
+                                dyn_ktx_element el, int lowpass, const char *file, int line,
                                 const char *col, dyn_error *err) {
   memset(f, 0, sizeof *f);
   f->id = -1;
@@ -190,11 +191,11 @@ static dyn_status make_function(dyn_function *f, const double *x, const double *
     st = dyn_function_prepare(f);
   }
   if (st != DYN_OK) {
-    if (err && err->code == DYN_OK) dyn_error_set(err, st, file, 0, "cannot fit column");
+    if (err && err->code == DYN_OK) dyn_error_set(err, st, file, line, "cannot fit column");
     char msg[sizeof err->message + 300];
     if (err) {
       snprintf(msg, sizeof msg, "column \"%s\": %s", col, err->message);
-      dyn_error_set(err, st, file, 0, "%s", msg);
+      dyn_error_set(err, st, file, line, "%s", msg);
     }
     dyn_function_free(f);
   }
@@ -220,7 +221,7 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
   for (int i = 0; i < nseg; i++) sn[i] = dyn_model_segment_name(m, i);
 
   /* read either format into names + rows (docs/formats.md#ktx-layout: the suffix decides) */
-  int nrow = 0, ncolumns = 0, first_line = 0, in_degrees = 1;
+  int nrow = 0, ncolumns = 0, first_line = 0, names_line = 0, in_degrees = 1;
   char **names = NULL;
   const double *data = NULL;
   int *offset = NULL, *width = NULL;
@@ -241,6 +242,7 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
     data = mot.data;
     in_degrees = mot.in_degrees;
     first_line = mot.line_of_first_row;
+    names_line = mot.line_of_names;
     k->warning_list = mot.warning_list; /* rows fewer or more than datarows, a cut row */
     k->nwarning = mot.nwarning;
     mot.warning_list = NULL;
@@ -256,6 +258,7 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
     offset = ktx.offset;
     width = ktx.width;
     first_line = ktx.line_of_first_row;
+    names_line = ktx.line_of_names;
     k->warning_list = ktx.warning_list; /* a short frame, fewer frames than announced */
     k->nwarning = ktx.nwarning;
     ktx.warning_list = NULL;
@@ -345,7 +348,8 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
               goto done;
             }
           }
-          st = make_function(&L->comp[c], x, y, nrow, el, lowpass, path, names[e], err);
+          st = make_function(&L->comp[c], x, y, nrow, el, lowpass, path, names_line, names[e],
+                             err);
           if (st) goto done;
         }
         continue;
@@ -362,8 +366,9 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
       }
     }
     if (dst->x) {
-      st = dyn_error_set(err, DYN_ERR_DUPLICATE, path, 0, "element \"%s\" duplicates an earlier "
-                         "column for the same quantity", names[e]);
+      st = dyn_error_set(err, DYN_ERR_DUPLICATE, path, names_line,
+                         "element \"%s\" duplicates an earlier column for the same quantity",
+                         names[e]);
       goto done;
     }
     int col = offset ? offset[e] : e;
@@ -383,7 +388,7 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
         goto done;
       }
     }
-    st = make_function(dst, x, y, nrow, el, lowpass, path, names[e], err);
+    st = make_function(dst, x, y, nrow, el, lowpass, path, names_line, names[e], err);
     if (st) goto done;
     if (dst >= k->exc && dst < k->exc + k->nmuscle) k->nexc++;
     if (el.quantity == DYN_KTX_POS) k->npos++;

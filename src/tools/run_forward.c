@@ -98,8 +98,9 @@ static int kin_exc(double t, int n, double *e, void *ud) {
 
 /* each muscle's info and its muscle-file excitation as a function of time, for kin_exc; a
  * muscle whose pattern has a gencoord abscissa cannot be mixed with kinetics columns */
-static dyn_status own_excitations(const dyn_model *m, const char *params, dyn_muscle_info **info,
-                                  const dyn_function ***own, dyn_error *err) {
+static dyn_status own_excitations(const dyn_model *m, const char *params, const char *msl,
+                                  dyn_muscle_info **info, const dyn_function ***own,
+                                  dyn_error *err) {
   const int nm = dyn_model_nmuscle(m);
   *info = calloc((size_t)nm + 1, sizeof **info);
   *own = calloc((size_t)nm + 1, sizeof **own);
@@ -109,7 +110,9 @@ static dyn_status own_excitations(const dyn_model *m, const char *params, dyn_mu
     int gencoord = 0;
     (*own)[im] = dyn_model_muscle_excitation(m, im, &gencoord);
     if (gencoord) {
-      return dyn_error_set(err, DYN_ERR_UNSUPPORTED, params, 0,
+      /* the refusal names the muscle file's line of that excitation function when it is known */
+      const int line = msl && (*own)[im] ? (*own)[im]->line : 0;
+      return dyn_error_set(err, DYN_ERR_UNSUPPORTED, line > 0 ? msl : params, line,
                            "muscle \"%s\": its excitation is a function of a gencoord; the "
                            "kinetics file's excitation columns can only be combined with "
                            "excitations of time", dyn_model_muscle_name(m, im));
@@ -251,7 +254,8 @@ dyn_status dyn_run_forward(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   if (c->def->excitation) {
     sd.excitation = user_exc;
   } else if (c->kin.nexc > 0 && nm > 0) {
-    if ((st = own_excitations(m, c->params_path, &minfo, &mown, err)) != DYN_OK) goto done;
+    st = own_excitations(m, c->params_path, c->p->muscle_file, &minfo, &mown, err);
+    if (st != DYN_OK) goto done;
     src.info = minfo;
     src.own = (const dyn_function *const *)mown;
     sd.excitation = kin_exc;

@@ -44,9 +44,18 @@ static const bad_case cases[] = {
      "frame 5: expected 3 numbers on the line, found more (\"1.0\")", "run_colcount.mot"},
     /* a .mot kinetics file whose rows run short: the count is found at end of file */
     /* the rows run as a stream, so "0.02 2" takes 0.03 from the next line and row 4 is cut by
-       the end of the file: a warning (3 rows used), then too few samples for the GCV spline */
-    {B "run_motcols.txt", DYN_ERR_DATA, B "run_motcols.mot", 0,
-     "a GCV spline needs at least 6 samples, got 3", "run_motcols_out.mot"},
+       the end of the file: a warning (3 rows used), then too few samples for the GCV spline;
+       the error names the column and the line that names it (the header, line 5) */
+    {B "run_motcols.txt", DYN_ERR_DATA, B "run_motcols.mot", 5,
+     "column \"hip_flexion_gcv_10\": a GCV spline needs at least 6 samples, got 3",
+     "run_motcols_out.mot"},
+    /* a .mot naming hip_flexion_gcv_10 twice: the header line (5) that names the columns */
+    {B "run_dupcol.txt", DYN_ERR_DUPLICATE, B "run_dupcol.mot", 5,
+     "element \"hip_flexion_gcv_10\" duplicates an earlier column", "run_dupcol_out.mot"},
+    /* kinetics excitation columns with a muscle whose excitation is a function of a gencoord:
+       refused at the muscle file's beginexcitation of that muscle (line 19) */
+    {B "run_excq.txt", DYN_ERR_UNSUPPORTED, B "run_excq.msl", 19,
+     "muscle \"m_q\": its excitation is a function of a gencoord", "run_excq_out.mot"},
     /* time going back at frame 8 (line 13) */
     {B "run_time.txt", DYN_ERR_DATA, B "run_time.ktx", 13,
      "frame 8: expected time > 0.06 (strictly increasing), found 0.05", "run_time.mot"},
