@@ -22,7 +22,8 @@ static void help(FILE *out) {
           "  segments: mass (kg), centre of mass (m, segment frame), inertia about the COM\n"
           "            (kg m^2, segment axes), the joint they hang from;\n"
           "  joints:   parent and child segment, mobilizer kind (weld, pin, slider, custom,\n"
-          "            kinematic) and the gencoords it owns;\n"
+          "            kinematic) and the gencoords it owns; a custom joint owning none\n"
+          "            whose motion copies other joints' gencoords says which (copies ...);\n"
           "  gencoords: range and default value in degrees (rotational) or m (translational),\n"
           "            as in the joint file; locked / clamped flags;\n"
           "  muscles:  max force (N), optimal fiber length (m), tendon slack length (m),\n"
@@ -76,7 +77,37 @@ static const char *law_name(dyn_muscle_law law) {
   return law == DYN_MUSCLE_THELEN2003 ? "thelen2003" : "simm4";
 }
 
-static void print_json(const dyn_model *m, const char *jnt, const char *msl) {
+/* The gencoords that joint ij copies when it is a custom joint owning none: its DOFs are
+ * functions of gencoords whose identity DOF is in another joint (coupled copies,
+ * docs/formats.md#jnt-joints). The model does not keep the couplings, so they come from the joint
+ * file itself (jf, Nullable when it did not read). Distinct names into out[], count returned. */
+static int copied_coords(const dyn_jnt_file *jf, const dyn_model *m, int ij, const char **out,
+                         int cap) {
+  dyn_joint_info ji;
+  if (!jf || dyn_model_get_joint_info(m, ij, &ji) != DYN_OK || ji.kind != DYN_JOINT_CUSTOM ||
+      ji.nmobility > 0) {
+    return 0;
+  }
+  const char *name = dyn_model_joint_name(m, ij);
+  int n = 0;
+  for (int j = 0; j < jf->njoint; j++) {
+    if (!name || strcmp(jf->joints[j].name, name)) continue;
+    for (int d = 0; d < 6; d++) {
+      const dyn_jnt_dof *dof = &jf->joints[j].dof[d];
+      if (dof->kind != DYN_DOF_FUNCTION || dof->gencoord < 0 || dof->gencoord >= jf->ngencoord) {
+        continue;
+      }
+      const char *g = jf->gencoords[dof->gencoord].name;
+      int seen = 0;
+      for (int k = 0; k < n; k++) seen |= !strcmp(out[k], g);
+      if (!seen && n < cap) out[n++] = g;
+    }
+  }
+  return n;
+}
+
+static void print_json(const dyn_model *m, const dyn_jnt_file *jf, const char *jnt,
+                       const char *msl) {
   double g[3] = {0, 0, 0};
   dyn_model_get_gravity(m, g);
   printf("{\n  \"joint_file\": ");
@@ -126,7 +157,18 @@ static void print_json(const dyn_model *m, const char *jnt, const char *msl) {
       printf("%s", k++ ? ", " : "");
       cli_json_str(dyn_model_q_name(m, iq));
     }
-    printf("]}");
+    printf("]");
+    const char *cp[6];
+    const int ncp = copied_coords(jf, m, ij, cp, 6);
+    if (ncp > 0) {
+      printf(", \"copies\": [");
+      for (int k2 = 0; k2 < ncp; k2++) {
+        printf("%s", k2 ? ", " : "");
+        cli_json_str(cp[k2]);
+      }
+      printf("]");
+    }
+    printf("}");
   }
   printf("\n  ],\n  \"gencoords\": [");
   for (int iq = 0; iq < dyn_model_nq(m); iq++) {
@@ -202,7 +244,8 @@ static void print_json(const dyn_model *m, const char *jnt, const char *msl) {
   printf("\n  ]\n}\n");
 }
 
-static void print_text(const dyn_model *m, const char *jnt, const char *msl) {
+static void print_text(const dyn_model *m, const dyn_jnt_file *jf, const char *jnt,
+                       const char *msl) {
   double g[3] = {0, 0, 0};
   dyn_model_get_gravity(m, g);
   printf("model: %s%s%s\n", jnt, msl ? " + " : "", msl ? msl : "");
@@ -238,6 +281,13 @@ static void print_text(const dyn_model *m, const char *jnt, const char *msl) {
       len += (size_t)snprintf(qs + len, sizeof qs - len, "%s%s", len ? " " : "",
                               dyn_model_q_name(m, iq));
     }
+    const char *cp[6];
+    const int ncp = len ? 0 : copied_coords(jf, m, ij, cp, 6);
+    for (int k = 0; k < ncp && len < sizeof qs - 1; k++) {
+      len += (size_t)snprintf(qs + len, sizeof qs - len, "%s%s", k ? " " : "- (copies ",
+                              cp[k]);
+    }
+    if (ncp > 0 && len < sizeof qs - 1) snprintf(qs + len, sizeof qs - len, ")");
     printf("  %-14s %-12s %-12s %-10s %s\n", dyn_model_joint_name(m, ij),
            dyn_model_segment_name(m, ji.parent), dyn_model_segment_name(m, ji.child),
            dyn_joint_kind_name(ji.kind), qs);
@@ -328,8 +378,13 @@ int cmd_describe(int argc, char **argv) {
     dyn_model_destroy(m);
     return EXIT_INPUT;
   }
-  if (json) print_json(m, files[0], files[1]);
-  else print_text(m, files[0], files[1]);
+  /* the joint file once more, raw, for what the model does not keep (coupled copies) */
+  dyn_jnt_file jf;
+  memset(&jf, 0, sizeof jf);
+  const int have_jf = dyn_jnt_read(files[0], &jf, &err) == DYN_OK;
+  if (json) print_json(m, have_jf ? &jf : NULL, files[0], files[1]);
+  else print_text(m, have_jf ? &jf : NULL, files[0], files[1]);
+  if (have_jf) dyn_jnt_free(&jf);
   dyn_model_destroy(m);
   return EXIT_OK;
 }

@@ -94,6 +94,18 @@ PY
 run describe $e/arm.jnt --json
 python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if d["muscles"] == [] and d["muscle_file"] is None and d["segments"][1]["com_m"] == [0.25, 0, 0] else 1)' "$tmp/out" || fail "arm --json"
 
+# a custom joint owning no gencoord whose r3 is a function of another joint's gencoord (elbow
+# copies swing, coupled.jnt): the text names what it copies; JSON has "copies"; the pin joint
+# and kick's joints (all owning their gencoords or welded/kinematic) carry no "copies"
+run describe $e/coupled.jnt
+[ "$rc" = 0 ] || fail "coupled: exit $rc"
+grep -Eq '^  elbow +upper +fore +custom +- \(copies swing\)$' "$tmp/out" || fail "coupled: elbow line $(grep elbow "$tmp/out")"
+grep -Eq '^  shoulder +ground +upper +pin +swing$' "$tmp/out" || fail "coupled: shoulder line"
+run describe $e/coupled.jnt --json
+python3 -c 'import json,sys; j=json.load(open(sys.argv[1]))["joints"]; sys.exit(0 if j[1]["gencoords"] == [] and j[1]["copies"] == ["swing"] and "copies" not in j[0] else 1)' "$tmp/out" || fail "coupled --json"
+run describe models/kick/kick.jnt --json
+python3 -c 'import json,sys; j=json.load(open(sys.argv[1]))["joints"]; sys.exit(0 if all("copies" not in x for x in j) else 1)' "$tmp/out" || fail "kick --json: no copies"
+
 if [ "$fails" != 0 ]; then
   echo "describe.sh: $fails failures"
   exit 1
