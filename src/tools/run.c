@@ -265,6 +265,7 @@ dyn_status dyn_kin_load_ex(dyn_kin *k, const char *path, const dyn_model *m, dou
     ktx.nwarning = 0;
   }
   (void)ncolumns;
+  k->names_line = names_line;
   k->nq = nq;
   k->pos = calloc((size_t)nq, sizeof(dyn_function));
   k->vel = calloc((size_t)nq, sizeof(dyn_function));
@@ -563,7 +564,7 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
     if (st) goto done;
     take_warnings(res, ctx.kin.warning_list, ctx.kin.nwarning);
     if (ctx.kin.ntorque == 0) {
-      st = dyn_error_set(err, DYN_ERR_DATA, d.torque_file, 0,
+      st = dyn_error_set(err, DYN_ERR_DATA, d.torque_file, ctx.kin.names_line,
                          "no <gencoord>_torque columns to apply");
       goto done;
     }
@@ -604,7 +605,7 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
   int nq = dyn_model_nq(ctx.m), nprescribed = 0;
   for (int i = 0; i < nq; i++) nprescribed += ctx.kin.pos ? dyn_kin_prescribes(&ctx.kin, i) : 0;
   if (nprescribed > 0 && nprescribed < nq) {
-    st = dyn_error_set(err, DYN_ERR_UNSUPPORTED, p.kinetics_file, 0,
+    st = dyn_error_set(err, DYN_ERR_UNSUPPORTED, p.kinetics_file, ctx.kin.names_line,
                        "the kinetics file prescribes %d of the model's %d coordinates; mixed "
                        "prescribed/free runs are not supported (prescribe all for inverse "
                        "dynamics, none for a forward run)", nprescribed, nq);

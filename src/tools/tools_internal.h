@@ -34,6 +34,7 @@ typedef struct dyn_kin {
   dyn_kin_load_t *ext;   /* (nload) external loads */
   int nq, nframe, npos, ntorque, nother;
   double t0, t1;       /* first and last abscissa */
+  int names_line;      /* line of the file's column names, for errors about its columns */
   dyn_function *pos, *vel, *acc, *torque; /* (nq) each; x == NULL where absent */
   dyn_read_warning *warning_list; /* (nwarning) the reader's warnings about the file; owned */
   int nwarning;

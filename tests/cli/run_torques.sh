@@ -24,7 +24,8 @@ mkdir -p "$tmp/bad"
   >/dev/null 2>"$tmp/err"
 rc=$?
 [ $rc -eq 2 ] || { echo "FAIL: exit $rc for a file without torques, expected 2"; fails=$((fails+1)); }
-grep -q "no <gencoord>_torque columns" "$tmp/err" || { echo "FAIL: message: $(cat "$tmp/err")"; fails=$((fails+1)); }
+# the error names the file's column-names line (line 13 of data/kick.mot)
+grep -q "data/kick.mot:13: no <gencoord>_torque columns" "$tmp/err" || { echo "FAIL: message: $(cat "$tmp/err")"; fails=$((fails+1)); }
 [ -z "$(ls "$tmp/bad")" ] || { echo "FAIL: output left behind: $(ls "$tmp/bad")"; fails=$((fails+1)); }
 echo "$((5 - fails)) passed, $fails failed"
 [ $fails -eq 0 ]

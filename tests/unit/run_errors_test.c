@@ -56,6 +56,9 @@ static const bad_case cases[] = {
        refused at the muscle file's beginexcitation of that muscle (line 19) */
     {B "run_excq.txt", DYN_ERR_UNSUPPORTED, B "run_excq.msl", 19,
      "muscle \"m_q\": its excitation is a function of a gencoord", "run_excq_out.mot"},
+    /* a kinetics file prescribing hip_flexion but not knee_flexion: its header line (5) */
+    {B "run_partial.txt", DYN_ERR_UNSUPPORTED, B "run_partial.mot", 5,
+     "the kinetics file prescribes 1 of the model's 2 coordinates", "run_partial_out.mot"},
     /* time going back at frame 8 (line 13) */
     {B "run_time.txt", DYN_ERR_DATA, B "run_time.ktx", 13,
      "frame 8: expected time > 0.06 (strictly increasing), found 0.05", "run_time.mot"},
