@@ -219,6 +219,72 @@ class Model(_Closing):
                                                         self.nmuscle, _dp(r), C.byref(err)), err)
         return lmt, r
 
+    def energy(self, q, u):
+        """Mechanical energy at the state (q, u) (nq each, rad or m and rad/s or m/s) as a dict
+        of floats in J: "kinetic" (every body), "gravity" (-sum m g . c over the mass centres,
+        zero at the ground origin), "restraint" (the gencoord restraints' potential from their
+        defaults) and "total" (their sum). docs/model.md#energy-and-mass-centres."""
+        q, u = _f64(q, (self.nq,), "q"), _f64(u, (self.nq,), "u")
+        e = np.zeros(4)
+        err = L.Error_t()
+        _check(self._lib.dyn_model_calc_energy(self.handle, _dp(q), _dp(u), self.nq, _dp(e),
+                                               C.byref(err)), err)
+        return dict(zip(("kinetic", "gravity", "restraint", "total"), (float(x) for x in e)))
+
+    def mass_centers(self, q, u=None):
+        """Mass centres in ground at q (nq): pos ((nsegment + 1) x 3, m), row s the mass centre
+        of segment s (its origin for a massless one), the last row the whole body's. With u
+        (nq) also returns vel (same shape, m/s): (pos, vel); without it, pos alone."""
+        q = _f64(q, (self.nq,), "q")
+        ns = len(self.segments)
+        pos = np.zeros((ns + 1, 3))
+        vel = np.zeros((ns + 1, 3)) if u is not None else None
+        uu = _f64(u, (self.nq,), "u") if u is not None else None
+        err = L.Error_t()
+        _check(self._lib.dyn_model_calc_mass_centers(
+            self.handle, _dp(q), _dp(uu) if uu is not None else None, self.nq, _dp(pos),
+            _dp(vel) if vel is not None else None, ns, C.byref(err)), err)
+        return pos if u is None else (pos, vel)
+
+    @property
+    def is_planar(self):
+        """True if the model moves in its x-y plane only (gravity without z, no varying tz,
+        every varying rotation about z)."""
+        return bool(self._lib.dyn_model_is_planar(self.handle))
+
+    def muscle_index(self, muscle):
+        return self._index(self.muscles, muscle, "muscle")
+
+    def _nwrap(self, im):
+        mi = L.MuscleInfo()
+        ok = self._lib.dyn_model_get_muscle_info(self.handle, im, C.byref(mi)) == 0
+        return mi.nwrap if ok else 0
+
+    def wrap_names(self, muscle):
+        """Names of the wrap objects muscle (name or index) lists, in its `wrapobject` order
+        (empty for an index out of range)."""
+        im = self.muscle_index(muscle)
+        return [_s(self._lib.dyn_model_muscle_wrap_name(self.handle, im, k))
+                for k in range(self._nwrap(im))]
+
+    def muscle_wraps(self, q, muscle):
+        """The wrap objects of muscle (name or index) at the pose q (nq):
+        (names, wrapping, tangent): names (nwrap strings, `wrapobject` order), wrapping (nwrap
+        bools, True where that object wraps the path at q) and tangent (nwrap x 2 x 3, m, in
+        ground: where the path meets and leaves the surface; NaN when not wrapping).
+        docs/formats.md#wrap-objects. Raises KeyError for an unknown name, Error for an index
+        out of range."""
+        q = _f64(q, (self.nq,), "q")
+        names = self.wrap_names(muscle)
+        im, nw = self.muscle_index(muscle), len(names)
+        wrapping = np.zeros(nw, dtype=np.intc)
+        tangent = np.zeros((nw, 2, 3))
+        err = L.Error_t()
+        _check(self._lib.dyn_model_calc_muscle_wraps(
+            self.handle, _dp(q), self.nq, im, wrapping.ctypes.data_as(C.POINTER(C.c_int)),
+            _dp(tangent), nw, C.byref(err)), err)
+        return names, wrapping.astype(bool), tangent
+
     def _frames(self, q, qd, qdd):
         q = np.atleast_2d(_f64(q))
         n = q.shape[0]

@@ -5,8 +5,9 @@
  *   c_reference results OUTDIR   JSON: results of the C API, %.17g (exact round trip), for the
  *                                front ends to reproduce: the bundled inverse and forward runs
  *                                (outputs into OUTDIR), muscle geometry at one pose, inverse
- *                                dynamics on arrays, the README example's simulation, and one
- *                                optimizer evaluation.
+ *                                dynamics on arrays, the README example's simulation, one
+ *                                optimizer evaluation, energy and mass centres at one state,
+ *                                and the wrap objects of tests/model/fixtures/wraplimb.msl.
  * Uses only the public headers in c_api/, as the front ends do. */
 #include <math.h>
 #include <stddef.h>
@@ -130,6 +131,67 @@ static void arr(const char *key, const double *v, int n, int last) {
   printf("]%s\n", last ? "" : ",");
 }
 
+static int fail(const dyn_error *e);
+
+/* as arr, NAN printed as NaN (which Python's json reads) */
+static void arr_nan(const char *key, const double *v, int n) {
+  printf("  \"%s\": [", key);
+  for (int i = 0; i < n; i++) {
+    if (isnan(v[i])) printf("%sNaN", i ? ", " : "");
+    else printf("%s%.17g", i ? ", " : "", v[i]);
+  }
+  printf("],\n");
+}
+
+/* energy, mass centres and planarity of m at (q, u); the wrap objects of every muscle of
+ * wraplimb at its default pose */
+static int model_extras(const dyn_model *m, const double *q, const double *u) {
+  dyn_error err;
+  int nq = dyn_model_nq(m), ns = dyn_model_nsegment(m);
+  double e[4], *pos = malloc(sizeof(double) * 6 * (ns + 1)), *vel = pos + 3 * (ns + 1);
+  if (dyn_model_calc_energy(m, q, u, nq, e, &err) != DYN_OK) return fail(&err);
+  if (dyn_model_calc_mass_centers(m, q, u, nq, pos, vel, ns, &err) != DYN_OK) return fail(&err);
+  arr("extras_u", u, nq, 0);
+  arr("energy", e, 4, 0);
+  arr("mass_center_pos", pos, 3 * (ns + 1), 0);
+  arr("mass_center_vel", vel, 3 * (ns + 1), 0);
+  printf("  \"is_planar\": %d,\n", dyn_model_is_planar(m));
+  free(pos);
+
+  dyn_model *w = dyn_model_load("tests/model/fixtures/wraplimb.jnt",
+                                "tests/model/fixtures/wraplimb.msl", &err);
+  if (!w) return fail(&err);
+  int wq = dyn_model_nq(w), wm = dyn_model_nmuscle(w);
+  double qw[64];
+  for (int i = 0; i < wq && i < 64; i++) {
+    dyn_q_info qi;
+    dyn_model_get_q_info(w, i, &qi);
+    qw[i] = qi.default_value;
+  }
+  arr("wrap_q", qw, wq, 0);
+  printf("  \"wrap_is_planar\": %d,\n", dyn_model_is_planar(w));
+  for (int im = 0; im < wm; im++) {
+    dyn_muscle_info mi;
+    dyn_model_get_muscle_info(w, im, &mi);
+    int wr[16];
+    double tan[16 * 6];
+    if (mi.nwrap > 16) { fprintf(stderr, "too many wraps\n"); return 2; }
+    if (dyn_model_calc_muscle_wraps(w, qw, wq, im, wr, tan, mi.nwrap, &err) != DYN_OK)
+      return fail(&err);
+    printf("  \"wrap_%s_names\": [", dyn_model_muscle_name(w, im));
+    for (int k = 0; k < mi.nwrap; k++)
+      printf("%s\"%s\"", k ? ", " : "", dyn_model_muscle_wrap_name(w, im, k));
+    printf("],\n  \"wrap_%s_wrapping\": [", dyn_model_muscle_name(w, im));
+    for (int k = 0; k < mi.nwrap; k++) printf("%s%d", k ? ", " : "", wr[k]);
+    printf("],\n");
+    char key[300];
+    snprintf(key, sizeof key, "wrap_%s_tangent", dyn_model_muscle_name(w, im));
+    arr_nan(key, tan, 6 * mi.nwrap);
+  }
+  dyn_model_destroy(w);
+  return 0;
+}
+
 static int fail(const dyn_error *e) {
   fprintf(stderr, "c_reference: %s:%d: %s\n", e->file, e->line, e->message);
   return 2;
@@ -189,6 +251,8 @@ static int results(const char *outdir) {
   arr("geometry_q", q1, 2, 0);
   arr("geometry_lmt", lmt, nm, 0);
   arr("geometry_r", lmt + nm, nm * nq, 0);
+  double u1[2] = {1.5, -2.25}; /* rad/s */
+  if (model_extras(m, q1, u1)) return 2;
 
   /* the README example's simulation, q after every 0.01 s step to 0.4 s */
   double q0[2] = {-25 / 57.29578, 100 / 57.29578}, qs[40 * 2];

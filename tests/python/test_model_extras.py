@@ -1,0 +1,117 @@
+"""Model.energy, mass_centers, is_planar and muscle_wraps against the C API (c_reference.c
+prints the same calls at the same inputs: bit-identical, assert ==) plus one physics check each
+from an independent relation, its tolerance stated beside it."""
+import numpy as np
+import pytest
+
+import dynsim
+
+JNT, MSL = "models/kick/kick.jnt", "data/kick_nominal.msl"
+WJNT, WMSL = "tests/model/fixtures/wraplimb.jnt", "tests/model/fixtures/wraplimb.msl"
+
+
+@pytest.fixture
+def kick():
+    with dynsim.Model(JNT, MSL) as m:
+        yield m
+
+
+def test_energy_equals_c(kick, ref):
+    e = kick.energy(ref["geometry_q"], ref["extras_u"])
+    assert [e[k] for k in ("kinetic", "gravity", "restraint", "total")] == ref["energy"]
+
+
+def test_kinetic_energy_is_half_u_m_u(kick, ref):
+    # Second route: the mass matrix column by column from inverse dynamics with gravity,
+    # restraints and muscles off at zero speed (tau = M qdd exactly, no velocity terms).
+    q, u = np.array(ref["geometry_q"]), np.array(ref["extras_u"])
+    n = kick.nq
+    M = kick.inverse_dynamics(np.zeros(n), np.tile(q, (n, 1)), np.zeros((n, n)), np.eye(n),
+                              gravity=False, restraints=False).T
+    ke = 0.5 * u @ M @ u
+    # two floating-point routes through the same inertias: rounding only (1e-12 relative)
+    assert kick.energy(q, u)["kinetic"] == pytest.approx(ke, rel=1e-12)
+    # gravity potential -m_total g . c_total from the whole-body mass centre (last row)
+    mtot = sum(s.mass for s in kick.segments)
+    g = np.zeros(3)
+    kick._lib.dyn_model_get_gravity(kick.handle, dynsim._core._dp(g))
+    c = kick.mass_centers(q)[-1]
+    assert kick.energy(q, u)["gravity"] == pytest.approx(-mtot * g @ c, rel=1e-12, abs=1e-12)
+
+
+def test_mass_centers_equal_c(kick, ref):
+    pos, vel = kick.mass_centers(ref["geometry_q"], ref["extras_u"])
+    assert pos.ravel().tolist() == ref["mass_center_pos"]
+    assert vel.ravel().tolist() == ref["mass_center_vel"]
+    assert pos.shape == (len(kick.segments) + 1, 3)
+    # without u only the positions, the same numbers
+    assert kick.mass_centers(ref["geometry_q"]).ravel().tolist() == ref["mass_center_pos"]
+
+
+def test_mass_center_velocity_is_the_derivative_of_position(kick, ref):
+    q, u = np.array(ref["geometry_q"]), np.array(ref["extras_u"])
+    _, vel = kick.mass_centers(q, u)
+    h = 1e-5
+    fd = (kick.mass_centers(q + h * u) - kick.mass_centers(q - h * u)) / (2 * h)
+    # central difference: truncation O(h^2 |u|^3 L) ~ 1e-9 m/s for a 1 m leg, rounding
+    # ~1e-16 / 1e-5 = 1e-11; 1e-7 leaves margin
+    np.testing.assert_allclose(vel, fd, rtol=0, atol=1e-7)
+
+
+def test_is_planar_equals_c_and_planar_motion_has_no_z(kick, ref):
+    assert kick.is_planar == bool(ref["is_planar"])
+    with dynsim.Model(WJNT, WMSL) as w:
+        assert w.is_planar == bool(ref["wrap_is_planar"])
+    if kick.is_planar:
+        # a planar model's mass centres move in x-y only: z velocity zero at any state
+        rng = np.random.default_rng(3)
+        for _ in range(5):
+            q = rng.uniform(-1, 1, kick.nq)
+            _, vel = kick.mass_centers(q, rng.uniform(-5, 5, kick.nq))
+            # exact zeros up to rounding in the segment rotations (1e-12 m/s)
+            assert np.max(np.abs(vel[:, 2])) < 1e-12
+
+
+def test_muscle_wraps_equal_c(ref):
+    with dynsim.Model(WJNT, WMSL) as w:
+        q = ref["wrap_q"]
+        assert len(q) == w.nq
+        nwrapping = 0
+        for mus in w.muscle_names:
+            names, wrapping, tangent = w.muscle_wraps(q, mus)
+            assert names == ref["wrap_%s_names" % mus]
+            assert wrapping.astype(int).tolist() == ref["wrap_%s_wrapping" % mus]
+            t = tangent.ravel()
+            r = np.array(ref["wrap_%s_tangent" % mus], dtype=float)
+            assert np.array_equal(np.isnan(t), np.isnan(r))
+            assert t[~np.isnan(t)].tolist() == r[~np.isnan(r)].tolist()
+            # the contract: tangent points NaN exactly where the object does not wrap
+            for k in range(len(names)):
+                assert np.all(np.isnan(tangent[k])) == (not wrapping[k])
+            nwrapping += int(wrapping.sum())
+        assert nwrapping > 0  # the fixture wraps at its default pose, else the test is empty
+
+
+def test_wrapping_path_is_longer_than_its_tangent_chord(ref):
+    # arc >= chord: where an object wraps, the muscle-tendon length is at least the straight
+    # distance between its two tangent points (both lie on the path)
+    with dynsim.Model(WJNT, WMSL) as w:
+        q = ref["wrap_q"]
+        lmt, _ = w.geometry(q)
+        for im, mus in enumerate(w.muscle_names):
+            _, wrapping, tangent = w.muscle_wraps(q, im)
+            for k in np.flatnonzero(wrapping):
+                assert lmt[im] >= np.linalg.norm(tangent[k, 1] - tangent[k, 0])
+
+
+def test_muscle_wraps_errors():
+    with dynsim.Model(WJNT, WMSL) as w:
+        with pytest.raises(KeyError):
+            w.muscle_wraps(np.zeros(w.nq), "no_such_muscle")
+        with pytest.raises(ValueError):
+            w.muscle_wraps(np.zeros(w.nq + 1), 0)
+        with pytest.raises(dynsim.Error) as e:  # the C API's bad-argument report
+            w.muscle_wraps(np.zeros(w.nq), w.nmuscle)
+        assert "muscle index" in str(e.value)
+        with pytest.raises(ValueError):
+            w.energy(np.zeros(w.nq), np.zeros(w.nq + 1))
