@@ -602,21 +602,35 @@ def write_ktx(path, table, otherdata=0, enforce_constraints=True):
 # ---- whole runs ------------------------------------------------------------------------------
 class RunResult(_Rec):
     """inverse (bool), motion (table, file units), output_motion, output_kinetics (paths
-    written or ""), nrow, rhs_evaluations, wall_s."""
+    written or ""), nrow, rhs_evaluations, wall_s, warnings (every input file warning of the
+    run as "file:line: text", the lines `dynsim run` prints)."""
 
 
 def _run_result(r):
     return RunResult(inverse=bool(r.inverse), nrow=r.nrow, motion=_motion_table(r.motion),
                      output_motion=_s(r.output_motion), output_kinetics=_s(r.output_kinetics),
-                     rhs_evaluations=r.rhs_evaluations, wall_s=r.wall_s)
+                     rhs_evaluations=r.rhs_evaluations, wall_s=r.wall_s,
+                     warnings=_warnings(r.warning_list, r.nwarning))
+
+
+def _warnings(ptr, n):
+    out = []
+    if ptr and n > 0:
+        ws = C.cast(ptr, C.POINTER(L.ReadWarning))
+        for i in range(n):
+            w = ws[i]
+            f, t = _s(w.file), _s(w.text)
+            out.append("%s:%d: %s" % (f, w.line, t) if w.line else ("%s: %s" % (f, t) if f else t))
+    return out
 
 
 def run_params(params, output_dir=None, model_jnt=None, muscle_file=None, integrator=None,
                tolerance=None, lowpass=None, torque_file=None, no_muscles=False,
-               muscle_law=None, excitation=None):
+               muscle_law=None, excitation=None, strict=False):
     """Run a params file exactly as `dynsim run` does (the same library call, the same files
     written). Keyword arguments are the dyn_run_def fields (dynsim_tools.h); integrator and
-    muscle_law also take names ("rk_merson", "thelen2003"); excitation is a callable e(t).
+    muscle_law also take names ("rk_merson", "thelen2003"); excitation is a callable e(t);
+    strict=True makes every input file warning an Error (`dynsim run --strict`).
     Returns a RunResult."""
     lib = L.lib()
     d = lib.dyn_run_def_default()
@@ -629,6 +643,7 @@ def run_params(params, output_dir=None, model_jnt=None, muscle_file=None, integr
     if lowpass is not None:
         d.lowpass = int(lowpass)
     d.no_muscles = int(bool(no_muscles))
+    d.strict = int(bool(strict))
     if muscle_law is not None:
         d.muscle_law = (lib.dyn_muscle_law_from_name(muscle_law.encode())
                         if isinstance(muscle_law, str) else int(muscle_law))

@@ -164,6 +164,10 @@ class Ktx(C.Structure):
                 ("nwarning", C.c_int)]
 
 
+class ReadWarning(C.Structure):
+    _fields_ = [("file", C.c_char * 512), ("line", C.c_int), ("text", C.c_char * 256)]
+
+
 class RunDef(C.Structure):
     _fields_ = [("model_jnt", C.c_char_p), ("muscle_file", C.c_char_p),
                 ("output_dir", C.c_char_p), ("integrator", C.c_int), ("tolerance", C.c_double),
@@ -249,7 +253,7 @@ STRUCTS = {"dyn_error": Error_t, "dyn_q_info": QInfo, "dyn_segment_info": Segmen
            "dyn_segment_load": SegmentLoad, "dyn_reaction": Reaction,
            "dyn_inverse_def": InverseDef, "dyn_sim_def": SimDef,
            "dyn_muscle_state": MuscleState, "dyn_motion": Motion, "dyn_ktx": Ktx,
-           "dyn_run_def": RunDef, "dyn_run_result": RunResult,
+           "dyn_run_def": RunDef, "dyn_read_warning": ReadWarning, "dyn_run_result": RunResult,
            "dyn_optimize_progress": OptProgress, "dyn_optimize_eval": OptEval}
 _optimizer_layout(False)
 

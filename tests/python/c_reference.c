@@ -84,6 +84,8 @@ static void layout(void) {
   F(dyn_ktx, enforce_constraints); F(dyn_ktx, names); F(dyn_ktx, width); F(dyn_ktx, offset);
   F(dyn_ktx, ncol); F(dyn_ktx, data); F(dyn_ktx, line_of_first_row);
   F(dyn_ktx, warning_list); F(dyn_ktx, nwarning); S_END();
+  S_BEGIN(dyn_read_warning); F(dyn_read_warning, file); F(dyn_read_warning, line);
+  F(dyn_read_warning, text); S_END();
   S_BEGIN(dyn_run_def); F(dyn_run_def, model_jnt); F(dyn_run_def, muscle_file);
   F(dyn_run_def, output_dir); F(dyn_run_def, integrator); F(dyn_run_def, tolerance);
   F(dyn_run_def, lowpass); F(dyn_run_def, torque_file); F(dyn_run_def, no_muscles);

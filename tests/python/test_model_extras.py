@@ -1,6 +1,9 @@
-"""Model.energy, mass_centers, is_planar and muscle_wraps against the C API (c_reference.c
+"""Model.energy, mass_centers, is_planar, muscle_wraps and run_params warnings/strict against the C API (c_reference.c
 prints the same calls at the same inputs: bit-identical, assert ==) plus one physics check each
 from an independent relation, its tolerance stated beside it."""
+import os
+import subprocess
+
 import numpy as np
 import pytest
 
@@ -115,3 +118,41 @@ def test_muscle_wraps_errors():
         assert "muscle index" in str(e.value)
         with pytest.raises(ValueError):
             w.energy(np.zeros(w.nq), np.zeros(w.nq + 1))
+
+
+def _warning_params(tmp_path):
+    # params_inverse.txt with absolute inputs, outputs in tmp_path, and one flag dynsim
+    # ignores with a warning ("output_spring_forces yes", src/io/params.c)
+    root = os.getcwd()
+    lines = []
+    for ln in open("data/params_inverse.txt"):
+        k = ln.split()
+        if k and k[0] == "joint_file":
+            ln = "joint_file %s/models/kick/kick.jnt\n" % root
+        elif k and k[0] == "kinetics_file":
+            ln = "kinetics_file %s/data/inverse.ktx\n" % root
+        elif k and k[0] in ("output_motion_file", "output_kinetics_file"):
+            ln = "%s %s/%s\n" % (k[0], tmp_path, k[1])
+        lines.append(ln)
+    lines.append("output_spring_forces yes\n")
+    p = tmp_path / "p.txt"
+    p.write_text("".join(lines))
+    return p, len(lines)
+
+
+def test_run_warnings_and_strict(tmp_path, cli):
+    p, nline = _warning_params(tmp_path)
+    r = dynsim.run_params(str(p))
+    assert r.warnings == ["%s:%d: \"output_spring_forces yes\" is not supported by dynsim and "
+                          "is ignored" % (p, nline)]
+    # the CLI prints the same line (prefixed "dynsim: warning: ") on stderr
+    cl = subprocess.run([cli, "run", str(p)], capture_output=True, text=True)
+    assert cl.returncode == 0 and ("dynsim: warning: " + r.warnings[0]) in cl.stderr
+    for f in tmp_path.glob("*.mot"):
+        f.unlink()
+    with pytest.raises(dynsim.Error) as e:
+        dynsim.run_params(str(p), strict=True)
+    assert e.value.line == nline and e.value.code == dynsim.Status.DYN_ERR_VALUE
+    assert not list(tmp_path.glob("*.mot"))  # strict: nothing written
+    # no warnings on the bundled file
+    assert dynsim.run_params("data/params_inverse.txt", output_dir=str(tmp_path)).warnings == []
