@@ -267,6 +267,17 @@ class Model(_Closing):
         return [_s(self._lib.dyn_model_muscle_wrap_name(self.handle, im, k))
                 for k in range(self._nwrap(im))]
 
+    def excitation(self, muscle):
+        """The muscle file's excitation function of muscle (name or index) as an Excitation
+        (callable: e(x) evaluates it as the simulation does), or None when the muscle has
+        none or an onset/offset/level pulse."""
+        im = self.muscle_index(muscle)
+        g = C.c_int(0)
+        f = self._lib.dyn_model_muscle_excitation(self.handle, im, C.byref(g))
+        if not f:
+            return None
+        return Excitation(self, f, bool(g.value))
+
     def muscle_wraps(self, q, muscle):
         """The wrap objects of muscle (name or index) at the pose q (nq):
         (names, wrapping, tangent): names (nwrap strings, `wrapobject` order), wrapping (nwrap
@@ -339,6 +350,33 @@ class Model(_Closing):
 
 
 # ---- simulation ------------------------------------------------------------------------------
+class Excitation:
+    """A muscle's excitation function from its muscle file (Model.excitation): kind
+    ("natural_cubic", "linear", "step", "gcv"), x and y (knots, file units: time in s or, when
+    gencoord is True, the gencoord in user units), and e(x) (a float, or an array for an array
+    x) evaluating it as the library does. Valid while its model is open."""
+
+    KINDS = ("natural_cubic", "linear", "step", "gcv")
+
+    def __init__(self, model, f, gencoord):
+        self._model, self._f, self.gencoord = model, f, gencoord
+        c = f.contents
+        self.kind = self.KINDS[c.kind] if 0 <= c.kind < len(self.KINDS) else str(c.kind)
+        self.x = np.ctypeslib.as_array(c.x, (c.n,)).copy()
+        self.y = np.ctypeslib.as_array(c.y, (c.n,)).copy()
+
+    def __call__(self, x):
+        self._model.handle  # raises if the model was closed
+        ev = self._model._lib.dyn_function_eval
+        xs = np.asarray(x, dtype=np.float64)
+        out = np.array([ev(self._f, float(v), None, None) for v in xs.ravel()])
+        return float(out[0]) if xs.ndim == 0 else out.reshape(xs.shape)
+
+    def __repr__(self):
+        return "Excitation(%s, %d knots%s)" % (self.kind, len(self.x),
+                                               ", over a gencoord" if self.gencoord else "")
+
+
 def pulses_to_excitation(model, pulses):
     """An excitation callable from {muscle: (onset_s, offset_s, level)}: e = level for
     onset <= t < offset, else 0 (muscle model 8); muscles not named get 0."""
@@ -665,5 +703,5 @@ def run_params(params, output_dir=None, model_jnt=None, muscle_file=None, integr
 
 
 __all__ = ["Status", "Error", "Model", "Sim", "GenCoord", "Segment", "Joint", "Muscle",
-           "read_mot", "write_mot", "read_ktx", "write_ktx", "run_params", "RunResult",
-           "pulses_to_excitation", "version"]
+           "Excitation", "read_mot", "write_mot", "read_ktx", "write_ktx", "run_params",
+           "RunResult", "pulses_to_excitation", "version"]

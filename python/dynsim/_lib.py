@@ -164,6 +164,13 @@ class Ktx(C.Structure):
                 ("nwarning", C.c_int)]
 
 
+class Function(C.Structure):
+    _fields_ = [("id", C.c_int), ("kind", C.c_int), ("n", C.c_int),
+                ("x", C.POINTER(C.c_double)), ("y", C.POINTER(C.c_double)),
+                ("coef", C.POINTER(C.c_double)), ("cutoff_hz", C.c_double),
+                ("step_zero_below", C.c_int), ("line", C.c_int)]
+
+
 class ReadWarning(C.Structure):
     _fields_ = [("file", C.c_char * 512), ("line", C.c_int), ("text", C.c_char * 256)]
 
@@ -253,7 +260,8 @@ STRUCTS = {"dyn_error": Error_t, "dyn_q_info": QInfo, "dyn_segment_info": Segmen
            "dyn_segment_load": SegmentLoad, "dyn_reaction": Reaction,
            "dyn_inverse_def": InverseDef, "dyn_sim_def": SimDef,
            "dyn_muscle_state": MuscleState, "dyn_motion": Motion, "dyn_ktx": Ktx,
-           "dyn_run_def": RunDef, "dyn_read_warning": ReadWarning, "dyn_run_result": RunResult,
+           "dyn_run_def": RunDef, "dyn_read_warning": ReadWarning,
+           "dyn_function": Function, "dyn_run_result": RunResult,
            "dyn_optimize_progress": OptProgress, "dyn_optimize_eval": OptEval}
 _optimizer_layout(False)
 
@@ -284,6 +292,8 @@ _PROTOS = {
     "dyn_model_calc_energy": (ip, [vp, dp, dp, ip, dp, E]),
     "dyn_model_calc_mass_centers": (ip, [vp, dp, dp, ip, dp, dp, ip, E]),
     "dyn_model_is_planar": (ip, [vp]),
+    "dyn_model_muscle_excitation": (P(Function), [vp, ip, P(C.c_int)]),
+    "dyn_function_eval": (C.c_double, [P(Function), C.c_double, dp, dp]),
     "dyn_model_muscle_wrap_name": (cp, [vp, ip, ip]),
     "dyn_model_calc_muscle_wraps": (ip, [vp, dp, ip, ip, P(C.c_int), dp, ip, E]),
     "dyn_inverse_def_default": (InverseDef, []),

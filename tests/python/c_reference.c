@@ -84,6 +84,9 @@ static void layout(void) {
   F(dyn_ktx, enforce_constraints); F(dyn_ktx, names); F(dyn_ktx, width); F(dyn_ktx, offset);
   F(dyn_ktx, ncol); F(dyn_ktx, data); F(dyn_ktx, line_of_first_row);
   F(dyn_ktx, warning_list); F(dyn_ktx, nwarning); S_END();
+  S_BEGIN(dyn_function); F(dyn_function, id); F(dyn_function, kind); F(dyn_function, n);
+  F(dyn_function, x); F(dyn_function, y); F(dyn_function, coef); F(dyn_function, cutoff_hz);
+  F(dyn_function, step_zero_below); F(dyn_function, line); S_END();
   S_BEGIN(dyn_read_warning); F(dyn_read_warning, file); F(dyn_read_warning, line);
   F(dyn_read_warning, text); S_END();
   S_BEGIN(dyn_run_def); F(dyn_run_def, model_jnt); F(dyn_run_def, muscle_file);
@@ -191,6 +194,22 @@ static int model_extras(const dyn_model *m, const double *q, const double *u) {
     arr_nan(key, tan, 6 * mi.nwrap);
   }
   dyn_model_destroy(w);
+
+  /* the excitation functions of tests/unit/fixtures/excitation.msl at x = -0.05 .. 0.5 */
+  dyn_model *x = dyn_model_load("tests/unit/fixtures/bad_models/two_link.jnt",
+                                "tests/unit/fixtures/excitation.msl", &err);
+  if (!x) return fail(&err);
+  for (int im = 0; im < dyn_model_nmuscle(x); im++) {
+    int g = 0;
+    const dyn_function *f = dyn_model_muscle_excitation(x, im, &g);
+    if (!f) continue;
+    double v[12];
+    for (int k = 0; k < 12; k++) v[k] = dyn_function_eval(f, -0.05 + 0.05 * k, NULL, NULL);
+    char key[300];
+    snprintf(key, sizeof key, "excitation_%s", dyn_model_muscle_name(x, im));
+    arr(key, v, 12, 0);
+  }
+  dyn_model_destroy(x);
   return 0;
 }
 

@@ -1,6 +1,7 @@
-"""Model.energy, mass_centers, is_planar, muscle_wraps and run_params warnings/strict against the C API (c_reference.c
-prints the same calls at the same inputs: bit-identical, assert ==) plus one physics check each
-from an independent relation, its tolerance stated beside it."""
+"""Model.energy, mass_centers, is_planar, muscle_wraps, excitation and run_params
+warnings/strict against the C API (c_reference.c prints the same calls at the same inputs:
+bit-identical, assert ==) plus one physics or closed-form check each from an independent
+relation, its tolerance stated beside it."""
 import os
 import subprocess
 
@@ -156,3 +157,34 @@ def test_run_warnings_and_strict(tmp_path, cli):
     assert not list(tmp_path.glob("*.mot"))  # strict: nothing written
     # no warnings on the bundled file
     assert dynsim.run_params("data/params_inverse.txt", output_dir=str(tmp_path)).warnings == []
+
+
+XJNT, XMSL = "tests/unit/fixtures/bad_models/two_link.jnt", "tests/unit/fixtures/excitation.msl"
+
+
+def test_excitation_equals_c_and_interpolates_its_knots(ref):
+    with dynsim.Model(XJNT, XMSL) as m:
+        xs = -0.05 + 0.05 * np.arange(12)  # the same expression c_reference evaluates
+        seen = 0
+        for mus in m.muscle_names:
+            e = m.excitation(mus)
+            key = "excitation_" + mus
+            assert (e is None) == (key not in ref)
+            if e is None:
+                continue
+            seen += 1
+            assert e(xs).tolist() == ref[key]
+            assert e(float(xs[3])) == ref[key][3]
+            if e.kind == "linear":
+                # a linear function through its knots: the knots exactly (up to 1 ulp of the
+                # Taylor form), and each midpoint the mean of its neighbours (rounding, 1e-14)
+                np.testing.assert_allclose(e(e.x), e.y, rtol=0, atol=1e-14)
+                mid = 0.5 * (e.x[:-1] + e.x[1:])
+                np.testing.assert_allclose(e(mid), 0.5 * (e.y[:-1] + e.y[1:]), rtol=0, atol=1e-14)
+        assert seen >= 4  # the fixture's step, linear, spline and gencoord functions
+        # the file's own knots (tests/unit/fixtures/excitation.msl, m_linear)
+        lin = m.excitation("m_linear")
+        assert lin.kind == "linear" and not lin.gencoord
+        assert lin.x.tolist() == [0.0, 0.2, 0.4] and lin.y.tolist() == [0.0, 1.0, 0.5]
+        assert m.excitation("m_gencoord").gencoord
+        assert m.excitation("m_step").kind == "step"
