@@ -188,3 +188,22 @@ def test_excitation_equals_c_and_interpolates_its_knots(ref):
         assert lin.x.tolist() == [0.0, 0.2, 0.4] and lin.y.tolist() == [0.0, 1.0, 0.5]
         assert m.excitation("m_gencoord").gencoord
         assert m.excitation("m_step").kind == "step"
+
+
+def test_energy_is_conserved_along_a_passive_sim():
+    # kick without muscles: gravity and joint restraints only, both conservative, so
+    # kinetic + gravity + restraint potential stays at its start value. Measured drift over
+    # 0.5 s: 7.5e-2 J at accuracy 1e-4, 1.6e-3 J at 1e-6, 2.5e-5 J at 1e-8 (it falls with the
+    # tolerance, as integration error does); 1e-3 J at 1e-8 is 40x that, 5e-5 of the peak
+    # kinetic energy (~20 J).
+    with dynsim.Model(JNT) as m:
+        s = dynsim.Sim(m, q0=[-0.4, 1.7], accuracy=1e-8)
+        e0 = m.energy(s.q, s.u)
+        assert e0["kinetic"] == 0  # starts at rest
+        drift, peak = 0.0, 0.0
+        for _ in range(50):
+            s.step(0.01)
+            e = m.energy(s.q, s.u)
+            drift, peak = max(drift, abs(e["total"] - e0["total"])), max(peak, e["kinetic"])
+        assert peak > 5  # the leg really swings (else the check is empty)
+        assert drift < 1e-3
