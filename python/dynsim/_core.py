@@ -219,6 +219,83 @@ class Model(_Closing):
                                                         self.nmuscle, _dp(r), C.byref(err)), err)
         return lmt, r
 
+    def energy(self, q, u):
+        """Mechanical energy at the state (q, u) (nq each, rad or m and rad/s or m/s) as a dict
+        of floats in J: "kinetic" (every body), "gravity" (-sum m g . c over the mass centres,
+        zero at the ground origin), "restraint" (the gencoord restraints' potential from their
+        defaults) and "total" (their sum). docs/model.md#energy-and-mass-centres."""
+        q, u = _f64(q, (self.nq,), "q"), _f64(u, (self.nq,), "u")
+        e = np.zeros(4)
+        err = L.Error_t()
+        _check(self._lib.dyn_model_calc_energy(self.handle, _dp(q), _dp(u), self.nq, _dp(e),
+                                               C.byref(err)), err)
+        return dict(zip(("kinetic", "gravity", "restraint", "total"), (float(x) for x in e)))
+
+    def mass_centers(self, q, u=None):
+        """Mass centres in ground at q (nq): pos ((nsegment + 1) x 3, m), row s the mass centre
+        of segment s (its origin for a massless one), the last row the whole body's. With u
+        (nq) also returns vel (same shape, m/s): (pos, vel); without it, pos alone."""
+        q = _f64(q, (self.nq,), "q")
+        ns = len(self.segments)
+        pos = np.zeros((ns + 1, 3))
+        vel = np.zeros((ns + 1, 3)) if u is not None else None
+        uu = _f64(u, (self.nq,), "u") if u is not None else None
+        err = L.Error_t()
+        _check(self._lib.dyn_model_calc_mass_centers(
+            self.handle, _dp(q), _dp(uu) if uu is not None else None, self.nq, _dp(pos),
+            _dp(vel) if vel is not None else None, ns, C.byref(err)), err)
+        return pos if u is None else (pos, vel)
+
+    @property
+    def is_planar(self):
+        """True if the model moves in its x-y plane only (gravity without z, no varying tz,
+        every varying rotation about z)."""
+        return bool(self._lib.dyn_model_is_planar(self.handle))
+
+    def muscle_index(self, muscle):
+        return self._index(self.muscles, muscle, "muscle")
+
+    def _nwrap(self, im):
+        mi = L.MuscleInfo()
+        ok = self._lib.dyn_model_get_muscle_info(self.handle, im, C.byref(mi)) == 0
+        return mi.nwrap if ok else 0
+
+    def wrap_names(self, muscle):
+        """Names of the wrap objects muscle (name or index) lists, in its `wrapobject` order
+        (empty for an index out of range)."""
+        im = self.muscle_index(muscle)
+        return [_s(self._lib.dyn_model_muscle_wrap_name(self.handle, im, k))
+                for k in range(self._nwrap(im))]
+
+    def excitation(self, muscle):
+        """The muscle file's excitation function of muscle (name or index) as an Excitation
+        (callable: e(x) evaluates it as the simulation does), or None when the muscle has
+        none or an onset/offset/level pulse."""
+        im = self.muscle_index(muscle)
+        g = C.c_int(0)
+        f = self._lib.dyn_model_muscle_excitation(self.handle, im, C.byref(g))
+        if not f:
+            return None
+        return Excitation(self, f, bool(g.value))
+
+    def muscle_wraps(self, q, muscle):
+        """The wrap objects of muscle (name or index) at the pose q (nq):
+        (names, wrapping, tangent): names (nwrap strings, `wrapobject` order), wrapping (nwrap
+        bools, True where that object wraps the path at q) and tangent (nwrap x 2 x 3, m, in
+        ground: where the path meets and leaves the surface; NaN when not wrapping).
+        docs/formats.md#wrap-objects. Raises KeyError for an unknown name, Error for an index
+        out of range."""
+        q = _f64(q, (self.nq,), "q")
+        names = self.wrap_names(muscle)
+        im, nw = self.muscle_index(muscle), len(names)
+        wrapping = np.zeros(nw, dtype=np.intc)
+        tangent = np.zeros((nw, 2, 3))
+        err = L.Error_t()
+        _check(self._lib.dyn_model_calc_muscle_wraps(
+            self.handle, _dp(q), self.nq, im, wrapping.ctypes.data_as(C.POINTER(C.c_int)),
+            _dp(tangent), nw, C.byref(err)), err)
+        return names, wrapping.astype(bool), tangent
+
     def _frames(self, q, qd, qdd):
         q = np.atleast_2d(_f64(q))
         n = q.shape[0]
@@ -273,6 +350,33 @@ class Model(_Closing):
 
 
 # ---- simulation ------------------------------------------------------------------------------
+class Excitation:
+    """A muscle's excitation function from its muscle file (Model.excitation): kind
+    ("natural_cubic", "linear", "step", "gcv"), x and y (knots, file units: time in s or, when
+    gencoord is True, the gencoord in user units), and e(x) (a float, or an array for an array
+    x) evaluating it as the library does. Valid while its model is open."""
+
+    KINDS = ("natural_cubic", "linear", "step", "gcv")
+
+    def __init__(self, model, f, gencoord):
+        self._model, self._f, self.gencoord = model, f, gencoord
+        c = f.contents
+        self.kind = self.KINDS[c.kind] if 0 <= c.kind < len(self.KINDS) else str(c.kind)
+        self.x = np.ctypeslib.as_array(c.x, (c.n,)).copy()
+        self.y = np.ctypeslib.as_array(c.y, (c.n,)).copy()
+
+    def __call__(self, x):
+        self._model.handle  # raises if the model was closed
+        ev = self._model._lib.dyn_function_eval
+        xs = np.asarray(x, dtype=np.float64)
+        out = np.array([ev(self._f, float(v), None, None) for v in xs.ravel()])
+        return float(out[0]) if xs.ndim == 0 else out.reshape(xs.shape)
+
+    def __repr__(self):
+        return "Excitation(%s, %d knots%s)" % (self.kind, len(self.x),
+                                               ", over a gencoord" if self.gencoord else "")
+
+
 def pulses_to_excitation(model, pulses):
     """An excitation callable from {muscle: (onset_s, offset_s, level)}: e = level for
     onset <= t < offset, else 0 (muscle model 8); muscles not named get 0."""
@@ -536,21 +640,35 @@ def write_ktx(path, table, otherdata=0, enforce_constraints=True):
 # ---- whole runs ------------------------------------------------------------------------------
 class RunResult(_Rec):
     """inverse (bool), motion (table, file units), output_motion, output_kinetics (paths
-    written or ""), nrow, rhs_evaluations, wall_s."""
+    written or ""), nrow, rhs_evaluations, wall_s, warnings (every input file warning of the
+    run as "file:line: text", the lines `dynsim run` prints)."""
 
 
 def _run_result(r):
     return RunResult(inverse=bool(r.inverse), nrow=r.nrow, motion=_motion_table(r.motion),
                      output_motion=_s(r.output_motion), output_kinetics=_s(r.output_kinetics),
-                     rhs_evaluations=r.rhs_evaluations, wall_s=r.wall_s)
+                     rhs_evaluations=r.rhs_evaluations, wall_s=r.wall_s,
+                     warnings=_warnings(r.warning_list, r.nwarning))
+
+
+def _warnings(ptr, n):
+    out = []
+    if ptr and n > 0:
+        ws = C.cast(ptr, C.POINTER(L.ReadWarning))
+        for i in range(n):
+            w = ws[i]
+            f, t = _s(w.file), _s(w.text)
+            out.append("%s:%d: %s" % (f, w.line, t) if w.line else ("%s: %s" % (f, t) if f else t))
+    return out
 
 
 def run_params(params, output_dir=None, model_jnt=None, muscle_file=None, integrator=None,
                tolerance=None, lowpass=None, torque_file=None, no_muscles=False,
-               muscle_law=None, excitation=None):
+               muscle_law=None, excitation=None, strict=False):
     """Run a params file exactly as `dynsim run` does (the same library call, the same files
     written). Keyword arguments are the dyn_run_def fields (dynsim_tools.h); integrator and
-    muscle_law also take names ("rk_merson", "thelen2003"); excitation is a callable e(t).
+    muscle_law also take names ("rk_merson", "thelen2003"); excitation is a callable e(t);
+    strict=True makes every input file warning an Error (`dynsim run --strict`).
     Returns a RunResult."""
     lib = L.lib()
     d = lib.dyn_run_def_default()
@@ -563,6 +681,7 @@ def run_params(params, output_dir=None, model_jnt=None, muscle_file=None, integr
     if lowpass is not None:
         d.lowpass = int(lowpass)
     d.no_muscles = int(bool(no_muscles))
+    d.strict = int(bool(strict))
     if muscle_law is not None:
         d.muscle_law = (lib.dyn_muscle_law_from_name(muscle_law.encode())
                         if isinstance(muscle_law, str) else int(muscle_law))
@@ -584,5 +703,5 @@ def run_params(params, output_dir=None, model_jnt=None, muscle_file=None, integr
 
 
 __all__ = ["Status", "Error", "Model", "Sim", "GenCoord", "Segment", "Joint", "Muscle",
-           "read_mot", "write_mot", "read_ktx", "write_ktx", "run_params", "RunResult",
-           "pulses_to_excitation", "version"]
+           "Excitation", "read_mot", "write_mot", "read_ktx", "write_ktx", "run_params",
+           "RunResult", "pulses_to_excitation", "version"]

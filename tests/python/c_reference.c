@@ -5,8 +5,9 @@
  *   c_reference results OUTDIR   JSON: results of the C API, %.17g (exact round trip), for the
  *                                front ends to reproduce: the bundled inverse and forward runs
  *                                (outputs into OUTDIR), muscle geometry at one pose, inverse
- *                                dynamics on arrays, the README example's simulation, and one
- *                                optimizer evaluation.
+ *                                dynamics on arrays, the README example's simulation, one
+ *                                optimizer evaluation, energy and mass centres at one state,
+ *                                and the wrap objects of tests/model/fixtures/wraplimb.msl.
  * Uses only the public headers in c_api/, as the front ends do. */
 #include <math.h>
 #include <stddef.h>
@@ -83,6 +84,11 @@ static void layout(void) {
   F(dyn_ktx, enforce_constraints); F(dyn_ktx, names); F(dyn_ktx, width); F(dyn_ktx, offset);
   F(dyn_ktx, ncol); F(dyn_ktx, data); F(dyn_ktx, line_of_first_row);
   F(dyn_ktx, warning_list); F(dyn_ktx, nwarning); S_END();
+  S_BEGIN(dyn_function); F(dyn_function, id); F(dyn_function, kind); F(dyn_function, n);
+  F(dyn_function, x); F(dyn_function, y); F(dyn_function, coef); F(dyn_function, cutoff_hz);
+  F(dyn_function, step_zero_below); F(dyn_function, line); S_END();
+  S_BEGIN(dyn_read_warning); F(dyn_read_warning, file); F(dyn_read_warning, line);
+  F(dyn_read_warning, text); S_END();
   S_BEGIN(dyn_run_def); F(dyn_run_def, model_jnt); F(dyn_run_def, muscle_file);
   F(dyn_run_def, output_dir); F(dyn_run_def, integrator); F(dyn_run_def, tolerance);
   F(dyn_run_def, lowpass); F(dyn_run_def, torque_file); F(dyn_run_def, no_muscles);
@@ -128,6 +134,83 @@ static void arr(const char *key, const double *v, int n, int last) {
   printf("  \"%s\": [", key);
   for (int i = 0; i < n; i++) printf("%s%.17g", i ? ", " : "", v[i]);
   printf("]%s\n", last ? "" : ",");
+}
+
+static int fail(const dyn_error *e);
+
+/* as arr, NAN printed as NaN (which Python's json reads) */
+static void arr_nan(const char *key, const double *v, int n) {
+  printf("  \"%s\": [", key);
+  for (int i = 0; i < n; i++) {
+    if (isnan(v[i])) printf("%sNaN", i ? ", " : "");
+    else printf("%s%.17g", i ? ", " : "", v[i]);
+  }
+  printf("],\n");
+}
+
+/* energy, mass centres and planarity of m at (q, u); the wrap objects of every muscle of
+ * wraplimb at its default pose */
+static int model_extras(const dyn_model *m, const double *q, const double *u) {
+  dyn_error err;
+  int nq = dyn_model_nq(m), ns = dyn_model_nsegment(m);
+  double e[4], *pos = malloc(sizeof(double) * 6 * (ns + 1)), *vel = pos + 3 * (ns + 1);
+  if (dyn_model_calc_energy(m, q, u, nq, e, &err) != DYN_OK) return fail(&err);
+  if (dyn_model_calc_mass_centers(m, q, u, nq, pos, vel, ns, &err) != DYN_OK) return fail(&err);
+  arr("extras_u", u, nq, 0);
+  arr("energy", e, 4, 0);
+  arr("mass_center_pos", pos, 3 * (ns + 1), 0);
+  arr("mass_center_vel", vel, 3 * (ns + 1), 0);
+  printf("  \"is_planar\": %d,\n", dyn_model_is_planar(m));
+  free(pos);
+
+  dyn_model *w = dyn_model_load("tests/model/fixtures/wraplimb.jnt",
+                                "tests/model/fixtures/wraplimb.msl", &err);
+  if (!w) return fail(&err);
+  int wq = dyn_model_nq(w), wm = dyn_model_nmuscle(w);
+  double qw[64];
+  for (int i = 0; i < wq && i < 64; i++) {
+    dyn_q_info qi;
+    dyn_model_get_q_info(w, i, &qi);
+    qw[i] = qi.default_value;
+  }
+  arr("wrap_q", qw, wq, 0);
+  printf("  \"wrap_is_planar\": %d,\n", dyn_model_is_planar(w));
+  for (int im = 0; im < wm; im++) {
+    dyn_muscle_info mi;
+    dyn_model_get_muscle_info(w, im, &mi);
+    int wr[16];
+    double tan[16 * 6];
+    if (mi.nwrap > 16) { fprintf(stderr, "too many wraps\n"); return 2; }
+    if (dyn_model_calc_muscle_wraps(w, qw, wq, im, wr, tan, mi.nwrap, &err) != DYN_OK)
+      return fail(&err);
+    printf("  \"wrap_%s_names\": [", dyn_model_muscle_name(w, im));
+    for (int k = 0; k < mi.nwrap; k++)
+      printf("%s\"%s\"", k ? ", " : "", dyn_model_muscle_wrap_name(w, im, k));
+    printf("],\n  \"wrap_%s_wrapping\": [", dyn_model_muscle_name(w, im));
+    for (int k = 0; k < mi.nwrap; k++) printf("%s%d", k ? ", " : "", wr[k]);
+    printf("],\n");
+    char key[300];
+    snprintf(key, sizeof key, "wrap_%s_tangent", dyn_model_muscle_name(w, im));
+    arr_nan(key, tan, 6 * mi.nwrap);
+  }
+  dyn_model_destroy(w);
+
+  /* the excitation functions of tests/unit/fixtures/excitation.msl at x = -0.05 .. 0.5 */
+  dyn_model *x = dyn_model_load("tests/unit/fixtures/bad_models/two_link.jnt",
+                                "tests/unit/fixtures/excitation.msl", &err);
+  if (!x) return fail(&err);
+  for (int im = 0; im < dyn_model_nmuscle(x); im++) {
+    int g = 0;
+    const dyn_function *f = dyn_model_muscle_excitation(x, im, &g);
+    if (!f) continue;
+    double v[12];
+    for (int k = 0; k < 12; k++) v[k] = dyn_function_eval(f, -0.05 + 0.05 * k, NULL, NULL);
+    char key[300];
+    snprintf(key, sizeof key, "excitation_%s", dyn_model_muscle_name(x, im));
+    arr(key, v, 12, 0);
+  }
+  dyn_model_destroy(x);
+  return 0;
 }
 
 static int fail(const dyn_error *e) {
@@ -189,6 +272,8 @@ static int results(const char *outdir) {
   arr("geometry_q", q1, 2, 0);
   arr("geometry_lmt", lmt, nm, 0);
   arr("geometry_r", lmt + nm, nm * nq, 0);
+  double u1[2] = {1.5, -2.25}; /* rad/s */
+  if (model_extras(m, q1, u1)) return 2;
 
   /* the README example's simulation, q after every 0.01 s step to 0.4 s */
   double q0[2] = {-25 / 57.29578, 100 / 57.29578}, qs[40 * 2];
