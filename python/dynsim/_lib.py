@@ -152,7 +152,7 @@ class Motion(C.Structure):
                 ("in_degrees", C.c_int), ("has_range", C.c_int), ("range", C.c_double * 2),
                 ("otherdata", C.c_int), ("calc_derivatives", C.c_double),
                 ("opensim_header", C.c_int), ("line_of_first_row", C.c_int),
-                ("warning_list", C.c_void_p), ("nwarning", C.c_int)]
+                ("line_of_names", C.c_int), ("warning_list", C.c_void_p), ("nwarning", C.c_int)]
 
 
 class Ktx(C.Structure):
@@ -160,8 +160,8 @@ class Ktx(C.Structure):
                 ("enforce_constraints", C.c_int), ("names", C.POINTER(C.c_char_p)),
                 ("width", C.POINTER(C.c_int)), ("offset", C.POINTER(C.c_int)),
                 ("ncol", C.c_int), ("data", C.POINTER(C.c_double)),
-                ("line_of_first_row", C.c_int), ("warning_list", C.c_void_p),
-                ("nwarning", C.c_int)]
+                ("line_of_first_row", C.c_int), ("line_of_names", C.c_int),
+                ("warning_list", C.c_void_p), ("nwarning", C.c_int)]
 
 
 class Function(C.Structure):

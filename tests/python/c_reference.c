@@ -78,11 +78,12 @@ static void layout(void) {
   F(dyn_motion, colnames); F(dyn_motion, data); F(dyn_motion, in_degrees);
   F(dyn_motion, has_range); F(dyn_motion, range); F(dyn_motion, otherdata);
   F(dyn_motion, calc_derivatives); F(dyn_motion, opensim_header);
-  F(dyn_motion, line_of_first_row); F(dyn_motion, warning_list); F(dyn_motion, nwarning);
+  F(dyn_motion, line_of_first_row); F(dyn_motion, line_of_names); F(dyn_motion, warning_list);
+  F(dyn_motion, nwarning);
   S_END();
   S_BEGIN(dyn_ktx); F(dyn_ktx, nframes); F(dyn_ktx, nelements); F(dyn_ktx, otherdata);
   F(dyn_ktx, enforce_constraints); F(dyn_ktx, names); F(dyn_ktx, width); F(dyn_ktx, offset);
-  F(dyn_ktx, ncol); F(dyn_ktx, data); F(dyn_ktx, line_of_first_row);
+  F(dyn_ktx, ncol); F(dyn_ktx, data); F(dyn_ktx, line_of_first_row); F(dyn_ktx, line_of_names);
   F(dyn_ktx, warning_list); F(dyn_ktx, nwarning); S_END();
   S_BEGIN(dyn_function); F(dyn_function, id); F(dyn_function, kind); F(dyn_function, n);
   F(dyn_function, x); F(dyn_function, y); F(dyn_function, coef); F(dyn_function, cutoff_hz);
