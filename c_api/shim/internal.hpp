@@ -13,18 +13,17 @@
 
 extern "C" {
 #include "common/dyn_internal.h"
+#include "model/handle.h"  // struct dyn_model: the read files and the resolved model
 #include "model/model.h"
 }
 
-struct dyn_model {
-  dyn_jnt_file jnt{};
-  dyn_msl_file msl{};
-  bool has_msl = false;
-  dyn_mmodel mm{};                  // resolved from jnt and msl (src/model/resolve.c)
-  bool use_function_based = false;  // test oracle: FunctionBased instead of Custom mobilizers
-};
-
 namespace dyn {
+
+// Test hook (tests/unit/function_based_oracle.hpp): makes the mobilizer of joint J, which has
+// no coupled mobilities, in place of Simbody's Pin and the SIMM custom mobilizer
+using MobilizerFactory = SimTK::MobilizedBody (*)(SimTK::MobilizedBody &parent,
+                                                  const SimTK::Body &body, const dyn_mmodel *mm,
+                                                  const dyn_mjoint &J);
 
 // A Simbody system built from a model: one per sim / per calc call (STYLE S3).
 struct System {
@@ -47,6 +46,8 @@ struct System {
   mutable dyn_path path{};   // scratch for one muscle path
   mutable std::vector<double> qs, us, tau;  // scratch (nq): q, u read from a State; forces
   mutable std::vector<dyn_xform> body_poses;  // scratch (nseg)
+  mutable std::vector<dyn_point_force> pf;    // scratch: one path's point forces
+  MobilizerFactory custom = nullptr;          // nullptr: the shipped mobilizers
   // kinematics at q; st holds q realized through Position: its body poses are used, so paths
   // see the bodies exactly where the engine has them (system.cpp)
   const dyn_mkin &kin(const SimTK::State &st, const double *q) const;
@@ -63,7 +64,8 @@ struct System {
 // dynamics passes with_restraints = false and applies them itself as mobility forces).
 // Muscles are added by the caller (sims). Throws std::exception on failure.
 std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity,
-                                     bool with_restraints = true);
+                                     bool with_restraints = true,
+                                     MobilizerFactory custom = nullptr);
 void finish_system(System &S);  // realizeTopology + default state
 
 // model coordinates (and speeds) into and out of S.state or another State of S
@@ -107,10 +109,10 @@ void apply_segment_load(const System &S, const SimTK::State &st, const double *q
 // exceptions -> dyn_error
 dyn_status fail(dyn_error *err, dyn_status code, const char *fmt, ...);
 
-// the one-line reason inside an engine exception's text (Simbody's "SimTK Exception thrown at
-// file:line / Error detected by method: reason / (Required condition ...)" becomes "reason"),
-// so no engine source location or multi-line dump reaches a user's message; buf of n chars
-const char *engine_reason(const char *what, char *buf, size_t n);
+// the one-line reason inside an engine exception's text (src/common/engine.c)
+inline const char *engine_reason(const char *what, char *buf, size_t n) {
+  return dyn_engine_reason(what, buf, n);
+}
 
 }  // namespace dyn
 

@@ -1,0 +1,55 @@
+/* handle.h -- struct dyn_model, the public model handle (c_api/dynsim.h): the read files and
+ * the resolved model of resolve.c, immutable after dyn_model_load (c_api/shim/model.cpp).
+ * Defined in C so that the query functions (query.c) and the simulation core (src/sim/) read
+ * it without Simbody. Internal: never installed. */
+#ifndef DYN_MODEL_HANDLE_H
+#define DYN_MODEL_HANDLE_H
+
+#include "model/model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+struct dyn_model {
+  dyn_jnt_file jnt;
+  dyn_msl_file msl;
+  int has_msl;    /* msl holds a read muscle file */
+  dyn_mmodel mm;  /* resolved from jnt and msl (resolve.c) */
+};
+
+/* Read the joint file and (msl_path Nullable) the muscle file into m (zeroed by the caller);
+ * GCV functions are not fitted here (the fit is Simbody's, c_api/shim/gcv.cpp). */
+dyn_status dyn_model_read_files(dyn_model *m, const char *jnt_path, const char *msl_path,
+                                dyn_error *err);
+/* Free what dyn_model_read_files and dyn_mmodel_resolve put in m (not m itself). */
+void dyn_model_free_contents(dyn_model *m);
+
+/* ---- the arithmetic of the model-level calc functions (calc.c) ---------------------------- */
+
+/* DYN_ERR_BAD_ARG (in err, Nullable) unless m and q are given, nq is the model's and every
+ * q[i] is finite */
+dyn_status dyn_model_check_q(const dyn_model *m, const double *q, int nq, dyn_error *err);
+/* gravitational potential energy (J) of the massive segments at K: -sum m_b g . c_b */
+double dyn_mmodel_gravity_potential(const dyn_mmodel *mm, const dyn_mkin *K);
+/* restraint potential energy (J) at q, from the default pose (into *pr); DYN_ERR_NOMEM */
+dyn_status dyn_mmodel_restraint_potential(const dyn_mmodel *mm, const double *q, double *pr);
+/* the point c (ground) of segment s in its host body's frame: R_GH^T (c - o_H) */
+void dyn_mkin_host_point(const dyn_mkin *K, int s, const double c[3], double ch[3]);
+/* add to v (3, ground) the velocity of host-frame point ch of kinematic segment s relative to
+ * its host at rates u (nq): sum_j R_GH (kw_j x ch + kv_j) u_j */
+void dyn_mkin_add_local_velocity(const dyn_mkin *K, int s, const double ch[3], const double *u,
+                                 double v[3]);
+/* the whole model's mass centre (3) and, vel Nullable, its velocity from the segments' mass
+ * centres pos (nseg x 3) and velocities vel (nseg x 3): mass-weighted means (0 if massless) */
+void dyn_mmodel_mass_center(const dyn_mmodel *mm, const double *pos, const double *vel,
+                            double P[3], double V[3]);
+/* per wrap use k < nwrap of the path's muscle: wrapping[k] 1 if it wraps at this pose, and
+ * tangent (Nullable, nwrap x 6) its two tangent points in ground (NaN when it does not) */
+void dyn_path_wrap_tangents(const dyn_path *pe, int nwrap, int *wrapping, double *tangent);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
