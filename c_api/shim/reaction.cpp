@@ -17,19 +17,12 @@ namespace dyn {
 
 namespace {
 
-// net force muscle im (tension F) applies to the distal set `in` through its crossing segments
+// net force muscle im (tension F) applies to the distal set `in` (src/model/force.c)
 Vec3 muscle_pull(const System &S, const State &st, int im, const double *q, double F, const char *in) {
-  Vec3 Mm(0);
-  if (F == 0) return Mm;
-  const dyn_path &pe = S.eval_path(st, im, q);
-  for (int k = 0; k + 1 < pe.n; k++) {
-    const bool a = in[pe.host[k]], b = in[pe.host[k + 1]];
-    if (a == b) continue;
-    const double *p = pe.pts_G + 3 * k;
-    const Vec3 e = Vec3(p[3] - p[0], p[4] - p[1], p[5] - p[2]).normalize();
-    Mm += a ? F * e : -F * e;  // pull on the distal point
-  }
-  return Mm;
+  if (F == 0) return Vec3(0);
+  double M[3];
+  dyn_path_pull(&S.eval_path(st, im, q), F, in, M);
+  return Vec3(M[0], M[1], M[2]);
 }
 
 void put(const Vec3 &v, double *out) {

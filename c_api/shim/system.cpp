@@ -1,6 +1,6 @@
 // system.cpp -- build a Simbody system from the resolved model (src/model): bodies,
-// mobilizers (Weld, Pin, the SIMM custom mobilizer over the C joint kinematics, or the
-// FunctionBased oracle), gravity, restraints; state access; path and load force spreading.
+// mobilizers (Weld, Pin, the SIMM custom mobilizer over the C joint kinematics), gravity,
+// restraints; state access; path and load forces onto bodies.
 #include <cstring>
 #include <cmath>
 #include <cstdarg>
@@ -107,58 +107,6 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
   mutable bool valid_[2] = {false, false};
 };
 
-// One SIMM DOF as a SimTK::Function of the joint's own coordinates (FunctionBased oracle).
-class DofFunction : public SimTK::Function {
- public:
-  DofFunction(const dyn_mmodel *mm, const dyn_mdof &d, const dyn_mjoint &J)
-      : d_(d), J_(J), qf_(mm->nq + 1) {}
-  Real calcValue(const Vector &x) const override {
-    double v, d1, d2;
-    dyn_mdof_eval(&d_, full(x), &v, &d1, &d2);
-    return v;
-  }
-  Real calcDerivative(const Array_<int> &comp, const Vector &x) const override {
-    double v, d1, d2;
-    dyn_mdof_eval(&d_, full(x), &v, &d1, &d2);
-    for (int c : comp) {
-      if (!d_.is_function || J_.q[c] != d_.iq) return 0;
-    }
-    return comp.size() == 1 ? d1 : comp.size() == 2 ? d2 : 0.0;
-  }
-  int getArgumentSize() const override { return J_.nq; }
-  int getMaxDerivativeOrder() const override { return 2; }
-
- private:
-  const double *full(const Vector &x) const {
-    for (int i = 0; i < J_.nq; i++) qf_[J_.q[i]] = x[i];
-    return qf_.data();
-  }
-  dyn_mdof d_;
-  const dyn_mjoint &J_;
-  mutable std::vector<double> qf_;
-};
-
-MobilizedBody function_based(MobilizedBody &parent, const Body &body, const dyn_mmodel *mm,
-                             const dyn_mjoint &J) {
-  const dyn_chain &c = J.chain;
-  if (c.order[0] != 0) {
-    throw std::runtime_error("FunctionBased oracle needs the translation first in `order`");
-  }
-  Array_<const SimTK::Function *> fs(6);
-  Array_<Array_<int>> idx(6);
-  Array_<Vec3> axes(6);
-  for (int k = 0; k < 3; k++) {
-    int r = c.order[1 + k];  // rotation sequence r_a r_b r_c (body-fixed)
-    fs[k] = new DofFunction(mm, c.dof[2 + r], J);
-    axes[k] = Vec3(c.axis[r - 1][0], c.axis[r - 1][1], c.axis[r - 1][2]);
-    fs[3 + k] = new DofFunction(mm, c.dof[k], J);
-    axes[3 + k] = Vec3(k == 0, k == 1, k == 2);
-    for (int i = 0; i < J.nq; i++) idx[k].push_back(i), idx[3 + k].push_back(i);
-  }
-  return MobilizedBody::FunctionBased(parent, Transform(), body, Transform(), J.nq, fs, idx,
-                                      axes);
-}
-
 // restraint torques as a force element
 class RestraintForce : public Force::Custom::Implementation {
  public:
@@ -195,13 +143,13 @@ MobilizedBody mobilizer(System &S, int ij) {
     dyn_chain_transform(&J.chain, nullptr, &X);
     return MobilizedBody::Weld(parent, to_transform(X), body, Transform());
   }
-  if (J.kind == DYN_JOINT_PIN && !S.m->use_function_based) {
+  if (J.kind == DYN_JOINT_PIN && !S.custom) {
     const Vec3 axis(J.pin_axis[0], J.pin_axis[1], J.pin_axis[2]);
     const Vec3 off(J.pin_offset[0], J.pin_offset[1], J.pin_offset[2]);
     Rotation R0(UnitVec3(axis), ZAxis);  // maps M's z onto the pin axis
     return MobilizedBody::Pin(parent, Transform(R0, off), body, Transform(R0, Vec3(0)));
   }
-  if (S.m->use_function_based && J.nshadow == 0) return function_based(parent, body, S.mm, J);
+  if (S.custom && J.nshadow == 0) return S.custom(parent, body, S.mm, J);
   return MobilizedBody::Custom(parent, new SimmMobilizer(S.matter, &S, ij), body);
 }
 
@@ -244,8 +192,10 @@ System::~System() {
   dyn_path_free(&path);
 }
 
-std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity, bool with_restraints) {
+std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity, bool with_restraints,
+                                     MobilizerFactory custom) {
   auto S = std::make_unique<System>(m);
+  S->custom = custom;
   const dyn_mmodel *mm = &m->mm;
   S->mobod.assign(mm->nseg, MobilizedBodyIndex());
   S->joint_mobod.assign(mm->njoint, MobilizedBodyIndex());
@@ -364,21 +314,15 @@ Transform segment_pose(const System &S, const State &st, int seg, const double *
 
 void apply_path_force(const System &S, const State &st, const dyn_path &pe, const double *q,
                       double F, Vector_<SpatialVec> &bodyForces, Vector &mobilityForces) {
-  const dyn_mkin &K = S.kin(st, q);
-  // point forces: each point is pulled toward its neighbours along the path
-  for (int k = 0; k + 1 < pe.n; k++) {
-    if (pe.host[k] == pe.host[k + 1]) continue;  // same body: no net force
-                                                 // (docs/formats.md#msl-path-points)
-    const double *a = pe.pts_G + 3 * k, *b = a + 3;
-    const Vec3 e = Vec3(b[0] - a[0], b[1] - a[1], b[2] - a[2]).normalize();
-    for (int side = 0; side < 2; side++) {  // a force f at P on body B: (moment about B, f)
-      const int kk = k + side;
-      const MobilizedBodyIndex body = S.mobod[pe.host[kk]];
-      if (body == GroundIndex) continue;
-      const Vec3 f = side ? -F * e : F * e;
-      const double *P = pe.pts_G + 3 * kk, *o = K.X_GH[pe.host[kk]].p;
-      bodyForces[body] += SpatialVec(Vec3(P[0] - o[0], P[1] - o[1], P[2] - o[2]) % f, f);
-    }
+  // point forces on the host bodies (src/model/force.c), in piece order
+  S.pf.resize(2 * (size_t)pe.n);
+  const int n = dyn_path_point_forces(&pe, &S.kin(st, q), F, S.pf.data());
+  for (int i = 0; i < n; i++) {
+    const dyn_point_force &p = S.pf[i];
+    const MobilizedBodyIndex body = S.mobod[p.host];
+    if (body == GroundIndex) continue;
+    bodyForces[body] += SpatialVec(Vec3(p.moment[0], p.moment[1], p.moment[2]),
+                                   Vec3(p.f[0], p.f[1], p.f[2]));
   }
   // points moving on their bodies (moving points, kinematic segments): Q_j = F r_j exactly
   std::vector<double> &tau = S.tau;
@@ -400,30 +344,6 @@ void apply_segment_load(const System &S, const State &st, const double *q,
   const Vec3 T = X.R() * Vec3(L.torque_Nm[0], L.torque_Nm[1], L.torque_Nm[2]);
   const double *o = K.X_GH[L.segment].p;
   bodyForces[b] += SpatialVec((pG - Vec3(o[0], o[1], o[2])) % F + T, F);
-}
-
-const char *engine_reason(const char *what, char *buf, size_t n) {
-  if (!what) what = "";
-  const char *r = what;
-  if (strncmp(what, "SimTK Exception", 15) == 0) {
-    const char *d = strstr(what, "Error detected by");
-    const char *c = d ? strstr(d, ": ") : nullptr;
-    const char *nl = d ? strchr(d, '\n') : nullptr;
-    if (c && (!nl || c < nl)) {
-      r = c + 2;
-    } else if (d) {
-      r = d;
-    } else {
-      const char *first = strchr(what, '\n');
-      r = first ? first + 1 : what;
-    }
-  }
-  while (*r == ' ' || *r == '\t' || *r == '\n') r++;
-  size_t k = 0;
-  for (; r[k] && r[k] != '\n' && k + 1 < n; k++) buf[k] = r[k];
-  while (k > 0 && (buf[k - 1] == ' ' || buf[k - 1] == '\t')) k--;
-  if (n) buf[k] = 0;
-  return buf;
 }
 
 dyn_status fail(dyn_error *err, dyn_status code, const char *fmt, ...) {

@@ -27,6 +27,11 @@ dyn_status dyn_error_vset(dyn_error *err, dyn_status code, const char *file, int
  * (a sim's, a worker's) to the caller goes through this. dst NULL: no-op; src NULL: clears. */
 void dyn_error_copy(dyn_error *dst, const dyn_error *src);
 
+/* The one-line reason inside a multibody-engine exception's text what (Nullable): Simbody's
+ * "SimTK Exception thrown at ... / Error detected by method: reason" gives "reason", other text
+ * its first line; into buf (n chars), returned (engine.c). */
+const char *dyn_engine_reason(const char *what, char *buf, size_t n);
+
 /* strdup that returns NULL on NULL. */
 char *dyn_strdup(const char *s);
 

@@ -273,6 +273,27 @@ void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path
  * to tau (nq): with the point forces on the bodies they make Q = F r exactly */
 void dyn_path_local_forces(const dyn_path *pe, double F, double *tau);
 
+/* ---- path forces on bodies (force.c) ----------------------------------------------------- */
+
+/* One point force of a muscle's tension: on host segment `host`, the force f (N, ground) and
+ * its moment about the host body's origin (N m, ground). */
+typedef struct dyn_point_force {
+  int host;
+  double moment[3];
+  double f[3];
+} dyn_point_force;
+
+/* Tension F (N) along the evaluated path pe as point forces: each piece k -> k+1 whose ends
+ * lie on different hosts pulls point k toward k+1 by F e and point k+1 back by -F e (e the
+ * unit vector along the piece); pieces on one host carry no net force
+ * (docs/formats.md#msl-path-points). K holds the path's q (the host origins). Writes the forces
+ * in piece order, the k end first, into out (capacity 2 (pe->n - 1)); returns their number. */
+int dyn_path_point_forces(const dyn_path *pe, const dyn_mkin *K, double F, dyn_point_force *out);
+
+/* The net force (N, ground) tension F applies through pe to the segment set `in` (nseg flags):
+ * the pull on each inside end of a piece that crosses the set's boundary. */
+void dyn_path_pull(const dyn_path *pe, double F, const char *in, double out[3]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -12,6 +12,7 @@
 #include <cstdio>
 
 #include "internal.hpp"
+#include "function_based_oracle.hpp"
 
 extern "C" {
 #include "check.h"
@@ -146,10 +147,8 @@ static void kick_oracle() {
   CHECK(custom_knee);
   auto A = dyn::build_system(m, true);
   dyn::finish_system(*A);
-  m->use_function_based = true;
-  auto B = dyn::build_system(m, true);
+  auto B = dyn::build_system(m, true, true, oracle::function_based);
   dyn::finish_system(*B);
-  m->use_function_based = false;
   const int nq = dyn_model_nq(m), ns = dyn_model_nsegment(m);
   unsigned seed = 99;
   for (int trial = 0; trial < 50; trial++) {
