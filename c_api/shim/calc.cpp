@@ -1,7 +1,7 @@
 // calc.cpp -- model-level geometry of the C API (muscle lengths and moment arms, segment poses,
-// path points) through src/model on a posed system. Each call builds its own Simbody system,
-// so these functions are thread-safe on a const model.
-#include <cmath>
+// path points, energies, mass centres) on a posed system; the arithmetic is src/model (path.c,
+// kin.c, calc.c), the engine adds kinetic energy and station velocities. Each call builds its
+// own Simbody system, so these functions are thread-safe on a const model.
 #include <cstring>
 
 #include "internal.hpp"
@@ -10,25 +10,17 @@ using namespace SimTK;
 
 namespace {
 
-dyn_status check_q(const dyn_model *m, const double *q, int nq, dyn_error *err) {
-  if (!m || !q) return dyn::fail(err, DYN_ERR_BAD_ARG, "model or q is NULL");
-  if (nq != m->mm.nq) {
-    return dyn::fail(err, DYN_ERR_BAD_ARG, "nq is %d, the model has %d coordinates", nq, m->mm.nq);
-  }
-  for (int i = 0; i < nq; i++) {
-    if (!std::isfinite(q[i])) {
-      return dyn::fail(err, DYN_ERR_BAD_ARG, "q[%d] (%s) is not finite", i, m->mm.q[i].name);
-    }
-  }
-  return DYN_OK;
-}
-
-// a system posed at q: paths and poses use the engine's body poses, exactly as a sim does
-std::unique_ptr<dyn::System> posed_system(const dyn_model *m, const double *q) {
+// a system posed at q (and u): paths and poses use the engine's body poses, as a sim does
+std::unique_ptr<dyn::System> posed_system(const dyn_model *m, const double *q,
+                                          const double *u = nullptr) {
   auto S = dyn::build_system(m, false);
   dyn::finish_system(*S);
   dyn::set_state_q(*S, q);
   S->sys.realize(S->state, Stage::Position);
+  if (u) {
+    dyn::set_state_u(*S, u);
+    S->sys.realize(S->state, Stage::Velocity);
+  }
   return S;
 }
 
@@ -38,7 +30,7 @@ extern "C" {
 
 dyn_status dyn_model_calc_muscle_geometry(const dyn_model *m, const double *q, int nq,
                                           double *lmt, int nmuscle, double *r, dyn_error *err) {
-  dyn_status st = check_q(m, q, nq, err);
+  dyn_status st = dyn_model_check_q(m, q, nq, err);
   if (st) return st;
   if (nmuscle != m->mm.nmuscle || (!lmt && nmuscle > 0)) {
     return dyn::fail(err, DYN_ERR_BAD_ARG, "nmuscle is %d, the model has %d muscles", nmuscle,
@@ -57,7 +49,7 @@ dyn_status dyn_model_calc_muscle_geometry(const dyn_model *m, const double *q, i
 
 dyn_status dyn_model_calc_segment_poses(const dyn_model *m, const double *q, int nq, double *pos,
                                         double *rot, int nsegment, dyn_error *err) {
-  dyn_status st = check_q(m, q, nq, err);
+  dyn_status st = dyn_model_check_q(m, q, nq, err);
   if (st) return st;
   if (nsegment != m->mm.nseg) {
     return dyn::fail(err, DYN_ERR_BAD_ARG, "nsegment is %d, the model has %d segments", nsegment,
@@ -76,7 +68,7 @@ dyn_status dyn_model_calc_segment_poses(const dyn_model *m, const double *q, int
 
 dyn_status dyn_model_calc_muscle_path(const dyn_model *m, const double *q, int nq, int im,
                                       double *pts, int max_points, int *npoint, dyn_error *err) {
-  dyn_status st = check_q(m, q, nq, err);
+  dyn_status st = dyn_model_check_q(m, q, nq, err);
   if (st) return st;
   if (im < 0 || im >= m->mm.nmuscle || !pts || !npoint) {
     return dyn::fail(err, DYN_ERR_BAD_ARG, "bad muscle index %d or NULL output", im);
@@ -96,48 +88,16 @@ dyn_status dyn_model_calc_muscle_path(const dyn_model *m, const double *q, int n
 
 dyn_status dyn_model_calc_energy(const dyn_model *m, const double *q, const double *u, int nq,
                                  double energy[4], dyn_error *err) {
-  dyn_status st = check_q(m, q, nq, err);
+  dyn_status st = dyn_model_check_q(m, q, nq, err);
   if (st) return st;
   if (!u || !energy) return dyn::fail(err, DYN_ERR_BAD_ARG, "u or energy is NULL");
-  st = check_q(m, u, nq, err);
+  st = dyn_model_check_q(m, u, nq, err);
   if (st) return st;
   DYN_SHIM_TRY
-  auto S = posed_system(m, q);
-  dyn::set_state_u(*S, u);
-  S->sys.realize(S->state, Stage::Velocity);
-  const dyn_mmodel *mm = &m->mm;
+  auto S = posed_system(m, q, u);
   energy[0] = S->matter.calcKineticEnergy(S->state);
-  double pg = 0;
-  const dyn_mkin &K = S->kin(S->state, q);
-  for (int s = 0; s < mm->nseg; s++) {
-    const dyn_mseg &b = mm->seg[s];
-    if (b.kinematic || b.mass_kg == 0) continue;  // kinematic segments are massless
-    double c[3];
-    dyn_xform_point(&K.X_G[s], b.com, c);
-    for (int i = 0; i < 3; i++) pg -= b.mass_kg * mm->gravity[i] * c[i];
-  }
-  energy[1] = pg;
-  // restraint potential: -int_{q_def}^{q} tau_r ds per coordinate along the straight line from
-  // the defaults (each restraint depends on its own coordinate only); 5-point Gauss-Legendre
-  // on 64 panels (the restraint functions are cubic pieces: well below 1e-12 relative)
-  static const double xg[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
-                               0.5384693101056831, 0.9061798459386640};
-  static const double wg[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
-                               0.4786286704993665, 0.2369268850561891};
-  std::vector<double> qt(nq + 1), tau(nq + 1);
-  double pr = 0;
-  const int npanel = 64;
-  for (int p = 0; p < npanel; p++) {
-    for (int g = 0; g < 5; g++) {
-      const double t = (p + 0.5 + 0.5 * xg[g]) / npanel;
-      for (int i = 0; i < nq; i++) qt[i] = mm->q[i].default_value + t * (q[i] - mm->q[i].default_value);
-      dyn_mmodel_restraints(mm, qt.data(), tau.data());
-      for (int i = 0; i < nq; i++) {
-        pr -= tau[i] * (q[i] - mm->q[i].default_value) * 0.5 * wg[g] / npanel;
-      }
-    }
-  }
-  energy[2] = pr;
+  energy[1] = dyn_mmodel_gravity_potential(&m->mm, &S->kin(S->state, q));
+  if (dyn_mmodel_restraint_potential(&m->mm, q, &energy[2]) != DYN_OK) throw std::bad_alloc();
   energy[3] = energy[0] + energy[1] + energy[2];
   return DYN_OK;
   DYN_SHIM_CATCH(err)
@@ -146,84 +106,40 @@ dyn_status dyn_model_calc_energy(const dyn_model *m, const double *q, const doub
 dyn_status dyn_model_calc_mass_centers(const dyn_model *m, const double *q, const double *u,
                                        int nq, double *pos, double *vel, int nsegment,
                                        dyn_error *err) {
-  dyn_status st = check_q(m, q, nq, err);
+  dyn_status st = dyn_model_check_q(m, q, nq, err);
   if (st) return st;
   if (!pos || nsegment != m->mm.nseg) {
     return dyn::fail(err, DYN_ERR_BAD_ARG, "pos is NULL or nsegment is %d, the model has %d "
                      "segments", nsegment, m->mm.nseg);
   }
-  if (u) st = check_q(m, u, nq, err);
+  if (u) st = dyn_model_check_q(m, u, nq, err);
   if (st) return st;
   DYN_SHIM_TRY
-  auto S = posed_system(m, q);
-  if (u) {
-    dyn::set_state_u(*S, u);
-    S->sys.realize(S->state, Stage::Velocity);
-  }
-  const dyn_mmodel *mm = &m->mm;
+  auto S = posed_system(m, q, u);
   const dyn_mkin &K = S->kin(S->state, q);
-  Vec3 P(0), V(0);
-  double mt = 0;
-  for (int s = 0; s < mm->nseg; s++) {
-    const dyn_mseg &b = mm->seg[s];
-    const dyn_xform &X = K.X_G[s];
-    // a kinematic segment's own mass centre, carried by its host (massless: weight 0)
-    double c[3];
-    dyn_xform_point(&X, b.com, c);
-    for (int i = 0; i < 3; i++) pos[3 * s + i] = c[i];
-    Vec3 v(0);
-    if (u && vel) {
-      const MobilizedBody &mb = S->matter.getMobilizedBody(S->mobod[s]);
-      if (b.kinematic) {
-        // moves with its host plus its own motion within it: the host's station velocity of
-        // the point, plus sum_j (dP/dq_j within the host) u_j
-        const dyn_xform &XH = K.X_GH[s];
-        double ch[3], rel[3], dl[3];
-        const double *uu = dyn::state_u(*S, S->state);
-        for (int i = 0; i < 3; i++) rel[i] = c[i] - XH.p[i];
-        // host-frame coordinates of the point: R_GH^T (c - o_H)
-        for (int i = 0; i < 3; i++) {
-          ch[i] = XH.R[i] * rel[0] + XH.R[3 + i] * rel[1] + XH.R[6 + i] * rel[2];
-        }
-        v = mb.findStationVelocityInGround(S->state, Vec3(ch[0], ch[1], ch[2]));
-        for (int j = 0; j < nq; j++) {
-          const double *kw = K.kw + ((size_t)s * nq + j) * 3, *kv = K.kv + ((size_t)s * nq + j) * 3;
-          const double d[3] = {kw[1] * ch[2] - kw[2] * ch[1] + kv[0],
-                               kw[2] * ch[0] - kw[0] * ch[2] + kv[1],
-                               kw[0] * ch[1] - kw[1] * ch[0] + kv[2]};
-          dyn_rot_apply(XH.R, d, dl);
-          for (int i = 0; i < 3; i++) v[i] += dl[i] * uu[j];
-        }
-      } else {
-        v = mb.findStationVelocityInGround(S->state, Vec3(b.com[0], b.com[1], b.com[2]));
-      }
-      for (int i = 0; i < 3; i++) vel[3 * s + i] = v[i];
-    }
-    if (b.mass_kg > 0) {
-      P += b.mass_kg * Vec3(c[0], c[1], c[2]);
-      V += b.mass_kg * v;
-      mt += b.mass_kg;
-    }
+  for (int s = 0; s < nsegment; s++) {
+    const dyn_mseg &b = m->mm.seg[s];
+    double *c = pos + 3 * s, ch[3];
+    dyn_xform_point(&K.X_G[s], b.com, c);  // a kinematic segment's own centre, on its host
+    if (!u || !vel) continue;
+    const MobilizedBody &mb = S->matter.getMobilizedBody(S->mobod[s]);
+    if (b.kinematic) dyn_mkin_host_point(&K, s, c, ch);
+    const Vec3 v = mb.findStationVelocityInGround(
+        S->state, b.kinematic ? Vec3(ch[0], ch[1], ch[2]) : Vec3(b.com[0], b.com[1], b.com[2]));
+    for (int i = 0; i < 3; i++) vel[3 * s + i] = v[i];
+    // a kinematic segment also moves within its host
+    if (b.kinematic) dyn_mkin_add_local_velocity(&K, s, ch, dyn::state_u(*S, S->state), vel + 3 * s);
   }
-  for (int i = 0; i < 3; i++) {
-    pos[3 * nsegment + i] = mt > 0 ? P[i] / mt : 0.0;
-    if (u && vel) vel[3 * nsegment + i] = mt > 0 ? V[i] / mt : 0.0;
-  }
+  dyn_mmodel_mass_center(&m->mm, pos, u && vel ? vel : nullptr, pos + 3 * nsegment,
+                         vel ? vel + 3 * nsegment : nullptr);
   return DYN_OK;
   DYN_SHIM_CATCH(err)
-}
-
-const char *dyn_model_muscle_wrap_name(const dyn_model *m, int im, int k) {
-  if (!m || im < 0 || im >= m->mm.nmuscle) return NULL;
-  const dyn_mmuscle &M = m->mm.muscle[im];
-  if (k < 0 || k >= M.nwrap) return NULL;
-  return m->mm.wrap[M.wraps[k].iw].name;
 }
 
 dyn_status dyn_model_calc_muscle_wraps(const dyn_model *m, const double *q, int nq, int im,
                                        int *wrapping, double *tangent, int nwrap,
                                        dyn_error *err) {
-  dyn_status st = check_q(m, q, nq, err);
+  dyn_status st = dyn_model_check_q(m, q, nq, err);
   if (st) return st;
   if (im < 0 || im >= m->mm.nmuscle || !wrapping || nwrap != m->mm.muscle[im].nwrap) {
     return dyn::fail(err, DYN_ERR_BAD_ARG, "bad muscle index %d, NULL output or nwrap %d", im,
@@ -231,30 +147,9 @@ dyn_status dyn_model_calc_muscle_wraps(const dyn_model *m, const double *q, int 
   }
   DYN_SHIM_TRY
   auto S = posed_system(m, q);
-  const dyn_path &pe = S->eval_path(S->state, im, q);
-  for (int k = 0; k < nwrap; k++) {
-    wrapping[k] = 0;
-    for (int c = 0; tangent && c < 6; c++) tangent[6 * k + c] = NAN;
-  }
-  for (int i = 0; i + 1 < pe.n; i++) {
-    const int k = pe.wrapuse[i];
-    if (k < 0 || k >= nwrap || pe.wrapuse[i + 1] != k) continue;
-    wrapping[k] = 1;
-    if (tangent) memcpy(tangent + 6 * k, pe.pts_G + 3 * i, 6 * sizeof(double));
-    i++;
-  }
+  dyn_path_wrap_tangents(&S->eval_path(S->state, im, q), nwrap, wrapping, tangent);
   return DYN_OK;
   DYN_SHIM_CATCH(err)
-}
-
-dyn_inverse_def dyn_inverse_def_default(void) {
-  dyn_inverse_def d;
-  memset(&d, 0, sizeof d);
-  d.include_gravity = 1;
-  d.include_restraints = 1;
-  d.reaction_joint = -1;
-  d.internal_magic = 0x1d5e;
-  return d;
 }
 
 }  // extern "C"
