@@ -54,7 +54,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # dynsim_core: the plain C part (formats, functions, muscle math; no Simbody).
 # dynsim_engine: the C++ shim over Simbody and the C tools over the public API.
 file(GLOB DYN_CORE_SOURCES CONFIGURE_DEPENDS
-     src/common/*.c src/io/*.c src/muscle/*.c src/model/*.c)
+     src/common/*.c src/io/*.c src/muscle/*.c src/model/*.c src/sim/*.c)
 add_library(dynsim_core OBJECT ${DYN_CORE_SOURCES})
 target_include_directories(dynsim_core PUBLIC c_api PRIVATE src)
 

@@ -1,34 +1,18 @@
 // gcv.cpp -- quintic GCV smoothing splines through Simbody's SplineFitter (a port of
-// Woltring's GCVSPL), converted to the per-knot Taylor form of dyn_function
-// (docs/model.md#gcv-smoothing).
-#include <cmath>
-
+// Woltring's GCVSPL), converted to the per-knot Taylor form of dyn_function by
+// src/io/gcv.c (docs/model.md#gcv-smoothing).
 #include "internal.hpp"
+
+extern "C" {
+#include "io/gcv.h"
+}
 
 using namespace SimTK;
 
-extern "C" {
-
-double dyn_gcv_smoothing_parameter(double cutoff_hz, double dt_s) {
-  // docs/model.md#gcv-smoothing: p = (sqrt(2) - 1) / (T (2 pi f_c)^(2M)), M = 3
-  if (!(cutoff_hz > 0)) return 0.0;
-  return (std::sqrt(2.0) - 1.0) / (dt_s * std::pow(2.0 * Pi * cutoff_hz, 6.0));
-}
-
-dyn_status dyn_function_fit_gcv(dyn_function *f, double cutoff_hz, dyn_error *err) {
-  if (!f || !f->x || !f->y) return dyn::fail(err, DYN_ERR_BAD_ARG, "NULL function");
+extern "C" dyn_status dyn_function_fit_gcv(dyn_function *f, double cutoff_hz, dyn_error *err) {
+  dyn_status st = dyn_gcv_check(f, err);
+  if (st != DYN_OK) return st;
   const int n = f->n;
-  if (n < 6) {
-    return dyn::fail(err, DYN_ERR_DATA, "a GCV spline needs at least 6 samples, got %d", n);
-  }
-  for (int i = 0; i < n; i++) {
-    if (!std::isfinite(f->x[i]) || !std::isfinite(f->y[i])) {
-      return dyn::fail(err, DYN_ERR_DATA, "sample %d is not finite", i);
-    }
-    if (i > 0 && !(f->x[i] > f->x[i - 1])) {
-      return dyn::fail(err, DYN_ERR_DATA, "abscissa not strictly increasing at sample %d", i);
-    }
-  }
   DYN_SHIM_TRY
   Vector x(n), y(n);
   for (int i = 0; i < n; i++) {
@@ -42,35 +26,20 @@ dyn_status dyn_function_fit_gcv(dyn_function *f, double cutoff_hz, dyn_error *er
   if (!coef) return dyn::fail(err, DYN_ERR_NOMEM, "out of memory");
   f->coef = coef;
   for (int k = 0; k < n; k++) {
-    // Taylor expansion at an interior point xm of the interval (the 5th derivative jumps at the
-    // knots), re-expanded about x[k]: P(x) = sum_j c_j (x - xm)^j, x - xm = (x - x_k) - h
-    const bool last = k == n - 1;
-    const double a = last ? f->x[k - 1] : f->x[k], b = last ? f->x[k] : f->x[k + 1];
-    const double xm = 0.5 * (a + b), h = xm - f->x[k];
-    double c[6];
+    // Taylor coefficients at an interior point xm of the piece (the 5th derivative jumps at
+    // the knots), re-expanded about x[k]
+    const double xm = dyn_gcv_expansion_point(f, k);
+    double c[6], fact = 1;
     Vector arg(1, xm);
     c[0] = sp.calcValue(arg);
-    double fact = 1;
     for (int j = 1; j <= 5; j++) {
       fact *= j;
-      Array_<int> comp((unsigned)j, 0);
-      c[j] = sp.calcDerivative(comp, arg) / fact;
+      c[j] = sp.calcDerivative(Array_<int>((unsigned)j, 0), arg) / fact;
     }
-    // binomial re-expansion: (t - h)^j = sum_i C(j,i) t^i (-h)^(j-i)
-    for (int i = 0; i < 6; i++) {
-      double s = 0;
-      for (int j = i; j < 6; j++) {
-        double binom = 1;
-        for (int r = 0; r < i; r++) binom = binom * (j - r) / (r + 1);
-        s += c[j] * binom * std::pow(-h, j - i);
-      }
-      coef[6 * k + i] = s;
-    }
+    dyn_gcv_shift(c, xm - f->x[k], coef + 6 * k);
   }
   f->kind = DYN_FUNC_GCV;
   f->cutoff_hz = cutoff_hz;
   return DYN_OK;
   DYN_SHIM_CATCH(err)
 }
-
-}  // extern "C"

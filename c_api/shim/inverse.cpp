@@ -6,6 +6,10 @@
 
 #include "internal.hpp"
 
+extern "C" {
+#include "sim/sim.h"
+}
+
 using namespace SimTK;
 
 namespace {
@@ -20,36 +24,6 @@ struct Inverse {
   dyn_reaction *all = nullptr;           // Nullable (nframe x njoint): every masked joint's reaction
   const unsigned char *mask = nullptr;   // (njoint) with `all`: the joints to compute
 };
-
-dyn_status check_args(const dyn_model *m, const dyn_inverse_def &d, int nframe, const double *q,
-                      const double *u, const double *udot, int nq, const double *tau,
-                      dyn_error *err) {
-  if (d.internal_magic != 0x1d5e) {
-    return dyn::fail(err, DYN_ERR_BAD_ARG, "dyn_inverse_def not initialised with "
-                                           "dyn_inverse_def_default()");
-  }
-  if (!m || nframe < 0 || !q || !u || !udot || !tau || d.nload < 0 || (d.nload > 0 && !d.loads)) {
-    return dyn::fail(err, DYN_ERR_BAD_ARG, "NULL argument or negative frame count");
-  }
-  if (nq != m->mm.nq) {
-    return dyn::fail(err, DYN_ERR_BAD_ARG, "nq is %d, the model has %d coordinates", nq, m->mm.nq);
-  }
-  if (d.reactions && d.reaction_joint >= m->mm.njoint) {
-    return dyn::fail(err, DYN_ERR_BAD_ARG, "reaction_joint %d out of range", d.reaction_joint);
-  }
-  return DYN_OK;
-}
-
-dyn_status check_frame(const dyn_model *m, int f, const double *q, const double *u,
-                       const double *a, dyn_error *err) {
-  for (int i = 0; i < m->mm.nq; i++) {
-    if (!std::isfinite(q[i]) || !std::isfinite(u[i]) || !std::isfinite(a[i])) {
-      return dyn::fail(err, DYN_ERR_BAD_ARG, "frame %d: %s state is not finite", f,
-                       m->mm.q[i].name);
-    }
-  }
-  return DYN_OK;
-}
 
 // muscle tensions of frame f along their paths: point forces and moving-point corrections
 void add_muscles(const Inverse &I, int f, const double *q, Vector_<SpatialVec> &bodies,
@@ -135,7 +109,7 @@ extern "C" dyn_status dyn_inverse_dynamics_rot(const dyn_model *m, const dyn_inv
                                                double *rot, dyn_reaction *reac_all,
                                                const unsigned char *joint_mask, dyn_error *err) {
   const dyn_inverse_def d = def ? *def : dyn_inverse_def_default();
-  dyn_status st = check_args(m, d, nframe, q, u, udot, nq, tau, err);
+  dyn_status st = dyn_inverse_check_args(m, &d, nframe, q, u, udot, nq, tau, err);
   if (st != DYN_OK) return st;
   DYN_SHIM_TRY
   // restraints are applied as mobility forces (include_restraints), never twice
@@ -156,7 +130,7 @@ extern "C" dyn_status dyn_inverse_dynamics_rot(const dyn_model *m, const dyn_inv
   I.ext.resize(nb);
   for (int f = 0; f < nframe; f++) {
     const size_t o = (size_t)f * nq;
-    st = check_frame(m, f, q + o, u + o, udot + o, err);
+    st = dyn_inverse_check_frame(m, f, q + o, u + o, udot + o, err);
     if (st != DYN_OK) return st;
     frame(I, f, q + o, u + o, udot + o, tau + o, rot ? rot + (size_t)f * 9 * m->mm.nseg : nullptr);
   }
