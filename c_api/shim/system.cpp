@@ -213,12 +213,7 @@ std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity, bool
     const Vec3 g(mm->gravity[0], mm->gravity[1], mm->gravity[2]);
     S->gravity = std::make_unique<Force::Gravity>(S->forces, S->matter, g);
   }
-  bool any_restraint = false;
-  for (int i = 0; i < mm->nq; i++) {
-    any_restraint = any_restraint || mm->q[i].restraint || mm->q[i].min_restraint ||
-                    mm->q[i].max_restraint;
-  }
-  if (any_restraint && with_restraints) Force::Custom(S->forces, new RestraintForce(S.get()));
+  if (with_restraints && dyn_mmodel_has_restraints(mm)) Force::Custom(S->forces, new RestraintForce(S.get()));
   return S;
 }
 
@@ -333,17 +328,10 @@ void apply_path_force(const System &S, const State &st, const dyn_path &pe, cons
 
 void apply_segment_load(const System &S, const State &st, const double *q,
                         const dyn_segment_load &L, Vector_<SpatialVec> &bodyForces) {
-  if (L.segment < 0 || L.segment >= S.mm->nseg) return;
-  const int host = S.mm->seg[L.segment].host;
-  const MobilizedBodyIndex b = S.mobod[host];
-  if (b == GroundIndex) return;
-  const dyn_mkin &K = S.kin(st, q);
-  const Transform X = to_transform(K.X_G[L.segment]);
-  const Vec3 pG = X * Vec3(L.point_m[0], L.point_m[1], L.point_m[2]);
-  const Vec3 F = X.R() * Vec3(L.force_N[0], L.force_N[1], L.force_N[2]);
-  const Vec3 T = X.R() * Vec3(L.torque_Nm[0], L.torque_Nm[1], L.torque_Nm[2]);
-  const double *o = K.X_GH[L.segment].p;
-  bodyForces[b] += SpatialVec((pG - Vec3(o[0], o[1], o[2])) % F + T, F);
+  double M[3], F[3];
+  const int host = dyn_segment_load_spatial(S.mm, &S.kin(st, q), &L, M, F);  // src/model/calc.c
+  if (host < 0 || S.mobod[host] == GroundIndex) return;
+  bodyForces[S.mobod[host]] += SpatialVec(Vec3(M[0], M[1], M[2]), Vec3(F[0], F[1], F[2]));
 }
 
 dyn_status fail(dyn_error *err, dyn_status code, const char *fmt, ...) {

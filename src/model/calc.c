@@ -124,3 +124,26 @@ void dyn_path_wrap_tangents(const dyn_path *pe, int nwrap, int *wrapping, double
     i++;
   }
 }
+
+int dyn_mmodel_has_restraints(const dyn_mmodel *mm) {
+  for (int i = 0; i < mm->nq; i++) {
+    if (mm->q[i].restraint || mm->q[i].min_restraint || mm->q[i].max_restraint) return 1;
+  }
+  return 0;
+}
+
+int dyn_segment_load_spatial(const dyn_mmodel *mm, const dyn_mkin *K, const dyn_segment_load *L,
+                             double moment[3], double force[3]) {
+  if (L->segment < 0 || L->segment >= mm->nseg) return -1;
+  const dyn_xform *X = &K->X_G[L->segment];
+  double pG[3], T[3];
+  dyn_xform_point(X, L->point_m, pG);
+  dyn_rot_apply(X->R, L->force_N, force);
+  dyn_rot_apply(X->R, L->torque_Nm, T);
+  const double *o = K->X_GH[L->segment].p;
+  const double r[3] = {pG[0] - o[0], pG[1] - o[1], pG[2] - o[2]};
+  moment[0] = r[1] * force[2] - r[2] * force[1] + T[0];
+  moment[1] = r[2] * force[0] - r[0] * force[2] + T[1];
+  moment[2] = r[0] * force[1] - r[1] * force[0] + T[2];
+  return mm->seg[L->segment].host;
+}

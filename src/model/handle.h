@@ -47,6 +47,13 @@ void dyn_mmodel_mass_center(const dyn_mmodel *mm, const double *pos, const doubl
 /* per wrap use k < nwrap of the path's muscle: wrapping[k] 1 if it wraps at this pose, and
  * tangent (Nullable, nwrap x 6) its two tangent points in ground (NaN when it does not) */
 void dyn_path_wrap_tangents(const dyn_path *pe, int nwrap, int *wrapping, double *tangent);
+/* 1 if any coordinate has a restraint, minrestraint or maxrestraint function */
+int dyn_mmodel_has_restraints(const dyn_mmodel *mm);
+/* External load L (segment frame) as a spatial force on its segment's host body in ground:
+ * force (N) and moment about the host origin (N m, the load's torque included). Returns the
+ * host segment, or -1 when L names no segment of the model (the load is ignored). */
+int dyn_segment_load_spatial(const dyn_mmodel *mm, const dyn_mkin *K, const dyn_segment_load *L,
+                             double moment[3], double force[3]);
 
 #ifdef __cplusplus
 }

@@ -5,7 +5,8 @@
  *     sum_b m_b g . (tw_w,j x c_b + tw_v,j) from the coordinate twists;
  *  3. the patella (a kinematic segment): its centre's velocity relative to the tibia equals
  *     R_GH d(ch)/dt by central differences of its host-frame coordinates along q + u t;
- *  4. mass centre of hand-set segment centres; wrap tangent points of a hand-made path; the
+ *  4. a segment load as a spatial force on its host: the same power under a rigid motion;
+ *  5. mass centre of hand-set segment centres; wrap tangent points of a hand-made path; the
  *     q checks. */
 #include <math.h>
 #include <string.h>
@@ -170,6 +171,39 @@ static void wrap_tangents(void) {
   CHECK(wrapping[0] == 0);
 }
 
+/* a load's spatial force about the host origin does the work of the force at its point plus
+ * the free torque under any rigid motion (w, v_o) of the host: M.w + F.v_o =
+ * F.(v_o + w x (P - o)) + (R T).w; the patella's load lands on its host, the tibia */
+static void segment_load(fixture *x) {
+  const dyn_mmodel *m = &x->m;
+  const double q[2] = {0.3, 1.0};
+  dyn_mkin_eval(&x->K, m, q, NULL);
+  for (int s = 0; s < m->nseg; s++) {
+    dyn_segment_load L = {s, {0.01, -0.2, 0.03}, {10, -40, 5}, {1, 2, -3}};
+    double M[3], F[3], P[3], RT[3];
+    const int host = dyn_segment_load_spatial(m, &x->K, &L, M, F);
+    CHECK(host == m->seg[s].host);
+    dyn_xform_point(&x->K.X_G[s], L.point_m, P);
+    dyn_rot_apply(x->K.X_G[s].R, L.torque_Nm, RT);
+    const double *o = x->K.X_GH[s].p, w[3] = {0.3, -1.1, 2.0}, v[3] = {-0.5, 0.2, 0.9};
+    const double r[3] = {P[0] - o[0], P[1] - o[1], P[2] - o[2]};
+    const double vp[3] = {v[0] + w[1] * r[2] - w[2] * r[1], v[1] + w[2] * r[0] - w[0] * r[2],
+                          v[2] + w[0] * r[1] - w[1] * r[0]};
+    double lhs = 0, rhs = 0, fn = 0;
+    for (int i = 0; i < 3; i++) {
+      lhs += M[i] * w[i] + F[i] * v[i];
+      rhs += F[i] * vp[i] + RT[i] * w[i];
+      fn += F[i] * F[i];
+    }
+    CHECK_NEAR(sqrt(fn), sqrt(10 * 10 + 40 * 40 + 5 * 5), 1e-12, 0); /* a rotation: |F| kept */
+    CHECK_NEAR(lhs, rhs, 1e-12, 0); /* ~100 W from a few products: round-off */
+  }
+  dyn_segment_load bad = {m->nseg, {0}, {0}, {0}};
+  double M[3], F[3];
+  CHECK(dyn_segment_load_spatial(m, &x->K, &bad, M, F) == -1);
+  CHECK(dyn_mmodel_has_restraints(m) == 1); /* the kick's stops */
+}
+
 static void check_q(fixture *x) {
   struct dyn_model md;
   memset(&md, 0, sizeof md);
@@ -191,6 +225,7 @@ int main(void) {
     restraint(&x);
     gravity(&x);
     kinematic_velocity(&x);
+    segment_load(&x);
     check_q(&x);
     unload(&x);
   }
