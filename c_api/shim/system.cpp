@@ -124,14 +124,12 @@ class RestraintForce : public Force::Custom::Implementation {
 };
 
 Body::Rigid rigid_body(const dyn_mseg &g) {
-  // Simbody's Inertia is about the body origin: I_o = I_com + m (|c|^2 E - c c^T)
-  const Vec3 c(g.com[0], g.com[1], g.com[2]);
+  double Io[9];
+  dyn_mseg_origin_inertia(&g, Io);  // Simbody's Inertia is about the body origin (calc.c)
   Mat33 I;
-  for (int r = 0; r < 3; r++) {
-    for (int k = 0; k < 3; k++) I(r, k) = g.inertia[3 * r + k];
-  }
-  Mat33 Io = I + g.mass_kg * ((~c * c) * Mat33(1) - c * ~c);
-  return Body::Rigid(MassProperties(g.mass_kg, c, g.mass_kg > 0 ? Inertia(Io) : Inertia(0)));
+  for (int k = 0; k < 9; k++) I(k / 3, k % 3) = Io[k];
+  const Vec3 c(g.com[0], g.com[1], g.com[2]);
+  return Body::Rigid(MassProperties(g.mass_kg, c, g.mass_kg > 0 ? Inertia(I) : Inertia(0)));
 }
 
 MobilizedBody mobilizer(System &S, int ij) {
@@ -164,9 +162,7 @@ void couple_mobilities(System &S) {
     const dyn_mjoint &J = mm->joint[ij];
     for (int k = 0; k < J.nshadow; k++) {
       const int iq = J.shadow[k], io = mm->q[iq].joint;
-      const dyn_mjoint &O = mm->joint[io];
-      int own = 0;
-      while (own < O.nq && O.q[own] != iq) own++;
+      const int own = dyn_mjoint_slot(&mm->joint[io], iq);
       Vector c(3, 0.0);
       c[0] = 1;
       c[1] = -1;

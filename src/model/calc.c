@@ -147,3 +147,21 @@ int dyn_segment_load_spatial(const dyn_mmodel *mm, const dyn_mkin *K, const dyn_
   moment[2] = r[0] * force[1] - r[1] * force[0] + T[2];
   return mm->seg[L->segment].host;
 }
+
+void dyn_mseg_origin_inertia(const dyn_mseg *g, double Io[9]) {
+  const double *c = g->com;
+  const double cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+  /* parallel axes: I_o = I_com + m (|c|^2 E - c c^T) */
+  for (int r = 0; r < 3; r++) {
+    for (int k = 0; k < 3; k++) {
+      Io[3 * r + k] = g->inertia[3 * r + k] + g->mass_kg * ((r == k ? cc : 0.0) - c[r] * c[k]);
+    }
+  }
+}
+
+int dyn_mjoint_slot(const dyn_mjoint *J, int iq) {
+  for (int i = 0; i < J->nq; i++) {
+    if (J->q[i] == iq) return i;
+  }
+  return -1;
+}

@@ -47,6 +47,11 @@ void dyn_mmodel_mass_center(const dyn_mmodel *mm, const double *pos, const doubl
 /* per wrap use k < nwrap of the path's muscle: wrapping[k] 1 if it wraps at this pose, and
  * tangent (Nullable, nwrap x 6) its two tangent points in ground (NaN when it does not) */
 void dyn_path_wrap_tangents(const dyn_path *pe, int nwrap, int *wrapping, double *tangent);
+/* a segment's inertia (kg m^2, row-major) about its origin from the one about its mass centre:
+ * I_o = I_com + m (|c|^2 E - c c^T), the form a body-origin engine takes */
+void dyn_mseg_origin_inertia(const dyn_mseg *g, double Io[9]);
+/* the slot of coordinate iq among joint J's own coordinates, -1 if J does not own it */
+int dyn_mjoint_slot(const dyn_mjoint *J, int iq);
 /* 1 if any coordinate has a restraint, minrestraint or maxrestraint function */
 int dyn_mmodel_has_restraints(const dyn_mmodel *mm);
 /* External load L (segment frame) as a spatial force on its segment's host body in ground:

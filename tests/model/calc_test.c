@@ -7,7 +7,7 @@
  *     R_GH d(ch)/dt by central differences of its host-frame coordinates along q + u t;
  *  4. a segment load as a spatial force on its host: the same power under a rigid motion;
  *  5. mass centre of hand-set segment centres; wrap tangent points of a hand-made path; the
- *     q checks. */
+ *     q checks; a segment's inertia about its origin and a joint's coordinate slot by hand. */
 #include <math.h>
 #include <string.h>
 
@@ -153,6 +153,29 @@ static void mass_center(void) {
   CHECK(V[0] == 7); /* no velocities: V untouched */
 }
 
+/* parallel axes by hand: a 2 kg body with I_com = diag(1, 2, 3) and its centre at (1, 2, 0):
+ * I_o = I_com + 2 (5 E - c c^T) = [[9, -4, 0], [-4, 4, 0], [0, 0, 13]] (exact in binary) */
+static void origin_inertia(void) {
+  dyn_mseg g;
+  memset(&g, 0, sizeof g);
+  g.mass_kg = 2;
+  g.com[0] = 1;
+  g.com[1] = 2;
+  g.inertia[0] = 1;
+  g.inertia[4] = 2;
+  g.inertia[8] = 3;
+  double Io[9];
+  dyn_mseg_origin_inertia(&g, Io);
+  const double want[9] = {9, -4, 0, -4, 4, 0, 0, 0, 13};
+  for (int k = 0; k < 9; k++) CHECK(Io[k] == want[k]);
+  dyn_mjoint J;
+  memset(&J, 0, sizeof J);
+  J.nq = 2;
+  J.q[0] = 4;
+  J.q[1] = 1;
+  CHECK(dyn_mjoint_slot(&J, 1) == 1 && dyn_mjoint_slot(&J, 4) == 0 && dyn_mjoint_slot(&J, 2) == -1);
+}
+
 static void wrap_tangents(void) {
   double pts[12] = {0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3};
   int wrapuse[4] = {-1, 1, 1, -1};
@@ -205,9 +228,7 @@ static void segment_load(fixture *x) {
 }
 
 static void check_q(fixture *x) {
-  struct dyn_model md;
-  memset(&md, 0, sizeof md);
-  md.mm = x->m;
+  struct dyn_model md = fixture_handle(x);
   dyn_error err;
   double q[2] = {0.1, 0.2};
   CHECK_STATUS(dyn_model_check_q(&md, q, 2, &err), DYN_OK);
@@ -231,5 +252,6 @@ int main(void) {
   }
   mass_center();
   wrap_tangents();
+  origin_inertia();
   return check_summary();
 }

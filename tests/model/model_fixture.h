@@ -1,11 +1,14 @@
 /* model_fixture.h -- a read and resolved model with its kinematics and path buffers, for the
- * tests of src/model/ (no Simbody): load(), unload() and the length of one muscle at q. */
+ * tests of src/model/ and src/sim/ (no Simbody): load(), unload(), a dyn_model handle over it
+ * and the length of one muscle at q. */
 #ifndef DYN_TEST_MODEL_FIXTURE_H
 #define DYN_TEST_MODEL_FIXTURE_H
 
 #include <stdio.h>
+#include <string.h>
 
 #include "check.h"
+#include "model/handle.h"
 #include "model/model.h"
 
 typedef struct fixture {
@@ -33,6 +36,17 @@ static inline void unload(fixture *x) {
   dyn_mmodel_free(&x->m);
   dyn_msl_free(&x->f);
   dyn_jnt_free(&x->j);
+}
+
+/* a model handle over x's files and resolved model (owned by x: not destroyed) */
+static inline struct dyn_model fixture_handle(const fixture *x) {
+  struct dyn_model md;
+  memset(&md, 0, sizeof md);
+  md.jnt = x->j;
+  md.msl = x->f;
+  md.has_msl = 1;
+  md.mm = x->m;
+  return md;
 }
 
 /* path length of muscle im at q (m) */

@@ -12,16 +12,6 @@
 #include "model/scene.h"
 #include "model_fixture.h"
 
-static struct dyn_model handle(const fixture *x) {
-  struct dyn_model md;
-  memset(&md, 0, sizeof md);
-  md.jnt = x->j;
-  md.msl = x->f;
-  md.has_msl = 1;
-  md.mm = x->m;
-  return md;
-}
-
 static void poses(fixture *x, dyn_scene *sc, const double *q) {
   dyn_mkin_eval(&x->K, &x->m, q, NULL);
   for (int s = 0; s < x->m.nseg; s++) {
@@ -38,7 +28,7 @@ static double dist(const double *a, const double *b) {
 static void bones(void) {
   fixture x;
   if (!load(&x, "models/kick/kick.jnt", "data/kick_nominal.msl")) return;
-  struct dyn_model md = handle(&x);
+  struct dyn_model md = fixture_handle(&x);
   dyn_scene sc;
   CHECK_STATUS(dyn_scene_init(&sc, &md), DYN_OK);
   const double q[2] = {0.5, 1.2};
@@ -92,7 +82,7 @@ static double surface(const dyn_mwrap *w, const double p[3]) {
 static void wraps(const char *jnt, const char *msl, int *types) {
   fixture x;
   if (!load(&x, jnt, msl)) return;
-  struct dyn_model md = handle(&x);
+  struct dyn_model md = fixture_handle(&x);
   dyn_scene sc;
   CHECK_STATUS(dyn_scene_init(&sc, &md), DYN_OK);
   double q[16] = {0};
@@ -134,7 +124,7 @@ static void wraps(const char *jnt, const char *msl, int *types) {
 static void path_colour(void) {
   fixture x;
   if (!load(&x, "models/kick/kick.jnt", "data/kick_nominal.msl")) return;
-  struct dyn_model md = handle(&x);
+  struct dyn_model md = fixture_handle(&x);
   dyn_scene sc;
   CHECK_STATUS(dyn_scene_init(&sc, &md), DYN_OK);
   CHECK(sc.maxp >= 3);
