@@ -340,6 +340,7 @@ typedef struct dyn_params {
   char *dir;                  /* directory of the params file (for relative paths); owned */
   /* file names: resolved against dir; NULL when absent or "none"; owned */
   char *joint_file, *muscle_file, *kinetics_file, *output_motion_file, *output_kinetics_file;
+  int joint_file_line, muscle_file_line, kinetics_file_line; /* line of each key; 0 if absent */
   int verbose;
   double start_time_s, end_time_s, step_size_s;   /* defaults 0, 1, 0.01 */
   int has_start_time, has_end_time, has_step_size;

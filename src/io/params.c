@@ -309,12 +309,25 @@ static dyn_status read_key(scan *s, dyn_params *p, const char *tok, int line) {
   double v;
   dyn_status st;
   char **file_dst = NULL;
-  if (!strcmp(tok, "joint_file")) file_dst = &p->joint_file;
-  else if (!strcmp(tok, "muscle_file")) file_dst = &p->muscle_file;
-  else if (!strcmp(tok, "kinetics_file")) file_dst = &p->kinetics_file;
-  else if (!strcmp(tok, "output_motion_file")) file_dst = &p->output_motion_file;
-  else if (!strcmp(tok, "output_kinetics_file")) file_dst = &p->output_kinetics_file;
-  if (file_dst) return read_filename(s, tok, p->dir, file_dst);
+  int *line_dst = NULL; /* the input files remember their key's line for later messages */
+  if (!strcmp(tok, "joint_file")) {
+    file_dst = &p->joint_file;
+    line_dst = &p->joint_file_line;
+  } else if (!strcmp(tok, "muscle_file")) {
+    file_dst = &p->muscle_file;
+    line_dst = &p->muscle_file_line;
+  } else if (!strcmp(tok, "kinetics_file")) {
+    file_dst = &p->kinetics_file;
+    line_dst = &p->kinetics_file_line;
+  } else if (!strcmp(tok, "output_motion_file")) {
+    file_dst = &p->output_motion_file;
+  } else if (!strcmp(tok, "output_kinetics_file")) {
+    file_dst = &p->output_kinetics_file;
+  }
+  if (file_dst) {
+    if (line_dst) *line_dst = line; /* the last one wins, as the file's value does */
+    return read_filename(s, tok, p->dir, file_dst);
+  }
   if (!strcmp(tok, "bone_path")) {
     char *ignored = NULL;
     st = read_filename(s, tok, "", &ignored);

@@ -11,7 +11,7 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   const dyn_model *m = c->m;
   const int nq = dyn_model_nq(m);
   if (c->p->muscle_file && dyn_model_nmuscle(m) > 0) {
-    return dyn_error_set(err, DYN_ERR_UNSUPPORTED, c->params_path, 0,
+    return dyn_error_set(err, DYN_ERR_UNSUPPORTED, c->params_path, c->p->muscle_file_line,
                          "inverse dynamics with a muscle file: muscle forces along a prescribed "
                          "motion are not supported yet; remove muscle_file for the lab's "
                          "inverse-dynamics run (the torques are then the net joint moments)");

@@ -427,7 +427,7 @@ dyn_status dyn_sensitivity_run(const char *params_path, const dyn_sensitivity_de
     goto done;
   }
   if (p.muscle_file) {
-    st = dyn_error_set(err, DYN_ERR_UNSUPPORTED, params_path, 0,
+    st = dyn_error_set(err, DYN_ERR_UNSUPPORTED, params_path, p.muscle_file_line,
                        "inverse dynamics with a muscle file is not supported; remove muscle_file "
                        "(the torques are then the net joint moments)");
     goto done;
@@ -448,13 +448,13 @@ dyn_status dyn_sensitivity_run(const char *params_path, const dyn_sensitivity_de
   for (int i = 0; i < nq; i++) {
     const char *qn = dyn_model_q_name(m, i);
     if (!kin.pos[i].x || !dyn_kin_prescribes(&kin, i)) {
-      st = dyn_error_set(err, DYN_ERR_UNSUPPORTED, p.kinetics_file, 0,
+      st = dyn_error_set(err, DYN_ERR_UNSUPPORTED, p.kinetics_file, kin.names_line,
                          "sensitivity needs position data for every gencoord; \"%s\" has none "
                          "usable (the run would not be inverse dynamics)", qn);
       goto done;
     }
     if (kin.vel[i].x || kin.acc[i].x) {
-      st = dyn_error_set(err, DYN_ERR_UNSUPPORTED, p.kinetics_file, 0,
+      st = dyn_error_set(err, DYN_ERR_UNSUPPORTED, p.kinetics_file, kin.names_line,
                          "gencoord \"%s\" has explicit velocity or acceleration columns: "
                          "sensitivity perturbs positions and re-derives both, so it supports "
                          "position columns only", qn);

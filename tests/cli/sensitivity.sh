@@ -33,6 +33,12 @@ expect_err 1 "dynsim: sensitivity: --seed expects a non-negative integer, found 
 expect_err 1 "dynsim: sensitivity: unknown or incomplete option '--bogus' (see dynsim sensitivity --help)" $P --bogus
 expect_err 2 "dynsim: tests/io/bad/run_nan.ktx:8: frame 3, value 3 (element \"knee_flexion_gcv_10\"): expected a finite number, found \"nan\"" \
   tests/io/bad/run_nan.txt --cutoff 8
+# a muscle file in an inverse run, and a kinetics file that prescribes one of two gencoords: each
+# error names the line that causes it (the params file's muscle_file line, the .mot's names line)
+expect_err 2 "dynsim: tests/io/bad/run_inv_muscles.txt:5: inverse dynamics with a muscle file is not supported; remove muscle_file (the torques are then the net joint moments)" \
+  tests/io/bad/run_inv_muscles.txt --cutoff 8
+expect_err 2 "dynsim: tests/io/bad/run_partial.mot:5: sensitivity needs position data for every gencoord; \"knee_flexion\" has none usable (the run would not be inverse dynamics)" \
+  tests/io/bad/run_partial.txt --cutoff 8
 # a forward params file is not an inverse-dynamics run
 run data/params.txt --cutoff 8
 [ "$rc" = 2 ] || fail "forward params: exit $rc"

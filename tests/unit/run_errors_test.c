@@ -71,6 +71,9 @@ static const bad_case cases[] = {
     /* the same in an inverse run (line 6): names are checked whatever the run mode */
     {B "run_unknown_init_inv.txt", DYN_ERR_UNDEFINED, B "run_unknown_init_inv.txt", 6,
      "Unknown string (ankle_angle) found in params file", "run_unknown_init_inv.mot"},
+    /* an inverse run that names a muscle file: the params file's muscle_file line (5) */
+    {B "run_inv_muscles.txt", DYN_ERR_UNSUPPORTED, B "run_inv_muscles.txt", 5,
+     "inverse dynamics with a muscle file", "run_inv_muscles.mot"},
     /* no joint_file (docs/formats.md#params-joint-file): the params file, no line */
     {B "run_nojoint.txt", DYN_ERR_MISSING, B "run_nojoint.txt", 0,
      "the params file names no joint_file", "run_nojoint.mot"},
