@@ -15,6 +15,10 @@ extern "C" {
  * "inverse", "writing"). Called once per output row at most; return 0 to go on, non-zero to
  * stop the run (DYN_ERR_CALLBACK, nothing written). */
 typedef int (*dyn_run_progress_fn)(double fraction, const char *phase, void *progress_data);
+/* Called with each warning of the run's input files as it is found (params, joint and muscle
+ * files, then the kinetics or torque file), so a caller sees them even when the run then fails;
+ * w is valid during the call only. */
+typedef void (*dyn_run_warning_fn)(const dyn_read_warning *w, void *warning_data);
 
 typedef struct dyn_run_def {
   const char *model_jnt;      /* Nullable: joint file overriding the params' joint_file */
@@ -42,6 +46,9 @@ typedef struct dyn_run_def {
   int strict;                 /* 1 = every warning of the params, model and kinetics files is an
                                  error (DYN_ERR_VALUE at the first one's file:line; nothing is
                                  run or written); default 0 */
+  dyn_run_warning_fn warning; /* Nullable: each warning as it is found, also on a failed run
+                                 (whose result holds nothing); the same as result.warning_list */
+  void *warning_data;         /* passed to warning */
   int internal_magic;
 } dyn_run_def;
 DYN_API dyn_run_def dyn_run_def_default(void);
@@ -66,7 +73,8 @@ DYN_API void dyn_run_result_free(dyn_run_result *r);
  * file (docs/formats.md#ktx-prescribed), else a forward simulation (muscle-driven and/or
  * torque-driven by `<q>_torque` kinetics columns). Writes the output files the params name
  * (atomically; never over one of the inputs). Nullable: def (defaults), result. On failure
- * result is left empty (nothing to free; its motion is only valid after DYN_OK). */
+ * result is left empty (nothing to free; its motion is only valid after DYN_OK); the warnings
+ * found before the failure reach def->warning. */
 DYN_API dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def,
                                   dyn_run_result *result, dyn_error *err);
 

@@ -182,7 +182,8 @@ class RunDef(C.Structure):
                 ("muscle_law", C.c_int), ("equilibrium", C.c_int),
                 ("excitation", EXCITATION_FN),
                 ("user_data", C.c_void_p), ("progress", C.c_void_p),
-                ("progress_data", C.c_void_p), ("strict", C.c_int), ("internal_magic", C.c_int)]
+                ("progress_data", C.c_void_p), ("strict", C.c_int), ("warning", C.c_void_p),
+                ("warning_data", C.c_void_p), ("internal_magic", C.c_int)]
 
 
 class RunResult(C.Structure):

@@ -87,6 +87,14 @@ static int on_progress(double fraction, const char *phase, void *data) {
   return 0;
 }
 
+/* a warning of the input files, on its own line (never inside a progress line) */
+static void on_warning(const dyn_read_warning *w, void *data) {
+  run_progress *p = data;
+  if (p->shown) fputc('\n', stderr);
+  p->shown = 0;
+  cli_print_warning(w->file, w->line, w->text);
+}
+
 int cmd_run(int argc, char **argv) {
   dyn_run_def def = dyn_run_def_default();
   const char *params = NULL;
@@ -173,18 +181,16 @@ int cmd_run(int argc, char **argv) {
     def.progress = on_progress;
     def.progress_data = &prog;
   }
+  /* every warning of the params, joint, muscle and kinetics files (a short .ktx row that
+     ended the data, a repaired inertia, ...) as it is found, so a run that then fails shows
+     them too */
+  def.warning = on_warning;
+  def.warning_data = &prog;
   dyn_status st = dyn_run_params(params, &def, &res, &err);
   if (prog.shown) fputc('\n', stderr);
   if (st != DYN_OK) {
     cli_print_error(&err);
     return cli_exit_code(st);
-  }
-  /* every warning of the params, joint, muscle and kinetics files (a short .ktx row that
-     ended the data, a repaired inertia, ...) */
-  fflush(stdout);
-  for (int i = 0; i < res.nwarning; i++) {
-    cli_print_warning(res.warning_list[i].file, res.warning_list[i].line,
-                      res.warning_list[i].text);
   }
   /* say which mode was chosen and why: a kinetics file that prescribes nothing makes a
      forward run, which must not pass for an inverse one unnoticed */

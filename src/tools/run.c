@@ -484,9 +484,12 @@ dyn_status dyn_run_report(const dyn_run_ctx *c, double fraction, const char *pha
   return dyn_error_set(err, DYN_ERR_CALLBACK, NULL, 0, "the progress callback stopped the run");
 }
 
-/* append n warnings to the result's list (out of memory drops them, as dyn_io_warn does) */
-static void take_warnings(dyn_run_result *res, const dyn_read_warning *w, int n) {
+/* append n warnings to the result's list (out of memory drops them, as dyn_io_warn does) and
+   hand each to the def's warning callback */
+static void take_warnings(dyn_run_result *res, const dyn_run_def *d, const dyn_read_warning *w,
+                          int n) {
   if (n <= 0) return;
+  for (int i = 0; d->warning && i < n; i++) d->warning(&w[i], d->warning_data);
   dyn_read_warning *nl = realloc(res->warning_list, sizeof *nl * (size_t)(res->nwarning + n));
   if (!nl) return;
   memcpy(nl + res->nwarning, w, sizeof *nl * (size_t)n);
@@ -495,7 +498,7 @@ static void take_warnings(dyn_run_result *res, const dyn_read_warning *w, int n)
 }
 
 /* the model's warnings (joint file, then muscle file) */
-static void take_model_warnings(dyn_run_result *res, const dyn_model *m) {
+static void take_model_warnings(dyn_run_result *res, const dyn_run_def *d, const dyn_model *m) {
   const int n = dyn_model_warning_count(m);
   for (int i = 0; i < n; i++) {
     dyn_read_warning w;
@@ -504,7 +507,7 @@ static void take_model_warnings(dyn_run_result *res, const dyn_model *m) {
     if (dyn_model_warning(m, i, &file, &w.line, &text) != DYN_OK) continue;
     snprintf(w.file, sizeof w.file, "%s", file ? file : "");
     snprintf(w.text, sizeof w.text, "%s", text ? text : "");
-    take_warnings(res, &w, 1);
+    take_warnings(res, d, &w, 1);
   }
 }
 
@@ -524,7 +527,7 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
   dyn_params p;
   dyn_status st = dyn_params_read(params_path, &p, err);
   if (st) return st;
-  take_warnings(res, p.warning_list, p.nwarning);
+  take_warnings(res, &d, p.warning_list, p.nwarning);
   dyn_run_ctx ctx;
   memset(&ctx, 0, sizeof ctx);
   ctx.p = &p;
@@ -544,7 +547,7 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
     st = err ? err->code : DYN_ERR_MODEL;
     goto done;
   }
-  take_model_warnings(res, ctx.m);
+  take_model_warnings(res, &d, ctx.m);
   /* docs/formats.md#params-keys: a non-keyword name must be a segment, gencoord or muscle, in
    * either run mode */
   for (int k = 0; k < p.ninit; k++) {
@@ -562,7 +565,7 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
        file's own first state; positions in the file only give that state */
     st = dyn_kin_load_ex(&ctx.kin, d.torque_file, ctx.m, p.start_time_s, p.end_time_s, 0, 1, err);
     if (st) goto done;
-    take_warnings(res, ctx.kin.warning_list, ctx.kin.nwarning);
+    take_warnings(res, &d, ctx.kin.warning_list, ctx.kin.nwarning);
     if (ctx.kin.ntorque == 0) {
       st = dyn_error_set(err, DYN_ERR_DATA, d.torque_file, ctx.kin.names_line,
                          "no <gencoord>_torque columns to apply");
@@ -593,7 +596,7 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
     st = dyn_kin_load(&ctx.kin, p.kinetics_file, ctx.m, p.start_time_s, p.end_time_s, d.lowpass,
                       err);
     if (st) goto done;
-    take_warnings(res, ctx.kin.warning_list, ctx.kin.nwarning);
+    take_warnings(res, &d, ctx.kin.warning_list, ctx.kin.nwarning);
   }
   if (d.strict && res->nwarning > 0) {
     const dyn_read_warning *w = &res->warning_list[0];

@@ -8,7 +8,8 @@
 #  - run: a short row at frame 50 of inverse.ktx ends the data with a warning naming the line
 #    and the counts, and the run covers the 49 frames before it;
 #  - plot refuses a repeated column name and takes name#2;
-#  - a forward run that leaves a gencoord's range (no restraint) exits 3 and writes nothing;
+#  - a forward run that leaves a gencoord's range (no restraint) exits 3, writes nothing and
+#    still shows the model's warning before its error;
 #  - SIGTERM while the run is blocked writing its second output leaves nothing (exit 143).
 # Usage: bash tests/cli/warnings.sh path/to/dynsim (run from the repo root, as ctest does).
 set -u
@@ -98,6 +99,11 @@ rc=$?
 [ "$rc" = 3 ] || fail "run leaving the range: exit $rc, expected 3 ($(cat "$tmp/err"))"
 grep -q "pelvis_tilt" "$tmp/err" || fail "run leaving the range: the gencoord is not named ($(cat "$tmp/err"))"
 [ "$(ls "$tmp/sim")" = params.txt ] || fail "failed run left $(ls "$tmp/sim")"
+# the model's warning is shown although the run failed, and before the error
+[ "$(grep -c "^dynsim: warning: $PWD/$tri:13: segment 'pelvis'" "$tmp/err")" = 1 ] &&
+  [ "$(sed -n 1p "$tmp/err" | cut -c1-16)" = "dynsim: warning:" ] &&
+  [ "$(wc -l <"$tmp/err")" = 2 ] ||
+  fail "failed run: the model warning, then the error, expected ($(cat "$tmp/err"))"
 
 # ---- plot: a repeated name is ambiguous; name#2 picks the second plate
 "$cli" plot "$c/two_plates.mot" --columns ground_force_vy -o "$tmp/p.svg" >/dev/null 2>"$tmp/err"

@@ -95,7 +95,7 @@ static void layout(void) {
   F(dyn_run_def, lowpass); F(dyn_run_def, torque_file); F(dyn_run_def, no_muscles);
   F(dyn_run_def, muscle_law); F(dyn_run_def, equilibrium); F(dyn_run_def, excitation); F(dyn_run_def, user_data);
   F(dyn_run_def, progress); F(dyn_run_def, progress_data); F(dyn_run_def, strict);
-  F(dyn_run_def, internal_magic); S_END();
+  F(dyn_run_def, warning); F(dyn_run_def, warning_data); F(dyn_run_def, internal_magic); S_END();
   S_BEGIN(dyn_run_result); F(dyn_run_result, inverse); F(dyn_run_result, nrow);
   F(dyn_run_result, output_motion); F(dyn_run_result, output_kinetics);
   F(dyn_run_result, rhs_evaluations); F(dyn_run_result, wall_s); F(dyn_run_result, motion);

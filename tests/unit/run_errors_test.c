@@ -87,6 +87,17 @@ static const bad_case cases[] = {
      "t = 0.01 s: q1 = 91.", "run_range.mot"},
 };
 
+typedef struct warn_seen {
+  int n, line;
+} warn_seen;
+
+static void count_warning(const dyn_read_warning *w, void *data) {
+  warn_seen *s = data;
+  s->n++;
+  s->line = w->line;
+  printf("warning: %s:%d: %s\n", w->file, w->line, w->text);
+}
+
 int main(void) {
   snprintf(tmpdir, sizeof tmpdir, "/tmp/dynsim_runerr_XXXXXX");
   if (!mkdtemp(tmpdir)) {
@@ -135,6 +146,30 @@ int main(void) {
   for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
     CHECK_STATUS(dyn_run_params(cases[i].params, &def, NULL, NULL), cases[i].code);
     CHECK(!exists(cases[i].out));
+  }
+
+  /* the warning callback sees the input files' warnings even when the run then fails: the
+   * triangle-repaired pelvis (tests/io/compat/pelvis_triangle.jnt:13) with pelvis_tilt starting
+   * at 2000 deg/s, which leaves its [-90, 90] deg range without a restraint (DYN_ERR_STEP) */
+  {
+    char cwd[1024], pp[600];
+    CHECK(getcwd(cwd, sizeof cwd) != NULL);
+    snprintf(pp, sizeof pp, "%s/warn_fail.txt", tmpdir);
+    FILE *f = fopen(pp, "w");
+    CHECK(f != NULL);
+    if (f) {
+      fprintf(f, "joint_file %s/tests/io/compat/pelvis_triangle.jnt\nend_time 1\n"
+                 "output_motion_file warn_fail.mot\npelvis_tilt 0 2000\n", cwd);
+      fclose(f);
+    }
+    warn_seen seen = {0, 0};
+    dyn_run_def wd = def;
+    wd.warning = count_warning;
+    wd.warning_data = &seen;
+    CHECK_STATUS(dyn_run_params(pp, &wd, NULL, &err), DYN_ERR_STEP);
+    CHECK(seen.n == 1 && seen.line == 13);
+    CHECK(!exists("warn_fail.mot"));
+    remove(pp);
   }
 
   /* an uninitialised def is refused */
