@@ -35,10 +35,8 @@ int main(int argc, char **argv) {
     fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.message);
     return 2;
   }
-  /* the wind-up posture of kick.jnt and data/params_forward.txt: hip -10 deg, knee 70 deg */
   double q0[2];
-  q0[dyn_model_find_q(m, "hip_flexion")] = -10 / 57.29577951308232;
-  q0[dyn_model_find_q(m, "knee_flexion")] = 70 / 57.29577951308232;
+  bench_kick_q0(m, q0);
   const char *machine = getenv("DYN_MACHINE") ? getenv("DYN_MACHINE") : "unknown";
   printf("case,integrator,tolerance,muscles,steps,rhs,wall_ms,ms_per_sim_s,ratio_to_ref,ref_ms,"
          "machine,compiler,build_type,commit,min_ms,us_per_rhs\n");
@@ -51,26 +49,8 @@ int main(int argc, char **argv) {
     for (int r = 0; r < runs + 1; r++) { /* first run is the warm-up */
       /* the reference right before each run, so each ratio sees the same machine load */
       double ref = reference_once_ms();
-      dyn_sim_def d = dyn_sim_def_default();
-      d.integrator = (dyn_integrator)integ;
-      d.accuracy = tol;
-      d.max_step_s = 0.01;
-      d.q0 = q0;
-      double t0 = now_ms();
-      dyn_sim *s = dyn_sim_create(m, &d, &err);
-      if (!s) {
-        fprintf(stderr, "%s\n", err.message);
-        return 3;
-      }
-      for (int k = 0; k < 100; k++) {
-        if (dyn_sim_step(s, 0.01) != DYN_OK) {
-          fprintf(stderr, "%s\n", dyn_sim_error(s)->message);
-          return 3;
-        }
-      }
-      double dt = now_ms() - t0;
-      rhs = dyn_sim_rhs_count(s);
-      dyn_sim_destroy(s);
+      double dt = bench_kick_once(m, q0, (dyn_integrator)integ, tol, &rhs, NULL);
+      if (dt < 0) return 3;
       if (r > 0) {
         wall[r - 1] = dt;
         ratio[r - 1] = dt / ref;
