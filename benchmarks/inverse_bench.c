@@ -13,6 +13,12 @@
  *   reactions   the same with reaction_joint, once per joint (one call each over the frames)
  *   poses100    dyn_model_calc_segment_poses at 100 frames (what the child-frame reaction
  *               columns cost per frame before they took the rotations from the torque pass)
+ *   proc_true   spawning and reaping /bin/true (the floor of any process)
+ *   proc_version  the whole process `dynsim --version` (start-up: dynamic linking, the shared
+ *               libraries' static initializers, exit)
+ *   proc_run    the whole process `dynsim run data/params_inverse.txt --quiet --out-dir DIR`;
+ *               proc_run - run_total is what the command costs around the library call
+ *   (the CLI is build/bin/dynsim, or $DYN_CLI; the proc_ sections are NaN without it)
  *   build/benchmarks/inverse_bench [runs] [output_dir]   (run from the repo root; outputs go to
  *   output_dir, default /tmp)
  */
@@ -21,7 +27,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "dynsim.h"
 #include "dynsim_io.h"
@@ -35,9 +45,40 @@
 #define DYN_BUILD_TYPE "unknown"
 #endif
 
-enum { NF = 100, NSEC = 7 };
-static const char *sec_name[NSEC] = {"run_total", "run_inside", "model_load", "gcv_fit",
-                                     "torques",   "reactions",  "poses100"};
+enum { NF = 100, NSEC = 10 };
+static const char *sec_name[NSEC] = {"run_total", "run_inside",  "model_load", "gcv_fit",
+                                     "torques",   "reactions",   "poses100",   "proc_true",
+                                     "proc_version", "proc_run"};
+extern char **environ;
+
+/* wall ms of running argv to its end (stdout and stderr to /dev/null), NAN on failure */
+static double process_ms(char *const argv[]) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid;
+  int st = 0;
+  double t0 = now_ms();
+  int rc = posix_spawn(&pid, argv[0], &fa, NULL, argv, environ);
+  if (rc == 0 && waitpid(pid, &st, 0) != pid) rc = -1;
+  double dt = now_ms() - t0;
+  posix_spawn_file_actions_destroy(&fa);
+  return (rc == 0 && WIFEXITED(st) && WEXITSTATUS(st) == 0) ? dt : NAN;
+}
+
+/* the three process sections into ms[7..9] */
+static void processes(double *ms, const char *outdir) {
+  const char *cli = getenv("DYN_CLI") ? getenv("DYN_CLI") : "build/bin/dynsim";
+  char *t[] = {"/bin/true", NULL};
+  char *v[] = {(char *)cli, "--version", NULL};
+  char *r[] = {(char *)cli, "run", "data/params_inverse.txt", "--quiet", "--out-dir",
+               (char *)outdir, NULL};
+  int have = access(cli, X_OK) == 0;
+  ms[7] = process_ms(t);
+  ms[8] = have ? process_ms(v) : NAN;
+  ms[9] = have ? process_ms(r) : NAN;
+}
 
 /* one round of every section into ms[NSEC]; returns 0 on success */
 static int round_once(double *ms, const char *outdir) {
@@ -122,6 +163,7 @@ static int round_once(double *ms, const char *outdir) {
   free(rot);
   free(rj);
   dyn_model_destroy(m);
+  processes(ms, outdir);
   return 0;
 }
 

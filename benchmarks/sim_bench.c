@@ -5,6 +5,7 @@
  * linear algebra is included), and the ratio to the pure-C reference workload of kick_bench
  * timed right before each run (median of per-run ratios). Prints CSV; never a pass/fail test.
  *   build/benchmarks/sim_bench JNT MSL [runs] [tolerance] [muscles 0|1] [seconds] [integrator]
+ * (MSL `none`: the joint file alone).
  * Starts at the joint file's default pose, muscles at activation 0 and fibre equilibrium. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
@@ -32,7 +33,8 @@ int main(int argc, char **argv) {
     return 1;
   }
   dyn_error err;
-  dyn_model *m = dyn_model_load(argv[1], argv[2], &err);
+  /* MSL "none": a joint file alone (no muscles) */
+  dyn_model *m = dyn_model_load(argv[1], strcmp(argv[2], "none") ? argv[2] : NULL, &err);
   if (!m) {
     fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.message);
     return 2;

@@ -119,6 +119,9 @@ static int walk(const dyn_chain *c, const double *q, factor *fs, dyn_xform *X) {
       f->iq = d->is_function ? d->iq : -1;
       dyn_rot_apply(R, c->axis[kind - 1], f->dir);
       memcpy(f->origin, o, sizeof o);
+      /* a constant zero rotation (a SIMM joint's unused r1/r2) leaves R as it is: its
+       * quaternion is (1, 0) and R I = R up to the sign of zero entries */
+      if (!d->is_function && d->value == 0.0) continue;
       dyn_rot_axis_angle(c->axis[kind - 1], f->v, Rk);
       mat_mul(R, Rk, Rn);
       memcpy(R, Rn, sizeof R);

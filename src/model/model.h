@@ -238,7 +238,12 @@ typedef struct dyn_path {
   int *host;         /* (n) host segments */
   int *index;        /* (n) index into the muscle's points */
   double *dlocal;    /* (n x nq x 3) motion of each point relative to its host body per unit
-                        dq_j, in ground (moving points, kinematic segments) */
+                        dq_j, in ground (moving points, kinematic segments); a row is valid
+                        only where local[k] is 1 */
+  int *local;        /* (n) 1 if point k moves relative to its host body (dlocal row set),
+                        0 for a fixed point on a body (its row is zero and is not written) */
+  int *segq, *nsegq; /* (nseg x nq), (nseg): the coordinates j whose joint segment s is
+                        distal to (m->distal), ascending; from dyn_path_init */
   double length;     /* m */
   double *dp;        /* (nq x 3) scratch: a moving point's coordinates per unit dq_j */
   /* wrapping (wrap.c): tangent points are points of the path too, fixed in the wrap object's

@@ -20,10 +20,18 @@ dyn_status dyn_path_init(dyn_path *pe, const dyn_mmodel *m) {
   pe->dp = calloc(nq * 3 + 1, sizeof *pe->dp);
   pe->wrapuse = calloc(np, sizeof *pe->wrapuse);
   pe->arc = calloc(np, sizeof *pe->arc);
+  pe->local = calloc(np, sizeof *pe->local);
+  pe->segq = calloc((size_t)m->nseg * nq + 1, sizeof *pe->segq);
+  pe->nsegq = calloc((size_t)m->nseg + 1, sizeof *pe->nsegq);
   if (!pe->pts_G || !pe->pts_host || !pe->host || !pe->index || !pe->dlocal || !pe->dp ||
-      !pe->wrapuse || !pe->arc) {
+      !pe->wrapuse || !pe->arc || !pe->local || !pe->segq || !pe->nsegq) {
     dyn_path_free(pe);
     return DYN_ERR_NOMEM;
+  }
+  for (int s = 0; s < m->nseg; s++) {
+    for (int j = 0; j < m->nq; j++) {
+      if (m->distal[(size_t)m->q[j].joint * m->nseg + s]) pe->segq[(size_t)s * nq + pe->nsegq[s]++] = j;
+    }
   }
   return DYN_OK;
 }
@@ -38,6 +46,9 @@ void dyn_path_free(dyn_path *pe) {
   free(pe->dp);
   free(pe->wrapuse);
   free(pe->arc);
+  free(pe->local);
+  free(pe->segq);
+  free(pe->nsegq);
   memset(pe, 0, sizeof *pe);
 }
 
@@ -101,10 +112,8 @@ void dyn_path_eval(const dyn_mmodel *m, const dyn_mkin *K, int im, const double 
     pe->wrapuse[k] = -1;
     pe->arc[k] = 0;
     /* motion of the point relative to its host body per unit dq_j, in ground (none for a
-     * fixed point on a body) */
-    if (!moving && !kin) {
-      memset(pe->dlocal + (size_t)k * nq * 3, 0, (size_t)nq * 3 * sizeof(double));
-    }
+     * fixed point on a body: local 0, its dlocal row is not read) */
+    pe->local[k] = moving || kin;
     for (int j = 0; j < nq && (moving || kin); j++) {
       double d[3] = {0, 0, 0};
       if (moving) memcpy(d, pe->dp + 3 * j, sizeof d);
@@ -147,7 +156,20 @@ void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path
     double g[3];
     const double *P = pe->pts_G + 3 * k;
     dyn_path_gradient(pe, k, g);
-    for (int j = 0; j < nq; j++) {
+    if (!pe->local[k]) {
+      /* a fixed point on its body moves only with the coordinates its body is distal to; the
+       * others would subtract g . 0 = +-0, which leaves r as it is (r is never -0), so
+       * skipping them is exact; dP starts at +0 as the general loop's zero row does */
+      const int h = pe->host[k], *js = pe->segq + (size_t)h * nq;
+      for (int t = 0; t < pe->nsegq[h]; t++) {
+        const int j = js[t];
+        double dP[3] = {0.0, 0.0, 0.0}, wxp[3];
+        cross(K->tw_w + 3 * j, P, wxp);
+        for (int i = 0; i < 3; i++) dP[i] += wxp[i] + K->tw_v[3 * j + i];
+        r[j] -= g[0] * dP[0] + g[1] * dP[1] + g[2] * dP[2];
+      }
+    }
+    for (int j = 0; pe->local[k] && j < nq; j++) {
       double dP[3];
       memcpy(dP, pe->dlocal + ((size_t)k * nq + j) * 3, sizeof dP);
       if (m->distal[(size_t)m->q[j].joint * m->nseg + pe->host[k]]) {
@@ -178,6 +200,7 @@ void dyn_path_local_forces(const dyn_path *pe, double F, double *tau) {
     double corr = 0;
     for (int k = 0; k < pe->n; k++) {
       double g[3];
+      if (!pe->local[k]) continue; /* a zero row: corr - F g . 0 = corr (corr is never -0) */
       const double *d = pe->dlocal + ((size_t)k * nq + j) * 3;
       dyn_path_gradient(pe, k, g);
       corr -= F * (g[0] * d[0] + g[1] * d[1] + g[2] * d[2]);

@@ -445,6 +445,7 @@ static void move_points(dyn_path *pe, int to, int from, int count) {
   memmove(pe->index + to, pe->index + from, (size_t)count * sizeof(int));
   memmove(pe->wrapuse + to, pe->wrapuse + from, (size_t)count * sizeof(int));
   memmove(pe->arc + to, pe->arc + from, (size_t)count * sizeof(double));
+  memmove(pe->local + to, pe->local + from, (size_t)count * sizeof(int));
   memmove(pe->dlocal + (size_t)to * nq * 3, pe->dlocal + (size_t)from * nq * 3,
           (size_t)count * nq * 3 * sizeof(double));
 }
@@ -462,6 +463,7 @@ static void set_tangent_point(const dyn_mmodel *m, const dyn_mkin *K, const dyn_
   pe->index[k] = -1;
   pe->wrapuse[k] = use;
   pe->arc[k] = 0;
+  pe->local[k] = 1; /* its row is written (zero unless the wrap object's segment is kinematic) */
   for (int j = 0; j < nq; j++) {
     double d[3] = {0, 0, 0};
     if (m->seg[s].kinematic) {
