@@ -151,9 +151,15 @@ void dyn_chain_transform(const dyn_chain *c, const double *q, dyn_xform *X_FM) {
 
 void dyn_chain_jacobian(const dyn_chain *c, const double *q, const int *iqs, int n,
                         double *cols) {
+  dyn_chain_transform_jacobian(c, q, iqs, n, NULL, cols);
+}
+
+void dyn_chain_transform_jacobian(const dyn_chain *c, const double *q, const int *iqs, int n,
+                                  dyn_xform *X_FM, double *cols) {
   factor fs[6];
   dyn_xform X;
   const int nf = walk(c, q, fs, &X);
+  if (X_FM) *X_FM = X;
   for (int j = 0; j < n; j++) {
     double *col = cols + 6 * j;
     memset(col, 0, 6 * sizeof(double));

@@ -51,16 +51,17 @@ static void cross(const double a[3], const double b[3], double out[3]) {
   out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-/* twist of kinematic segment s relative to its host per coordinate its joint depends on */
-static void kinematic_twists(dyn_mkin *K, const dyn_mmodel *m, int s, const double *q) {
-  const dyn_chain *c = &m->joint[m->seg[s].parent_joint].chain;
+/* twist of kinematic segment s relative to its host per coordinate its joint depends on, from
+ * the joint's H columns cols (6 per coordinate js[0..n-1], host frame at the segment origin) */
+static void kinematic_twists(dyn_mkin *K, const dyn_mmodel *m, int s, const int *js, int n,
+                             const double *cols) {
   const int nq = m->nq;
   memset(K->kw + (size_t)s * nq * 3, 0, (size_t)nq * 3 * sizeof(double));
   memset(K->kv + (size_t)s * nq * 3, 0, (size_t)nq * 3 * sizeof(double));
-  for (int j = 0; j < nq; j++) {
-    if (!dyn_chain_depends_on(c, j)) continue;
-    double col[6], wxp[3];
-    dyn_chain_jacobian(c, q, &j, 1, col);  /* in the host frame at the segment origin */
+  for (int t = 0; t < n; t++) {
+    const int j = js[t];
+    const double *col = cols + 6 * t;
+    double wxp[3];
     double *kw = K->kw + ((size_t)s * nq + j) * 3, *kv = K->kv + ((size_t)s * nq + j) * 3;
     cross(col, K->X_HS[s].p, wxp);
     for (int i = 0; i < 3; i++) {
@@ -70,17 +71,16 @@ static void kinematic_twists(dyn_mkin *K, const dyn_mmodel *m, int s, const doub
   }
 }
 
-/* ground-frame twist at the ground origin of joint J's H column for coordinate j */
-static void joint_twist(const dyn_mkin *K, const dyn_mjoint *J, int j, const double *q,
-                        double *tw_w, double *tw_v) {
+/* ground-frame twist at the ground origin of joint J's H column col (6, in F at M's origin;
+ * NULL for a pin: rotation about its axis) */
+static void joint_twist_col(const dyn_mkin *K, const dyn_mjoint *J, const double *col,
+                            double *tw_w, double *tw_v) {
   const dyn_xform *X_GP = &K->X_G[J->parent];
   const double *pM = K->X_G[J->child].p;
   double w[3], vM[3] = {0, 0, 0}, wxp[3];
-  if (J->kind == DYN_JOINT_PIN) {
+  if (!col) {
     dyn_rot_apply(X_GP->R, J->pin_axis, w);  /* a pin's H column: rotation about its axis */
   } else {
-    double col[6];
-    dyn_chain_jacobian(&J->chain, q, &j, 1, col);  /* in F = parent frame, at M's origin */
     dyn_rot_apply(X_GP->R, col, w);
     dyn_rot_apply(X_GP->R, col + 3, vM);
   }
@@ -91,9 +91,25 @@ static void joint_twist(const dyn_mkin *K, const dyn_mjoint *J, int j, const dou
   }
 }
 
-/* ground-frame twist of coordinate j at the ground origin, through the joint owning it */
-static void coordinate_twist(dyn_mkin *K, const dyn_mmodel *m, int j, const double *q) {
-  joint_twist(K, &m->joint[m->q[j].joint], j, q, K->tw_w + 3 * j, K->tw_v + 3 * j);
+/* the same for coordinate j of joint J, its own column from a walk of J's chain */
+static void joint_twist(const dyn_mkin *K, const dyn_mjoint *J, int j, const double *q,
+                        double *tw_w, double *tw_v) {
+  double col[6];
+  if (J->kind != DYN_JOINT_PIN) dyn_chain_jacobian(&J->chain, q, &j, 1, col);
+  joint_twist_col(K, J, J->kind == DYN_JOINT_PIN ? NULL : col, tw_w, tw_v);
+}
+
+/* ground-frame twists of every coordinate joint ij owns, its columns from one walk */
+static void owned_twists(dyn_mkin *K, const dyn_mmodel *m, int ij, const double *q) {
+  const dyn_mjoint *J = &m->joint[ij];
+  double cols[6 * 6];
+  if (J->nq == 0) return;
+  if (J->kind != DYN_JOINT_PIN) dyn_chain_jacobian(&J->chain, q, J->q, J->nq, cols);
+  for (int k = 0; k < J->nq; k++) {
+    const int j = J->q[k];
+    joint_twist_col(K, J, J->kind == DYN_JOINT_PIN ? NULL : cols + 6 * k, K->tw_w + 3 * j,
+                    K->tw_v + 3 * j);
+  }
 }
 
 int dyn_mkin_holds(const dyn_mkin *K, const dyn_mmodel *m, const double *q) {
@@ -117,17 +133,25 @@ void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_
     const dyn_mjoint *J = &m->joint[ij];
     dyn_xform X_FM;
     if (X_body && J->kind != DYN_JOINT_KINEMATIC) continue;
-    dyn_chain_transform(&J->chain, q, &X_FM);
-    dyn_xform_compose(&K->X_G[J->parent], &X_FM, &K->X_G[J->child]);
     if (J->kind == DYN_JOINT_KINEMATIC) {
+      /* its pose and its H columns for the coordinates it depends on, from one walk */
+      int js[6], n = 0;
+      double cols[6 * 6];
+      for (int j = 0; j < nq && n < 6; j++) {
+        if (dyn_chain_depends_on(&J->chain, j)) js[n++] = j;
+      }
+      dyn_chain_transform_jacobian(&J->chain, q, js, n, &X_FM, cols);
+      dyn_xform_compose(&K->X_G[J->parent], &X_FM, &K->X_G[J->child]);
       K->X_GH[J->child] = K->X_GH[J->parent];
       K->X_HS[J->child] = X_FM;
-      kinematic_twists(K, m, J->child, q);
+      kinematic_twists(K, m, J->child, js, n, cols);
     } else {
+      dyn_chain_transform(&J->chain, q, &X_FM);
+      dyn_xform_compose(&K->X_G[J->parent], &X_FM, &K->X_G[J->child]);
       K->X_GH[J->child] = K->X_G[J->child];
     }
   }
-  for (int j = 0; j < nq; j++) coordinate_twist(K, m, j, q);
+  for (int ij = 0; ij < m->njoint; ij++) owned_twists(K, m, ij, q);
   for (int ij = 0; m->nshadow > 0 && ij < m->njoint; ij++) {  /* coupled mobilities */
     const dyn_mjoint *J = &m->joint[ij];
     for (int k = 0; k < J->nshadow; k++) {

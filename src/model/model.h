@@ -65,6 +65,9 @@ void dyn_chain_transform(const dyn_chain *c, const double *q, dyn_xform *X_FM);
  * per unit rate of each coordinate. */
 void dyn_chain_jacobian(const dyn_chain *c, const double *q, const int *iqs, int n,
                         double *cols);
+/* both from one walk of the chain (the same numbers as the two calls); X_FM Nullable */
+void dyn_chain_transform_jacobian(const dyn_chain *c, const double *q, const int *iqs, int n,
+                                  dyn_xform *X_FM, double *cols);
 /* d/dt of the H columns at q with coordinate rates qdot (indexed like q): cols (n x 6). */
 void dyn_chain_hdot(const dyn_chain *c, const double *q, const double *qdot, const int *iqs,
                     int n, double *cols);
