@@ -79,13 +79,7 @@ void dyn_mdof_eval(const dyn_mdof *d, const double *q, double *v, double *d1, do
   *d2 = d->scale_out * fd2 * d->user_per_si * d->user_per_si;
 }
 
-typedef struct factor {
-  int rot;
-  double dir[3];     /* a_k or d_k in F */
-  double origin[3];  /* o_k in F */
-  double v, v1, v2;
-  int iq;            /* -1 for a constant */
-} factor;
+typedef dyn_chain_factor factor;
 
 static void cross(const double a[3], const double b[3], double out[3]) {
   out[0] = a[1] * b[2] - a[2] * b[1];
@@ -154,12 +148,22 @@ void dyn_chain_jacobian(const dyn_chain *c, const double *q, const int *iqs, int
   dyn_chain_transform_jacobian(c, q, iqs, n, NULL, cols);
 }
 
+void dyn_chain_walk(const dyn_chain *c, const double *q, dyn_chain_walked *w) {
+  w->nf = walk(c, q, w->f, &w->X);
+}
+
 void dyn_chain_transform_jacobian(const dyn_chain *c, const double *q, const int *iqs, int n,
                                   dyn_xform *X_FM, double *cols) {
-  factor fs[6];
-  dyn_xform X;
-  const int nf = walk(c, q, fs, &X);
-  if (X_FM) *X_FM = X;
+  dyn_chain_walked w;
+  dyn_chain_walk(c, q, &w);
+  if (X_FM) *X_FM = w.X;
+  dyn_chain_walked_jacobian(&w, iqs, n, cols);
+}
+
+void dyn_chain_walked_jacobian(const dyn_chain_walked *w, const int *iqs, int n, double *cols) {
+  const factor *fs = w->f;
+  const dyn_xform X = w->X;
+  const int nf = w->nf;
   for (int j = 0; j < n; j++) {
     double *col = cols + 6 * j;
     memset(col, 0, 6 * sizeof(double));
@@ -174,9 +178,16 @@ void dyn_chain_transform_jacobian(const dyn_chain *c, const double *q, const int
 
 void dyn_chain_hdot(const dyn_chain *c, const double *q, const double *qdot, const int *iqs,
                     int n, double *cols) {
-  factor fs[6];
-  dyn_xform X;
-  const int nf = walk(c, q, fs, &X);
+  dyn_chain_walked w;
+  dyn_chain_walk(c, q, &w);
+  dyn_chain_walked_hdot(&w, qdot, iqs, n, cols);
+}
+
+void dyn_chain_walked_hdot(const dyn_chain_walked *wk, const double *qdot, const int *iqs, int n,
+                           double *cols) {
+  const factor *fs = wk->f;
+  const dyn_xform X = wk->X;
+  const int nf = wk->nf;
   double vdot[6], S[6], pMdot[3] = {0, 0, 0}, w[3] = {0, 0, 0};
   for (int k = 0; k < nf; k++) {
     vdot[k] = fs[k].iq >= 0 ? fs[k].v1 * qdot[fs[k].iq] : 0.0;

@@ -58,6 +58,23 @@ typedef struct dyn_chain {
   dyn_mdof dof[6];
 } dyn_chain;
 
+/* One elementary factor of a walked chain (chain.c): rotation about or translation along dir
+ * from origin (both in F), its value and derivatives, the coordinate driving it (-1 constant). */
+typedef struct dyn_chain_factor {
+  int rot;
+  double dir[3];
+  double origin[3];
+  double v, v1, v2;
+  int iq;
+} dyn_chain_factor;
+/* A chain walked at one q: its factors and X_FM, from which the H and HDot columns follow
+ * without walking it again (a caller keeping it per q pays one walk for all three). */
+typedef struct dyn_chain_walked {
+  int nf;
+  dyn_chain_factor f[6];
+  dyn_xform X;
+} dyn_chain_walked;
+
 /* All chain functions take q indexed by model coordinate (only the chain's own entries are
  * read); q may be NULL for a chain of constants. */
 void dyn_chain_transform(const dyn_chain *c, const double *q, dyn_xform *X_FM);
@@ -65,6 +82,12 @@ void dyn_chain_transform(const dyn_chain *c, const double *q, dyn_xform *X_FM);
  * per unit rate of each coordinate. */
 void dyn_chain_jacobian(const dyn_chain *c, const double *q, const int *iqs, int n,
                         double *cols);
+/* walk the chain at q once; then the columns from the walk (the same numbers as
+ * dyn_chain_jacobian / dyn_chain_hdot at that q) */
+void dyn_chain_walk(const dyn_chain *c, const double *q, dyn_chain_walked *w);
+void dyn_chain_walked_jacobian(const dyn_chain_walked *w, const int *iqs, int n, double *cols);
+void dyn_chain_walked_hdot(const dyn_chain_walked *w, const double *qdot, const int *iqs, int n,
+                           double *cols);
 /* both from one walk of the chain (the same numbers as the two calls); X_FM Nullable */
 void dyn_chain_transform_jacobian(const dyn_chain *c, const double *q, const int *iqs, int n,
                                   dyn_xform *X_FM, double *cols);
