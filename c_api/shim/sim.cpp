@@ -459,6 +459,12 @@ void describe_state(dyn_sim *s, char *buf, size_t n) {
   dyn_mmodel_describe_state(S.mm, dyn::state_q(S, S.state), dyn::state_u(S, S.state), buf, n);
 }
 
+// CVODE tolerance of the activations relative to the run's accuracy (relative and absolute;
+// docs/model.md#integrators). At 1 the activation error on a smooth decay reached 2.6e-6 at
+// accuracy 1e-6; issue 18 asks for 1e-7. Measured (tests/unit/discontinuity_test.c): 1/300
+// gives 8e-8 at worst, 1/1000 gives 3.1e-8.
+constexpr double kActivationTol = 1.0 / 1000;
+
 // (re)start the chosen integrator from S->state
 dyn_status start_integrator(dyn_sim *s) {
   dyn::System &S = *s->S;
@@ -470,11 +476,14 @@ dyn_status start_integrator(dyn_sim *s) {
     int n = Y.size();
     s->y.assign(n, 0);
     s->atol.assign(n, s->def.accuracy);
+    std::vector<double> rtol(n, s->def.accuracy);
     for (int i = 0; i < n; i++) s->y[i] = Y[i];
-    // fiber lengths (~0.1 m) get a tighter absolute tolerance than angles (~1 rad)
+    // fiber lengths (~0.1 m) get a tighter absolute tolerance than angles (~1 rad); activations
+    // a tighter relative and absolute one (docs/model.md#integrators: kActivationTol)
     for (size_t im = 0; im < s->zix.size(); im++) {
       int zi = S.state.getZStart() + S.forces.getZStart(S.state) + s->zix[im];
       s->atol[zi + 1] = 0.1 * s->def.accuracy;
+      s->atol[zi] = rtol[zi] = kActivationTol * s->def.accuracy;
     }
     char buf[512];
     if (s->cv) {
@@ -487,6 +496,9 @@ dyn_status start_integrator(dyn_sim *s) {
                           s->def.max_step_s, cvode_rhs, s, buf, sizeof buf);
     if (!s->cv) return sim_fail(s, DYN_ERR_STEP, "%s", buf);
     if (!s->def.cvode_dq_jacobian) dyn_cv_set_jac(s->cv, cvode_jac);
+    if (dyn_cv_set_rtol(s->cv, rtol.data()) != 0) {
+      return sim_fail(s, DYN_ERR_STEP, "CVODE per-state tolerances could not be set");
+    }
     if (!s->def.cvode_dq_jacobian && n >= kSparseMinStates) set_sparse(s);
     return DYN_OK;
   }

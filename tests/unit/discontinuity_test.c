@@ -40,22 +40,24 @@ static int pulse_cb(double t, int n, double *e, void *ud) {
 }
 
 /* |a_sim - a_closed| of both muscles at the report t = 0.02 that closes the interval holding
- * every edge (first), and the largest over 0.2 s reported every 0.02 s (worst) */
+ * every edge (first), and the largest over all the reports of the 0.2 s run (worst); the
+ * CVODE error-test failures of the run (CVODE only) */
 typedef struct errs {
   double first, worst, first_steps, worst_steps;
+  long etf;
 } errs;
 
-static errs run(dyn_model *m, dyn_integrator integ, int callback, int declare) {
+static errs run(dyn_model *m, dyn_integrator integ, int callback, int declare, double report) {
   static const double tp[] = {0, 0.0123, 0.0177}, ep[] = {0, 0.8, 0};
   static const double ts[] = {0, 0.0131, 0.0161, 0.0191}, es[] = {0, 0.5, 0.9, 0};
   static const double edges[] = {0.0177, 0.0123}; /* any order */
-  errs r = {0, 0, 0, 0};
+  errs r = {0, 0, 0, 0, 0};
   dyn_error err;
   double q0[2] = {0.0, 45.0 / 57.29577951308232};
   dyn_sim_def d = dyn_sim_def_default();
   d.integrator = integ;
   d.accuracy = 1e-6;
-  d.max_step_s = 0.02; /* as a run does: the reporting interval caps the step */
+  d.max_step_s = report; /* as a run does: the reporting interval caps the step */
   d.q0 = q0;
   d.enforce_ranges = 0;
   if (callback) d.excitation = pulse_cb;
@@ -66,19 +68,22 @@ static errs run(dyn_model *m, dyn_integrator integ, int callback, int declare) {
   dyn_sim *s = dyn_sim_create(m, &d, &err);
   CHECK(s != NULL);
   dyn_muscle_state ms[2];
-  for (int k = 1; s && k <= 10; k++) {
-    CHECK_STATUS(dyn_sim_step(s, 0.02), DYN_OK);
+  const int nrep = (int)(0.2 / report + 0.5);
+  for (int k = 1; s && k <= nrep; k++) {
+    CHECK_STATUS(dyn_sim_step(s, report), DYN_OK);
     double t = dyn_sim_time_s(s);
     CHECK_STATUS(dyn_sim_get_muscle_states(s, ms, 2), DYN_OK);
     double e0 = fabs(ms[0].a - a_closed(tp, ep, 3, t));
     double e1 = callback ? 0 : fabs(ms[1].a - a_closed(ts, es, 4, t));
-    if (k == 1) {
+    if (t <= 0.02 + 1e-12) {
       r.first = e0;
       r.first_steps = e1;
     }
     r.worst = fmax(r.worst, e0);
     r.worst_steps = fmax(r.worst_steps, e1);
   }
+  dyn_cvode_stats st;
+  if (s && dyn_sim_get_cvode_stats(s, &st) == DYN_OK) r.etf = st.error_test_failures;
   dyn_sim_destroy(s);
   return r;
 }
@@ -91,37 +96,39 @@ int main(void) {
     fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.message);
     return 1;
   }
-  /* CVODE at the default tolerance 1e-6. At the report closing the interval with all the
-   * edges the error is the integrator's own: its local-error weight for a ~ 0.26 there is
-   * rtol a + atol = 1.3e-6 (measured 1.2e-7 with the stops, 1.15e-6 when the edges are stepped
-   * over), so 3e-7 leaves margin for a platform's round-off and fails if an edge is crossed.
-   * Over the whole run the global error of BDF at rtol 1e-6 reaches a few 1e-6 on the smooth
-   * decay (measured 2.6e-6 with or without stops), and the step-function muscle, at a ~ 0.6
-   * with three edges, is at 3e-6 already at 0.02 s: bound 1e-5 for those. */
-  errs f = run(m, DYN_INTEGRATOR_CVODE, 0, 0);
+  /* CVODE at the default tolerance 1e-6, the issue's bound 1e-7 on the activation error
+   * against the closed form over the whole run (every report of 0.2 s), with both pulse edges
+   * and the three steps inside the first 0.02 s interval. Activations carry 1/1000 of the
+   * run's tolerance (docs/model.md#integrators); measured 3.1e-8 and 2.8e-8. With the run's
+   * plain tolerance the smooth decay after the pulse reached 2.6e-6 (1/300: 5.1e-8), so the
+   * check fails if that is undone. */
+  errs f = run(m, DYN_INTEGRATOR_CVODE, 0, 0, 0.02);
   printf("cvode, file pulse: |a - closed form| at 0.02 s %.3g, max %.3g; step function %.3g, "
-         "%.3g\n", f.first, f.worst, f.first_steps, f.worst_steps);
-  CHECK_NEAR(f.first, 0, 3e-7, 0);
-  CHECK_NEAR(f.worst, 0, 1e-5, 0);
-  CHECK_NEAR(f.worst_steps, 0, 1e-5, 0);
-  /* an excitation callback with its edges declared: the same accuracy */
-  errs c = run(m, DYN_INTEGRATOR_CVODE, 1, 1);
-  printf("cvode, callback with declared edges: %.3g, max %.3g\n", c.first, c.worst);
-  CHECK_NEAR(c.first, 0, 3e-7, 0);
-  /* undeclared edges are stepped over: the error the stops remove (it must be larger, or this
-   * test would not see a regression of the edge stops) */
-  errs u = run(m, DYN_INTEGRATOR_CVODE, 1, 0);
-  printf("cvode, callback without declared edges: %.3g, max %.3g\n", u.first, u.worst);
-  CHECK(u.first > 3 * c.first);
+         "%.3g; %ld error-test failures\n", f.first, f.worst, f.first_steps, f.worst_steps, f.etf);
+  CHECK_NEAR(f.worst, 0, 1e-7, 0);
+  CHECK_NEAR(f.worst_steps, 0, 1e-7, 0);
+  /* an excitation callback with its edges declared: the same bound (measured 1.5e-8) */
+  errs c = run(m, DYN_INTEGRATOR_CVODE, 1, 1, 0.02);
+  printf("cvode, callback with declared edges: %.3g, max %.3g; %ld error-test failures\n",
+         c.first, c.worst, c.etf);
+  CHECK_NEAR(c.worst, 0, 1e-7, 0);
+  /* undeclared edges are stepped over. With the activations' tight tolerance the error control
+   * then still holds the error near the bound, but only by rejecting the steps that cross an
+   * edge: those error-test failures are what the stops remove (if the stops regressed, the
+   * declared run would show them too; measured 57 against 24) */
+  errs u = run(m, DYN_INTEGRATOR_CVODE, 1, 0, 0.02);
+  printf("cvode, callback without declared edges: %.3g, max %.3g; %ld error-test failures\n",
+         u.first, u.worst, u.etf);
+  CHECK(u.etf >= c.etf + 2);
   /* RK-Merson's error control is tighter in effect (measured ~1e-8 at accuracy 1e-6): the
    * issue's 1e-7 holds over the whole run */
-  errs k = run(m, DYN_INTEGRATOR_RK_MERSON, 0, 0);
+  errs k = run(m, DYN_INTEGRATOR_RK_MERSON, 0, 0, 0.02);
   printf("rk_merson: %.3g, max %.3g; steps %.3g, %.3g\n", k.first, k.worst, k.first_steps,
          k.worst_steps);
   CHECK_NEAR(k.worst, 0, 1e-7, 0);
   CHECK_NEAR(k.worst_steps, 0, 1e-7, 0);
   /* CPodes (BDF like CVODE): tolerance-level, bound as CVODE's whole-run bound */
-  errs p = run(m, DYN_INTEGRATOR_CPODES, 0, 0);
+  errs p = run(m, DYN_INTEGRATOR_CPODES, 0, 0, 0.02);
   printf("cpodes: %.3g, max %.3g; steps %.3g, %.3g\n", p.first, p.worst, p.first_steps,
          p.worst_steps);
   CHECK_NEAR(p.worst, 0, 1e-5, 0);

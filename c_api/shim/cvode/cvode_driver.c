@@ -1,6 +1,7 @@
 /* cvode_driver.c -- see cvode_driver.h. */
 #include "cvode_driver.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,6 +19,7 @@ struct dyn_cv {
   SUNContext ctx;
   void *mem;
   N_Vector y, atol;
+  double *rtol; /* per-component relative tolerances (NULL: the scalar one, CVodeSVtolerances) */
   SUNMatrix A;
   SUNLinearSolver LS;
   int n;
@@ -125,6 +127,7 @@ void dyn_cv_destroy(dyn_cv *cv) {
   free(cv->colptr);
   free(cv->rowind);
   free(cv->Jd);
+  free(cv->rtol);
   free(cv);
 }
 
@@ -172,6 +175,27 @@ fail:
            cv->msg);
   dyn_cv_destroy(cv);
   return NULL;
+}
+
+/* CVODE's error weights with a relative tolerance per component: w_i = 1 / (rtol_i |y_i| + atol_i)
+   (CVODE's own formula, with rtol_i in place of its one scalar) */
+static int ewt_fn(N_Vector yv, N_Vector wv, void *ud) {
+  const dyn_cv *cv = (const dyn_cv *)ud;
+  const double *y = N_VGetArrayPointer(yv), *atol = N_VGetArrayPointer(cv->atol);
+  double *w = N_VGetArrayPointer(wv);
+  for (int i = 0; i < cv->n; i++) {
+    const double d = cv->rtol[i] * fabs(y[i]) + atol[i];
+    if (!(d > 0)) return -1;
+    w[i] = 1.0 / d;
+  }
+  return 0;
+}
+
+int dyn_cv_set_rtol(dyn_cv *cv, const double *rtol) {
+  if (!cv->rtol) cv->rtol = malloc(sizeof(double) * (size_t)cv->n);
+  if (!cv->rtol) return -1;
+  memcpy(cv->rtol, rtol, sizeof(double) * (size_t)cv->n);
+  return CVodeWFtolerances(cv->mem, ewt_fn) == CV_SUCCESS ? 0 : -1;
 }
 
 int dyn_cv_advance(dyn_cv *cv, double tout, double *t_reached, double *y, char *errbuf,

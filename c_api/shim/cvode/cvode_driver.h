@@ -44,6 +44,10 @@ DYN_CV_EXPORT int dyn_cv_set_jac(dyn_cv *cv, dyn_cv_jac jac);
  * or on failure (the dense solver then stays). */
 DYN_CV_EXPORT int dyn_cv_set_sparse(dyn_cv *cv, dyn_cv_jac jac, const int *colptr,
                                     const int *rowind);
+/* A relative tolerance per component (n values) in place of the scalar one of dyn_cv_create:
+ * CVODE's error weights become 1 / (rtol_i |y_i| + atol_i) (CVodeWFtolerances). Survives
+ * dyn_cv_reinit. 0 on success. */
+DYN_CV_EXPORT int dyn_cv_set_rtol(dyn_cv *cv, const double *rtol);
 /* Restart from a new state (after the caller changed it). */
 DYN_CV_EXPORT int dyn_cv_reinit(dyn_cv *cv, double t0, const double *y0);
 DYN_CV_EXPORT long dyn_cv_nrhs(const dyn_cv *cv);
