@@ -55,6 +55,10 @@ struct dyn_sim {
   // evaluated as their left limit while the integrator approaches the next one
   std::vector<double> breaks;
   double clamp_t = INFINITY;
+  // CVODE root functions q - knot of gencoord-abscissa step excitations (muscle and knot of
+  // each), and per muscle the abscissa its excitation is held at until the next root (NAN: q)
+  std::vector<int> root_m, root_k;
+  std::vector<double> lock_x;
   long rhs_extra = 0;  // Simbody integrators: realizations of the integrators replaced so far
   // CVODE right-hand side through Simbody's operators (fast_rhs); false when the matter has
   // constraints, which M^-1 alone ignores
@@ -99,6 +103,7 @@ const double *excitations(dyn_sim *s, double t, const double *q) {
         e = (t >= M.info.onset_s && t < M.info.offset_s) ? M.info.level : 0.0;
       } else if (M.excitation) {
         double x = M.excitation_iq < 0 ? t : q[M.excitation_iq] * m->mm.q[M.excitation_iq].user_per_si;
+        if (M.excitation_iq >= 0 && !s->lock_x.empty() && std::isfinite(s->lock_x[i])) x = s->lock_x[i];
         e = dyn_function_eval(M.excitation, x, nullptr, nullptr);
         if (M.excitation->kind == DYN_FUNC_STEP && x < M.excitation->x[0]) e = 0;  // docs/formats.md#msl-excitations
       }
@@ -353,6 +358,39 @@ int cvode_rhs(double t, const double *y, double *ydot, void *ud) {
   }
 }
 
+// CVODE root functions: the abscissa of each gencoord step excitation minus one of its knots
+int cvode_root(double t, const double *y, double *g, void *ud) {
+  (void)t;
+  const dyn_sim *s = (const dyn_sim *)ud;
+  const dyn_mmodel &mm = s->m->mm;
+  for (size_t j = 0; j < s->root_m.size(); j++) {
+    const dyn_mmuscle &M = mm.muscle[s->root_m[j]];
+    const int iq = M.excitation_iq;
+    g[j] = y[s->S->q_uindex[iq]] * mm.q[iq].user_per_si - M.excitation->x[s->root_k[j]];
+  }
+  return 0;
+}
+
+double break_delta(double b);
+
+// Hold each root muscle's excitation on the piece its abscissa is in now, so no step sees its
+// jump (the root ends the segment first); after a root, dirs (+1/-1 per root function) put the
+// muscles at that knot on the piece they enter.
+void lock_pieces(dyn_sim *s, const int *dirs) {
+  if (s->root_m.empty()) return;
+  const dyn_mmodel &mm = s->m->mm;
+  const double *q = dyn::state_q(*s->S, s->S->state);
+  s->lock_x.assign(mm.nmuscle, NAN);
+  for (size_t j = 0; j < s->root_m.size(); j++) {
+    const int iq = mm.muscle[s->root_m[j]].excitation_iq;
+    s->lock_x[s->root_m[j]] = q[iq] * mm.q[iq].user_per_si;
+  }
+  for (size_t j = 0; dirs && j < s->root_m.size(); j++) {
+    const double xk = mm.muscle[s->root_m[j]].excitation->x[s->root_k[j]];
+    if (dirs[j] != 0) s->lock_x[s->root_m[j]] = xk + dirs[j] * break_delta(xk);
+  }
+}
+
 // Jacobian of the sim's ODE, exploiting its structure (CVODE otherwise spends n = 2 nq +
 // 2 nmuscle right-hand sides per Jacobian on difference quotients):
 //   columns of q and u: forward differences of the full right-hand side (2 nq evaluations);
@@ -490,15 +528,18 @@ dyn_status start_integrator(dyn_sim *s) {
       if (dyn_cv_reinit(s->cv, S.state.getTime(), s->y.data()) != 0) {
         return sim_fail(s, DYN_ERR_STEP, "CVODE re-initialisation failed");
       }
+      lock_pieces(s, nullptr);
       return DYN_OK;
     }
     s->cv = dyn_cv_create(n, S.state.getTime(), s->y.data(), s->def.accuracy, s->atol.data(),
                           s->def.max_step_s, cvode_rhs, s, buf, sizeof buf);
     if (!s->cv) return sim_fail(s, DYN_ERR_STEP, "%s", buf);
     if (!s->def.cvode_dq_jacobian) dyn_cv_set_jac(s->cv, cvode_jac);
-    if (dyn_cv_set_rtol(s->cv, rtol.data()) != 0) {
-      return sim_fail(s, DYN_ERR_STEP, "CVODE per-state tolerances could not be set");
+    if (dyn_cv_set_rtol(s->cv, rtol.data()) != 0 ||
+        (!s->root_m.empty() && dyn_cv_set_roots(s->cv, (int)s->root_m.size(), cvode_root) != 0)) {
+      return sim_fail(s, DYN_ERR_STEP, "CVODE per-state tolerances or root functions failed");
     }
+    lock_pieces(s, nullptr);
     if (!s->def.cvode_dq_jacobian && n >= kSparseMinStates) set_sparse(s);
     return DYN_OK;
   }
@@ -534,8 +575,8 @@ double next_break(const dyn_sim *s, double t) {
 // The discontinuity times of a sim: the def's (those of its callbacks) and, when the muscle
 // file's excitations drive the muscles, their pulse edges (docs/formats.md#onset-offset-and-level)
 // and the knots of time-abscissa step functions where the value changes
-// (docs/formats.md#msl-excitations: 0 before the first knot). Gencoord-abscissa excitations are not
-// included: their jump times depend on the motion (see docs/muscle-laws.md).
+// (docs/formats.md#msl-excitations: 0 before the first knot). Gencoord-abscissa step functions
+// give CVODE root functions instead (their jump times depend on the motion; docs/model.md#integrators).
 void collect_breaks(dyn_sim *s) {
   const dyn_sim_def &d = s->def;
   std::vector<double> b;
@@ -553,6 +594,17 @@ void collect_breaks(dyn_sim *s) {
       double prev = 0;
       for (int k = 0; k < M.excitation->n; k++) {
         if (M.excitation->y[k] != prev) b.push_back(M.excitation->x[k]);
+        prev = M.excitation->y[k];
+      }
+    } else if (M.excitation && M.excitation->kind == DYN_FUNC_STEP &&
+               d.integrator == DYN_INTEGRATOR_CVODE) {
+      // a gencoord abscissa: its jumps are roots of q - knot (docs/model.md#integrators)
+      double prev = 0;
+      for (int k = 0; k < M.excitation->n; k++) {
+        if (M.excitation->y[k] != prev) {
+          s->root_m.push_back(im);
+          s->root_k.push_back(k);
+        }
         prev = M.excitation->y[k];
       }
     }
@@ -790,6 +842,7 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
     // one segment per known discontinuity inside (t0, tout]: the integrator stops exactly at
     // each and restarts from the same state, so no step spans a jump (with none: one segment)
     double t = t0;
+    long nroot = 0;
     for (;;) {
       const double b = next_break(s, t);
       const bool near_end = std::fabs(b - tout) <= 2 * break_delta(b);
@@ -800,7 +853,7 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
         double treached = t;
         std::vector<double> y(s->y.size());
         int flag = dyn_cv_advance(s->cv, te, &treached, y.data(), buf, sizeof buf);
-        if (flag != 0) {
+        if (flag < 0) {
           s->clamp_t = INFINITY;
           restore();
           start_integrator(s);
@@ -809,10 +862,22 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
           return sim_fail(s, s->callback_failed ? DYN_ERR_CALLBACK : DYN_ERR_STEP,
                           "%s; last good state t = %.9g s: %s (deg, deg/s)", buf, t0, st);
         }
-        S.state.setTime(te);
+        const bool root = flag == DYN_CV_ROOT;
+        S.state.setTime(root ? treached : te);
         Vector &Y = S.state.updY();
         for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
         s->y = y;
+        if (root) {  // a gencoord excitation's jump: restart on its new piece
+          std::vector<int> dirs(s->root_m.size());
+          dyn_cv_root_info(s->cv, dirs.data());
+          if (start_integrator(s) != DYN_OK) throw std::runtime_error(s->err.message);
+          lock_pieces(s, dirs.data());
+          if (++nroot > 1000000) throw std::runtime_error("excitation jumps without end");
+          if (treached < te) {
+            t = treached;
+            continue;
+          }
+        }
       } else {
         // never past the next discontinuity (nor past te when te is one)
         simbody_advance(s, te, at_break ? te : b);

@@ -88,6 +88,47 @@ static errs run(dyn_model *m, dyn_integrator integ, int callback, int declare, d
   return r;
 }
 
+/* spin.jnt + spin_q.msl: q1 = u0 t exactly (nothing acts about the axis), so the gencoord
+ * step excitation's jumps come at known times, 5, 6.2 and 20 deg over u0; the closed form from
+ * those. Returns the largest |a - closed form| over the reports of 0.2 s (every 0.02 s: the
+ * first two jumps share one interval) and the largest |q1 - u0 t| in *qerr. */
+static double spin_run(dyn_integrator integ, double *qerr, long *etf) {
+  static const double ev[] = {0, 0.8, 0.3, 0};
+  const double u0 = 2.0, deg_s = u0 * 57.29577951308232;
+  const double tk[] = {0, 5.0 / deg_s, 6.2 / deg_s, 20.0 / deg_s};
+  dyn_error err;
+  dyn_model *m =
+      dyn_model_load("tests/unit/fixtures/spin.jnt", "tests/unit/fixtures/spin_q.msl", &err);
+  CHECK(m != NULL);
+  if (!m) return INFINITY;
+  double q0[1] = {0.0}, u0v[1] = {u0}, worst = 0;
+  dyn_sim_def d = dyn_sim_def_default();
+  d.integrator = integ;
+  d.accuracy = 1e-6;
+  d.max_step_s = 0.02;
+  d.q0 = q0;
+  d.u0 = u0v;
+  d.enforce_ranges = 0;
+  dyn_sim *s = dyn_sim_create(m, &d, &err);
+  CHECK(s != NULL);
+  *qerr = 0;
+  for (int k = 1; s && k <= 10; k++) {
+    CHECK_STATUS(dyn_sim_step(s, 0.02), DYN_OK);
+    const double t = dyn_sim_time_s(s);
+    dyn_muscle_state ms[1];
+    double q[1];
+    CHECK_STATUS(dyn_sim_get_muscle_states(s, ms, 1), DYN_OK);
+    CHECK_STATUS(dyn_sim_get_q(s, q, 1), DYN_OK);
+    worst = fmax(worst, fabs(ms[0].a - a_closed(tk, ev, 4, t)));
+    *qerr = fmax(*qerr, fabs(q[0] - u0 * t));
+  }
+  dyn_cvode_stats st;
+  *etf = s && dyn_sim_get_cvode_stats(s, &st) == DYN_OK ? st.error_test_failures : -1;
+  dyn_sim_destroy(s);
+  dyn_model_destroy(m);
+  return worst;
+}
+
 int main(void) {
   dyn_error err;
   dyn_model *m = dyn_model_load("tests/unit/fixtures/bad_models/two_link.jnt",
@@ -120,6 +161,20 @@ int main(void) {
   printf("cvode, callback without declared edges: %.3g, max %.3g; %ld error-test failures\n",
          u.first, u.worst, u.etf);
   CHECK(u.etf >= c.etf + 2);
+  /* A step excitation of a gencoord: CVODE finds its jumps as roots of q - knot and restarts
+   * there (docs/model.md#integrators), so the issue's 1e-7 holds too. The motion premise
+   * q1 = u0 t is checked to 1e-6 rad (CVODE's accuracy on an exactly linear solution). */
+  double qerr = 0;
+  long setf = 0;
+  double sq = spin_run(DYN_INTEGRATOR_CVODE, &qerr, &setf);
+  printf("cvode, gencoord step excitation: |a - closed form| max %.3g; |q1 - u0 t| %.3g rad; "
+         "%ld error-test failures\n", sq, qerr, setf);
+  CHECK_NEAR(sq, 0, 1e-7, 0);
+  CHECK_NEAR(qerr, 0, 1e-6, 0);
+  /* The tight activation tolerance alone would also hold the error near 1e-7 (measured 2.8e-8
+   * with the roots switched off), by rejecting the steps that cross a jump: 76 error-test
+   * failures against 23 with the roots. 40 separates the two. */
+  CHECK(setf >= 0 && setf <= 40);
   /* RK-Merson's error control is tighter in effect (measured ~1e-8 at accuracy 1e-6): the
    * issue's 1e-7 holds over the whole run */
   errs k = run(m, DYN_INTEGRATOR_RK_MERSON, 0, 0, 0.02);

@@ -25,6 +25,7 @@ struct dyn_cv {
   int n;
   dyn_cv_rhs rhs;
   dyn_cv_jac jac;
+  dyn_cv_root root;
   void *user_data;
   long acc[6]; /* dyn_cv_stats counters summed over the integrations before the last reinit */
   char msg[512]; /* last message from CVODE's error handler */
@@ -102,6 +103,20 @@ int dyn_cv_set_sparse(dyn_cv *cv, dyn_cv_jac jac, const int *colptr, const int *
   (void)rowind;
   return -1;
 #endif
+}
+
+static int root_adapter(realtype t, N_Vector y, realtype *g, void *ud) {
+  dyn_cv *cv = (dyn_cv *)ud;
+  return cv->root(t, N_VGetArrayPointer(y), g, cv->user_data);
+}
+
+int dyn_cv_set_roots(dyn_cv *cv, int nroot, dyn_cv_root g) {
+  cv->root = g;
+  return CVodeRootInit(cv->mem, nroot, root_adapter) == CV_SUCCESS ? 0 : -1;
+}
+
+int dyn_cv_root_info(const dyn_cv *cv, int *dirs) {
+  return CVodeGetRootInfo(cv->mem, dirs) == CV_SUCCESS ? 0 : -1;
 }
 
 int dyn_cv_set_jac(dyn_cv *cv, dyn_cv_jac jac) {
@@ -211,7 +226,7 @@ int dyn_cv_advance(dyn_cv *cv, double tout, double *t_reached, double *y, char *
              cv->msg[0] ? cv->msg : CVodeGetReturnFlagName(flag));
     return flag;
   }
-  return 0;
+  return flag == CV_ROOT_RETURN ? DYN_CV_ROOT : 0;
 }
 
 /* CVODE's own counters since the last (re)init: steps, rhs, linear-solver rhs, Jacobians,

@@ -24,6 +24,10 @@ typedef int (*dyn_cv_rhs)(double t, const double *y, double *ydot, void *user_da
  * fy = f(t, y). Same return convention as dyn_cv_rhs. */
 typedef int (*dyn_cv_jac)(double t, const double *y, const double *fy, double *J, void *user_data);
 
+/* Optional root functions: g (nroot values) at (t, y); CVODE stops where one changes sign.
+ * Same return convention as dyn_cv_rhs. */
+typedef int (*dyn_cv_root)(double t, const double *y, double *g, void *user_data);
+
 typedef struct dyn_cv dyn_cv;
 
 /* CONSTRUCTOR. n states, initial time and state, relative tolerance, absolute tolerances (n).
@@ -31,9 +35,11 @@ typedef struct dyn_cv dyn_cv;
 DYN_CV_EXPORT dyn_cv *dyn_cv_create(int n, double t0, const double *y0, double rtol,
                                     const double *atol, double max_step, dyn_cv_rhs rhs,
                                     void *user_data, char *errbuf, size_t errlen);
-/* Integrate to tout exactly (stop time); y gets the state there. 0 on success, else the CVODE
- * flag (< 0) with a message (time of failure included) in errbuf; *t_reached is the last
- * time reached. */
+/* Integrate to tout exactly (stop time); y gets the state there. 0 on success, DYN_CV_ROOT
+ * when a root function changed sign first (then *t_reached < tout is the root and y the state
+ * there), else the CVODE flag (< 0) with a message (time of failure included) in errbuf;
+ * *t_reached is the last time reached. */
+#define DYN_CV_ROOT 1
 DYN_CV_EXPORT int dyn_cv_advance(dyn_cv *cv, double tout, double *t_reached, double *y,
                                  char *errbuf, size_t errlen);
 /* Use a user Jacobian instead of CVODE's difference quotients (NULL: back to those). */
@@ -48,6 +54,10 @@ DYN_CV_EXPORT int dyn_cv_set_sparse(dyn_cv *cv, dyn_cv_jac jac, const int *colpt
  * CVODE's error weights become 1 / (rtol_i |y_i| + atol_i) (CVodeWFtolerances). Survives
  * dyn_cv_reinit. 0 on success. */
 DYN_CV_EXPORT int dyn_cv_set_rtol(dyn_cv *cv, const double *rtol);
+/* Root functions (nroot > 0), kept over dyn_cv_reinit. 0 on success. */
+DYN_CV_EXPORT int dyn_cv_set_roots(dyn_cv *cv, int nroot, dyn_cv_root g);
+/* After DYN_CV_ROOT: per root function +1 (it rose through zero), -1 (fell), 0 (no root). */
+DYN_CV_EXPORT int dyn_cv_root_info(const dyn_cv *cv, int *dirs);
 /* Restart from a new state (after the caller changed it). */
 DYN_CV_EXPORT int dyn_cv_reinit(dyn_cv *cv, double t0, const double *y0);
 DYN_CV_EXPORT long dyn_cv_nrhs(const dyn_cv *cv);
