@@ -498,9 +498,9 @@ void describe_state(dyn_sim *s, char *buf, size_t n) {
 }
 
 // CVODE tolerance of the activations relative to the run's accuracy (relative and absolute;
-// docs/model.md#integrators). At 1 the activation error on a smooth decay reached 2.6e-6 at
-// accuracy 1e-6; issue 18 asks for 1e-7. Measured (tests/unit/discontinuity_test.c): 1/300
-// gives 8e-8 at worst, 1/1000 gives 3.1e-8.
+// docs/model.md#integrators). At 1 the activation error on a smooth decay reached 3.0e-6 at
+// accuracy 1e-6; issue 18 asks for 1e-7. Measured (tests/unit/discontinuity_test.c): 1/100
+// gives 1.7e-7 at worst, 1/300 6.4e-8, 1/1000 9.9e-9.
 constexpr double kActivationTol = 1.0 / 1000;
 
 // (re)start the chosen integrator from S->state
@@ -845,7 +845,8 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
     long nroot = 0;
     for (;;) {
       const double b = next_break(s, t);
-      const bool near_end = std::fabs(b - tout) <= 2 * break_delta(b);
+      // (b infinite: no discontinuity left, no restart; break_delta(b) is infinite then too)
+      const bool near_end = std::isfinite(b) && std::fabs(b - tout) <= 2 * break_delta(b);
       const bool at_break = b < tout || near_end;
       const double te = (at_break && !near_end) ? b : tout;
       s->clamp_t = std::isfinite(b) ? b - break_delta(b) : INFINITY;

@@ -140,15 +140,15 @@ int main(void) {
   /* CVODE at the default tolerance 1e-6, the issue's bound 1e-7 on the activation error
    * against the closed form over the whole run (every report of 0.2 s), with both pulse edges
    * and the three steps inside the first 0.02 s interval. Activations carry 1/1000 of the
-   * run's tolerance (docs/model.md#integrators); measured 3.1e-8 and 2.8e-8. With the run's
-   * plain tolerance the smooth decay after the pulse reached 2.6e-6 (1/300: 5.1e-8), so the
-   * check fails if that is undone. */
+   * run's tolerance (docs/model.md#integrators); measured 6.3e-9 and 7.7e-9. With the run's
+   * plain tolerance the step-function muscle's smooth decay reached 3.0e-6 (1/300: 5.1e-8), so
+   * the check fails if that is undone. */
   errs f = run(m, DYN_INTEGRATOR_CVODE, 0, 0, 0.02);
   printf("cvode, file pulse: |a - closed form| at 0.02 s %.3g, max %.3g; step function %.3g, "
          "%.3g; %ld error-test failures\n", f.first, f.worst, f.first_steps, f.worst_steps, f.etf);
   CHECK_NEAR(f.worst, 0, 1e-7, 0);
   CHECK_NEAR(f.worst_steps, 0, 1e-7, 0);
-  /* an excitation callback with its edges declared: the same bound (measured 1.5e-8) */
+  /* an excitation callback with its edges declared: the same bound (measured 9.9e-9) */
   errs c = run(m, DYN_INTEGRATOR_CVODE, 1, 1, 0.02);
   printf("cvode, callback with declared edges: %.3g, max %.3g; %ld error-test failures\n",
          c.first, c.worst, c.etf);
@@ -156,7 +156,7 @@ int main(void) {
   /* undeclared edges are stepped over. With the activations' tight tolerance the error control
    * then still holds the error near the bound, but only by rejecting the steps that cross an
    * edge: those error-test failures are what the stops remove (if the stops regressed, the
-   * declared run would show them too; measured 57 against 24) */
+   * declared run would show them too; measured 40 against 5) */
   errs u = run(m, DYN_INTEGRATOR_CVODE, 1, 0, 0.02);
   printf("cvode, callback without declared edges: %.3g, max %.3g; %ld error-test failures\n",
          u.first, u.worst, u.etf);
@@ -171,9 +171,9 @@ int main(void) {
          "%ld error-test failures\n", sq, qerr, setf);
   CHECK_NEAR(sq, 0, 1e-7, 0);
   CHECK_NEAR(qerr, 0, 1e-6, 0);
-  /* The tight activation tolerance alone would also hold the error near 1e-7 (measured 2.8e-8
-   * with the roots switched off), by rejecting the steps that cross a jump: 76 error-test
-   * failures against 23 with the roots. 40 separates the two. */
+  /* The tight activation tolerance alone would also hold the error below 1e-7 (measured 3.5e-8
+   * with the roots switched off), by rejecting the steps that cross a jump: 63 error-test
+   * failures against 12 with the roots. 40 separates the two. */
   CHECK(setf >= 0 && setf <= 40);
   /* RK-Merson's error control is tighter in effect (measured ~1e-8 at accuracy 1e-6): the
    * issue's 1e-7 holds over the whole run */
