@@ -78,7 +78,11 @@ int main(void) {
   dyn_optimize_eval ek;
   CHECK_STATUS(dyn_optimizer_evaluate(o, known, 8, 1, &ek, &err), DYN_OK);
   printf("known nodes against the target: %.2e deg\n", ek.rms_deg);
-  CHECK(ek.rms_deg <= 1e-6); /* same equations, same tolerance, same steps */
+  /* same equations and tolerance, but not the same steps since CVODE is no longer restarted at
+     every report (issue 18): measured 1.2e-4 deg at the params' 1e-6 (below 1e-6 while it was
+     restarted). An integrator difference, not an excitation one: with the params at 1e-8 and
+     1e-10 it fell to 8.6e-6 and 9.3e-8 deg. 1e-3 deg stays 20 x below the fit's bound 0.02. */
+  CHECK(ek.rms_deg <= 1e-3);
   dyn_optimize_result r;
   CHECK_STATUS(dyn_optimizer_run(o, NULL, &r, &err), DYN_OK);
   printf("static guess %.3f deg -> %.4f deg, %ld evaluations, %d CMA-ES runs, %.1f s\n",
