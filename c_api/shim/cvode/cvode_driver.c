@@ -1,6 +1,7 @@
 /* cvode_driver.c -- see cvode_driver.h. */
 #include "cvode_driver.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,11 +19,13 @@ struct dyn_cv {
   SUNContext ctx;
   void *mem;
   N_Vector y, atol;
+  double *rtol; /* per-component relative tolerances (NULL: the scalar one, CVodeSVtolerances) */
   SUNMatrix A;
   SUNLinearSolver LS;
   int n;
   dyn_cv_rhs rhs;
   dyn_cv_jac jac;
+  dyn_cv_root root;
   void *user_data;
   long acc[6]; /* dyn_cv_stats counters summed over the integrations before the last reinit */
   char msg[512]; /* last message from CVODE's error handler */
@@ -102,6 +105,20 @@ int dyn_cv_set_sparse(dyn_cv *cv, dyn_cv_jac jac, const int *colptr, const int *
 #endif
 }
 
+static int root_adapter(realtype t, N_Vector y, realtype *g, void *ud) {
+  dyn_cv *cv = (dyn_cv *)ud;
+  return cv->root(t, N_VGetArrayPointer(y), g, cv->user_data);
+}
+
+int dyn_cv_set_roots(dyn_cv *cv, int nroot, dyn_cv_root g) {
+  cv->root = g;
+  return CVodeRootInit(cv->mem, nroot, root_adapter) == CV_SUCCESS ? 0 : -1;
+}
+
+int dyn_cv_root_info(const dyn_cv *cv, int *dirs) {
+  return CVodeGetRootInfo(cv->mem, dirs) == CV_SUCCESS ? 0 : -1;
+}
+
 int dyn_cv_set_jac(dyn_cv *cv, dyn_cv_jac jac) {
   cv->jac = jac;
   return CVodeSetJacFn(cv->mem, jac ? jac_adapter : NULL) == CV_SUCCESS ? 0 : -1;
@@ -125,6 +142,7 @@ void dyn_cv_destroy(dyn_cv *cv) {
   free(cv->colptr);
   free(cv->rowind);
   free(cv->Jd);
+  free(cv->rtol);
   free(cv);
 }
 
@@ -174,6 +192,27 @@ fail:
   return NULL;
 }
 
+/* CVODE's error weights with a relative tolerance per component: w_i = 1 / (rtol_i |y_i| + atol_i)
+   (CVODE's own formula, with rtol_i in place of its one scalar) */
+static int ewt_fn(N_Vector yv, N_Vector wv, void *ud) {
+  const dyn_cv *cv = (const dyn_cv *)ud;
+  const double *y = N_VGetArrayPointer(yv), *atol = N_VGetArrayPointer(cv->atol);
+  double *w = N_VGetArrayPointer(wv);
+  for (int i = 0; i < cv->n; i++) {
+    const double d = cv->rtol[i] * fabs(y[i]) + atol[i];
+    if (!(d > 0)) return -1;
+    w[i] = 1.0 / d;
+  }
+  return 0;
+}
+
+int dyn_cv_set_rtol(dyn_cv *cv, const double *rtol) {
+  if (!cv->rtol) cv->rtol = malloc(sizeof(double) * (size_t)cv->n);
+  if (!cv->rtol) return -1;
+  memcpy(cv->rtol, rtol, sizeof(double) * (size_t)cv->n);
+  return CVodeWFtolerances(cv->mem, ewt_fn) == CV_SUCCESS ? 0 : -1;
+}
+
 int dyn_cv_advance(dyn_cv *cv, double tout, double *t_reached, double *y, char *errbuf,
                    size_t errlen) {
   realtype t = 0;
@@ -187,7 +226,7 @@ int dyn_cv_advance(dyn_cv *cv, double tout, double *t_reached, double *y, char *
              cv->msg[0] ? cv->msg : CVodeGetReturnFlagName(flag));
     return flag;
   }
-  return 0;
+  return flag == CV_ROOT_RETURN ? DYN_CV_ROOT : 0;
 }
 
 /* CVODE's own counters since the last (re)init: steps, rhs, linear-solver rhs, Jacobians,
