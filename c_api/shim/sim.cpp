@@ -55,6 +55,10 @@ struct dyn_sim {
   // evaluated as their left limit while the integrator approaches the next one
   std::vector<double> breaks;
   double clamp_t = INFINITY;
+  // CVODE root functions q - knot of gencoord-abscissa step excitations (muscle and knot of
+  // each), and per muscle the abscissa its excitation is held at until the next root (NAN: q)
+  std::vector<int> root_m, root_k;
+  std::vector<double> lock_x;
   long rhs_extra = 0;  // Simbody integrators: realizations of the integrators replaced so far
   // CVODE right-hand side through Simbody's operators (fast_rhs); false when the matter has
   // constraints, which M^-1 alone ignores
@@ -99,6 +103,7 @@ const double *excitations(dyn_sim *s, double t, const double *q) {
         e = (t >= M.info.onset_s && t < M.info.offset_s) ? M.info.level : 0.0;
       } else if (M.excitation) {
         double x = M.excitation_iq < 0 ? t : q[M.excitation_iq] * m->mm.q[M.excitation_iq].user_per_si;
+        if (M.excitation_iq >= 0 && !s->lock_x.empty() && std::isfinite(s->lock_x[i])) x = s->lock_x[i];
         e = dyn_function_eval(M.excitation, x, nullptr, nullptr);
         if (M.excitation->kind == DYN_FUNC_STEP && x < M.excitation->x[0]) e = 0;  // docs/formats.md#msl-excitations
       }
@@ -353,6 +358,39 @@ int cvode_rhs(double t, const double *y, double *ydot, void *ud) {
   }
 }
 
+// CVODE root functions: the abscissa of each gencoord step excitation minus one of its knots
+int cvode_root(double t, const double *y, double *g, void *ud) {
+  (void)t;
+  const dyn_sim *s = (const dyn_sim *)ud;
+  const dyn_mmodel &mm = s->m->mm;
+  for (size_t j = 0; j < s->root_m.size(); j++) {
+    const dyn_mmuscle &M = mm.muscle[s->root_m[j]];
+    const int iq = M.excitation_iq;
+    g[j] = y[s->S->q_uindex[iq]] * mm.q[iq].user_per_si - M.excitation->x[s->root_k[j]];
+  }
+  return 0;
+}
+
+double break_delta(double b);
+
+// Hold each root muscle's excitation on the piece its abscissa is in now, so no step sees its
+// jump (the root ends the segment first); after a root, dirs (+1/-1 per root function) put the
+// muscles at that knot on the piece they enter.
+void lock_pieces(dyn_sim *s, const int *dirs) {
+  if (s->root_m.empty()) return;
+  const dyn_mmodel &mm = s->m->mm;
+  const double *q = dyn::state_q(*s->S, s->S->state);
+  s->lock_x.assign(mm.nmuscle, NAN);
+  for (size_t j = 0; j < s->root_m.size(); j++) {
+    const int iq = mm.muscle[s->root_m[j]].excitation_iq;
+    s->lock_x[s->root_m[j]] = q[iq] * mm.q[iq].user_per_si;
+  }
+  for (size_t j = 0; dirs && j < s->root_m.size(); j++) {
+    const double xk = mm.muscle[s->root_m[j]].excitation->x[s->root_k[j]];
+    if (dirs[j] != 0) s->lock_x[s->root_m[j]] = xk + dirs[j] * break_delta(xk);
+  }
+}
+
 // Jacobian of the sim's ODE, exploiting its structure (CVODE otherwise spends n = 2 nq +
 // 2 nmuscle right-hand sides per Jacobian on difference quotients):
 //   columns of q and u: forward differences of the full right-hand side (2 nq evaluations);
@@ -459,6 +497,12 @@ void describe_state(dyn_sim *s, char *buf, size_t n) {
   dyn_mmodel_describe_state(S.mm, dyn::state_q(S, S.state), dyn::state_u(S, S.state), buf, n);
 }
 
+// CVODE tolerance of the activations relative to the run's accuracy (relative and absolute;
+// docs/model.md#integrators). At 1 the activation error on a smooth decay reached 3.0e-6 at
+// accuracy 1e-6; issue 18 asks for 1e-7. Measured (tests/unit/discontinuity_test.c): 1/100
+// gives 1.7e-7 at worst, 1/300 6.4e-8, 1/1000 9.9e-9.
+constexpr double kActivationTol = 1.0 / 1000;
+
 // (re)start the chosen integrator from S->state
 dyn_status start_integrator(dyn_sim *s) {
   dyn::System &S = *s->S;
@@ -470,23 +514,32 @@ dyn_status start_integrator(dyn_sim *s) {
     int n = Y.size();
     s->y.assign(n, 0);
     s->atol.assign(n, s->def.accuracy);
+    std::vector<double> rtol(n, s->def.accuracy);
     for (int i = 0; i < n; i++) s->y[i] = Y[i];
-    // fiber lengths (~0.1 m) get a tighter absolute tolerance than angles (~1 rad)
+    // fiber lengths (~0.1 m) get a tighter absolute tolerance than angles (~1 rad); activations
+    // a tighter relative and absolute one (docs/model.md#integrators: kActivationTol)
     for (size_t im = 0; im < s->zix.size(); im++) {
       int zi = S.state.getZStart() + S.forces.getZStart(S.state) + s->zix[im];
       s->atol[zi + 1] = 0.1 * s->def.accuracy;
+      s->atol[zi] = rtol[zi] = kActivationTol * s->def.accuracy;
     }
     char buf[512];
     if (s->cv) {
       if (dyn_cv_reinit(s->cv, S.state.getTime(), s->y.data()) != 0) {
         return sim_fail(s, DYN_ERR_STEP, "CVODE re-initialisation failed");
       }
+      lock_pieces(s, nullptr);
       return DYN_OK;
     }
     s->cv = dyn_cv_create(n, S.state.getTime(), s->y.data(), s->def.accuracy, s->atol.data(),
                           s->def.max_step_s, cvode_rhs, s, buf, sizeof buf);
     if (!s->cv) return sim_fail(s, DYN_ERR_STEP, "%s", buf);
     if (!s->def.cvode_dq_jacobian) dyn_cv_set_jac(s->cv, cvode_jac);
+    if (dyn_cv_set_rtol(s->cv, rtol.data()) != 0 ||
+        (!s->root_m.empty() && dyn_cv_set_roots(s->cv, (int)s->root_m.size(), cvode_root) != 0)) {
+      return sim_fail(s, DYN_ERR_STEP, "CVODE per-state tolerances or root functions failed");
+    }
+    lock_pieces(s, nullptr);
     if (!s->def.cvode_dq_jacobian && n >= kSparseMinStates) set_sparse(s);
     return DYN_OK;
   }
@@ -522,8 +575,8 @@ double next_break(const dyn_sim *s, double t) {
 // The discontinuity times of a sim: the def's (those of its callbacks) and, when the muscle
 // file's excitations drive the muscles, their pulse edges (docs/formats.md#onset-offset-and-level)
 // and the knots of time-abscissa step functions where the value changes
-// (docs/formats.md#msl-excitations: 0 before the first knot). Gencoord-abscissa excitations are not
-// included: their jump times depend on the motion (see docs/muscle-laws.md).
+// (docs/formats.md#msl-excitations: 0 before the first knot). Gencoord-abscissa step functions
+// give CVODE root functions instead (their jump times depend on the motion; docs/model.md#integrators).
 void collect_breaks(dyn_sim *s) {
   const dyn_sim_def &d = s->def;
   std::vector<double> b;
@@ -541,6 +594,17 @@ void collect_breaks(dyn_sim *s) {
       double prev = 0;
       for (int k = 0; k < M.excitation->n; k++) {
         if (M.excitation->y[k] != prev) b.push_back(M.excitation->x[k]);
+        prev = M.excitation->y[k];
+      }
+    } else if (M.excitation && M.excitation->kind == DYN_FUNC_STEP &&
+               d.integrator == DYN_INTEGRATOR_CVODE) {
+      // a gencoord abscissa: its jumps are roots of q - knot (docs/model.md#integrators)
+      double prev = 0;
+      for (int k = 0; k < M.excitation->n; k++) {
+        if (M.excitation->y[k] != prev) {
+          s->root_m.push_back(im);
+          s->root_k.push_back(k);
+        }
         prev = M.excitation->y[k];
       }
     }
@@ -778,9 +842,11 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
     // one segment per known discontinuity inside (t0, tout]: the integrator stops exactly at
     // each and restarts from the same state, so no step spans a jump (with none: one segment)
     double t = t0;
+    long nroot = 0;
     for (;;) {
       const double b = next_break(s, t);
-      const bool near_end = std::fabs(b - tout) <= 2 * break_delta(b);
+      // (b infinite: no discontinuity left, no restart; break_delta(b) is infinite then too)
+      const bool near_end = std::isfinite(b) && std::fabs(b - tout) <= 2 * break_delta(b);
       const bool at_break = b < tout || near_end;
       const double te = (at_break && !near_end) ? b : tout;
       s->clamp_t = std::isfinite(b) ? b - break_delta(b) : INFINITY;
@@ -788,7 +854,7 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
         double treached = t;
         std::vector<double> y(s->y.size());
         int flag = dyn_cv_advance(s->cv, te, &treached, y.data(), buf, sizeof buf);
-        if (flag != 0) {
+        if (flag < 0) {
           s->clamp_t = INFINITY;
           restore();
           start_integrator(s);
@@ -797,10 +863,22 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
           return sim_fail(s, s->callback_failed ? DYN_ERR_CALLBACK : DYN_ERR_STEP,
                           "%s; last good state t = %.9g s: %s (deg, deg/s)", buf, t0, st);
         }
-        S.state.setTime(te);
+        const bool root = flag == DYN_CV_ROOT;
+        S.state.setTime(root ? treached : te);
         Vector &Y = S.state.updY();
         for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
         s->y = y;
+        if (root) {  // a gencoord excitation's jump: restart on its new piece
+          std::vector<int> dirs(s->root_m.size());
+          dyn_cv_root_info(s->cv, dirs.data());
+          if (start_integrator(s) != DYN_OK) throw std::runtime_error(s->err.message);
+          lock_pieces(s, dirs.data());
+          if (++nroot > 1000000) throw std::runtime_error("excitation jumps without end");
+          if (treached < te) {
+            t = treached;
+            continue;
+          }
+        }
       } else {
         // never past the next discontinuity (nor past te when te is one)
         simbody_advance(s, te, at_break ? te : b);
