@@ -1,7 +1,8 @@
 // sim.cpp -- dyn_sim: one Simbody system per simulation with a muscle force element per muscle
-// (states a and lm as Simbody z variables), excitations, applied-torque callbacks, and three
-// integrators (CVODE in its own library, Simbody's RK-Merson and CPodes).
-#include <algorithm>
+// (states a and lm as Simbody z variables) and one for the torque and load callbacks, and three
+// integrators (CVODE in its own library, Simbody's RK-Merson and CPodes). Everything that needs
+// no Simbody -- def checks, muscle parameters, excitations, the inputs' discontinuities, the
+// muscle part of the ODE and its Jacobian, warnings -- is src/sim/core.c (the dyn_simcore c).
 #include <cmath>
 #include <cstring>
 
@@ -9,56 +10,30 @@
 #include "internal.hpp"
 
 extern "C" {
-#include "muscle/muscle.h"
+#include "sim/sim.h"
 }
 
 using namespace SimTK;
 
-struct dyn_sim;
-
 namespace {
-
-constexpr int kMagic = 0x51de;
 
 struct CallbackFailure : std::runtime_error {
   CallbackFailure() : std::runtime_error("user callback returned non-zero") {}
 };
 
-// per-muscle outputs of the last force evaluation (a Stage::Dynamics cache entry)
-struct MuscleCache {
-  double e = 0, adot = 0, lmdot = 0, lmt = 0, F = 0;
-  dyn_muscle_out out{};
-};
-
 }  // namespace
 
 struct dyn_sim {
-  const dyn_model *m = nullptr;
-  dyn_sim_def def{};
+  dyn_simcore c{};                 // def, muscles, inputs, warnings, error (src/sim/core.c)
+  dyn_sim_def &def = c.def;
+  dyn_error &err = c.err;
   std::unique_ptr<dyn::System> S;
-  std::vector<dyn_muscle_params> params;
   std::vector<ZIndex> zix;                  // per muscle: first of (a, lm)
-  std::vector<CacheEntryIndex> cacheix;     // per muscle
-  std::vector<Force::Custom> muscle_forces;
+  std::vector<CacheEntryIndex> cacheix;     // per muscle: its dyn_muscle_eval
   std::unique_ptr<Integrator> integ;
   std::unique_ptr<TimeStepper> ts;
   dyn_cv *cv = nullptr;
   std::vector<double> y, atol;
-  dyn_error err{};
-  long warnings[DYN_WARN_COUNT] = {0};
-  // excitation memo (a sim is used by one thread at a time)
-  double exc_t = NAN;
-  std::vector<double> exc;
-  bool callback_failed = false;
-  std::vector<int> active_points;  // per muscle, after the last step (DYN_WARN_PATH_SWITCH)
-  // known discontinuity times of the inputs (sorted, merged), and the time at which inputs are
-  // evaluated as their left limit while the integrator approaches the next one
-  std::vector<double> breaks;
-  double clamp_t = INFINITY;
-  // CVODE root functions q - knot of gencoord-abscissa step excitations (muscle and knot of
-  // each), and per muscle the abscissa its excitation is held at until the next root (NAN: q)
-  std::vector<int> root_m, root_k;
-  std::vector<double> lock_x;
   long rhs_extra = 0;  // Simbody integrators: realizations of the integrators replaced so far
   // CVODE right-hand side through Simbody's operators (fast_rhs); false when the matter has
   // constraints, which M^-1 alone ignores
@@ -66,103 +41,51 @@ struct dyn_sim {
   SimTK::Vector mob, res, udot;          // scratch (nu): applied mobility forces, residual, udot
   SimTK::Vector_<SimTK::SpatialVec> bodies;  // scratch (nbody): applied body forces
   std::vector<double> r;                 // scratch (nq): one muscle's moment arms
-  std::vector<dyn_segment_load> loads;   // scratch (nload)
-  ~dyn_sim() { dyn_cv_destroy(cv); }
+  ~dyn_sim() {
+    dyn_cv_destroy(cv);
+    dyn_simcore_free(&c);
+  }
 };
+
+#define sim_fail(s, ...) dyn_simcore_fail(&(s)->c, __VA_ARGS__)
 
 namespace {
 
-// Time at which the inputs (excitations, torque and load callbacks) are evaluated for an
-// integrator time t: t itself, except at and just before the next known discontinuity b, where
-// it is b - break_delta(b), so every evaluation of the step that ends at b sees the value the
-// input has before its jump (the left limit; piecewise-constant inputs are exact there).
-double input_time(const dyn_sim *s, double t) { return t < s->clamp_t ? t : s->clamp_t; }
+dyn_status start_integrator(dyn_sim *s);
 
-// excitation of every muscle at time t (and q for gencoord abscissas), clamped to [0, 1]
-const double *excitations(dyn_sim *s, double t, const double *q) {
-  const dyn_model *m = s->m;
-  t = input_time(s, t);
-  const int nm = m->mm.nmuscle;
-  if (s->def.excitation) {
-    if (t == s->exc_t) return s->exc.data();
-    if (s->def.excitation(t, nm, s->exc.data(), s->def.user_data) != 0) {
-      s->callback_failed = true;
-      throw CallbackFailure();
-    }
-    s->exc_t = t;
-  } else {
-    bool time_only = true;
-    for (int i = 0; i < nm; i++) time_only = time_only && m->mm.muscle[i].excitation_iq < 0;
-    if (time_only && t == s->exc_t) return s->exc.data();
-    s->exc_t = time_only ? t : NAN;
-    for (int i = 0; i < nm; i++) {
-      const dyn_mmuscle &M = m->mm.muscle[i];
-      double e = 0;
-      if (M.info.has_pulse) {
-        // docs/formats.md#onset-offset-and-level: level for onset <= t < offset, else 0
-        e = (t >= M.info.onset_s && t < M.info.offset_s) ? M.info.level : 0.0;
-      } else if (M.excitation) {
-        double x = M.excitation_iq < 0 ? t : q[M.excitation_iq] * m->mm.q[M.excitation_iq].user_per_si;
-        if (M.excitation_iq >= 0 && !s->lock_x.empty() && std::isfinite(s->lock_x[i])) x = s->lock_x[i];
-        e = dyn_function_eval(M.excitation, x, nullptr, nullptr);
-        if (M.excitation->kind == DYN_FUNC_STEP && x < M.excitation->x[0]) e = 0;  // docs/formats.md#msl-excitations
-      }
-      s->exc[i] = e;
-    }
-  }
-  for (int i = 0; i < nm; i++) {
-    double &e = s->exc[i];
-    if (!(e >= 0.0) || e > 1.0) {
-      s->warnings[DYN_WARN_EXCITATION_CLAMP]++;
-      e = e > 1.0 ? 1.0 : 0.0;
-    }
-  }
-  return s->exc.data();
+// the y index of the first muscle state
+int z_start(const dyn_sim *s) {
+  const State &st = s->S->state;
+  return st.getZStart() + s->S->forces.getZStart(st);
 }
 
 // Muscle im at time t, (q, u) (model coordinates) and states (a, lm): its path, moment arms
-// into r (nq), lengthening velocity dL/dt = -sum r_j u_j, excitation and the muscle model's
-// derivatives into c; returns the path (valid until the next path evaluation).
+// into r (nq), and the muscle model's outputs into c (src/sim/core.c); returns the path.
 const dyn_path &muscle_eval(dyn_sim *s, const State &st, int im, double t, const double *q,
-                            const double *u, double a, double lm, double *r, MuscleCache &c) {
+                            const double *u, double a, double lm, double *r, dyn_muscle_eval &c) {
   const dyn::System &S = *s->S;
   const dyn_path &pe = S.eval_path(st, im, q);
   dyn_path_moment_arms(S.mm, &S.kin(st, q), &pe, r);
-  double vmt = 0;
-  for (int j = 0; j < S.mm->nq; j++) vmt -= r[j] * u[j];
-  c.e = excitations(s, t, q)[im];
-  c.lmt = pe.length;
-  c.F = dyn_muscle_derivs(&s->params[im], c.e, a, lm, pe.length, vmt, &c.adot, &c.lmdot, &c.out);
-  if (!std::isfinite(c.F) || !std::isfinite(c.adot) || !std::isfinite(c.lmdot)) {
+  const dyn_status rc = dyn_simcore_muscle(&s->c, im, t, q, u, r, pe.length, a, lm, &c);
+  if (rc == DYN_ERR_CALLBACK) throw CallbackFailure();
+  if (rc != DYN_OK) {
     throw std::runtime_error(std::string("muscle ") + S.mm->muscle[im].name +
                              ": non-finite force or state derivative");
   }
   return pe;
 }
 
-// the torque callback's generalized forces at (t, q, u), added to mob
+// the callbacks' generalized forces at (t, q, u), added to mob, and segment loads at t, added
+// to the bodies' spatial forces
 void add_torques(dyn_sim *s, double t, const double *q, const double *u, Vector &mob) {
   const dyn::System &S = *s->S;
-  const int nq = S.mm->nq;
-  double *tau = S.tau.data();
-  for (int i = 0; i < nq; i++) tau[i] = 0;
-  if (s->def.torque(input_time(s, t), nq, q, u, tau, s->def.user_data) != 0) {
-    s->callback_failed = true;
-    throw CallbackFailure();
-  }
-  for (int i = 0; i < nq; i++) mob[S.q_uindex[i]] += tau[i];
+  if (dyn_simcore_torques(&s->c, t, q, u, S.tau.data()) != DYN_OK) throw CallbackFailure();
+  for (int i = 0; i < S.mm->nq; i++) mob[S.q_uindex[i]] += S.tau[i];
 }
-
-// the load callback's segment loads at (t, q), added to the bodies' spatial forces
 void add_loads(dyn_sim *s, const State &st, double t, const double *q,
                Vector_<SpatialVec> &bodies) {
-  s->loads.resize(s->def.nload);
-  for (auto &L : s->loads) memset(&L, 0, sizeof L);
-  if (s->def.load(input_time(s, t), (int)s->loads.size(), s->loads.data(), s->def.user_data) != 0) {
-    s->callback_failed = true;
-    throw CallbackFailure();
-  }
-  for (const auto &L : s->loads) dyn::apply_segment_load(*s->S, st, q, L, bodies);
+  if (dyn_simcore_loads(&s->c, t) != DYN_OK) throw CallbackFailure();
+  for (int l = 0; l < s->def.nload; l++) dyn::apply_segment_load(*s->S, st, q, s->c.loads[l], bodies);
 }
 
 // A muscle as a Simbody force element (Simbody's integrators, and every realization of the
@@ -174,25 +97,26 @@ class MuscleForce : public Force::Custom::Implementation {
   void realizeTopology(State &st) const override {
     Vector z0(2);
     z0[0] = 0;
-    z0[1] = s_->params[im_].L0_m;
+    z0[1] = s_->c.params[im_].L0_m;
     s_->zix[im_] = s_->S->forces.allocateZ(st, z0);
     s_->cacheix[im_] =
-        s_->S->forces.allocateCacheEntry(st, Stage::Dynamics, new Value<MuscleCache>());
+        s_->S->forces.allocateCacheEntry(st, Stage::Dynamics, new Value<dyn_muscle_eval>());
   }
   void calcForce(const State &st, Vector_<SpatialVec> &bodyForces, Vector_<Vec3> &,
                  Vector &mobilityForces) const override {
     const dyn::System &S = *s_->S;
     const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
     const Vector &z = S.forces.getZ(st);
-    MuscleCache &c = Value<MuscleCache>::updDowncast(S.forces.updCacheEntry(st, s_->cacheix[im_]));
+    dyn_muscle_eval &c =
+        Value<dyn_muscle_eval>::updDowncast(S.forces.updCacheEntry(st, s_->cacheix[im_]));
     s_->r.resize(S.mm->nq + 1);
     const dyn_path &pe = muscle_eval(s_, st, im_, st.getTime(), q, u, z[s_->zix[im_]],
                                      z[s_->zix[im_] + 1], s_->r.data(), c);
     dyn::apply_path_force(S, st, pe, q, c.F, bodyForces, mobilityForces);
   }
   void realizeAcceleration(const State &st) const override {
-    const MuscleCache &c =
-        Value<MuscleCache>::downcast(s_->S->forces.getCacheEntry(st, s_->cacheix[im_]));
+    const dyn_muscle_eval &c =
+        Value<dyn_muscle_eval>::downcast(s_->S->forces.getCacheEntry(st, s_->cacheix[im_]));
     Vector &zdot = s_->S->forces.updZDot(st);
     zdot[s_->zix[im_]] = c.adot;
     zdot[s_->zix[im_] + 1] = c.lmdot;
@@ -204,13 +128,16 @@ class MuscleForce : public Force::Custom::Implementation {
   int im_;
 };
 
-class TorqueForce : public Force::Custom::Implementation {
+// the torque and load callbacks as one force element (torques first, as the CVODE rhs)
+class InputForce : public Force::Custom::Implementation {
  public:
-  explicit TorqueForce(dyn_sim *s) : s_(s) {}
-  void calcForce(const State &st, Vector_<SpatialVec> &, Vector_<Vec3> &,
+  explicit InputForce(dyn_sim *s) : s_(s) {}
+  void calcForce(const State &st, Vector_<SpatialVec> &bodyForces, Vector_<Vec3> &,
                  Vector &mobilityForces) const override {
     const dyn::System &S = *s_->S;
-    add_torques(s_, st.getTime(), dyn::state_q(S, st), dyn::state_u(S, st), mobilityForces);
+    const double *q = dyn::state_q(S, st);
+    if (s_->def.torque) add_torques(s_, st.getTime(), q, dyn::state_u(S, st), mobilityForces);
+    if (s_->def.load && s_->def.nload > 0) add_loads(s_, st, st.getTime(), q, bodyForces);
   }
   Real calcPotentialEnergy(const State &) const override { return 0; }
 
@@ -218,75 +145,24 @@ class TorqueForce : public Force::Custom::Implementation {
   dyn_sim *s_;
 };
 
-class LoadForce : public Force::Custom::Implementation {
- public:
-  explicit LoadForce(dyn_sim *s) : s_(s) {}
-  void calcForce(const State &st, Vector_<SpatialVec> &bodyForces, Vector_<Vec3> &,
-                 Vector &) const override {
-    add_loads(s_, st, st.getTime(), dyn::state_q(*s_->S, st), bodyForces);
-  }
-  Real calcPotentialEnergy(const State &) const override { return 0; }
-
- private:
-  dyn_sim *s_;
-};
-
-// Thelen 2003 constants a muscle file may set per muscle as dynamic parameters (declared in
-// begindynamicparameters, inherited from defaultmuscle like any other; docs/muscle-laws.md).
-// The names are OpenSim's Thelen2003Muscle property names.
-struct ThelenKey {
-  const char *name;
-  double dyn_thelen_params::*field;
-};
-const ThelenKey kThelenKeys[] = {
-    {"activation_time_constant", &dyn_thelen_params::tau_act_s},
-    {"deactivation_time_constant", &dyn_thelen_params::tau_deact_s},
-    {"FmaxTendonStrain", &dyn_thelen_params::tendon_strain_F0},
-    {"FmaxMuscleStrain", &dyn_thelen_params::muscle_strain_F0},
-    {"KshapeActive", &dyn_thelen_params::k_active},
-    {"KshapePassive", &dyn_thelen_params::k_passive},
-    {"Af", &dyn_thelen_params::Af},
-    {"Flen", &dyn_thelen_params::Flen},
-    {"minimum_activation", &dyn_thelen_params::a_min},
-    {"fv_linear_extrap_threshold", &dyn_thelen_params::fv_extrap},
-};
-
-dyn_muscle_params muscle_params(const dyn_model *m, const dyn_mmuscle &M, dyn_muscle_law law) {
-  dyn_muscle_params p = dyn_mmuscle_params(&M, law);
-  for (int k = 0; M.src && M.src->dyn_params && k < m->msl.ndynamic; k++) {
-    double v = M.src->dyn_params[k];
-    if (std::isnan(v)) continue;
-    for (const ThelenKey &key : kThelenKeys) {
-      if (!strcmp(m->msl.dynamic_params[k], key.name)) p.thelen.*key.field = v;
-    }
-  }
-  return p;
+// copy y into v (n) only where it differs, so an unchanged part keeps its stage realized
+template <class Upd>
+void put_changed(const Vector &v, const double *y, Upd upd) {
+  int k = 0;
+  while (k < v.size() && v[k] == y[k]) k++;
+  if (k == v.size()) return;
+  Vector &w = upd();
+  for (int i = 0; i < w.size(); i++) w[i] = y[i];
 }
 
-// Write y's q and u into the State only where they changed, so a change of u alone (the
-// Jacobian's u columns) keeps the Position stage realized; then realize through Velocity.
+// Write y's q, u and z into the State only where they changed (a change of u alone, the
+// Jacobian's u columns, keeps the Position stage realized); then realize through Velocity.
 void set_y_through_velocity(dyn::System &S, const double *y) {
   State &st = S.state;
-  const int nQ = st.getNQ(), nU = st.getNU(), nZ = st.getNZ();
-  const Vector &Q = st.getQ(), &U = st.getU(), &Z = st.getZ();
-  int k = 0;
-  while (k < nQ && Q[k] == y[k]) k++;
-  if (k < nQ) {
-    Vector &Qw = st.updQ();
-    for (int i = 0; i < nQ; i++) Qw[i] = y[i];
-  }
-  k = 0;
-  while (k < nU && U[k] == y[nQ + k]) k++;
-  if (k < nU) {
-    Vector &Uw = st.updU();
-    for (int i = 0; i < nU; i++) Uw[i] = y[nQ + i];
-  }
-  k = 0;
-  while (k < nZ && Z[k] == y[nQ + nU + k]) k++;
-  if (k < nZ) {
-    Vector &Zw = st.updZ();
-    for (int i = 0; i < nZ; i++) Zw[i] = y[nQ + nU + i];
-  }
+  const int nQ = st.getNQ(), nU = st.getNU();
+  put_changed(st.getQ(), y, [&]() -> Vector & { return st.updQ(); });
+  put_changed(st.getU(), y + nQ, [&]() -> Vector & { return st.updU(); });
+  put_changed(st.getZ(), y + nQ + nU, [&]() -> Vector & { return st.updZ(); });
   dyn::couple_state(S, st);  // coupled mobilities on the constraint manifold (no-op without)
   S.sys.realize(st, Stage::Velocity);
 }
@@ -309,8 +185,8 @@ void fast_rhs(dyn_sim *s, double t, const double *y, double *ydot) {
                         : Vector_<SpatialVec>(S.matter.getNumBodies(), zero);
   for (int i = nQ + nU; i < nQ + nU + nZ; i++) ydot[i] = 0;
   s->r.resize(nq + 1);
-  const int zy = st.getZStart() + S.forces.getZStart(st);
-  MuscleCache c;
+  const int zy = z_start(s);
+  dyn_muscle_eval c;
   for (size_t im = 0; im < s->zix.size(); im++) {
     const int ia = zy + s->zix[im];
     muscle_eval(s, st, (int)im, t, q, u, y[ia], y[ia + 1], s->r.data(), c);
@@ -358,95 +234,51 @@ int cvode_rhs(double t, const double *y, double *ydot, void *ud) {
   }
 }
 
-// CVODE root functions: the abscissa of each gencoord step excitation minus one of its knots
-int cvode_root(double t, const double *y, double *g, void *ud) {
-  (void)t;
-  const dyn_sim *s = (const dyn_sim *)ud;
-  const dyn_mmodel &mm = s->m->mm;
-  for (size_t j = 0; j < s->root_m.size(); j++) {
-    const dyn_mmuscle &M = mm.muscle[s->root_m[j]];
-    const int iq = M.excitation_iq;
-    g[j] = y[s->S->q_uindex[iq]] * mm.q[iq].user_per_si - M.excitation->x[s->root_k[j]];
-  }
-  return 0;
-}
-
-double break_delta(double b);
-
-// Hold each root muscle's excitation on the piece its abscissa is in now, so no step sees its
-// jump (the root ends the segment first); after a root, dirs (+1/-1 per root function) put the
-// muscles at that knot on the piece they enter.
-void lock_pieces(dyn_sim *s, const int *dirs) {
-  if (s->root_m.empty()) return;
-  const dyn_mmodel &mm = s->m->mm;
-  const double *q = dyn::state_q(*s->S, s->S->state);
-  s->lock_x.assign(mm.nmuscle, NAN);
-  for (size_t j = 0; j < s->root_m.size(); j++) {
-    const int iq = mm.muscle[s->root_m[j]].excitation_iq;
-    s->lock_x[s->root_m[j]] = q[iq] * mm.q[iq].user_per_si;
-  }
-  for (size_t j = 0; dirs && j < s->root_m.size(); j++) {
-    const double xk = mm.muscle[s->root_m[j]].excitation->x[s->root_k[j]];
-    if (dirs[j] != 0) s->lock_x[s->root_m[j]] = xk + dirs[j] * break_delta(xk);
+// Jacobian columns of muscle i's (a, lm): only muscle i's own derivatives and the
+// accelerations depend on them; d(udot)/dz_i = M^-1 r_i dF_i/dz_i because muscle i enters the
+// equations of motion only as the generalized force F_i r_i (r_i = moment arms, a function of
+// q), and d(adot, lmdot, F)/dz_i are difference quotients of the muscle model alone
+// (dyn_simcore_muscle_jacobian).
+void jac_muscle_columns(dyn_sim *s, double t, const double *y, double *J, int n) {
+  dyn::System &S = *s->S;
+  State &st = S.state;
+  set_y_through_velocity(S, y);
+  const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
+  const double *e = dyn_simcore_excitations(&s->c, t, q);
+  if (!e) throw CallbackFailure();
+  const int nqY = st.getNQ(), nuY = st.getNU(), nq = S.mm->nq, zy = z_start(s);
+  Vector g(nuY), x(nuY);
+  s->r.resize(nq + 1);
+  for (size_t im = 0; im < s->zix.size(); im++) {
+    const dyn_path &pe = S.eval_path(st, (int)im, q);
+    dyn_path_moment_arms(S.mm, &S.kin(st, q), &pe, s->r.data());
+    const int ia = zy + s->zix[im];
+    double dz[6];
+    dyn_simcore_muscle_jacobian(&s->c, (int)im, e[im], s->r.data(), u, pe.length, y[ia], y[ia + 1],
+                                dz);
+    g = 0;
+    for (int j = 0; j < nq; j++) g[S.q_uindex[j]] = s->r[j];
+    S.matter.multiplyByMInv(st, g, x);  // d(udot)/dF_i
+    for (int col = 0; col < 2; col++) {
+      double *Jc = J + (size_t)(ia + col) * n;
+      Jc[ia] = dz[3 * col];
+      Jc[ia + 1] = dz[3 * col + 1];
+      for (int j = 0; j < nuY; j++) Jc[nqY + j] = x[j] * dz[3 * col + 2];
+    }
   }
 }
 
 // Jacobian of the sim's ODE, exploiting its structure (CVODE otherwise spends n = 2 nq +
-// 2 nmuscle right-hand sides per Jacobian on difference quotients):
-//   columns of q and u: forward differences of the full right-hand side (2 nq evaluations);
-//   columns of muscle i's (a, lm): only muscle i's own derivatives and the accelerations
-//   depend on them; d(udot)/dz_i = M^-1 r_i dF_i/dz_i because muscle i enters the equations of
-//   motion only as the generalized force F_i r_i (r_i = moment arms, a function of q), and
-//   d(adot, lmdot)/dz_i are difference quotients of the muscle model alone (cheap).
+// 2 nmuscle right-hand sides per Jacobian on difference quotients): columns of q and u are
+// forward differences of the full right-hand side (2 nq evaluations); the muscle columns above.
 int cvode_jac(double t, const double *y, const double *fy, double *J, void *ud) {
   dyn_sim *s = (dyn_sim *)ud;
-  dyn::System &S = *s->S;
-  const int n = (int)s->y.size();
-  std::vector<double> yy(y, y + n), f1(n);
+  const int n = (int)s->y.size(), nqu = s->S->state.getNQ() + s->S->state.getNU();
   for (int k = 0; k < n * n; k++) J[k] = 0;
-  const int nqY = S.state.getNQ(), nuY = S.state.getNU();
-  const int nq = S.mm->nq;
-  for (int c = 0; c < nqY + nuY; c++) {
-    const double h = 1.4901161193847656e-08 * std::max(1.0, std::fabs(y[c]));
-    yy[c] = y[c] + h;
-    int rc = cvode_rhs(t, yy.data(), f1.data(), s);
-    yy[c] = y[c];
-    if (rc != 0) return rc;
-    for (int i = 0; i < n; i++) J[(size_t)c * n + i] = (f1[i] - fy[i]) / h;
-  }
+  const int rc = dyn_sim_fd_columns(cvode_rhs, s, t, y, fy, n, nqu, J);
+  if (rc != 0) return rc;
   try {
-    State &st = S.state;
-    set_y_through_velocity(S, y);
-    const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
-    std::vector<double> r(nq + 1);
-    const double *e = excitations(s, t, q);
-    const int zy = st.getZStart() + S.forces.getZStart(st);
-    Vector g(nuY), x(nuY);
-    for (size_t im = 0; im < s->zix.size(); im++) {
-      const dyn_path &pe = S.eval_path(st, (int)im, q);
-      dyn_path_moment_arms(S.mm, &S.kin(st, q), &pe, r.data());
-      double vmt = 0;
-      for (int j = 0; j < nq; j++) vmt -= r[j] * u[j];
-      const int ia = zy + s->zix[im], il = ia + 1;
-      const double a = y[ia], lm = y[il];
-      const dyn_muscle_params &p = s->params[im];
-      double ad0, ld0, ad1, ld1;
-      const double F0 = dyn_muscle_derivs(&p, e[im], a, lm, pe.length, vmt, &ad0, &ld0, nullptr);
-      g = 0;
-      for (int j = 0; j < nq; j++) g[S.q_uindex[j]] = r[j];
-      S.matter.multiplyByMInv(st, g, x);  // d(udot)/dF_i
-      for (int col = 0; col < 2; col++) {
-        const double base = col ? lm : a;
-        const double h = 1.4901161193847656e-08 * std::max(col ? p.L0_m : 1.0, std::fabs(base));
-        const double F1 = col ? dyn_muscle_derivs(&p, e[im], a, lm + h, pe.length, vmt, &ad1, &ld1, nullptr)
-                              : dyn_muscle_derivs(&p, e[im], a + h, lm, pe.length, vmt, &ad1, &ld1, nullptr);
-        double *Jc = J + (size_t)(col ? il : ia) * n;
-        Jc[ia] = (ad1 - ad0) / h;
-        Jc[il] = (ld1 - ld0) / h;
-        const double dF = (F1 - F0) / h;
-        for (int j = 0; j < nuY; j++) Jc[nqY + j] = x[j] * dF;
-      }
-    }
+    jac_muscle_columns(s, t, y, J, n);
     return 0;
   } catch (...) {
     return 1;
@@ -454,47 +286,39 @@ int cvode_jac(double t, const double *y, const double *fy, double *J, void *ud) 
 }
 
 // From this many states on (q, u and muscle states), CVODE solves its Newton systems with the
-// sparse direct solver (KLU) on the Jacobian's pattern: a muscle's states enter only its own
-// derivatives and the accelerations, so for many muscles most of the matrix is zero. Below it
-// the dense solver is cheaper (the kick has 18 states).
+// sparse direct solver (KLU) on the Jacobian's pattern (dyn_sim_jacobian_pattern): a muscle's
+// states enter only its own derivatives and the accelerations, so for many muscles most of the
+// matrix is zero. Below it the dense solver is cheaper (the kick has 18 states).
 constexpr int kSparseMinStates = 64;
 
-// the pattern of cvode_jac (CSC): q and u columns full; muscle i's (a, lm) columns the u rows
-// and its own two rows. Stays dense when this build has no KLU.
 void set_sparse(dyn_sim *s) {
   const State &st = s->S->state;
-  const int n = st.getNY(), nqu = st.getNQ() + st.getNU(), nQ = st.getNQ(), nU = st.getNU();
-  const int zy = st.getZStart() + s->S->forces.getZStart(st);
-  std::vector<int> colptr(n + 1, 0), rowind;
-  std::vector<int> owner(n, -1);  // muscle state -> index of its muscle's first state
-  for (size_t im = 0; im < s->zix.size(); im++) {
-    owner[zy + s->zix[im]] = owner[zy + s->zix[im] + 1] = zy + s->zix[im];
-  }
-  for (int c = 0; c < n; c++) {
-    if (c < nqu || owner[c] < 0) {
-      for (int i = 0; i < n; i++) rowind.push_back(i);
-    } else {
-      for (int i = nQ; i < nQ + nU; i++) rowind.push_back(i);
-      rowind.push_back(owner[c]);
-      rowind.push_back(owner[c] + 1);
-    }
-    colptr[c + 1] = (int)rowind.size();
-  }
+  const int n = st.getNY();
+  std::vector<int> first(s->zix.size()), colptr(n + 1), rowind((size_t)n * n);
+  for (size_t im = 0; im < s->zix.size(); im++) first[im] = z_start(s) + s->zix[im];
+  dyn_sim_jacobian_pattern(n, st.getNQ(), st.getNU(), first.data(), (int)first.size(),
+                           colptr.data(), rowind.data());
   dyn_cv_set_sparse(s->cv, cvode_jac, colptr.data(), rowind.data());
-}
-
-dyn_status sim_fail(dyn_sim *s, dyn_status code, const char *fmt, ...) DYN_PRINTF(3, 4);
-dyn_status sim_fail(dyn_sim *s, dyn_status code, const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  dyn_error_vset(&s->err, code, nullptr, 0, fmt, ap);
-  va_end(ap);
-  return code;
 }
 
 void describe_state(dyn_sim *s, char *buf, size_t n) {
   const dyn::System &S = *s->S;
   dyn_mmodel_describe_state(S.mm, dyn::state_q(S, S.state), dyn::state_u(S, S.state), buf, n);
+}
+
+// CVODE root functions (dyn_simcore_roots): the abscissa of each gencoord step excitation
+// minus one of its knots
+int cvode_root(double t, const double *y, double *g, void *ud) {
+  const dyn_sim *s = (const dyn_sim *)ud;
+  const dyn::System &S = *s->S;
+  for (int i = 0; i < S.mm->nq; i++) S.qs[i] = y[S.q_uindex[i]];
+  dyn_simcore_roots(&s->c, S.qs.data(), g);
+  return 0;
+}
+
+// hold each root muscle's excitation on its current piece (dyn_simcore_lock_pieces)
+void lock_pieces(dyn_sim *s, const int *dirs) {
+  dyn_simcore_lock_pieces(&s->c, dyn::state_q(*s->S, s->S->state), dirs);
 }
 
 // CVODE tolerance of the activations relative to the run's accuracy (relative and absolute;
@@ -536,7 +360,7 @@ dyn_status start_integrator(dyn_sim *s) {
     if (!s->cv) return sim_fail(s, DYN_ERR_STEP, "%s", buf);
     if (!s->def.cvode_dq_jacobian) dyn_cv_set_jac(s->cv, cvode_jac);
     if (dyn_cv_set_rtol(s->cv, rtol.data()) != 0 ||
-        (!s->root_m.empty() && dyn_cv_set_roots(s->cv, (int)s->root_m.size(), cvode_root) != 0)) {
+        (s->c.nroot > 0 && dyn_cv_set_roots(s->cv, s->c.nroot, cvode_root) != 0)) {
       return sim_fail(s, DYN_ERR_STEP, "CVODE per-state tolerances or root functions failed");
     }
     lock_pieces(s, nullptr);
@@ -557,63 +381,19 @@ dyn_status start_integrator(dyn_sim *s) {
   return DYN_OK;
 }
 
-// Half-width of a discontinuity, s: while approaching b, inputs are evaluated at
-// b - break_delta(b) (their left limit). Wider than the round-off allowance of step functions
-// (1e-12 of the knot span, src/io/function.c) for spans up to 100 s; a smooth input moves by a
-// negligible amount over it. Discontinuities closer than twice this are merged.
-double break_delta(double b) { return 1e-10 * (1 + std::fabs(b)); }
-
-// first known discontinuity after t (INFINITY if none); one within 2 break_delta of t counts
-// as reached
-double next_break(const dyn_sim *s, double t) {
-  for (double b : s->breaks) {
-    if (b > t + 2 * break_delta(b)) return b;
-  }
-  return INFINITY;
-}
-
-// The discontinuity times of a sim: the def's (those of its callbacks) and, when the muscle
-// file's excitations drive the muscles, their pulse edges (docs/formats.md#onset-offset-and-level)
-// and the knots of time-abscissa step functions where the value changes
-// (docs/formats.md#msl-excitations: 0 before the first knot). Gencoord-abscissa step functions
-// give CVODE root functions instead (their jump times depend on the motion; docs/model.md#integrators).
-void collect_breaks(dyn_sim *s) {
-  const dyn_sim_def &d = s->def;
-  std::vector<double> b;
-  for (int i = 0; d.discontinuity_s && i < d.ndiscontinuity; i++) {
-    if (std::isfinite(d.discontinuity_s[i])) b.push_back(d.discontinuity_s[i]);
-  }
-  for (int im = 0; d.muscles && !d.excitation && im < s->m->mm.nmuscle; im++) {
-    const dyn_mmuscle &M = s->m->mm.muscle[im];
-    if (M.info.has_pulse) {
-      if (M.info.level != 0 && M.info.offset_s > M.info.onset_s) {
-        b.push_back(M.info.onset_s);
-        b.push_back(M.info.offset_s);
-      }
-    } else if (M.excitation && M.excitation_iq < 0 && M.excitation->kind == DYN_FUNC_STEP) {
-      double prev = 0;
-      for (int k = 0; k < M.excitation->n; k++) {
-        if (M.excitation->y[k] != prev) b.push_back(M.excitation->x[k]);
-        prev = M.excitation->y[k];
-      }
-    } else if (M.excitation && M.excitation->kind == DYN_FUNC_STEP &&
-               d.integrator == DYN_INTEGRATOR_CVODE) {
-      // a gencoord abscissa: its jumps are roots of q - knot (docs/model.md#integrators)
-      double prev = 0;
-      for (int k = 0; k < M.excitation->n; k++) {
-        if (M.excitation->y[k] != prev) {
-          s->root_m.push_back(im);
-          s->root_k.push_back(k);
-        }
-        prev = M.excitation->y[k];
-      }
-    }
-  }
-  std::sort(b.begin(), b.end());
-  s->breaks.clear();
-  for (double x : b) {
-    if (s->breaks.empty() || x - s->breaks.back() > 2 * break_delta(x)) s->breaks.push_back(x);
-  }
+// CVODE: advance to te, or to a root before it (DYN_CV_ROOT: the state is at the root's time);
+// < 0 with CVODE's failure text in buf
+int cvode_advance(dyn_sim *s, double te, char *buf, size_t n) {
+  dyn::System &S = *s->S;
+  double treached = S.state.getTime();
+  std::vector<double> y(s->y.size());
+  const int flag = dyn_cv_advance(s->cv, te, &treached, y.data(), buf, n);
+  if (flag < 0) return flag;
+  S.state.setTime(flag == DYN_CV_ROOT ? treached : te);
+  Vector &Y = S.state.updY();
+  for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
+  s->y = y;
+  return flag;
 }
 
 // Simbody integrators: advance to te exactly, never past `limit` (>= te)
@@ -631,155 +411,103 @@ void simbody_advance(dyn_sim *s, double te, double limit) {
   }
 }
 
-// docs/formats.md#jnt-gencoords: leaving the range on a side without a restraint stops the run
-dyn_status check_ranges(dyn_sim *s) {
-  const dyn::System &S = *s->S;
-  return dyn_mmodel_check_ranges(S.mm, dyn::state_q(S, S.state), S.state.getTime(), &s->err);
+// CVODE reached a root of a gencoord excitation's jump at the state's time: restart on its new
+// piece (at most a million per step)
+void cvode_root_restart(dyn_sim *s, long &nroot) {
+  std::vector<int> dirs(s->c.nroot);
+  dyn_cv_root_info(s->cv, dirs.data());
+  if (start_integrator(s) != DYN_OK) throw std::runtime_error(s->err.message);
+  lock_pieces(s, dirs.data());
+  if (++nroot > 1000000) throw std::runtime_error("excitation jumps without end");
+}
+
+// Integrate to tout, one segment per known discontinuity inside (dyn_simcore_segment): the
+// integrator stops exactly at each and restarts from the same state, so no step spans a jump;
+// CVODE also stops at the roots of gencoord excitations' jumps. 0, or CVODE's failure text in
+// buf; engine failures throw.
+int advance(dyn_sim *s, double tout, char *buf, size_t n) {
+  double t = s->S->state.getTime(), te, limit;
+  long nroot = 0;
+  for (int restart;; t = te) {
+    dyn_simcore_segment(&s->c, t, tout, &te, &restart, &limit);
+    if (s->cv) {
+      const int flag = cvode_advance(s, te, buf, n);
+      if (flag < 0) return 1;
+      if (flag == DYN_CV_ROOT) {
+        cvode_root_restart(s, nroot);
+        if (s->S->state.getTime() < te) {
+          te = s->S->state.getTime();
+          continue;
+        }
+      }
+    } else {
+      simbody_advance(s, te, limit);
+    }
+    if (restart) {
+      s->c.clamp_t = INFINITY;
+      if (start_integrator(s) != DYN_OK) throw std::runtime_error(s->err.message);
+    }
+    if (te == tout) return 0;
+  }
+}
+
+// a failed step: back to (t0, y0), integrator restarted, the error names the last good state
+dyn_status step_failed(dyn_sim *s, double t0, const Vector &y0, bool cvode, const char *why) {
+  const dyn_status code = s->c.callback_failed ? DYN_ERR_CALLBACK : DYN_ERR_STEP;
+  s->c.clamp_t = INFINITY;
+  s->S->state.setTime(t0);
+  s->S->state.updY() = y0;
+  start_integrator(s);
+  char st[512];
+  describe_state(s, st, sizeof st);
+  if (cvode) return sim_fail(s, code, "%s; last good state t = %.9g s: %s (deg, deg/s)", why, t0, st);
+  return sim_fail(s, code, "integration from t = %.9g s failed: %s; state: %s (deg, deg/s)", t0,
+                  why, st);
+}
+
+// the model's muscle forces, the callbacks' element, the system, the initial state
+dyn_status build(dyn_sim *s) {
+  const dyn_sim_def &d = s->def;
+  const dyn_model *m = s->c.m;
+  s->S = dyn::build_system(m, true);
+  s->zix.resize(s->c.nmuscle);
+  s->cacheix.resize(s->c.nmuscle);
+  for (int im = 0; im < s->c.nmuscle; im++) Force::Custom(s->S->forces, new MuscleForce(s, im));
+  if (d.torque || (d.load && d.nload > 0)) Force::Custom(s->S->forces, new InputForce(s));
+  dyn::finish_system(*s->S);
+  s->fast = s->S->matter.getNumConstraints() == 0;
+  State &st = s->S->state;
+  st.setTime(d.t0_s);
+  std::vector<double> q(m->mm.nq), u(m->mm.nq);
+  dyn_simcore_initial_state(&s->c, q.data(), u.data());
+  dyn::set_state_q(*s->S, q.data());
+  dyn::set_state_u(*s->S, u.data());
+  if (s->c.nmuscle > 0) {
+    Vector &z = s->S->forces.updZ(st);
+    for (int im = 0; im < s->c.nmuscle; im++) z[s->zix[im]] = d.a0 ? d.a0[im] : 0.0;
+    dyn_status rc = dyn_sim_equilibrate_muscles(s);
+    if (rc != DYN_OK) return rc;
+  }
+  return start_integrator(s);
 }
 
 }  // namespace
 
 extern "C" {
 
-// Internal (not exported; declared in src/tools/optimize_internal.h): the parameters a sim gives
-// muscle im under the muscle file's law, so the optimizer's static guess models the same muscle
-dyn_status dyn_sim_muscle_params_internal(const dyn_model *m, int im, dyn_muscle_params *p) {
-  if (!m || !p || im < 0 || im >= m->mm.nmuscle) return DYN_ERR_BAD_ARG;
-  const dyn_mmuscle &M = m->mm.muscle[im];
-  *p = muscle_params(m, M, M.info.law);
-  return DYN_OK;
-}
-
-const char *dyn_integrator_name(dyn_integrator integ) {
-  switch (integ) {
-    case DYN_INTEGRATOR_CVODE: return "cvode";
-    case DYN_INTEGRATOR_RK_MERSON: return "rk_merson";
-    case DYN_INTEGRATOR_CPODES: return "cpodes";
-  }
-  return nullptr;
-}
-
-const char *dyn_muscle_law_name(dyn_muscle_law law) {
-  switch (law) {
-    case DYN_MUSCLE_SIMM4: return "simm4";
-    case DYN_MUSCLE_THELEN2003: return "thelen2003";
-    case DYN_MUSCLE_THELEN2003_GAIT2392: return "thelen2003-gait2392";
-  }
-  return nullptr;
-}
-
-int dyn_muscle_law_from_name(const char *name) {
-  if (!name) return -1;
-  for (int i = 0; i < 3; i++) {
-    if (!strcmp(name, dyn_muscle_law_name((dyn_muscle_law)i))) return i;
-  }
-  return -1;
-}
-
-int dyn_integrator_from_name(const char *name) {
-  if (!name) return -1;
-  for (int i = 0; i < 3; i++) {
-    if (!strcmp(name, dyn_integrator_name((dyn_integrator)i))) return i;
-  }
-  return -1;
-}
-
-dyn_sim_def dyn_sim_def_default(void) {
-  dyn_sim_def d;
-  memset(&d, 0, sizeof d);
-  d.integrator = DYN_INTEGRATOR_CVODE;
-  d.accuracy = 1e-6;
-  d.max_step_s = 0;
-  d.muscles = 1;
-  d.enforce_ranges = 1;
-  d.internal_magic = kMagic;
-  return d;
-}
-
 dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *err) {
   dyn_error_clear(err);
-  dyn_sim_def d = def ? *def : dyn_sim_def_default();
-  if (!m) {
-    dyn_error_set(err, DYN_ERR_BAD_ARG, nullptr, 0, "dyn_sim_create: model is NULL");
-    return nullptr;
-  }
-  if (d.internal_magic != kMagic) {
-    dyn_error_set(err, DYN_ERR_BAD_ARG, nullptr, 0,
-                  "dyn_sim_def not initialised with dyn_sim_def_default()");
-    return nullptr;
-  }
-  if (!dyn_integrator_name(d.integrator) || !(d.accuracy > 0 && d.accuracy < 1)) {
-    dyn_error_set(err, DYN_ERR_BAD_ARG, nullptr, 0, "bad integrator (%d) or accuracy (%g)",
-                  (int)d.integrator, d.accuracy);
-    return nullptr;
-  }
-  if (m->mm.nq == 0) { /* nothing can move: the integrators have no state to work on */
-    dyn_error_set(err, DYN_ERR_MODEL, m->jnt.path, 0,
-                  "expected a model with at least one coordinate to simulate (a gencoord of a "
-                  "joint that is not welded), found none");
-    return nullptr;
-  }
+  const dyn_sim_def d = def ? *def : dyn_sim_def_default();
+  if (dyn_sim_check_def(m, &d, err) != DYN_OK) return nullptr;
   dyn_sim *s = nullptr;
   try {
     s = new dyn_sim();
-    s->m = m;
-    s->def = d;
-    s->S = dyn::build_system(m, true);
-    const int nm = m->mm.nmuscle;
-    const int nq = m->mm.nq;
-    s->exc.assign(nm, 0);
-    if (d.muscles) {
-      s->zix.resize(nm);
-      s->cacheix.resize(nm);
-      for (int im = 0; im < nm; im++) {
-        const dyn_mmuscle &M = m->mm.muscle[im];
-        dyn_muscle_law law = d.muscle_law ? d.muscle_law[im] : M.info.law;
-        if (!dyn_muscle_law_name(law)) {
-          dyn_error_set(err, DYN_ERR_BAD_ARG, nullptr, 0, "muscle %s: unknown muscle law %d",
-                        M.name, (int)law);
-          delete s;
-          return nullptr;
-        }
-        s->params.push_back(muscle_params(m, M, law));
-        dyn_status st = dyn_muscle_params_check(&s->params[im], M.name, err);
-        if (st != DYN_OK) {
-          delete s;
-          return nullptr;
-        }
-        s->muscle_forces.push_back(Force::Custom(s->S->forces, new MuscleForce(s, im)));
-      }
-    }
-    if (d.torque) Force::Custom(s->S->forces, new TorqueForce(s));
-    if (d.load && d.nload > 0) Force::Custom(s->S->forces, new LoadForce(s));
-    dyn::finish_system(*s->S);
-    s->fast = s->S->matter.getNumConstraints() == 0;
-    State &st = s->S->state;
-    st.setTime(d.t0_s);
-    std::vector<double> q(nq), u(nq, 0.0);
-    for (int i = 0; i < nq; i++) q[i] = d.q0 ? d.q0[i] : m->mm.q[i].default_value;
-    if (d.u0) {
-      for (int i = 0; i < nq; i++) u[i] = d.u0[i];
-    }
-    dyn::set_state_q(*s->S, q.data());
-    dyn::set_state_u(*s->S, u.data());
-    if (d.muscles && nm > 0) {
-      Vector &z = s->S->forces.updZ(st);
-      for (int im = 0; im < nm; im++) z[s->zix[im]] = d.a0 ? d.a0[im] : 0.0;
-      if (dyn_sim_equilibrate_muscles(s) != DYN_OK) {
-        dyn_error_copy(err, &s->err);
-        delete s;
-        return nullptr;
-      }
-    }
-    collect_breaks(s);
-    s->def.discontinuity_s = nullptr;  // copied; the caller's array need not outlive create
-    s->def.ndiscontinuity = 0;
-    if (start_integrator(s) != DYN_OK) {
-      dyn_error_copy(err, &s->err);
+    if (dyn_simcore_init(&s->c, m, &d, err) != DYN_OK) {
       delete s;
       return nullptr;
     }
-    return s;
+    if (build(s) == DYN_OK) return s;
+    dyn_error_copy(err, &s->err);
   } catch (const std::exception &e) {
     char why[512];
     dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "cannot create the simulation: %s",
@@ -797,7 +525,7 @@ const dyn_error *dyn_sim_error(const dyn_sim *s) { return s ? &s->err : nullptr;
 
 long dyn_sim_warning_count(const dyn_sim *s, dyn_warning w) {
   if (!s || w < 0 || w >= DYN_WARN_COUNT) return 0;
-  return s->warnings[w];
+  return s->c.warnings[w];
 }
 
 double dyn_sim_time_s(const dyn_sim *s) { return s ? s->S->state.getTime() : NAN; }
@@ -829,114 +557,42 @@ dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
   dyn_error_clear(&s->err);
   if (!(dt_s > 0) || !std::isfinite(dt_s)) return sim_fail(s, DYN_ERR_BAD_ARG, "dt must be > 0");
   dyn::System &S = *s->S;
-  const double t0 = S.state.getTime(), tout = t0 + dt_s;
+  const double t0 = S.state.getTime();
   const Vector saved = S.state.getY();  // t0 and y restore the state after a failure
-  auto restore = [&]() {
-    S.state.setTime(t0);
-    S.state.updY() = saved;
-  };
-  s->callback_failed = false;
-  s->exc_t = NAN;  // the caller may have changed what the excitation callback returns
+  s->c.callback_failed = 0;
+  s->c.exc_t = NAN;  // the caller may have changed what the excitation callback returns
   char buf[1024];
   try {
-    // one segment per known discontinuity inside (t0, tout]: the integrator stops exactly at
-    // each and restarts from the same state, so no step spans a jump (with none: one segment)
-    double t = t0;
-    long nroot = 0;
-    for (;;) {
-      const double b = next_break(s, t);
-      // (b infinite: no discontinuity left, no restart; break_delta(b) is infinite then too)
-      const bool near_end = std::isfinite(b) && std::fabs(b - tout) <= 2 * break_delta(b);
-      const bool at_break = b < tout || near_end;
-      const double te = (at_break && !near_end) ? b : tout;
-      s->clamp_t = std::isfinite(b) ? b - break_delta(b) : INFINITY;
-      if (s->cv) {
-        double treached = t;
-        std::vector<double> y(s->y.size());
-        int flag = dyn_cv_advance(s->cv, te, &treached, y.data(), buf, sizeof buf);
-        if (flag < 0) {
-          s->clamp_t = INFINITY;
-          restore();
-          start_integrator(s);
-          char st[512];
-          describe_state(s, st, sizeof st);
-          return sim_fail(s, s->callback_failed ? DYN_ERR_CALLBACK : DYN_ERR_STEP,
-                          "%s; last good state t = %.9g s: %s (deg, deg/s)", buf, t0, st);
-        }
-        const bool root = flag == DYN_CV_ROOT;
-        S.state.setTime(root ? treached : te);
-        Vector &Y = S.state.updY();
-        for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
-        s->y = y;
-        if (root) {  // a gencoord excitation's jump: restart on its new piece
-          std::vector<int> dirs(s->root_m.size());
-          dyn_cv_root_info(s->cv, dirs.data());
-          if (start_integrator(s) != DYN_OK) throw std::runtime_error(s->err.message);
-          lock_pieces(s, dirs.data());
-          if (++nroot > 1000000) throw std::runtime_error("excitation jumps without end");
-          if (treached < te) {
-            t = treached;
-            continue;
-          }
-        }
-      } else {
-        // never past the next discontinuity (nor past te when te is one)
-        simbody_advance(s, te, at_break ? te : b);
-      }
-      if (at_break) {
-        s->clamp_t = INFINITY;
-        if (start_integrator(s) != DYN_OK) throw std::runtime_error(s->err.message);
-      }
-      if (te == tout) break;
-      t = te;
-    }
-    s->clamp_t = INFINITY;
+    if (advance(s, t0 + dt_s, buf, sizeof buf) != 0) return step_failed(s, t0, saved, true, buf);
+    s->c.clamp_t = INFINITY;
     S.sys.realize(S.state, Stage::Position);  // paths below; queries realize what they need
   } catch (const std::exception &e) {
-    bool cb = s->callback_failed;
-    s->clamp_t = INFINITY;
-    restore();
-    start_integrator(s);
-    char st[512], why[512];
-    describe_state(s, st, sizeof st);
-    return sim_fail(s, cb ? DYN_ERR_CALLBACK : DYN_ERR_STEP,
-                    "integration from t = %.9g s failed: %s; state: %s (deg, deg/s)", t0,
-                    dyn::engine_reason(e.what(), why, sizeof why), st);
+    return step_failed(s, t0, saved, false, dyn::engine_reason(e.what(), buf, sizeof buf));
   }
-  // conditional path points that switched on or off during the step
-  // (docs/formats.md#msl-path-points: counted)
-  if (!s->zix.empty()) {
-    const double *q = dyn::state_q(S, S.state);
-    s->active_points.resize(S.mm->nmuscle, -1);
-    for (int im = 0; im < S.mm->nmuscle; im++) {
-      const int n = S.eval_path(S.state, im, q).n;
-      if (s->active_points[im] >= 0 && n != s->active_points[im]) {
-        s->warnings[DYN_WARN_PATH_SWITCH]++;
-      }
-      s->active_points[im] = n;
-    }
+  // conditional path points that switched on or off during the step (counted)
+  const double *q = dyn::state_q(S, S.state);
+  for (int im = 0; im < s->c.nmuscle; im++) {
+    dyn_simcore_path_points(&s->c, im, S.eval_path(S.state, im, q).n);
   }
-  if (s->def.enforce_ranges) {
-    dyn_status st = check_ranges(s);
-    if (st != DYN_OK) return st;
-  }
-  return DYN_OK;
+  // docs/formats.md#jnt-gencoords: leaving the range on a side without a restraint stops the run
+  if (!s->def.enforce_ranges) return DYN_OK;
+  return dyn_mmodel_check_ranges(S.mm, dyn::state_q(S, S.state), S.state.getTime(), &s->err);
 }
 
 dyn_status dyn_sim_get_q(const dyn_sim *s, double *q, int nq) {
-  if (!s || !q || nq != s->m->mm.nq) return DYN_ERR_BAD_ARG;
+  if (!s || !q || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
   dyn::get_state_q(*s->S, q);
   return DYN_OK;
 }
 
 dyn_status dyn_sim_get_u(const dyn_sim *s, double *u, int nq) {
-  if (!s || !u || nq != s->m->mm.nq) return DYN_ERR_BAD_ARG;
+  if (!s || !u || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
   dyn::get_state_u(*s->S, u);
   return DYN_OK;
 }
 
 dyn_status dyn_sim_get_udot(dyn_sim *s, double *udot, int nq) {
-  if (!s || !udot || nq != s->m->mm.nq) return DYN_ERR_BAD_ARG;
+  if (!s || !udot || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
   DYN_SHIM_TRY
   s->S->sys.realize(s->S->state, Stage::Acceleration);
   const Vector &ud = s->S->state.getUDot();
@@ -946,19 +602,19 @@ dyn_status dyn_sim_get_udot(dyn_sim *s, double *udot, int nq) {
 }
 
 dyn_status dyn_sim_set_q(dyn_sim *s, const double *q, int nq) {
-  if (!s || !q || nq != s->m->mm.nq) return DYN_ERR_BAD_ARG;
+  if (!s || !q || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
   dyn::set_state_q(*s->S, q);
   return start_integrator(s);
 }
 
 dyn_status dyn_sim_set_u(dyn_sim *s, const double *u, int nq) {
-  if (!s || !u || nq != s->m->mm.nq) return DYN_ERR_BAD_ARG;
+  if (!s || !u || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
   dyn::set_state_u(*s->S, u);
   return start_integrator(s);
 }
 
 static dyn_status set_z(dyn_sim *s, const double *v, int n, int off) {
-  if (!s || !v || n != s->m->mm.nmuscle || s->zix.empty()) return DYN_ERR_BAD_ARG;
+  if (!s || !v || n != s->c.m->mm.nmuscle || s->zix.empty()) return DYN_ERR_BAD_ARG;
   Vector &z = s->S->forces.updZ(s->S->state);
   for (int im = 0; im < n; im++) z[s->zix[im] + off] = v[im];
   return start_integrator(s);
@@ -977,32 +633,11 @@ dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s) {
   S.sys.realize(S.state, Stage::Position);
   const double *q = dyn::state_q(S, S.state);
   Vector &z = S.forces.updZ(S.state);
-  for (size_t im = 0; im < s->zix.size(); im++) {
-    const dyn_path &pe = S.eval_path(S.state, (int)im, q);
+  for (int im = 0; im < (int)s->zix.size(); im++) {
     double lm = 0;
-    dyn_muscle_eq_info info;
-    double a = std::min(1.0, std::max(0.0, (double)z[s->zix[im]]));
-    // DYN_EQUILIBRIUM_PIPELINE: balance with the file's passive curve where that has a clean
-    // root (a taut tendon and |residual| <= 1e-8 F0), else fall back to the dynamics' own law
-    dyn_muscle_params &p = s->params[im];
-    const bool want_file =
-        s->def.equilibrium == DYN_EQUILIBRIUM_PIPELINE && p.law == DYN_MUSCLE_SIMM4;
-    p.eq_file_passive = want_file && p.passive;
-    dyn_status st = DYN_OK;
-    if (p.eq_file_passive) {
-      dyn_error e2;
-      st = dyn_muscle_calc_equilibrium(&p, pe.length, a, &lm, &info, &e2);
-      if (st != DYN_OK || info.kind != DYN_EQ_TAUT ||
-          !(std::fabs(info.residual_N) <= 1e-8 * p.F0_N)) {
-        p.eq_file_passive = 0;
-      }
-    }
-    if (want_file && !p.eq_file_passive) s->warnings[DYN_WARN_EQUILIBRIUM_FALLBACK]++;
-    if (!p.eq_file_passive) {
-      st = dyn_muscle_calc_equilibrium(&p, pe.length, a, &lm, &info, &s->err);
-    }
+    const double lmt = S.eval_path(S.state, im, q).length;
+    dyn_status st = dyn_simcore_equilibrate(&s->c, im, lmt, z[s->zix[im]], &lm);
     if (st != DYN_OK) return st;
-    if (info.kind != DYN_EQ_TAUT) s->warnings[DYN_WARN_FIBER_CLAMP]++;
     z[s->zix[im] + 1] = lm;
   }
   S.sys.realize(S.state, Stage::Position);
@@ -1011,7 +646,7 @@ dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s) {
 }
 
 dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int n) {
-  if (!s || !ms || n != s->m->mm.nmuscle) return DYN_ERR_BAD_ARG;
+  if (!s || !ms || n != s->c.m->mm.nmuscle) return DYN_ERR_BAD_ARG;
   if (s->zix.empty()) {
     memset(ms, 0, sizeof *ms * (size_t)n);
     return DYN_OK;
@@ -1021,13 +656,9 @@ dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int n) {
   S.sys.realize(S.state, Stage::Acceleration);
   const Vector &z = S.forces.getZ(S.state);
   for (int im = 0; im < n; im++) {
-    const MuscleCache &c = Value<MuscleCache>::downcast(S.forces.getCacheEntry(S.state, s->cacheix[im]));
-    ms[im].e = c.e;
-    ms[im].a = z[s->zix[im]];
-    ms[im].lm = z[s->zix[im] + 1];
-    ms[im].vm = c.lmdot;
-    ms[im].lmt = c.lmt;
-    ms[im].F = c.F;
+    const dyn_muscle_eval &c =
+        Value<dyn_muscle_eval>::downcast(S.forces.getCacheEntry(S.state, s->cacheix[im]));
+    ms[im] = {c.e, z[s->zix[im]], z[s->zix[im] + 1], c.lmdot, c.lmt, c.F};
   }
   return DYN_OK;
   DYN_SHIM_CATCH(&s->err)
@@ -1035,31 +666,30 @@ dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int n) {
 
 dyn_status dyn_sim_calc_reaction(dyn_sim *s, int ij, dyn_reaction *out, double *muscle_part,
                                  int nmuscle) {
-  if (!s || !out || ij < 0 || ij >= s->m->mm.njoint ||
-      (muscle_part && nmuscle != s->m->mm.nmuscle)) {
+  const dyn_mmodel *mm = s ? &s->c.m->mm : nullptr;
+  if (!s || !out || ij < 0 || ij >= mm->njoint || (muscle_part && nmuscle != mm->nmuscle)) {
     return DYN_ERR_BAD_ARG;
   }
   DYN_SHIM_TRY
   dyn::System &S = *s->S;
   S.sys.realize(S.state, Stage::Acceleration);
-  std::vector<double> q(S.mm->nq + 1), F(S.mm->nmuscle, 0.0);
+  std::vector<double> q(mm->nq + 1), F(mm->nmuscle, 0.0);
   dyn::get_state_q(S, q.data());
   for (size_t im = 0; im < s->cacheix.size(); im++) {
-    F[im] = Value<MuscleCache>::downcast(S.forces.getCacheEntry(S.state, s->cacheix[im])).get().F;
+    F[im] = Value<dyn_muscle_eval>::downcast(S.forces.getCacheEntry(S.state, s->cacheix[im])).get().F;
   }
-  std::vector<dyn_segment_load> loads(s->def.load ? s->def.nload : 0);
-  if (!loads.empty() &&
-      s->def.load(S.state.getTime(), (int)loads.size(), loads.data(), s->def.user_data) != 0) {
+  const int nload = s->def.load ? s->def.nload : 0;
+  if (nload > 0 && dyn_simcore_loads(&s->c, S.state.getTime()) != DYN_OK) {
     return sim_fail(s, DYN_ERR_CALLBACK, "the load callback returned non-zero");
   }
   dyn::joint_reaction(S, S.state, ij, q.data(), F.empty() ? nullptr : F.data(), out, muscle_part,
-                      loads.empty() ? nullptr : loads.data(), (int)loads.size());
+                      nload > 0 ? s->c.loads : nullptr, nload);
   return DYN_OK;
   DYN_SHIM_CATCH(&s->err)
 }
 
 dyn_status dyn_sim_get_moment_arms(dyn_sim *s, double *r, int nmuscle, int nq) {
-  if (!s || !r || nmuscle != s->m->mm.nmuscle || nq != s->m->mm.nq) {
+  if (!s || !r || nmuscle != s->c.m->mm.nmuscle || nq != s->c.m->mm.nq) {
     return DYN_ERR_BAD_ARG;
   }
   DYN_SHIM_TRY

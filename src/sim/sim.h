@@ -49,6 +49,11 @@ typedef struct dyn_simcore {
   double *breaks;             /* (nbreak) known input discontinuities, sorted, merged */
   int nbreak;
   double clamp_t;             /* inputs are evaluated at min(t, clamp_t) (their left limit) */
+  /* CVODE root functions q - knot of gencoord-abscissa step excitations (muscle and knot of
+   * each), and per muscle the abscissa its excitation is held at until the next root (NaN: q) */
+  int nroot;
+  int *root_m, *root_k;       /* (nroot) */
+  double *lock_x;             /* (model nmuscle) */
   dyn_segment_load *loads;    /* (def.nload) the load callback's last loads */
   long warnings[DYN_WARN_COUNT];
   dyn_error err;
@@ -72,10 +77,17 @@ double dyn_sim_break_delta(double b);
 double dyn_simcore_next_break(const dyn_simcore *c, double t);
 /* The next integration segment of a step from t to tout: its end *te (the next discontinuity
  * inside, or tout), whether the integrator must restart there (*restart: a discontinuity is at
- * *te or just past tout), and the integrator's hard limit *limit (never past the next
- * discontinuity). Sets c->clamp_t for the segment. */
+ * *te or within 2 break_delta of tout; none when no discontinuity is left), and the
+ * integrator's hard limit *limit (never past the next discontinuity). Sets c->clamp_t. */
 void dyn_simcore_segment(dyn_simcore *c, double t, double tout, double *te, int *restart,
                          double *limit);
+/* the root functions at q (nq): per root j, the abscissa of its muscle's gencoord step
+ * excitation minus its knot (docs/model.md#integrators) */
+void dyn_simcore_roots(const dyn_simcore *c, const double *q, double *g);
+/* Hold each root muscle's excitation on the piece its abscissa is in at q, so no step sees its
+ * jump (the root ends the segment first); after a root, dirs (Nullable: +1/-1/0 per root
+ * function) put the muscles at that knot on the piece they enter. */
+void dyn_simcore_lock_pieces(dyn_simcore *c, const double *q, const int *dirs);
 /* the time inputs are evaluated at for integrator time t: min(t, clamp_t) */
 double dyn_simcore_input_time(const dyn_simcore *c, double t);
 
@@ -91,10 +103,18 @@ dyn_status dyn_simcore_muscle(dyn_simcore *c, int im, double t, const double *q,
                               const double *u, const double *r, double lmt, double a, double lm,
                               dyn_muscle_eval *out);
 /* Muscle im's Jacobian columns by forward differences of the muscle model alone at excitation
- * e: J[0..2] = d(adot, lmdot, F)/da, J[3..5] = d(adot, lmdot, F)/dlm (steps h = sqrt(eps)
+ * e, moment arms r and rates u (nq: vmt = -sum r_j u_j), path length lmt:
+ * J[0..2] = d(adot, lmdot, F)/da, J[3..5] = d(adot, lmdot, F)/dlm (steps h = sqrt(eps)
  * max(1, |a|) and sqrt(eps) max(L0, |lm|)) */
-void dyn_simcore_muscle_jacobian(const dyn_simcore *c, int im, double e, double a, double lm,
-                                 double lmt, double vmt, double J[6]);
+void dyn_simcore_muscle_jacobian(const dyn_simcore *c, int im, double e, const double *r,
+                                 const double *u, double lmt, double a, double lm, double J[6]);
+/* Columns 0 .. ncol-1 of the Jacobian of f (n states) at (t, y), f(t, y) = fy, by forward
+ * differences with h = sqrt(eps) max(1, |y_c|), column-major into J (n x n); the first non-zero
+ * return of f is returned */
+int dyn_sim_fd_columns(int (*f)(double t, const double *y, double *ydot, void *ud), void *ud,
+                       double t, const double *y, const double *fy, int n, int ncol, double *J);
+/* the initial coordinates and speeds (nq each) of the def: q0 or the defaults, u0 or 0 */
+void dyn_simcore_initial_state(const dyn_simcore *c, double *q, double *u);
 /* the torque callback's generalized forces at (t, q, u) into tau (nq, zeroed first);
  * DYN_ERR_CALLBACK when it fails (c->callback_failed set) */
 dyn_status dyn_simcore_torques(dyn_simcore *c, double t, const double *q, const double *u,
