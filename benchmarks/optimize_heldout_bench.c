@@ -84,6 +84,7 @@ int main(int argc, char **argv) {
     frms[done] = r.best.rms_deg;
     ok += r.best.rms_deg <= 0.5;
     done++;
+    dyn_optimize_result_free(&r);
     dyn_optimizer_destroy(o);
   }
   if (done > 0) {

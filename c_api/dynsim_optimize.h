@@ -62,9 +62,6 @@ struct dyn_run_result; /* dynsim_tools.h */
 extern "C" {
 #endif
 
-#define DYN_OPTIMIZE_MAX_MUSCLES 16 /* optimized muscles per run */
-#define DYN_OPTIMIZE_MAX_COORDS 8   /* compared coordinates */
-
 /* Progress report passed to the progress callback of dyn_optimizer_run. */
 typedef struct dyn_optimize_progress {
   int phase;              /* 1 = global (CMA-ES or sampling), 2 = local (LM polish, or NLopt
@@ -106,11 +103,12 @@ typedef enum dyn_optimize_method {
 typedef struct dyn_optimize_def {
   const char *const *muscles;  /* Nullable (nmuscle): names of the optimized muscles; NULL =
                                   rect_fem, glut_max2, med_gas (the lab's three) */
-  int nmuscle;                 /* 1 .. DYN_OPTIMIZE_MAX_MUSCLES when muscles is given; -1 with
-                                  muscles NULL = every muscle of the model */
+  int nmuscle;                 /* >= 1 when muscles is given (any number: sizes come from the
+                                  model and the request); -1 with muscles NULL = every muscle
+                                  of the model */
   const char *const *coords;   /* Nullable (ncoord): compared gencoords (target columns of the
                                   same names); NULL = hip_flexion, knee_flexion */
-  int ncoord;
+  int ncoord;                  /* >= 1 when coords is given */
   double weight_vel;           /* weight of rms_u, deg per deg/s; default 0 */
   double effort;               /* weight of E, deg; default 0 */
   double failure_penalty_deg;  /* objective scale of a failed simulation, default 1e4 deg */
@@ -162,19 +160,19 @@ typedef struct dyn_optimize_def {
                                   (onset_s, offset_s, level); N >= 2 = N nodes, the values
                                   e_0 .. e_{N-1} in [0, 1] at t_k = t0 + k T / (N - 1) over the
                                   span [t0, t1] (T = t1 - t0), e linear between nodes (`--excitation
-                                  nodes:N`). N times the number of optimized muscles must not
-                                  exceed 3 DYN_OPTIMIZE_MAX_MUSCLES; method CMAES only. */
+                                  nodes:N`). N must not exceed the target's rows (finer nodes
+                                  are not determined by the motion); method CMAES only. */
   int internal_magic;
 } dyn_optimize_def;
 
 /* The defaults listed in the field comments. */
 DYN_API dyn_optimize_def dyn_optimize_def_default(void);
 
-/* Everything one evaluation tells. */
+/* Everything one evaluation tells (plain data; the per-coordinate RMS goes to a caller buffer
+ * of dyn_optimizer_evaluate, and to dyn_optimize_result.rms_coord_deg for the best point). */
 typedef struct dyn_optimize_eval {
   double objective;                          /* f above, deg */
   double rms_deg;                            /* rms_q over all compared coordinates, deg */
-  double rms_coord_deg[DYN_OPTIMIZE_MAX_COORDS]; /* (ncoord) per coordinate, deg */
   double peak_deg;                           /* largest |q_sim - q_target|, deg */
   double peak_time_s;                        /* time of that error, s */
   int peak_coord;                            /* index of its coordinate */
@@ -216,19 +214,26 @@ DYN_API dyn_status dyn_optimizer_get_initial_x(const dyn_optimizer *o, double *x
  * in the order of dyn_optimizer_muscle_name. Any finite x is accepted: onset and offset are
  * clipped to the span, level to [0, 1], and offset <= onset means no pulse (e = 0), so an
  * unconstrained optimizer (fminsearch) can drive it. A failed simulation is not an error:
- * out->failed = 1 and out->objective = the penalty. Returns DYN_ERR_BAD_ARG (nx wrong, x not
- * finite, NULL pointers) or DYN_ERR_NOMEM with err (Nullable) filled. Thread-safe.
+ * out->failed = 1 and out->objective = the penalty. rms_coord_deg (Nullable, ncoord =
+ * dyn_optimizer_ncoord): the RMS of each compared coordinate, deg, in the order of
+ * dyn_optimizer_coord_name. Returns DYN_ERR_BAD_ARG (nx or ncoord wrong, x not finite, NULL
+ * pointers) or DYN_ERR_NOMEM with err (Nullable) filled. Thread-safe.
  * accuracy_final: 0 = the search tolerance (def.tolerance), 1 = the params' tolerance. */
 DYN_API dyn_status dyn_optimizer_evaluate(const dyn_optimizer *o, const double *x, int nx,
                                           int accuracy_final, dyn_optimize_eval *out,
-                                          dyn_error *err);
+                                          double *rms_coord_deg, int ncoord, dyn_error *err);
 
-/* Result of dyn_optimizer_run. Plain data, nothing to free. */
+/* Result of dyn_optimizer_run. Its arrays are allocated by the run, sized by the request (nx,
+ * ncoord): free them with dyn_optimize_result_free. */
 typedef struct dyn_optimize_result {
   int nmuscle;                                   /* optimized muscles */
-  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES];        /* (nx) best (onset_s, offset_s, level) per
+  int nx;                                        /* design variables (dyn_optimizer_nx) */
+  int ncoord;                                    /* compared coordinates */
+  double *x;                                     /* (nx) best (onset_s, offset_s, level) per
                                                     muscle, or N node values with def.nodes;
                                                     offset clipped to the span, onset <= offset */
+  double *rms_coord_deg;                         /* (ncoord) RMS of each compared coordinate at
+                                                    x, params' tolerance, deg */
   dyn_optimize_eval best;                        /* its evaluation at the params' tolerance */
   dyn_optimize_eval best_search;                 /* the same point at the search tolerance */
   long evaluations;                              /* objective evaluations (search + final) */
@@ -241,7 +246,7 @@ typedef struct dyn_optimize_result {
   double wall_s;                                 /* wall time of dyn_optimizer_run, s */
   /* CMAES method only */
   int has_static;                                /* 1 if the static guess was computed */
-  double static_x[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* its pulses */
+  double *static_x;                              /* (nx) its pulses (zeros without the guess) */
   dyn_optimize_eval static_eval;                 /* its evaluation (search tolerance) */
   double static_max_residual_Nm;                 /* largest torque residual of its rows */
   int static_nfeasible, static_nframe;           /* feasible rows of the static optimization */
@@ -267,9 +272,12 @@ typedef struct dyn_optimize_result {
  * thread count (the time limit aside). Nullable: def (the create def's run fields; NULL =
  * those of create), out must not be NULL. Returns DYN_OK, DYN_ERR_CALLBACK (progress asked to
  * stop; out holds the best so far), DYN_ERR_NOMEM or DYN_ERR_INTERNAL (thread, NLopt or pagmo
- * failure) with err filled. */
+ * failure) with err filled. out is overwritten (free a previous result first); free it with
+ * dyn_optimize_result_free whatever the status. */
 DYN_API dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
                                      dyn_optimize_result *out, dyn_error *err);
+/* DESTRUCTOR of the arrays of a dyn_optimize_result (zeroes it); NULL is a no-op. */
+DYN_API void dyn_optimize_result_free(dyn_optimize_result *r);
 
 /* METHOD. Write the outputs of a found x (nx, as dyn_optimizer_evaluate; clipped into the
  * span first): (1) msl_path, the params' muscle file with the optimized muscles' pulses set
@@ -318,9 +326,10 @@ typedef struct dyn_optimize_static {
                            1e-4 (1 + |tau|) before the effort solve, 1e-6 after) */
   int nfeasible;        /* rows with feasible = 1 */
   double max_residual_Nm; /* largest |residual| */
-  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* (nx = 3 nmuscle) one pulse per muscle fitted to
-                                             the activations (onset_s, offset_s, level); with
-                                             nodes (nx = N nmuscle) the node values */
+  int nx;               /* design variables (dyn_optimizer_nx) */
+  double *x;            /* (nx = 3 nmuscle) one pulse per muscle fitted to the activations
+                           (onset_s, offset_s, level); with nodes (nx = N nmuscle) the node
+                           values */
 } dyn_optimize_static;
 
 /* METHOD. Static optimization along the target (the search's first guess): at every target row

@@ -430,17 +430,20 @@ static void cmd_evaluate_init(int nlhs, mxArray *plhs[], int nrhs, const mxArray
     throw_arg("%s: expected ('init', PARAMS, TARGET, name, value, ...)", "dynsim_evaluate");
   char *params = str_arg(prhs[0], "params", 0), *target = str_arg(prhs[1], "target", 0);
   dyn_optimize_def def = dyn_optimize_def_default();
-  const char *muscles[DYN_OPTIMIZE_MAX_MUSCLES], *coords[DYN_OPTIMIZE_MAX_COORDS];
+  const char **muscles = NULL, **coords = NULL; /* sized by the request (mxMalloc: freed by
+                                                   Octave when the call returns or throws) */
   for (int i = 2; i + 1 < nrhs; i += 2) {
     char *k = str_arg(prhs[i], "option name", 0);
     const mxArray *v = prhs[i + 1];
     if (!strcmp(k, "muscles") || !strcmp(k, "coords")) {
-      int is_m = !strcmp(k, "muscles"),
-          max = is_m ? DYN_OPTIMIZE_MAX_MUSCLES : DYN_OPTIMIZE_MAX_COORDS;
-      if (!mxIsCell(v) || (int)mxGetNumberOfElements(v) > max || mxIsEmpty(v))
+      int is_m = !strcmp(k, "muscles");
+      if (!mxIsCell(v) || mxIsEmpty(v))
         throw_arg("%s: expected a non-empty cell array of names", k);
       int n = (int)mxGetNumberOfElements(v);
-      for (int j = 0; j < n; j++) (is_m ? muscles : coords)[j] = str_arg(mxGetCell(v, j), k, 0);
+      const char **names = mxMalloc(sizeof *names * (size_t)n);
+      if (is_m) muscles = names;
+      else coords = names;
+      for (int j = 0; j < n; j++) names[j] = str_arg(mxGetCell(v, j), k, 0);
       if (is_m) {
         def.muscles = muscles;
         def.nmuscle = n;
@@ -465,10 +468,11 @@ static void cmd_evaluate_init(int nlhs, mxArray *plhs[], int nrhs, const mxArray
   if (!g_opt) throw_error(&err);
   mexAtExit(close_opt);
   int nx = dyn_optimizer_nx(g_opt);
-  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES], span[2];
+  double *x = mxMalloc(sizeof(double) * (size_t)(nx > 0 ? nx : 1)), span[2];
   dyn_optimizer_get_initial_x(g_opt, x, nx);
   dyn_optimizer_get_span(g_opt, &span[0], &span[1]);
   plhs[0] = matrix_out(x, nx, 1);
+  mxFree(x);
   if (nlhs > 1) plhs[1] = cellstr(nx / 3, opt_muscle, g_opt);
   if (nlhs > 2) plhs[2] = matrix_out(span, 1, 2);
 }
@@ -482,15 +486,17 @@ static void cmd_evaluate(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prh
   int fin = nrhs > 1 ? (int)scalar_arg(prhs[1], "final") : 0;
   dyn_optimize_eval ev;
   dyn_error err;
+  const int nc = dyn_optimizer_ncoord(g_opt);
+  double *rc = mxMalloc(sizeof(double) * (size_t)(nc > 0 ? nc : 1));
   if (dyn_optimizer_evaluate(g_opt, mxGetPr(prhs[0]), (int)mxGetNumberOfElements(prhs[0]), fin, &ev,
-                             &err) != DYN_OK)
+                             rc, nc, &err) != DYN_OK)
     throw_error(&err);
   plhs[0] = mxCreateDoubleScalar(ev.objective);
   if (nlhs > 1) {
     mxArray *s = mxCreateStructMatrix(1, 1, 0, NULL);
     set_field(s, "objective", mxCreateDoubleScalar(ev.objective));
     set_field(s, "rms_deg", mxCreateDoubleScalar(ev.rms_deg));
-    set_field(s, "rms_coord_deg", matrix_out(ev.rms_coord_deg, 1, dyn_optimizer_ncoord(g_opt)));
+    set_field(s, "rms_coord_deg", matrix_out(rc, 1, nc));
     set_field(s, "peak_deg", mxCreateDoubleScalar(ev.peak_deg));
     set_field(s, "peak_time_s", mxCreateDoubleScalar(ev.peak_time_s));
     set_field(s, "rms_vel_deg_s", mxCreateDoubleScalar(ev.rms_vel_deg_s));
@@ -499,6 +505,7 @@ static void cmd_evaluate(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prh
     set_field(s, "t_reached_s", mxCreateDoubleScalar(ev.t_reached_s));
     plhs[1] = s;
   }
+  mxFree(rc);
 }
 
 /* ---- gateway -------------------------------------------------------------------------------- */

@@ -193,8 +193,8 @@ class RunResult(C.Structure):
 
 
 # ---- optimizer (dynsim_optimize.h); kept in one place so header changes stay local --------
-OPT_MAX_MUSCLES = 16
-OPT_MAX_COORDS = 8
+# No fixed capacities: the result's arrays (x, static_x: nx; rms_coord_deg: ncoord) are
+# allocated by the library and freed with dyn_optimize_result_free.
 
 
 class OptProgress(C.Structure):
@@ -220,14 +220,15 @@ _OPT_DEF_FIELDS = [
 
 class OptEval(C.Structure):
     _fields_ = [("objective", C.c_double), ("rms_deg", C.c_double),
-                ("rms_coord_deg", C.c_double * OPT_MAX_COORDS), ("peak_deg", C.c_double),
+                ("peak_deg", C.c_double),
                 ("peak_time_s", C.c_double), ("peak_coord", C.c_int),
                 ("rms_vel_deg_s", C.c_double), ("effort", C.c_double), ("failed", C.c_int),
                 ("t_reached_s", C.c_double)]
 
 
 _OPT_RESULT_FIELDS = [
-    ("nmuscle", C.c_int), ("x", C.c_double * (3 * OPT_MAX_MUSCLES)), ("best", OptEval),
+    ("nmuscle", C.c_int), ("nx", C.c_int), ("ncoord", C.c_int), ("x", C.POINTER(C.c_double)),
+    ("rms_coord_deg", C.POINTER(C.c_double)), ("best", OptEval),
     ("best_search", OptEval), ("evaluations", C.c_long), ("global_evaluations", C.c_long),
     ("local_evaluations", C.c_long), ("failures", C.c_long), ("threads", C.c_int),
     ("starts", C.c_int), ("best_start", C.c_int), ("wall_s", C.c_double)]
@@ -239,7 +240,7 @@ _OPT_DEF_CMAES = [("method", C.c_int), ("use_static", C.c_int), ("sigma0", C.c_d
                   ("polish_tolerance", C.c_double), ("handover_deg", C.c_double),
                   ("done_deg", C.c_double), ("polish_evals", C.c_long),
                   ("time_limit_s", C.c_double), ("nodes", C.c_int)]
-_OPT_RESULT_CMAES = [("has_static", C.c_int), ("static_x", C.c_double * (3 * OPT_MAX_MUSCLES)),
+_OPT_RESULT_CMAES = [("has_static", C.c_int), ("static_x", C.POINTER(C.c_double)),
                      ("static_eval", OptEval), ("static_max_residual_Nm", C.c_double),
                      ("static_nfeasible", C.c_int), ("static_nframe", C.c_int),
                      ("cmaes_runs", C.c_int), ("cmaes_evaluations", C.c_long),
@@ -329,8 +330,9 @@ _PROTOS = {
     "dyn_optimizer_coord_name": (cp, [vp, ip]),
     "dyn_optimizer_get_span": (None, [vp, dp, dp]),
     "dyn_optimizer_get_initial_x": (ip, [vp, dp, ip]),
-    "dyn_optimizer_evaluate": (ip, [vp, dp, ip, ip, P(OptEval), E]),
+    "dyn_optimizer_evaluate": (ip, [vp, dp, ip, ip, P(OptEval), dp, ip, E]),
     "dyn_optimizer_run": (ip, [vp, vp, vp, E]),
+    "dyn_optimize_result_free": (None, [vp]),
     "dyn_optimizer_save": (ip, [vp, dp, ip, cp, cp, cp, P(RunResult), E]),
     "dyn_optimizer_check_outputs": (ip, [vp, cp, cp, cp, E]),
 }

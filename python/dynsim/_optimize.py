@@ -12,9 +12,10 @@ from ._core import _b, _check, _Closing, _dp, _raise, _run_result, _s, Error
 _EVAL_FIELDS = [f for f, _ in L.OptEval._fields_]
 
 
-def _eval_dict(ev, ncoord):
+def _eval_dict(ev, rms_coord=None):
     out = {f: getattr(ev, f) for f in _EVAL_FIELDS}
-    out["rms_coord_deg"] = np.array(ev.rms_coord_deg[:ncoord])
+    if rms_coord is not None:
+        out["rms_coord_deg"] = np.array(rms_coord)
     out["failed"] = bool(ev.failed)
     return out
 
@@ -97,9 +98,11 @@ class Evaluator(_Closing):
         the params' tolerance instead of the search tolerance."""
         x = np.ascontiguousarray(x, dtype=np.float64).reshape(-1)
         ev, err = L.OptEval(), L.Error_t()
+        rc = np.zeros(len(self.coords))
         _check(self._lib.dyn_optimizer_evaluate(self.handle, _dp(x), x.shape[0], int(final),
-                                                C.byref(ev), C.byref(err)), err)
-        return _eval_dict(ev, len(self.coords))
+                                                C.byref(ev), _dp(rc), rc.shape[0],
+                                                C.byref(err)), err)
+        return _eval_dict(ev, rc)
 
     def __call__(self, x):
         return self.evaluate(x)["objective"]
@@ -112,19 +115,26 @@ class Evaluator(_Closing):
         r, err = L.OptResult(), L.Error_t()
         st = self._lib.dyn_optimizer_run(self.handle, C.byref(d) if d else None, C.byref(r),
                                          C.byref(err))
-        if st != 0:
-            if "exc" in keep or "exc" in self._keep:
-                raise keep.get("exc") or self._keep.pop("exc")
-            _raise(err, st)
-        out = {}
-        for f, _ in L.OptResult._fields_:   # whatever fields this library's result has
-            v = getattr(r, f)
-            if isinstance(v, L.OptEval):
-                v = _eval_dict(v, len(self.coords))
-            elif isinstance(v, C.Array):
-                v = np.array(v[:self.nx])
-            out[f] = v
-        return out
+        try:
+            if st != 0:
+                if "exc" in keep or "exc" in self._keep:
+                    raise keep.get("exc") or self._keep.pop("exc")
+                _raise(err, st)
+            # the result's arrays (allocated by the run): x, static_x (nx), rms_coord_deg
+            # (ncoord); copied out before dyn_optimize_result_free
+            sizes = {"x": r.nx, "static_x": r.nx, "rms_coord_deg": r.ncoord}
+            out = {}
+            for f, _ in L.OptResult._fields_:   # whatever fields this library's result has
+                v = getattr(r, f)
+                if isinstance(v, L.OptEval):
+                    v = _eval_dict(v)
+                elif f in sizes:
+                    v = np.array(v[:sizes[f]]) if v else np.zeros(sizes[f])
+                out[f] = v
+            out["best"]["rms_coord_deg"] = out["rms_coord_deg"]
+            return out
+        finally:
+            self._lib.dyn_optimize_result_free(C.byref(r))
 
     def save(self, x, msl, mot, params_copy):
         """dyn_optimizer_save: write the muscle file, the params copy and the motion of x;

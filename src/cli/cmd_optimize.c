@@ -45,8 +45,9 @@ static void help(FILE *out) {
           "                       all = every muscle of the model)\n"
           "  --coords LIST        gencoords compared (default hip_flexion,knee_flexion)\n"
           "  --excitation E       pulse (default: onset, offset, level per muscle) or nodes:N\n"
-          "                       (N = 2 .. 48 excitation values per muscle at equally spaced\n"
-          "                       times over the target's span, linear between; the guess is\n"
+          "                       (N = 2 .. the target's rows: excitation values per muscle\n"
+          "                       at equally spaced times over the target's span, linear\n"
+          "                       between; the guess is\n"
           "                       the least-squares curve through the static excitations; the\n"
           "                       .msl gets a linear_function excitation of time; cmaes only)\n"
           "  --threads N          worker threads (default 0 = all cores)\n"
@@ -180,7 +181,7 @@ static void print_report(const dyn_optimizer *o, const dyn_optimize_result *r,
          r->best.failed ? "  ** the final simulation FAILED **" : "");
   printf("  %-14s %9s\n", "gencoord", "RMS deg");
   for (int c = 0; c < nc; c++) {
-    printf("  %-14s %9.4f\n", dyn_optimizer_coord_name(o, c), r->best.rms_coord_deg[c]);
+    printf("  %-14s %9.4f\n", dyn_optimizer_coord_name(o, c), r->rms_coord_deg[c]);
   }
   printf("  %-14s %9.4f\n", "all", r->best.rms_deg);
   printf("  peak error %.4f deg (%s at t = %.3f s); velocity RMS %.3f deg/s; effort %.4f\n",
@@ -325,7 +326,7 @@ static dyn_status static_report(const dyn_optimizer *o, const char *path, int qu
   double step = n > 1 ? so.t_s[1] - so.t_s[0] : 0.01;
   st = dyn_motion_write(path, &mot, step, err);
   dyn_optimize_eval ev;
-  if (st == DYN_OK) st = dyn_optimizer_evaluate(o, so.x, dyn_optimizer_nx(o), 1, &ev, err);
+  if (st == DYN_OK) st = dyn_optimizer_evaluate(o, so.x, dyn_optimizer_nx(o), 1, &ev, NULL, 0, err);
   if (st == DYN_OK && !quiet) {
     printf("static optimization along the target (tendon in static equilibrium), %d rows: %d feasible, largest\n"
            "torque residual %.3f N m (tau - sum r F)\n", n, so.nfeasible, so.max_residual_Nm);
@@ -365,7 +366,12 @@ static dyn_status run_restarts(dyn_optimizer *o, const dyn_optimize_def *def, in
     if (k > 1 && !quiet) {
       const int nx = dyn_optimizer_nx(o), per = def->nodes ? def->nodes : 3;
       int nnear = 0;
-      double lo[3 * DYN_OPTIMIZE_MAX_MUSCLES], hi[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+      double *lo = malloc(sizeof(double) * 2 * (size_t)nx), *hi = lo + nx;
+      if (!lo) {
+        for (int i = 0; i < k; i++) dyn_optimize_result_free(&r[i]);
+        free(r);
+        return DYN_ERR_NOMEM;
+      }
       for (int j = 0; j < nx; j++) lo[j] = hi[j] = r[ib].x[j];
       for (int i = 0; i < k; i++) {
         if (r[i].best.rms_deg > r[ib].best.rms_deg + 0.1) continue;
@@ -386,16 +392,22 @@ static dyn_status run_restarts(dyn_optimizer *o, const dyn_optimize_def *def, in
         printf("  %-12s %-9s %9.4f %9.4f %9.4f\n", dyn_optimizer_muscle_name(o, j / per),
                def->nodes ? node : pn[j % 3], r[ib].x[j], lo[j], hi[j] - lo[j]);
       }
+      free(lo);
     }
+  }
+  /* the best result goes to the caller (who frees it), the others are freed here */
+  for (int i = 0; i < k; i++) {
+    if (st != DYN_OK || i != ib) dyn_optimize_result_free(&r[i]);
   }
   free(r);
   return st;
 }
 
-int cmd_optimize(int argc, char **argv) {
+/* cmd_optimize with the name lists of --muscles and --coords (maxnames entries each) */
+static int optimize_main(int argc, char **argv, const char **mnames, const char **cnames,
+                         int maxnames) {
   dyn_optimize_def def = dyn_optimize_def_default();
   const char *params = NULL, *target = NULL, *out_msl = NULL;
-  const char *mnames[DYN_OPTIMIZE_MAX_MUSCLES], *cnames[DYN_OPTIMIZE_MAX_COORDS];
   int quiet = 0, static_only = 0, restarts = 1;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
@@ -439,18 +451,16 @@ int cmd_optimize(int argc, char **argv) {
       long n = 0;
       if (!strncmp(v, "nodes:", 6)) n = strtol(v + 6, &end, 10);
       if (strcmp(v, "pulse") && (strncmp(v, "nodes:", 6) || end == v + 6 || *end || n < 2 ||
-                                 n > 3 * DYN_OPTIMIZE_MAX_MUSCLES)) {
-        cli_errorf("optimize: --excitation expects pulse or nodes:N with N = 2 .. %d, found '%s'",
-                   3 * DYN_OPTIMIZE_MAX_MUSCLES, v);
+                                 n > 1000000)) {
+        cli_errorf("optimize: --excitation expects pulse or nodes:N with N >= 2, found '%s'", v);
         return EXIT_USAGE;
       }
       def.nodes = (int)n;
     } else if (!strcmp(a, "--muscles") || !strcmp(a, "--coords")) {
       int is_m = a[2] == 'm';
-      int max = is_m ? DYN_OPTIMIZE_MAX_MUSCLES : DYN_OPTIMIZE_MAX_COORDS;
-      int n = split_list(argv[i + 1], is_m ? mnames : cnames, max);
-      if (n < 1 || n > max) {
-        cli_errorf("optimize: %s expects 1 to %d comma-separated names", a, max);
+      int n = split_list(argv[i + 1], is_m ? mnames : cnames, maxnames);
+      if (n < 1) {
+        cli_errorf("optimize: %s expects comma-separated names", a);
         return EXIT_USAGE;
       }
       if (is_m) {
@@ -550,6 +560,7 @@ int cmd_optimize(int argc, char **argv) {
   dyn_run_result run;
   dyn_status st = dyn_optimizer_check_outputs(o, msl_path, mot_path, copy_path, &err);
   dyn_optimize_result res;
+  memset(&res, 0, sizeof res);
   if (st == DYN_OK) st = run_restarts(o, &def, restarts, quiet, &res, &err);
   if (st == DYN_OK) {
     st = dyn_optimizer_save(o, res.x, dyn_optimizer_nx(o), msl_path, mot_path, copy_path, &run,
@@ -568,6 +579,25 @@ int cmd_optimize(int argc, char **argv) {
     }
     if (err.code != DYN_OK) cli_print_error(&err);
   }
+  dyn_optimize_result_free(&res);
   dyn_optimizer_destroy(o);
   return cli_exit_code(st);
+}
+
+int cmd_optimize(int argc, char **argv) {
+  /* the name lists, sized by the command line: at most one name per comma-separated piece */
+  size_t maxnames = 1;
+  for (int i = 1; i < argc; i++) {
+    for (const char *c = argv[i]; *c; c++) maxnames += *c == ',';
+    maxnames++;
+  }
+  const char **names = malloc(sizeof *names * 2 * maxnames);
+  if (!names || maxnames > 0x7fffffff) {
+    free(names);
+    cli_errorf("optimize: out of memory");
+    return EXIT_INTERNAL;
+  }
+  int rc = optimize_main(argc, argv, names, names + maxnames, (int)maxnames);
+  free(names);
+  return rc;
 }

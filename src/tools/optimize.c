@@ -59,8 +59,13 @@ void dyn_optimizer_destroy(dyn_optimizer *o) {
   free(o->jnt_path);
   free(o->msl_path);
   dyn_model_destroy(o->m);
-  for (int i = 0; i < o->nopt; i++) free(o->mname[i]);
-  for (int i = 0; i < o->ncoord; i++) free(o->cname[i]);
+  for (int i = 0; o->mname && i < o->nopt; i++) free(o->mname[i]);
+  for (int i = 0; o->cname && i < o->ncoord; i++) free(o->cname[i]);
+  free(o->mname);
+  free(o->cname);
+  free(o->im);
+  free(o->iq);
+  free(o->x0);
   if (o->base) {
     for (int i = 0; i < o->nm; i++) dyn_function_free(&o->base[i].f);
   }
@@ -83,13 +88,13 @@ dyn_status dyn_opt_check_def(const dyn_optimize_def *d, dyn_error *err) {
     return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0,
                          "dyn_optimize_def not initialised with dyn_optimize_def_default()");
   }
-  if (d->muscles && (d->nmuscle < 1 || d->nmuscle > DYN_OPTIMIZE_MAX_MUSCLES)) {
-    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "nmuscle must be 1 .. %d, found %d",
-                         DYN_OPTIMIZE_MAX_MUSCLES, d->nmuscle);
+  if (d->muscles && d->nmuscle < 1) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "nmuscle must be >= 1, found %d",
+                         d->nmuscle);
   }
-  if (d->coords && (d->ncoord < 1 || d->ncoord > DYN_OPTIMIZE_MAX_COORDS)) {
-    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "ncoord must be 1 .. %d, found %d",
-                         DYN_OPTIMIZE_MAX_COORDS, d->ncoord);
+  if (d->coords && d->ncoord < 1) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "ncoord must be >= 1, found %d",
+                         d->ncoord);
   }
   if (!(d->weight_vel >= 0) || !(d->effort >= 0) || !(d->failure_penalty_deg > 0) ||
       !isfinite(d->weight_vel) || !isfinite(d->effort) || !isfinite(d->failure_penalty_deg)) {
@@ -107,9 +112,9 @@ dyn_status dyn_opt_check_def(const dyn_optimize_def *d, dyn_error *err) {
                          "in (0, 1], starts >= 0, local_step in (0, 1], ftol_abs_deg >= 0, "
                          "time_limit_s >= 0, sigma0 in (0, 1], polish_tolerance >= 0, method known");
   }
-  if (d->nodes != 0 && (d->nodes < 2 || d->nodes > 3 * DYN_OPTIMIZE_MAX_MUSCLES)) {
-    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "nodes must be 0 (one pulse) or 2 .. %d, "
-                         "found %d", 3 * DYN_OPTIMIZE_MAX_MUSCLES, d->nodes);
+  if (d->nodes != 0 && d->nodes < 2) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "nodes must be 0 (one pulse) or >= 2, "
+                         "found %d", d->nodes);
   }
   if (d->nodes != 0 && d->method == DYN_OPT_METHOD_SAMPLING) {
     return dyn_error_set(err, DYN_ERR_UNSUPPORTED, NULL, 0,
@@ -209,9 +214,13 @@ static dyn_status read_target(dyn_optimizer *o, dyn_error *err) {
   dyn_status st = dyn_motion_read(o->target_path, &mot, err);
   if (st) return st;
   int tc = dyn_motion_find_column(&mot, "time");
-  int col[DYN_OPTIMIZE_MAX_COORDS], vcol[DYN_OPTIMIZE_MAX_COORDS];
+  int *col = malloc(sizeof(int) * 2 * (size_t)o->ncoord), *vcol = col + o->ncoord;
+  if (!col) {
+    st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    goto done;
+  }
   if (tc < 0) {
-    st = dyn_error_set(err, DYN_ERR_DATA, o->target_path, 0,
+    st = dyn_error_set(err, DYN_ERR_DATA, o->target_path, mot.line_of_names,
                        "expected a \"time\" column in the target motion, found none");
     goto done;
   }
@@ -221,9 +230,10 @@ static dyn_status read_target(dyn_optimizer *o, dyn_error *err) {
     snprintf(vname, sizeof vname, "%s_vel", o->cname[c]);
     vcol[c] = dyn_motion_find_column(&mot, vname);
     if (col[c] < 0) {
-      st = dyn_error_set(err, DYN_ERR_DATA, o->target_path, 0,
-                         "expected a \"%s\" column in the target motion, found none",
-                         o->cname[c]);
+      /* the line of the column names (dyn_motion.line_of_names) */
+      st = dyn_error_set(err, DYN_ERR_DATA, o->target_path, mot.line_of_names,
+                         "expected a \"%s\" column in the target motion (a compared gencoord), "
+                         "found none", o->cname[c]);
       goto done;
     }
   }
@@ -231,9 +241,13 @@ static dyn_status read_target(dyn_optimizer *o, dyn_error *err) {
   while (first < mot.nrow && mot.data[(size_t)first * mot.ncol + tc] < o->t0_s - 1e-9) first++;
   o->nrow = mot.nrow - first;
   if (o->nrow < 2) {
-    st = dyn_error_set(err, DYN_ERR_DATA, o->target_path, mot.line_of_first_row,
-                       "expected at least 2 target rows at or after start_time %.9g s, found %d",
-                       o->t0_s, o->nrow);
+    /* the target ends before (or just at) the params' start: name its last row */
+    const int last = mot.nrow - 1;
+    st = dyn_error_set(err, DYN_ERR_DATA, o->target_path,
+                       last >= 0 ? mot.line_of_first_row + last : mot.line_of_names,
+                       "expected at least 2 target rows at or after start_time %.9g s of %s, "
+                       "found %d (the target ends at %.9g s)", o->t0_s, o->params_path, o->nrow,
+                       last >= 0 ? mot.data[(size_t)last * mot.ncol + tc] : NAN);
     goto done;
   }
   o->t = malloc(sizeof(double) * (size_t)o->nrow);
@@ -282,6 +296,7 @@ static dyn_status read_target(dyn_optimizer *o, dyn_error *err) {
                        o->params_path, o->t[r]);
   }
 done:
+  free(col);
   dyn_motion_free(&mot);
   return st;
 }
@@ -298,6 +313,7 @@ dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_
   }
   if (dyn_opt_check_def(&d, err) != DYN_OK) return NULL;
   dyn_optimizer *o = calloc(1, sizeof *o);
+  const char **all_names = NULL; /* --muscles all: the model's names */
   dyn_params p;
   memset(&p, 0, sizeof p);
   dyn_status st = DYN_ERR_NOMEM;
@@ -338,15 +354,14 @@ dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_
     o->user_per_si[i] = qi.user_per_si;
     o->q0[i] = qi.default_value;
   }
-  /* optimized muscles and compared coordinates */
-  const char *all_names[DYN_OPTIMIZE_MAX_MUSCLES];
+  /* optimized muscles and compared coordinates, sized by the request (or the model) */
   if (!d.muscles && d.nmuscle < 0) { /* every muscle of the model */
-    if (o->nm > DYN_OPTIMIZE_MAX_MUSCLES || o->nm < 1) {
-      st = dyn_error_set(err, DYN_ERR_LIMIT, o->msl_path, 0,
-                         "expected 1 .. %d muscles to optimize, found %d in the model",
-                         DYN_OPTIMIZE_MAX_MUSCLES, o->nm);
+    if (o->nm < 1) {
+      st = dyn_error_set(err, DYN_ERR_MODEL, o->msl_path, 0,
+                         "expected at least one muscle to optimize, found none in the model");
       goto fail;
     }
+    if (!(all_names = malloc(sizeof *all_names * (size_t)o->nm))) goto fail;
     for (int j = 0; j < o->nm; j++) all_names[j] = dyn_model_muscle_name(o->m, j);
     d.muscles = all_names;
     d.nmuscle = o->nm;
@@ -354,6 +369,15 @@ dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_
   const char *const *mn = d.muscles ? d.muscles : default_muscles;
   const char *const *cn = d.coords ? d.coords : default_coords;
   int nmn = d.muscles ? d.nmuscle : 3, ncn = d.coords ? d.ncoord : 2;
+  o->nodes = d.nodes;
+  o->nper = d.nodes ? d.nodes : 3;
+  o->im = malloc(sizeof(int) * (size_t)nmn);
+  o->mname = calloc((size_t)nmn, sizeof(char *));
+  o->iq = malloc(sizeof(int) * (size_t)ncn);
+  o->cname = calloc((size_t)ncn, sizeof(char *));
+  o->x0 = calloc((size_t)nmn * o->nper, sizeof(double));
+  st = DYN_ERR_NOMEM;
+  if (!o->im || !o->mname || !o->iq || !o->cname || !o->x0) goto fail;
   for (int j = 0; j < nmn; j++) {
     o->im[j] = mn[j] ? dyn_model_find_muscle(o->m, mn[j]) : -1;
     if (o->im[j] < 0) {
@@ -371,6 +395,8 @@ dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_
     if (!(o->mname[j] = dyn_strdup(mn[j]))) goto fail;
     o->nopt = j + 1;
   }
+  free(all_names);
+  all_names = NULL;
   for (int c = 0; c < ncn; c++) {
     o->iq[c] = cn[c] ? dyn_model_find_q(o->m, cn[c]) : -1;
     if (o->iq[c] < 0) {
@@ -381,14 +407,6 @@ dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_
     }
     if (!(o->cname[c] = dyn_strdup(cn[c]))) goto fail;
     o->ncoord = c + 1;
-  }
-  o->nodes = d.nodes;
-  o->nper = d.nodes ? d.nodes : 3;
-  if (o->nper * o->nopt > 3 * DYN_OPTIMIZE_MAX_MUSCLES) {
-    st = dyn_error_set(err, DYN_ERR_LIMIT, NULL, 0,
-                       "expected at most %d design variables (nodes x muscles), found %d x %d",
-                       3 * DYN_OPTIMIZE_MAX_MUSCLES, o->nper, o->nopt);
-    goto fail;
   }
   if ((st = read_inits(o, &p, err)) != DYN_OK) goto fail;
   o->t0_s = p.start_time_s;
@@ -406,6 +424,12 @@ dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_
                                                                : DYN_EQUILIBRIUM_MODEL;
   if ((st = read_base_excitations(o, err)) != DYN_OK) goto fail;
   if ((st = read_target(o, err)) != DYN_OK) goto fail;
+  if (o->nodes > o->nrow) {
+    st = dyn_error_set(err, DYN_ERR_BAD_ARG, o->target_path, 0,
+                       "expected at most as many nodes per muscle as target rows (%d), found %d",
+                       o->nrow, o->nodes);
+    goto fail;
+  }
   if (o->nodes) { /* start point: the muscle file's excitations at the node times */
     double *e = malloc(sizeof(double) * ((size_t)o->nm + 1));
     if (!e) goto fail;
@@ -422,6 +446,7 @@ dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_
   return o;
 fail:
   if (st == DYN_ERR_NOMEM) dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  free(all_names);
   dyn_params_free(&p);
   dyn_optimizer_destroy(o);
   return NULL;
@@ -494,8 +519,8 @@ void dyn_opt_x_to_u(const dyn_optimizer *o, const double *x, double *u) {
 /* excitation callback of one evaluation */
 typedef struct exc_ctx {
   const dyn_optimizer *o;
-  double pulse[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* clipped (onset, offset, level), or the
-                                                 node values (o->nodes per muscle) */
+  double *pulse; /* (nx) clipped (onset, offset, level), or the node values (o->nodes per
+                    muscle) */
 } exc_ctx;
 
 void dyn_opt_base_excitation(const dyn_optimizer *o, double t, int nm, double *e) {
@@ -529,19 +554,26 @@ static int excitation(double t, int nm, double *e, void *ud) {
 }
 
 dyn_status dyn_optimizer_evaluate(const dyn_optimizer *o, const double *x, int nx,
-                                  int accuracy_final, dyn_optimize_eval *out, dyn_error *err) {
-  return dyn_opt_evaluate_rows(o, x, nx, accuracy_final, o ? o->nrow : 0, out, err);
+                                  int accuracy_final, dyn_optimize_eval *out,
+                                  double *rms_coord_deg, int ncoord, dyn_error *err) {
+  dyn_error_clear(err);
+  if (o && rms_coord_deg && ncoord != o->ncoord) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0,
+                         "expected ncoord = %d compared coordinates, found %d", o->ncoord, ncoord);
+  }
+  return dyn_opt_evaluate_resid(o, x, nx, accuracy_final, o ? o->nrow : 0, NULL, rms_coord_deg,
+                                out, err);
 }
 
 dyn_status dyn_opt_evaluate_rows(const dyn_optimizer *o, const double *x, int nx,
                                  int accuracy_final, int nrow_max, dyn_optimize_eval *out,
                                  dyn_error *err) {
-  return dyn_opt_evaluate_resid(o, x, nx, accuracy_final, nrow_max, NULL, out, err);
+  return dyn_opt_evaluate_resid(o, x, nx, accuracy_final, nrow_max, NULL, NULL, out, err);
 }
 
 dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int nx,
                                   int accuracy_final, int nrow_max, double *resid,
-                                  dyn_optimize_eval *out, dyn_error *err) {
+                                  double *rms_coord, dyn_optimize_eval *out, dyn_error *err) {
   dyn_error_clear(err);
   if (!o || !x || !out) return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "NULL argument");
   if (nx != dyn_opt_nx(o)) {
@@ -557,6 +589,11 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
   memset(out, 0, sizeof *out);
   exc_ctx ctx;
   ctx.o = o;
+  /* one block: the clipped pulses (nx), then the squared errors per coordinate (ncoord) */
+  double *scratch = calloc((size_t)nx + (size_t)o->ncoord, sizeof(double));
+  if (!scratch) return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  ctx.pulse = scratch;
+  double *sq = scratch + nx;
   double T = o->t1_s - o->t0_s, E = 0;
   for (int j = 0; j < o->nopt && o->nodes; j++) {
     /* E = integral of e^2 over the span / T; e linear on each of the N - 1 intervals */
@@ -598,6 +635,7 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
     free(q);
     free(u);
     free(jump);
+    free(scratch);
     return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
   }
   int njump = o->nbase_jump;
@@ -617,7 +655,7 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
   if (s && o->lm0 && dyn_run_set_fiber_inits(s, o->lm0, o->nm) != DYN_OK) failed = 1;
 
   /* walk the target rows; sums in row order (bitwise reproducible) */
-  double sq[DYN_OPTIMIZE_MAX_COORDS] = {0}, squ = 0;
+  double squ = 0;
   int nrow = 0;
   out->t_reached_s = o->t0_s;
   out->peak_time_s = o->t0_s;
@@ -656,9 +694,10 @@ dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int n
   free(u);
   double sum = 0;
   for (int c = 0; c < o->ncoord; c++) {
-    out->rms_coord_deg[c] = nrow ? sqrt(sq[c] / nrow) : 0;
+    if (rms_coord) rms_coord[c] = nrow ? sqrt(sq[c] / nrow) : 0;
     sum += sq[c];
   }
+  free(scratch);
   out->rms_deg = nrow ? sqrt(sum / ((double)nrow * o->ncoord)) : 0;
   out->rms_vel_deg_s = nrow ? sqrt(squ / ((double)nrow * o->ncoord)) : 0;
   out->failed = failed;

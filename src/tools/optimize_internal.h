@@ -21,14 +21,14 @@ struct dyn_optimizer {
   int nopt;                       /* optimized muscles */
   int nodes;                      /* def.nodes: 0 = one pulse per muscle, N >= 2 nodes */
   int nper;                       /* design variables per muscle: 3, or nodes */
-  int im[DYN_OPTIMIZE_MAX_MUSCLES];   /* their model indices */
-  char *mname[DYN_OPTIMIZE_MAX_MUSCLES];
+  int *im;                        /* (nopt) their model indices */
+  char **mname;                   /* (nopt) */
   int ncoord;
-  int iq[DYN_OPTIMIZE_MAX_COORDS];    /* compared coordinates, model indices */
-  char *cname[DYN_OPTIMIZE_MAX_COORDS];
+  int *iq;                        /* (ncoord) compared coordinates, model indices */
+  char **cname;                   /* (ncoord) */
   double *user_per_si;            /* (nq) file unit per SI unit */
   opt_base_exc *base;             /* (nm) */
-  double x0[3 * DYN_OPTIMIZE_MAX_MUSCLES]; /* the muscle file's pulses */
+  double *x0;                     /* (nx) the muscle file's pulses */
   /* initial state and run settings from the params file */
   double *q0, *u0, *a0, *lm0;     /* (nq), (nq), (nm), (nm); a0/lm0 NULL when not given */
   double t0_s, step_s, t_end_s; /* start_time, step_size, end_time of the params */
@@ -63,21 +63,23 @@ void dyn_opt_x_to_u(const dyn_optimizer *o, const double *x, double *u);
 dyn_status dyn_opt_evaluate_rows(const dyn_optimizer *o, const double *x, int nx,
                                  int accuracy_final, int nrow_max, dyn_optimize_eval *out,
                                  dyn_error *err);
-/* the same, also filling resid (nrow_max x ncoord, deg): q_sim - q_target per row and
- * coordinate (rows not reached by a failed simulation are left unchanged) */
+/* the same, also filling resid (Nullable, nrow_max x ncoord, deg): q_sim - q_target per row
+ * and coordinate (rows not reached by a failed simulation are left unchanged), and rms_coord
+ * (Nullable, ncoord, deg) */
 dyn_status dyn_opt_evaluate_resid(const dyn_optimizer *o, const double *x, int nx,
                                   int accuracy_final, int nrow_max, double *resid,
-                                  dyn_optimize_eval *out, dyn_error *err);
+                                  double *rms_coord, dyn_optimize_eval *out, dyn_error *err);
 /* Levenberg-Marquardt polish of u (unit cube, nx) on the angle residuals of the first nrow
  * target rows
  * (optimize_lm.c); deterministic for any nthread; at most budget evaluations; stops at
- * deadline (dyn_now_s() value, 0 = none); tick (Nullable) is called before every iteration
+ * deadline (dyn_now_s() value, 0 = none) and once the angle RMS over those rows is at most
+ * stop_rms_deg (0 = run to convergence); tick (Nullable) is called before every iteration
  * with the evaluations so far and the current sum of squared residuals (deg^2, nres of them); updates u and
  * *f (objective, deg) when it improves; counts evaluations and failures. */
 typedef int (*dyn_opt_lm_tick)(void *ud, long evals, double sumsq, int nres);
 dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, long budget,
-                      int nthread, double deadline, dyn_opt_lm_tick tick, void *tick_ud,
-                      long *evals, long *failures, dyn_error *err);
+                      double stop_rms_deg, int nthread, double deadline, dyn_opt_lm_tick tick,
+                      void *tick_ud, long *evals, long *failures, dyn_error *err);
 /* q, u, udot (nt x nq, SI) of the target at t_s (optimize_save.c): natural cubic splines
  * through the target angles; coordinates not compared stay at their initial value, at rest */
 dyn_status dyn_opt_target_kinematics(const dyn_optimizer *o, const double *t_s, int nt, double *q,

@@ -20,12 +20,11 @@
 #include "tools/optimize_internal.h"
 #include "tools/tools_internal.h"
 
-#define LM_MAXNX (3 * DYN_OPTIMIZE_MAX_MUSCLES)
-
 typedef struct lm_task {
   const dyn_optimizer *o;
   int nrow;
-  double u[LM_MAXNX];
+  double *u;         /* (nx) */
+  double *x;         /* (nx) scratch: u mapped to pulses */
   double *r;         /* (nres) */
   dyn_optimize_eval ev;
   dyn_status st;
@@ -39,9 +38,9 @@ typedef struct lm_pool {
 } lm_pool;
 
 static void run_task(lm_task *t) {
-  double x[LM_MAXNX];
-  dyn_opt_u_to_x(t->o, t->u, x);
-  t->st = dyn_opt_evaluate_resid(t->o, x, dyn_opt_nx(t->o), 2, t->nrow, t->r, &t->ev, &t->err);
+  dyn_opt_u_to_x(t->o, t->u, t->x);
+  t->st = dyn_opt_evaluate_resid(t->o, t->x, dyn_opt_nx(t->o), 2, t->nrow, t->r, NULL, &t->ev,
+                                 &t->err);
 }
 
 static void *worker(void *arg) {
@@ -103,26 +102,49 @@ static int cholesky_solve(double *A, double *b, int n) {
   return 0;
 }
 
+/* the LM system on the free variables only: M = A_ff + lam (diag A_ff + floor), rhs -g_f;
+   dx (nx) gets the step, 0 on the fixed variables; 0 on success */
+static int lm_step(const double *A, const double *g, const int *fr, int nf, int nx, double lam,
+                   double floor, double *M, double *b, double *dx) {
+  for (int a = 0; a < nf; a++) {
+    for (int c = 0; c < nf; c++) M[a * nf + c] = A[fr[a] * nx + fr[c]];
+    M[a * nf + a] += lam * (A[fr[a] * nx + fr[a]] + floor);
+    b[a] = -g[fr[a]];
+  }
+  for (int a = 0; a < nx; a++) dx[a] = 0;
+  if (cholesky_solve(M, b, nf) != 0) return -1;
+  for (int a = 0; a < nf; a++) dx[fr[a]] = b[a];
+  return 0;
+}
+
 dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, long budget,
-                      int nthread, double deadline, dyn_opt_lm_tick tick, void *tick_ud,
-                      long *evals, long *failures, dyn_error *err) {
+                      double stop_rms_deg, int nthread, double deadline, dyn_opt_lm_tick tick,
+                      void *tick_ud, long *evals, long *failures, dyn_error *err) {
   if (nrow > o->nrow || nrow < 1) nrow = o->nrow;
   const int nx = dyn_opt_nx(o), nres = nrow * o->ncoord;
-  if (nx > LM_MAXNX || budget < nx + 3 || nres < 1) return DYN_OK;
+  if (nx < 1 || budget < nx + 3 || nres < 1) return DYN_OK;
   const int ntask = nx + 2;
+  const size_t nx2 = (size_t)nx * nx;
   lm_task *t = calloc((size_t)ntask, sizeof *t);
   double *rbuf = calloc((size_t)ntask * nres, sizeof(double));
+  double *ubuf = calloc((size_t)ntask * 2 * nx, sizeof(double));
   double *r0 = malloc(sizeof(double) * (size_t)nres);
   double *J = malloc(sizeof(double) * (size_t)nres * nx);
+  /* A, M, then g, b, dx (nx each), the free list */
+  double *work = malloc(sizeof(double) * (2 * nx2 + 3 * (size_t)nx));
+  int *fr = malloc(sizeof(int) * (size_t)nx);
   dyn_status st = DYN_OK;
-  if (!t || !rbuf || !r0 || !J) {
+  if (!t || !rbuf || !ubuf || !r0 || !J || !work || !fr) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
     goto done;
   }
+  double *A = work, *M = A + nx2, *g = M + nx2, *b = g + nx, *dx = b + nx;
   for (int i = 0; i < ntask; i++) {
     t[i].o = o;
     t[i].nrow = nrow;
     t[i].r = rbuf + (size_t)i * nres;
+    t[i].u = ubuf + (size_t)i * 2 * nx;
+    t[i].x = t[i].u + nx;
   }
   /* the start point's residuals */
   memcpy(t[0].u, u, sizeof(double) * nx);
@@ -141,6 +163,7 @@ dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, lo
   double F = sumsq(r0, nres), lambda = 1e-2;
   const double h = 1e-3; /* of each variable's range: 1 ms of a 1 s span, 0.001 of a level */
   for (int iter = 0; iter < 100 && *evals + nx + 2 <= budget; iter++) {
+    if (stop_rms_deg > 0 && F <= stop_rms_deg * stop_rms_deg * nres) break; /* close enough */
     if (deadline > 0 && dyn_now_s() >= deadline) break; /* time_limit_s */
     if (tick && tick(tick_ud, *evals, F, nres) != 0) break; /* progress; nonzero = stop */
     /* Jacobian: forward differences, stepping inward at the upper bound */
@@ -165,30 +188,36 @@ dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, lo
       for (int k = 0; k < nres; k++) J[(size_t)k * nx + j] = (t[j].r[k] - r0[k]) / hj;
     }
     if (bad) break;
-    double A[LM_MAXNX * LM_MAXNX], g[LM_MAXNX], dmax = 0;
+    double dmax = 0;
     for (int a = 0; a < nx; a++) {
       g[a] = 0;
       for (int k = 0; k < nres; k++) g[a] += J[(size_t)k * nx + a] * r0[k];
-      for (int b = 0; b < nx; b++) {
+      for (int c = 0; c < nx; c++) {
         double s = 0;
-        for (int k = 0; k < nres; k++) s += J[(size_t)k * nx + a] * J[(size_t)k * nx + b];
-        A[a * nx + b] = s;
+        for (int k = 0; k < nres; k++) s += J[(size_t)k * nx + a] * J[(size_t)k * nx + c];
+        A[a * nx + c] = s;
       }
       dmax = fmax(dmax, A[a * nx + a]);
     }
+    /* bounds by an active set: a variable on its bound whose descent direction points out of
+       the cube is held there, and the step solves the system of the others (clipping the full
+       step instead let a variable pinned at a bound bend every step: on issue 11's first kick
+       the polish crawled along rect_fem's level = 1 at ~1e-4 deg per iteration, 2.09 deg after
+       400 simulations) */
+    int nf = 0;
+    for (int a = 0; a < nx; a++) {
+      if ((u[a] <= 0 && g[a] > 0) || (u[a] >= 1 && g[a] < 0)) continue;
+      fr[nf++] = a;
+    }
+    if (nf == 0) break; /* a vertex of the cube with every descent direction outward */
     /* two trial steps, lambda and 10 lambda, evaluated together */
     int accepted = 0;
     for (int tries = 0; tries < 6 && !accepted && *evals + 2 <= budget; tries++) {
       for (int c = 0; c < 2; c++) {
-        double lam = lambda * (c ? 10.0 : 1.0), M[LM_MAXNX * LM_MAXNX], dx[LM_MAXNX];
-        memcpy(M, A, sizeof(double) * nx * nx);
-        for (int a = 0; a < nx; a++) {
-          M[a * nx + a] += lam * (A[a * nx + a] + 1e-9 * dmax + 1e-12);
-          dx[a] = -g[a];
-        }
+        double lam = lambda * (c ? 10.0 : 1.0);
         lm_task *tc = &t[nx + c];
         memcpy(tc->u, u, sizeof(double) * nx);
-        if (cholesky_solve(M, dx, nx) == 0) {
+        if (lm_step(A, g, fr, nf, nx, lam, 1e-9 * dmax + 1e-12, M, b, dx) == 0) {
           for (int a = 0; a < nx; a++) tc->u[a] = fmin(1.0, fmax(0.0, u[a] + dx[a]));
         }
       }
@@ -232,7 +261,10 @@ dyn_status dyn_opt_lm(const dyn_optimizer *o, int nrow, double *u, double *f, lo
 done:
   free(t);
   free(rbuf);
+  free(ubuf);
   free(r0);
   free(J);
+  free(work);
+  free(fr);
   return st;
 }

@@ -47,7 +47,7 @@ static double rand01(uint64_t *s) { return (double)(splitmix64(s) >> 11) * 0x1.0
 
 typedef struct local_out {
   double f;          /* best objective of the run */
-  double u[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+  double *u;         /* (nx) its point */
   long evals, failures;
 } local_out;
 
@@ -63,7 +63,7 @@ typedef struct run_state {
   int *gfail;        /* (ng) */
   /* phase 2 */
   int nstart;
-  const double *start_u[64];
+  const double **start_u; /* (starts) */
   long local_budget;
   local_out *lo;     /* (nstart) */
   double *carry;     /* (nstart x nx) start points of a stage > 1 */
@@ -89,11 +89,15 @@ typedef struct run_state {
 
 /* one evaluation at the search tolerance, with progress bookkeeping */
 static double eval_u(run_state *rs, const double *u, int *failed) {
-  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES];
   dyn_optimize_eval ev;
   dyn_error err;
-  dyn_opt_u_to_x(rs->o, u, x);
-  dyn_status st = dyn_opt_evaluate_rows(rs->o, x, rs->nx, 0, rs->nrow_h, &ev, &err);
+  double *x = malloc(sizeof(double) * (size_t)rs->nx);
+  dyn_status st = x ? DYN_OK : dyn_error_set(&err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  if (x) {
+    dyn_opt_u_to_x(rs->o, u, x);
+    st = dyn_opt_evaluate_rows(rs->o, x, rs->nx, 0, rs->nrow_h, &ev, &err);
+    free(x);
+  }
   pthread_mutex_lock(&rs->mu);
   rs->evals++;
   if (st != DYN_OK && rs->worker_status == DYN_OK) {
@@ -165,8 +169,17 @@ static void run_local(run_state *rs, int k) {
     return;
   }
   local_ctx c = {rs, out, opt};
-  double lb[3 * DYN_OPTIMIZE_MAX_MUSCLES], ub[3 * DYN_OPTIMIZE_MAX_MUSCLES];
-  double step[3 * DYN_OPTIMIZE_MAX_MUSCLES], u[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+  double *lb = malloc(sizeof(double) * 4 * (size_t)nx), *ub = lb + nx, *step = ub + nx;
+  double *u = step + nx;
+  if (!lb) {
+    nlopt_destroy(opt);
+    pthread_mutex_lock(&rs->mu);
+    if (rs->worker_status == DYN_OK) {
+      rs->worker_status = dyn_error_set(&rs->worker_err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    }
+    pthread_mutex_unlock(&rs->mu);
+    return;
+  }
   for (int i = 0; i < nx; i++) {
     lb[i] = 0;
     ub[i] = 1;
@@ -184,6 +197,7 @@ static void run_local(run_state *rs, int k) {
   double f;
   nlopt_optimize(opt, u, &f); /* any stop reason is fine: we keep the best point seen */
   nlopt_destroy(opt);
+  free(lb);
 }
 
 /* a worker: take tasks until the queue of the current phase is empty */
@@ -302,9 +316,11 @@ static void latin_hypercube(uint64_t *state, int n, int dim, double *pts, int st
  * non-zero level and duration: the data up to t_h then say something about its three numbers.
  * Untested muscles of later stages are resampled, tested ones keep the incumbent's values. */
 static int tested(const dyn_optimizer *o, const double *u, int j, double t_h) {
-  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES];
-  dyn_opt_u_to_x(o, u, x);
-  return x[3 * j] < t_h && x[3 * j + 1] > x[3 * j] && x[3 * j + 2] > 0.02;
+  /* muscle j's pulse as dyn_opt_u_to_x maps it */
+  const double T = o->t1_s - o->t0_s, *uj = u + 3 * j;
+  const double on = o->t0_s + fmin(1, fmax(0, uj[0])) * T;
+  const double off = fmin(on + fmin(1, fmax(0, uj[1])) * T, o->t1_s);
+  return on < t_h && off > on && fmin(1, fmax(0, uj[2])) > 0.02;
 }
 
 /* stage sample: stage 1 = point 0 (the muscle file's pulses) + a Latin hypercube of the whole
@@ -406,6 +422,7 @@ typedef struct lm_tick_ctx {
   run_state *rs;
   long evals0;
   double last;
+  int full;          /* 1 when the polish fits the whole span (its RMS is a "best so far") */
 } lm_tick_ctx;
 
 static int lm_tick(void *ud, long evals, double sumsq, int nres) {
@@ -414,7 +431,7 @@ static int lm_tick(void *ud, long evals, double sumsq, int nres) {
   double rms = nres > 0 ? sqrt(sumsq / nres) : HUGE_VAL;
   pthread_mutex_lock(&rs->mu);
   rs->evals = c->evals0 + evals;
-  if (rms < rs->best_f) {
+  if (c->full && rms < rs->best_f) {
     rs->best_f = rms;
     rs->best_rms = rms;
   }
@@ -427,10 +444,12 @@ static int lm_tick(void *ud, long evals, double sumsq, int nres) {
   return rs->stop;
 }
 
-/* one LM polish from u (updated when it improves; *f its objective at the polish tolerance) */
-static dyn_status polish(dyn_optimizer *o, const dyn_optimize_def *d, run_state *rs, double *u,
-                         double *f, long budget, long *used, dyn_optimize_result *out,
-                         dyn_error *err) {
+/* one LM polish from u over the first nrow target rows (updated when it improves; *f its
+   objective over those rows at the polish tolerance), stopping early once the RMS over them is
+   at most stop_rms_deg (0 = to convergence) */
+static dyn_status polish_rows(dyn_optimizer *o, const dyn_optimize_def *d, run_state *rs,
+                              int nrow, double stop_rms_deg, double *u, double *f, long budget,
+                              long *used, dyn_optimize_result *out, dyn_error *err) {
   *f = HUGE_VAL;
   if (rs->stop || rs->timed_out || budget <= rs->nx + 3 || d->weight_vel != 0 || d->effort != 0) {
     return DYN_OK;
@@ -439,26 +458,59 @@ static dyn_status polish(dyn_optimizer *o, const dyn_optimize_def *d, run_state 
   rs->phase = 2;
   if (report(rs, rs->t_start) != 0) rs->stop = 1;
   pthread_mutex_lock(&rs->mu);
-  lm_tick_ctx tc = {rs, rs->evals, dyn_now_s()};
+  lm_tick_ctx tc = {rs, rs->evals, dyn_now_s(), nrow >= o->nrow};
   pthread_mutex_unlock(&rs->mu);
-  dyn_status st = dyn_opt_lm(o, o->nrow, u, f, budget, rs->nthread, rs->deadline, lm_tick, &tc,
-                             &le, &lf, err);
+  dyn_status st = dyn_opt_lm(o, nrow, u, f, budget, stop_rms_deg, rs->nthread, rs->deadline,
+                             lm_tick, &tc, &le, &lf, err);
   *used += le;
   out->local_evaluations += le;
   out->failures += lf;
   if (rs->deadline > 0 && dyn_now_s() >= rs->deadline) rs->timed_out = 1;
   pthread_mutex_lock(&rs->mu);
   rs->evals = tc.evals0 + le;
-  if (*f < rs->best_f) rs->best_f = *f;
+  if (tc.full && *f < rs->best_f) rs->best_f = *f;
   pthread_mutex_unlock(&rs->mu);
   return st;
 }
 
-static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_state *rs,
-                            dyn_optimize_result *out, dyn_error *err) {
+static dyn_status polish(dyn_optimizer *o, const dyn_optimize_def *d, run_state *rs, double *u,
+                         double *f, long budget, long *used, dyn_optimize_result *out,
+                         dyn_error *err) {
+  return polish_rows(o, d, rs, o->nrow, 0, u, f, budget, used, out, err);
+}
+
+/* Horizon continuation: LM on the rows up to k/nstage of the span for k = 1 .. nstage, each
+ * stage from the last one's point, the early stages stopped once their RMS is below done_deg.
+ * Why: an error in an early pulse grows through the rest of the motion, so over the whole span
+ * the late rows dominate the residuals and a Gauss-Newton step from a fair guess can trade the
+ * early pulses for the late ones, into another basin (issue 11's first kick: the guess is within
+ * 0.03 of the truth in every number, the polish over the whole span ends at 2.09 deg, the
+ * two-stage one at 0.0002 deg). Fitting the early motion first pins the early pulses. The
+ * stages' evaluations are shorter simulations (they stop at the horizon). *f: the objective of
+ * the final, whole-span stage. */
+static dyn_status polish_staged(dyn_optimizer *o, const dyn_optimize_def *d, run_state *rs,
+                                int nstage, double *u, double *f, long budget, long *used,
+                                dyn_optimize_result *out, dyn_error *err) {
+  *f = HUGE_VAL;
+  const long used0 = *used;
+  for (int k = 1; k <= nstage; k++) {
+    const int last = k == nstage;
+    int nrow = last ? o->nrow : (int)((long)o->nrow * k / nstage);
+    long left = budget - (*used - used0), share = last ? left : left / (nstage - k + 1);
+    if (nrow < 2) continue;
+    dyn_status st = polish_rows(o, d, rs, nrow, last ? 0 : d->done_deg, u, f, share, used, out,
+                                err);
+    if (st) return st;
+    if (!last) *f = HUGE_VAL; /* not comparable with a whole-span objective */
+  }
+  return DYN_OK;
+}
+
+/* run_cmaes with its four (nx) work vectors */
+static dyn_status run_cmaes_in(dyn_optimizer *o, const dyn_optimize_def *d, run_state *rs,
+                               dyn_optimize_result *out, double *u0, double *ubest, double *ucand,
+                               double *x0, dyn_error *err) {
   const int nx = rs->nx;
-  double u0[3 * DYN_OPTIMIZE_MAX_MUSCLES], ubest[3 * DYN_OPTIMIZE_MAX_MUSCLES];
-  double ucand[3 * DYN_OPTIMIZE_MAX_MUSCLES], x0[3 * DYN_OPTIMIZE_MAX_MUSCLES];
   dyn_status st = DYN_OK;
   rs->nrow_h = o->nrow;
   rs->nstage = 0; /* no horizon stages: stage counts the CMA-ES runs (dynsim_optimize.h) */
@@ -479,7 +531,7 @@ static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_sta
   dyn_opt_x_to_u(o, x0, u0);
   dyn_optimize_eval ev;
   dyn_opt_u_to_x(o, u0, x0);
-  if ((st = dyn_optimizer_evaluate(o, x0, nx, 0, &ev, err)) != DYN_OK) return st;
+  if ((st = dyn_optimizer_evaluate(o, x0, nx, 0, &ev, NULL, 0, err)) != DYN_OK) return st;
   out->static_eval = ev;
   out->cmaes_best = ev;
   long used = 1;
@@ -501,6 +553,21 @@ static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_sta
   if (fp < fbest) {
     fbest = fp;
     memcpy(ubest, ucand, sizeof(double) * (size_t)nx);
+  }
+  /* 2b. not there yet: horizon continuation from the guess (polish_staged), first in two
+     stages, then in three. The whole-span polish and the two schedules end in different basins
+     from one guess: on held-out kicks (random_kicks.h, seed 11) that the whole-span polish
+     missed, two stages found kicks 5, 20, 27, 30 and three stages kicks 5, 20, 21, 23, 27;
+     each costs about as much as one whole-span polish, a CMA-ES run ten times that. */
+  for (int ns = 2; ns <= 3 && fbest > d->done_deg && !rs->stop && !rs->timed_out; ns++) {
+    memcpy(ucand, u0, sizeof(double) * (size_t)nx);
+    long left = d->max_evals - used;
+    cap = ns * lm_cap < left ? ns * lm_cap : left;
+    if ((st = polish_staged(o, d, rs, ns, ucand, &fp, cap, &used, out, err)) != DYN_OK) return st;
+    if (fp < fbest) {
+      fbest = fp;
+      memcpy(ubest, ucand, sizeof(double) * (size_t)nx);
+    }
   }
 
   /* 3. until done_deg is reached or the budget is spent: IPOP-CMA-ES (Auger & Hansen 2005)
@@ -544,7 +611,9 @@ static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_sta
     if (fr < fcma) {
       fcma = fr;
       dyn_opt_u_to_x(o, ucand, x0);
-      if ((st = dyn_optimizer_evaluate(o, x0, nx, 0, &out->cmaes_best, err)) != DYN_OK) return st;
+      if ((st = dyn_optimizer_evaluate(o, x0, nx, 0, &out->cmaes_best, NULL, 0, err)) != DYN_OK) {
+        return st;
+      }
       used++;
       out->global_evaluations++;
     }
@@ -570,6 +639,17 @@ static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_sta
   return DYN_OK;
 }
 
+static dyn_status run_cmaes(dyn_optimizer *o, const dyn_optimize_def *d, run_state *rs,
+                            dyn_optimize_result *out, dyn_error *err) {
+  const int nx = rs->nx;
+  double *work = malloc(sizeof(double) * 4 * (size_t)nx);
+  if (!work) return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  double *u0 = work, *ubest = u0 + nx, *ucand = ubest + nx, *x0 = ucand + nx;
+  dyn_status st = run_cmaes_in(o, d, rs, out, u0, ubest, ucand, x0, err);
+  free(work);
+  return st;
+}
+
 dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
                              dyn_optimize_result *out, dyn_error *err) {
   dyn_error_clear(err);
@@ -578,6 +658,16 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   const dyn_optimize_def *d = def ? def : &o->def;
   dyn_status st = dyn_opt_check_def(d, err);
   if (st) return st;
+  /* the result's arrays, sized by the request (dyn_optimize_result_free) */
+  out->nx = dyn_opt_nx(o);
+  out->ncoord = o->ncoord;
+  out->x = calloc((size_t)out->nx, sizeof(double));
+  out->static_x = calloc((size_t)out->nx, sizeof(double));
+  out->rms_coord_deg = calloc((size_t)out->ncoord, sizeof(double));
+  if (!out->x || !out->static_x || !out->rms_coord_deg) {
+    dyn_optimize_result_free(out);
+    return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  }
   const double t_start = dyn_now_s();
   run_state rs;
   memset(&rs, 0, sizeof rs);
@@ -604,7 +694,7 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   rs.nstage = d->stages < 1 ? 1 : d->stages > 20 ? 20 : d->stages;
   long ng = lround(d->global_fraction * (double)search_evals / rs.nstage);
   rs.ng = (int)(ng < 1 ? 1 : ng > 1000000 ? 1000000 : ng);
-  int kmax = d->local == DYN_OPT_LOCAL_NONE ? 0 : (d->starts > 64 ? 64 : d->starts);
+  int kmax = d->local == DYN_OPT_LOCAL_NONE ? 0 : d->starts;
   /* local budget per start: stage s gets a share proportional to s (later horizons are the
      harder fits: more variables tested, the final stage decides the result) */
   const long local_total = search_evals - (long)rs.ng * rs.nstage;
@@ -616,9 +706,12 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   int *perm = malloc(sizeof(int) * (size_t)rs.ng);
   rank *rk = malloc(sizeof(rank) * (size_t)rs.ng);
   rs.lo = calloc((size_t)kmax + 1, sizeof(local_out));
+  rs.start_u = calloc((size_t)kmax + 1, sizeof *rs.start_u);
+  double *lo_u = malloc(sizeof(double) * ((size_t)kmax + 1) * nx); /* the local runs' points */
   rs.carry = malloc(sizeof(double) * ((size_t)kmax + 1) * nx);
-  double *bestu = malloc(sizeof(double) * (size_t)nx);
-  if (!rs.gu || !rs.gf || !rs.gfail || !perm || !rk || !rs.lo || !rs.carry || !bestu) {
+  double *bestu = malloc(sizeof(double) * 2 * (size_t)nx), *cand = bestu + nx;
+  if (!rs.gu || !rs.gf || !rs.gfail || !perm || !rk || !rs.lo || !rs.start_u || !lo_u ||
+      !rs.carry || !bestu) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
     goto done;
   }
@@ -671,6 +764,7 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
     }
     rs.nstart = ns;
     memset(rs.lo, 0, sizeof(local_out) * ((size_t)kmax + 1));
+    for (int k = 0; k <= kmax; k++) rs.lo[k].u = lo_u + (size_t)k * nx;
     if (ns > 0 && !rs.stop) {
       if ((st = run_phase(&rs, 2, ns, nthread, t_start, err)) != DYN_OK) goto done;
       if (rs.worker_status != DYN_OK) goto worker_failed;
@@ -700,7 +794,6 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
        keep the earlier start, so the outcome does not depend on the thread count */
     int nlm = ncarry + 1;
     long per = lm_budget / nlm;
-    double cand[3 * DYN_OPTIMIZE_MAX_MUSCLES];
     for (int k = 0; k < nlm; k++) {
       long le = 0, lf = 0;
       double fk = HUGE_VAL;
@@ -710,7 +803,8 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
         for (int i = 0; i < nx; i++) dmax = fmax(dmax, fabs(cand[i] - bestu[i]));
         if (dmax < 1e-9) continue; /* the best point itself */
       }
-      st = dyn_opt_lm(o, o->nrow, cand, &fk, per, nthread, rs.deadline, NULL, NULL, &le, &lf, err);
+      st = dyn_opt_lm(o, o->nrow, cand, &fk, per, 0, nthread, rs.deadline, NULL, NULL, &le, &lf,
+                      err);
       out->local_evaluations += le;
       out->failures += lf;
       if (st) goto done;
@@ -724,8 +818,10 @@ dyn_status dyn_optimizer_run(dyn_optimizer *o, const dyn_optimize_def *def,
   /* final: the best point of the last stage at the search and at the params' tolerance */
   dyn_opt_u_to_x(o, bestu, out->x);
 final:
-  st = dyn_optimizer_evaluate(o, out->x, nx, 0, &out->best_search, err);
-  if (st == DYN_OK) st = dyn_optimizer_evaluate(o, out->x, nx, 1, &out->best, err);
+  st = dyn_optimizer_evaluate(o, out->x, nx, 0, &out->best_search, NULL, 0, err);
+  if (st == DYN_OK) {
+    st = dyn_optimizer_evaluate(o, out->x, nx, 1, &out->best, out->rms_coord_deg, out->ncoord, err);
+  }
   if (st) goto done;
   out->evaluations = out->global_evaluations + out->local_evaluations + 2;
   out->failures += out->best_search.failed + out->best.failed;
@@ -752,9 +848,19 @@ done:
   free(perm);
   free(rk);
   free(rs.lo);
+  free(rs.start_u);
+  free(lo_u);
   free(rs.carry);
   free(bestu);
   pthread_mutex_destroy(&rs.mu);
   pthread_cond_destroy(&rs.cv);
   return st;
+}
+
+void dyn_optimize_result_free(dyn_optimize_result *r) {
+  if (!r) return;
+  free(r->x);
+  free(r->static_x);
+  free(r->rms_coord_deg);
+  memset(r, 0, sizeof *r);
 }

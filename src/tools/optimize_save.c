@@ -215,10 +215,12 @@ dyn_status dyn_optimizer_save(const dyn_optimizer *o, const double *x, int nx,
   }
   dyn_status st = dyn_optimizer_check_outputs(o, msl_path, mot_path, params_copy_path, err);
   if (st) return st;
-  double xc[3 * DYN_OPTIMIZE_MAX_MUSCLES], u[3 * DYN_OPTIMIZE_MAX_MUSCLES];
+  double *xc = malloc(sizeof(double) * 2 * (size_t)nx), *u = xc + nx;
+  if (!xc) return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
   dyn_opt_x_to_u(o, x, u); /* clip into the span, onset <= offset (nodes: into [0, 1]) */
   dyn_opt_u_to_x(o, u, xc);
   st = write_msl(o, xc, msl_path, err);
+  free(xc);
   if (st == DYN_OK) st = write_params(o, msl_path, mot_path, params_copy_path, err);
   if (st == DYN_OK) st = dyn_run_params(params_copy_path, NULL, run, err);
   return st;

@@ -41,9 +41,6 @@
 #include "muscle/muscle.h"
 #include "tools/optimize_internal.h"
 
-#define SO_MAXM DYN_OPTIMIZE_MAX_MUSCLES
-#define SO_MAXC DYN_OPTIMIZE_MAX_COORDS
-
 /* the parameters the simulation gives model muscle im (its law, constants and curves, as the
    sim resolves them from the model; curves borrowed from the model) */
 static dyn_status muscle_params(const dyn_optimizer *o, int im, dyn_muscle_params *p,
@@ -83,25 +80,57 @@ static double tendon_force(const dyn_muscle_params *p, double lmt, double vmt, d
   return F > 0 ? F : 0;
 }
 
-/* one row's problem: h_c(a) = sum_i R[c][i] F_i(a_i) - tau_c */
+/* one row's problem: h_c(a) = sum_i R[c n + i] F_i(a_i) - tau_c; arrays sized by the request
+   (so_row_alloc), reused from row to row */
 typedef struct so_row {
   int n, nc;
-  double R[SO_MAXC][SO_MAXM], tau[SO_MAXC], scale[SO_MAXC];
-  const dyn_muscle_params *p[SO_MAXM];
-  double lmt[SO_MAXM], vmt[SO_MAXM];
+  double *R;                     /* (nc x n) moment arms, m */
+  double *tau, *scale;           /* (nc) N m */
+  const dyn_muscle_params **p;   /* (n) */
+  double *lmt, *vmt;             /* (n) m, m/s */
+  double *g, *lb, *ub, *a1;      /* (n) scratch of the solves */
+  double *tol, *h;               /* (nc) scratch */
+  void *block;                   /* the one allocation behind the arrays */
 } so_row;
+
+static int so_row_alloc(so_row *r, int n, int nc) {
+  memset(r, 0, sizeof *r);
+  r->n = n;
+  r->nc = nc;
+  const size_t nd = (size_t)nc * n + 4 * (size_t)nc + 7 * (size_t)n;
+  char *b = malloc(sizeof(double) * nd + sizeof(*r->p) * (size_t)n);
+  if (!b) return -1;
+  r->block = b;
+  double *d = (double *)b;
+  r->R = d;
+  d += (size_t)nc * n;
+  r->tau = d;
+  r->scale = d + nc;
+  r->tol = d + 2 * nc;
+  r->h = d + 3 * nc;
+  d += 4 * (size_t)nc;
+  r->lmt = d;
+  r->vmt = d + n;
+  r->g = d + 2 * n;
+  r->lb = d + 3 * n;
+  r->ub = d + 4 * n;
+  r->a1 = d + 5 * n;
+  /* d + 6 n: spare (keeps the pointer block aligned after an odd count) */
+  r->p = (const dyn_muscle_params **)(b + sizeof(double) * nd);
+  return 0;
+}
 
 static double row_h(const so_row *r, int c, const double *a, double *grad) {
   double h = -r->tau[c];
   for (int i = 0; i < r->n; i++) {
     double ai = a[i] < 0 ? 0 : a[i] > 1 ? 1 : a[i];
-    h += r->R[c][i] * tendon_force(r->p[i], r->lmt[i], r->vmt[i], ai);
+    h += r->R[(size_t)c * r->n + i] * tendon_force(r->p[i], r->lmt[i], r->vmt[i], ai);
     if (grad) {
       /* central difference in a (inward at the bounds) */
       double h1 = 1e-6, lo = ai - h1 < 0 ? 0 : ai - h1, hi = ai + h1 > 1 ? 1 : ai + h1;
       double dF = tendon_force(r->p[i], r->lmt[i], r->vmt[i], hi) -
                   tendon_force(r->p[i], r->lmt[i], r->vmt[i], lo);
-      grad[i] = r->R[c][i] * dF / (hi - lo);
+      grad[i] = r->R[(size_t)c * r->n + i] * dF / (hi - lo);
     }
   }
   return h;
@@ -111,7 +140,7 @@ static double row_h(const so_row *r, int c, const double *a, double *grad) {
    flat valley, so the phase-2 start is well defined) */
 static double lsq_obj(unsigned n, const double *a, double *grad, void *ud) {
   const so_row *r = ud;
-  double f = 0, g[SO_MAXM];
+  double f = 0, *g = r->g;
   if (grad) memset(grad, 0, sizeof(double) * n);
   for (int c = 0; c < r->nc; c++) {
     double h = row_h(r, c, a, grad ? g : NULL) / r->scale[c];
@@ -151,7 +180,7 @@ static void eq_constraints(unsigned m, double *res, unsigned n, const double *a,
 /* solve one row; a (n) in: start, out: solution; returns 1 if feasible */
 static int solve_row(const so_row *r, double *a, double *hres) {
   const unsigned n = (unsigned)r->n;
-  double lb[SO_MAXM], ub[SO_MAXM], tol[SO_MAXC], f;
+  double *lb = r->lb, *ub = r->ub, *tol = r->tol, f;
   for (unsigned i = 0; i < n; i++) {
     lb[i] = 0;
     ub[i] = 1;
@@ -170,7 +199,7 @@ static int solve_row(const so_row *r, double *a, double *hres) {
   int feasible = 1;
   for (int c = 0; c < r->nc; c++) feasible &= fabs(row_h(r, c, a, NULL)) <= 1e-4 * r->scale[c];
   if (feasible) {
-    double a1[SO_MAXM];
+    double *a1 = r->a1;
     memcpy(a1, a, sizeof(double) * n);
     nlopt_opt p2 = nlopt_create(NLOPT_LD_SLSQP, n);
     if (p2) {
@@ -322,9 +351,15 @@ done:
 void dyn_opt_fit_nodes(const dyn_optimizer *o, const double *t, const double *e, int n,
                        int stride, double *v) {
   const int N = o->nodes;
-  double A[3 * DYN_OPTIMIZE_MAX_MUSCLES][3 * DYN_OPTIMIZE_MAX_MUSCLES], b[3 * DYN_OPTIMIZE_MAX_MUSCLES];
-  memset(A, 0, sizeof A);
-  memset(b, 0, sizeof b);
+  /* the normal equations are tridiagonal (hat functions): sub, diag, super and the rhs */
+  double *T = calloc(4 * (size_t)N, sizeof(double));
+  if (!T) { /* no memory: the samples' mean at every node */
+    double m = 0;
+    for (int k = 0; k < n; k++) m += e[(size_t)k * stride];
+    for (int i = 0; i < N; i++) v[i] = n ? fmin(1, fmax(0, m / n)) : 0;
+    return;
+  }
+  double *lo = T, *di = T + N, *up = T + 2 * N, *b = T + 3 * N;
   const double h = (o->t1_s - o->t0_s) / (N - 1);
   for (int k = 0; k < n; k++) {
     double sx = (t[k] - o->t0_s) / h;
@@ -332,27 +367,23 @@ void dyn_opt_fit_nodes(const dyn_optimizer *o, const double *t, const double *e,
     int i = (int)sx;
     if (i > N - 2) i = N - 2;
     double w = sx - i, ek = e[(size_t)k * stride], phi[2] = {1 - w, w};
-    for (int a = 0; a < 2; a++) {
-      b[i + a] += phi[a] * ek;
-      for (int c = 0; c < 2; c++) A[i + a][i + c] += phi[a] * phi[c];
-    }
+    for (int a = 0; a < 2; a++) b[i + a] += phi[a] * ek;
+    di[i] += phi[0] * phi[0];
+    di[i + 1] += phi[1] * phi[1];
+    up[i] += phi[0] * phi[1];
+    lo[i + 1] += phi[0] * phi[1];
   }
-  for (int i = 0; i < N; i++) A[i][i] += 1e-9;
-  /* Gaussian elimination (symmetric positive definite: no pivoting needed) */
-  for (int i = 0; i < N; i++) {
-    for (int r = i + 1; r < N; r++) {
-      double f = A[r][i] / A[i][i];
-      if (f == 0) continue;
-      for (int c = i; c < N; c++) A[r][c] -= f * A[i][c];
-      b[r] -= f * b[i];
-    }
+  for (int i = 0; i < N; i++) di[i] += 1e-9;
+  /* Thomas algorithm (symmetric positive definite: no pivoting needed) */
+  for (int i = 1; i < N; i++) {
+    double f = lo[i] / di[i - 1];
+    di[i] -= f * up[i - 1];
+    b[i] -= f * b[i - 1];
   }
-  for (int i = N - 1; i >= 0; i--) {
-    double sum = b[i];
-    for (int c = i + 1; c < N; c++) sum -= A[i][c] * v[c];
-    v[i] = sum / A[i][i];
-  }
+  v[N - 1] = b[N - 1] / di[N - 1];
+  for (int i = N - 2; i >= 0; i--) v[i] = (b[i] - up[i] * v[i + 1]) / di[i];
   for (int i = 0; i < N; i++) v[i] = v[i] < 0 ? 0 : v[i] > 1 ? 1 : v[i];
+  free(T);
 }
 
 void dyn_optimize_static_free(dyn_optimize_static *s) {
@@ -365,6 +396,7 @@ void dyn_optimize_static_free(dyn_optimize_static *s) {
   free(s->musc_Nm);
   free(s->residual_Nm);
   free(s->feasible);
+  free(s->x);
   memset(s, 0, sizeof *s);
 }
 
@@ -392,7 +424,12 @@ dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out
   out->musc_Nm = malloc(sizeof(double) * (size_t)n * nc);
   out->residual_Nm = malloc(sizeof(double) * (size_t)n * nc);
   out->feasible = malloc(sizeof(int) * (size_t)n);
-  if (!mp || !q || !u || !ud || !tau || !lmt || !r || !e_other || !out->t_s || !out->activation ||
+  out->nx = dyn_opt_nx(o);
+  out->x = calloc((size_t)out->nx, sizeof(double));
+  so_row row;
+  double *a = calloc((size_t)no, sizeof(double)); /* the previous row's solution, 0 at first */
+  if (so_row_alloc(&row, no, nc) != 0) row.block = NULL;
+  if (!out->x || !a || !row.block || !mp || !q || !u || !ud || !tau || !lmt || !r || !e_other || !out->t_s || !out->activation ||
       !out->excitation || !out->tau_Nm || !out->other_Nm || !out->musc_Nm || !out->residual_Nm ||
       !out->feasible) {
     st = dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
@@ -405,16 +442,10 @@ dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out
   if ((st = dyn_model_calc_inverse_dynamics(o->m, NULL, n, q, u, ud, nq, tau, err)) != DYN_OK) {
     goto done;
   }
-  double a[SO_MAXM];
-  for (int j = 0; j < no; j++) a[j] = 0;
   out->nfeasible = 0;
   for (int k = 0; k < n; k++) {
     const double *qk = q + (size_t)k * nq, *uk = u + (size_t)k * nq;
     if ((st = dyn_model_calc_muscle_geometry(o->m, qk, nq, lmt, nm, r, err)) != DYN_OK) goto done;
-    so_row row;
-    memset(&row, 0, sizeof row);
-    row.n = no;
-    row.nc = nc;
     double *eo = e_other;
     dyn_opt_base_excitation(o, o->t[k], nm, eo);
     for (int c = 0; c < nc; c++) {
@@ -442,9 +473,9 @@ dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out
       row.p[j] = &mp[im];
       row.lmt[j] = lmt[im];
       row.vmt[j] = vmt;
-      for (int c = 0; c < nc; c++) row.R[c][j] = r[(size_t)im * nq + o->iq[c]];
+      for (int c = 0; c < nc; c++) row.R[(size_t)c * no + j] = r[(size_t)im * nq + o->iq[c]];
     }
-    double h[SO_MAXC];
+    double *h = row.h;
     int feas = solve_row(&row, a, h);
     out->feasible[k] = feas;
     out->nfeasible += feas;
@@ -481,6 +512,8 @@ dyn_status dyn_optimizer_static(const dyn_optimizer *o, dyn_optimize_static *out
                                  p->c2, p->timescale_s, out->x + 3 * j);
   }
 done:
+  free(row.block);
+  free(a);
   free(mp);
   free(q);
   free(u);

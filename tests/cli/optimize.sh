@@ -106,8 +106,15 @@ grep -q '^  iliopsoas ' "$tmp/out" || fail "--muscles all: iliopsoas not in the 
 printf 'name t\ndatacolumns 2\ndatarows 2\nendheader\ntime hip_flexion\n0 -25\n0.3 -15\n' >"$tmp/nocol.mot"
 "$cli" optimize "$tmp/params.txt" --target "$tmp/nocol.mot" >"$tmp/out" 2>"$tmp/err"
 [ $? = 2 ] || fail "no knee column: exit code"
-grep -q 'expected a "knee_flexion" column in the target motion, found none' "$tmp/err" ||
+# file:line of the column names (line 5 of nocol.mot)
+grep -q 'nocol.mot:5: expected a "knee_flexion" column in the target motion (a compared gencoord), found none' "$tmp/err" ||
   fail "no knee column: stderr: $(cat "$tmp/err")"
+# a target that ends before the params' start_time: its last row (line 7) is named
+printf 'name t\ndatacolumns 3\ndatarows 2\nendheader\ntime hip_flexion knee_flexion\n-0.5 -25 100\n-0.2 -15 20\n' >"$tmp/early.mot"
+"$cli" optimize "$tmp/params.txt" --target "$tmp/early.mot" >"$tmp/out" 2>"$tmp/err"
+[ $? = 2 ] || fail "target before start_time: exit code"
+grep -q "early.mot:7: expected at least 2 target rows at or after start_time 0 s of .*params.txt, found 0 (the target ends at -0.2 s)" "$tmp/err" ||
+  fail "target before start_time: stderr: $(cat "$tmp/err")"
 printf 'name t\ndatacolumns 3\ndatarows 3\nendheader\ntime hip_flexion knee_flexion\n0 -25 100\n0.3 -15 20\n0.5 -15 20\n' >"$tmp/long.mot"
 "$cli" optimize "$tmp/params.txt" --target "$tmp/long.mot" >"$tmp/out" 2>"$tmp/err"
 [ $? = 2 ] || fail "target past end_time: exit code"
@@ -132,7 +139,7 @@ mkdir -p "$tmp/nd1"
 cmp -s "$tmp/nd/out.msl" "$tmp/nd1/out.msl" || fail "nodes:4: --threads 1 and 2 give different .msl files"
 "$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --excitation nodes:1 >"$tmp/out" 2>"$tmp/err"
 [ $? = 1 ] || fail "--excitation nodes:1: exit code"
-grep -q 'expects pulse or nodes:N with N = 2 .. 48' "$tmp/err" || fail "nodes:1: $(cat "$tmp/err")"
+grep -q 'expects pulse or nodes:N with N >= 2' "$tmp/err" || fail "nodes:1: $(cat "$tmp/err")"
 "$cli" optimize "$tmp/params.txt" --target "$tmp/target.mot" --excitation nodes:4 --method sampling \
   >"$tmp/out" 2>"$tmp/err"
 [ $? = 2 ] || fail "nodes with sampling: exit code"

@@ -117,11 +117,12 @@ static void layout(void) {
   F(dyn_optimize_def, progress); F(dyn_optimize_def, user_data);
   F(dyn_optimize_def, progress_interval_s); F(dyn_optimize_def, internal_magic); S_END();
   S_BEGIN(dyn_optimize_eval); F(dyn_optimize_eval, objective); F(dyn_optimize_eval, rms_deg);
-  F(dyn_optimize_eval, rms_coord_deg); F(dyn_optimize_eval, peak_deg);
+  F(dyn_optimize_eval, peak_deg);
   F(dyn_optimize_eval, peak_time_s); F(dyn_optimize_eval, peak_coord);
   F(dyn_optimize_eval, rms_vel_deg_s); F(dyn_optimize_eval, effort); F(dyn_optimize_eval, failed);
   F(dyn_optimize_eval, t_reached_s); S_END();
-  S_BEGIN(dyn_optimize_result); F(dyn_optimize_result, nmuscle); F(dyn_optimize_result, x);
+  S_BEGIN(dyn_optimize_result); F(dyn_optimize_result, nmuscle); F(dyn_optimize_result, nx);
+  F(dyn_optimize_result, ncoord); F(dyn_optimize_result, x); F(dyn_optimize_result, rms_coord_deg);
   F(dyn_optimize_result, best); F(dyn_optimize_result, best_search);
   F(dyn_optimize_result, evaluations); F(dyn_optimize_result, global_evaluations);
   F(dyn_optimize_result, local_evaluations); F(dyn_optimize_result, failures);
@@ -293,14 +294,18 @@ static int results(const char *outdir) {
   /* one optimizer evaluation at the muscle file's pulses (search tolerance) */
   dyn_optimizer *o = dyn_optimizer_create("data/params_forward.txt", "data/kick.mot", NULL, &err);
   if (!o) return fail(&err);
-  double x[3 * DYN_OPTIMIZE_MAX_MUSCLES];
-  int nx = dyn_optimizer_nx(o);
+  int nx = dyn_optimizer_nx(o), nc = dyn_optimizer_ncoord(o);
+  double *x = malloc(sizeof(double) * (size_t)nx), *rc = malloc(sizeof(double) * (size_t)nc);
+  if (!x || !rc) return 1;
   dyn_optimizer_get_initial_x(o, x, nx);
   dyn_optimize_eval ev;
-  if (dyn_optimizer_evaluate(o, x, nx, 0, &ev, &err) != DYN_OK) return fail(&err);
+  if (dyn_optimizer_evaluate(o, x, nx, 0, &ev, rc, nc, &err) != DYN_OK) return fail(&err);
   arr("opt_x", x, nx, 0);
   double evv[3] = {ev.objective, ev.rms_deg, ev.t_reached_s};
-  arr("opt_eval", evv, 3, 1);
+  arr("opt_eval", evv, 3, 0);
+  arr("opt_rms_coord", rc, nc, 1);
+  free(x);
+  free(rc);
   dyn_optimizer_destroy(o);
   printf("}\n");
 

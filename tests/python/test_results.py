@@ -135,6 +135,7 @@ def test_evaluator_equals_c_and_is_thread_safe(ref):
         assert ev.x0.tolist() == ref["opt_x"]
         e = ev.evaluate(ev.x0)
         assert [e["objective"], e["rms_deg"], e["t_reached_s"]] == ref["opt_eval"]
+        assert e["rms_coord_deg"].tolist() == ref["opt_rms_coord"]
         xs = [ev.x0 + 0.01 * k for k in range(4)]
         serial = [ev(x) for x in xs]
         par = [None] * 4

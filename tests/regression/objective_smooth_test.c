@@ -41,7 +41,7 @@ static int scan(dyn_optimizer *o, const double *xk, double *f, double *maxd2, in
     memcpy(x, xk, sizeof x);
     x[0] = xk[0] - 1e-3 + i * 1e-5;
     dyn_optimize_eval ev;
-    CHECK_STATUS(dyn_optimizer_evaluate(o, x, 9, 0, &ev, &err), DYN_OK);
+    CHECK_STATUS(dyn_optimizer_evaluate(o, x, 9, 0, &ev, NULL, 0, &err), DYN_OK);
     f[i] = ev.objective;
   }
   int imin = 0;

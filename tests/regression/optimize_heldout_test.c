@@ -55,6 +55,7 @@ int main(void) {
     for (int j = 0; j < 3; j++) CHECK(r.x[3 * j] <= r.x[3 * j + 1]);
     ok += r.best.rms_deg <= 0.5;
     n++;
+    dyn_optimize_result_free(&r);
     dyn_optimizer_destroy(o);
   }
   printf("held-out kicks: %d of %d at RMS <= 0.5 deg\n", ok, n);

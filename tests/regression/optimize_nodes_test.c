@@ -76,7 +76,7 @@ int main(void) {
   /* the objective at the known values: the optimizer's callback against the run's motion (two
      routes to the same excitation, so only the integrator separates them) */
   dyn_optimize_eval ek;
-  CHECK_STATUS(dyn_optimizer_evaluate(o, known, 8, 1, &ek, &err), DYN_OK);
+  CHECK_STATUS(dyn_optimizer_evaluate(o, known, 8, 1, &ek, NULL, 0, &err), DYN_OK);
   printf("known nodes against the target: %.2e deg\n", ek.rms_deg);
   CHECK(ek.rms_deg <= 1e-6); /* same equations, same tolerance, same steps */
   dyn_optimize_result r;
@@ -97,6 +97,7 @@ int main(void) {
   CHECK(r.best.rms_deg <= 0.02);
   for (int i = 0; i < 8; i++) CHECK(fabs(r.x[i] - known[i]) <= (i % 4 == 0 ? 0.1 : 0.05));
   CHECK(r.evaluations <= d.max_evals + 3);
+  dyn_optimize_result_free(&r);
   dyn_optimizer_destroy(o);
   char cmd[400];
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmp);

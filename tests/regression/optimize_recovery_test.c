@@ -97,12 +97,12 @@ int main(void) {
   CHECK_STATUS(dyn_optimizer_get_initial_x(o, x0, 9), DYN_OK);
   for (int i = 0; i < 9; i++) CHECK(x0[i] == 0.0); /* naive start: kick.msl has no pulses */
   dyn_optimize_eval e0;
-  CHECK_STATUS(dyn_optimizer_evaluate(o, x0, 9, 1, &e0, &err), DYN_OK);
+  CHECK_STATUS(dyn_optimizer_evaluate(o, x0, 9, 1, &e0, NULL, 0, &err), DYN_OK);
   dyn_optimize_result r;
   CHECK_STATUS(dyn_optimizer_run(o, NULL, &r, &err), DYN_OK);
   printf("recovery: all-off RMS %.3f deg -> %.4f deg (hip %.4f, knee %.4f, peak %.3f at %.2f s), "
          "%ld evaluations, %ld failures, %.2f s wall\n",
-         e0.rms_deg, r.best.rms_deg, r.best.rms_coord_deg[0], r.best.rms_coord_deg[1],
+         e0.rms_deg, r.best.rms_deg, r.rms_coord_deg[0], r.rms_coord_deg[1],
          r.best.peak_deg, r.best.peak_time_s, r.evaluations, r.failures, r.wall_s);
   for (int j = 0; j < 3; j++) {
     printf("  %-10s found %.4f %.4f %.4f   known %.4f %.4f %.4f\n", dyn_optimizer_muscle_name(o, j),
@@ -113,8 +113,9 @@ int main(void) {
   CHECK(e0.rms_deg > 2.0); /* the start is far from the target, so the test can fail */
   /* the sampling method's improvement (see the header: issue 7's 0.5 deg is part 2's bound) */
   CHECK(r.best.rms_deg <= 1.5);
-  CHECK(r.best.rms_coord_deg[0] <= 1.5);
-  CHECK(r.best.rms_coord_deg[1] <= 1.5);
+  CHECK(r.ncoord == 2 && r.rms_coord_deg[0] <= 1.5);
+  CHECK(r.rms_coord_deg[1] <= 1.5);
+  dyn_optimize_result_free(&r);
   dyn_optimizer_destroy(o);
 
   /* part 2: the default method on issue 11's second hand-made kick (see the header) */
@@ -154,6 +155,7 @@ int main(void) {
     CHECK(fabs(r2.x[3 * j + 1] - x2[3 * j + 1]) <= 5e-3);
     CHECK(fabs(r2.x[3 * j + 2] - x2[3 * j + 2]) <= 0.02);
   }
+  dyn_optimize_result_free(&r2);
   dyn_optimizer_destroy(o);
 
   char cmd[300];

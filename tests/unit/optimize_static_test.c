@@ -242,6 +242,7 @@ int main(void) {
     CHECK(res.has_static && res.static_max_residual_Nm > 10);
     CHECK(isfinite(res.best.rms_deg) && res.best.rms_deg > 0.5);
     CHECK(res.best.rms_deg <= res.static_eval.rms_deg + 0.05); /* never worse than the guess */
+    dyn_optimize_result_free(&res);
     dyn_optimizer_destroy(o);
   }
   dyn_msl_free(&msl);

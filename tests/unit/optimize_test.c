@@ -116,28 +116,30 @@ int main(void) {
   CHECK(o != NULL);
   if (!o) return check_summary();
   dyn_optimize_eval ev, ev2;
-  CHECK_STATUS(dyn_optimizer_evaluate(o, xt, 9, 1, &ev, &err), DYN_OK);
+  CHECK_STATUS(dyn_optimizer_evaluate(o, xt, 9, 1, &ev, NULL, 0, &err), DYN_OK);
   CHECK(!ev.failed);
   CHECK_NEAR(ev.rms_deg, 0, 1e-3, 0);
   /* effort E = sum level^2 duration / span (header), exact arithmetic on the clipped pulses */
   CHECK_NEAR(ev.effort, (0.81 * 0.18 + 0.49 * 0.20 + 0.25 * 0.20) / 0.4, 1e-12, 0);
   /* all off: the leg swings under gravity alone; a different motion by > 1 deg RMS */
   const double x0[9] = {0};
-  CHECK_STATUS(dyn_optimizer_evaluate(o, x0, 9, 0, &ev, &err), DYN_OK);
+  double rc[2];
+  CHECK_STATUS(dyn_optimizer_evaluate(o, x0, 9, 0, &ev, rc, 2, &err), DYN_OK);
   CHECK(!ev.failed && ev.rms_deg > 1.0);
   /* the combined RMS is the quadratic mean of the per-coordinate RMS (2 coordinates) */
-  CHECK_NEAR(ev.rms_deg, sqrt(0.5 * (ev.rms_coord_deg[0] * ev.rms_coord_deg[0] +
-                                     ev.rms_coord_deg[1] * ev.rms_coord_deg[1])), 1e-12, 1e-12);
-  CHECK(ev.peak_deg >= ev.rms_coord_deg[0] && ev.peak_deg >= ev.rms_coord_deg[1]);
+  CHECK_NEAR(ev.rms_deg, sqrt(0.5 * (rc[0] * rc[0] + rc[1] * rc[1])), 1e-12, 1e-12);
+  CHECK(ev.peak_deg >= rc[0] && ev.peak_deg >= rc[1]);
+  /* the per-coordinate buffer must have ncoord entries */
+  CHECK_STATUS(dyn_optimizer_evaluate(o, x0, 9, 0, &ev, rc, 1, &err), DYN_ERR_BAD_ARG);
   /* offset <= onset is no pulse: same as all off, bit for bit */
   const double xe[9] = {0.3, 0.1, 1, 0.3, 0.1, 1, 0.3, 0.3, 1};
-  CHECK_STATUS(dyn_optimizer_evaluate(o, xe, 9, 0, &ev2, &err), DYN_OK);
+  CHECK_STATUS(dyn_optimizer_evaluate(o, xe, 9, 0, &ev2, NULL, 0, &err), DYN_OK);
   CHECK(ev2.objective == ev.objective);
   /* evaluation errors */
-  CHECK_STATUS(dyn_optimizer_evaluate(o, xt, 8, 0, &ev, &err), DYN_ERR_BAD_ARG);
+  CHECK_STATUS(dyn_optimizer_evaluate(o, xt, 8, 0, &ev, NULL, 0, &err), DYN_ERR_BAD_ARG);
   CHECK_STR_CONTAINS(err.message, "expected nx = 3 * 3 optimized muscles = 9, found 8");
   const double xn[9] = {NAN};
-  CHECK_STATUS(dyn_optimizer_evaluate(o, xn, 9, 0, &ev, &err), DYN_ERR_BAD_ARG);
+  CHECK_STATUS(dyn_optimizer_evaluate(o, xn, 9, 0, &ev, NULL, 0, &err), DYN_ERR_BAD_ARG);
 
   /* determinism (T7): 2 threads == 1 thread, bit for bit */
   dyn_optimize_def r1 = dyn_optimize_def_default();
@@ -158,7 +160,8 @@ int main(void) {
   CHECK_STATUS(dyn_optimizer_run(o, &r1, &a, &err), DYN_OK);
   CHECK_STATUS(dyn_optimizer_run(o, &r2, &b, &err), DYN_OK);
   CHECK(a.threads == 1 && b.threads == 2);
-  CHECK(memcmp(a.x, b.x, sizeof a.x) == 0);
+  CHECK(a.nx == 9 && b.nx == 9 && a.ncoord == 2);
+  CHECK(memcmp(a.x, b.x, sizeof *a.x * 9) == 0);
   CHECK(a.best.rms_deg == b.best.rms_deg && a.best.objective == b.best.objective);
   CHECK(a.evaluations == b.evaluations && a.failures == b.failures);
   CHECK(a.evaluations <= r1.max_evals + 2); /* budget + the 2 final evaluations */
@@ -168,17 +171,23 @@ int main(void) {
   for (int j = 0; j < 3; j++) CHECK(a.x[3 * j] <= a.x[3 * j + 1] && a.x[3 * j + 1] <= 0.4);
   /* a different seed is a different sample (and, almost surely, a different point) */
   r1.seed = 8;
+  dyn_optimize_result_free(&b);
   CHECK_STATUS(dyn_optimizer_run(o, &r1, &b, &err), DYN_OK);
-  CHECK(memcmp(a.x, b.x, sizeof a.x) != 0);
+  CHECK(memcmp(a.x, b.x, sizeof *a.x * 9) != 0);
   CHECK(a.cmaes_runs >= 1 && a.cmaes_evaluations > 0);
   /* the first session's method too: 2 threads == 1 thread */
   r1.method = DYN_OPT_METHOD_SAMPLING;
   r1.seed = 7;
   r2 = r1;
   r2.threads = 2;
+  dyn_optimize_result_free(&a);
+  dyn_optimize_result_free(&b);
   CHECK_STATUS(dyn_optimizer_run(o, &r1, &a, &err), DYN_OK);
   CHECK_STATUS(dyn_optimizer_run(o, &r2, &b, &err), DYN_OK);
-  CHECK(memcmp(a.x, b.x, sizeof a.x) == 0 && a.best.objective == b.best.objective);
+  CHECK(memcmp(a.x, b.x, sizeof *a.x * 9) == 0 && a.best.objective == b.best.objective);
+  dyn_optimize_result_free(&a);
+  dyn_optimize_result_free(&b);
+  dyn_optimize_result_free(NULL); /* a no-op */
   dyn_optimizer_destroy(o);
 
   /* failed simulations: without restraints, the knee leaves its range [0, 120] deg when
@@ -192,7 +201,7 @@ int main(void) {
   CHECK(o != NULL);
   if (o) {
     const double xw[9] = {0, 0.4, 1, 0, 0, 0, 0, 0, 0};
-    CHECK_STATUS(dyn_optimizer_evaluate(o, xw, 9, 0, &ev, &err), DYN_OK);
+    CHECK_STATUS(dyn_optimizer_evaluate(o, xw, 9, 0, &ev, NULL, 0, &err), DYN_OK);
     CHECK(ev.failed == 1);
     CHECK(ev.t_reached_s < 0.4);
     /* penalty = 1e4 deg * (2 - fraction of the span reached): in (1e4, 2e4] */
@@ -208,6 +217,7 @@ int main(void) {
     CHECK(a.failures <= a.evaluations);
     CHECK(isfinite(a.best.objective));
     CHECK(a.best.failed == (a.best.objective >= 1e4));
+    dyn_optimize_result_free(&a);
     dyn_optimizer_destroy(o);
   } else {
     fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.message);
