@@ -36,6 +36,12 @@ endforeach()
 if(TEST regression/optimize_heldout_test)
   set_tests_properties(regression/optimize_heldout_test PROPERTIES TIMEOUT 1500)
 endif()
+# three full default searches, and one over body40's 88 muscles: long on a shared machine
+foreach(t regression/optimize_issue_kicks_test regression/optimize_many_muscles_test)
+  if(TEST ${t})
+    set_tests_properties(${t} PROPERTIES TIMEOUT 1500)
+  endif()
+endforeach()
 
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(src ${cli_tests})
@@ -84,6 +90,7 @@ set(DYN_SLOW_TESTS analytic/forward_test regression/optimize_recovery_test unit/
     unit/geometry_test unit/muscle_equilibrium_test cli/view cli/geometry cli/plot cli/animate
     install/install unit/headers_alone regression/optimize_heldout_test
     regression/optimize_nodes_test regression/objective_smooth_test
+    regression/optimize_issue_kicks_test regression/optimize_many_muscles_test
     analytic/wrap_dynamics_test)
 get_property(dyn_all_tests DIRECTORY PROPERTY TESTS)
 foreach(t ${dyn_all_tests})
