@@ -34,14 +34,21 @@
  *     their least-squares activations and report a torque residual; then the activation
  *     dynamics inverted to excitations, and one pulse per muscle fitted to the activations.
  *  2. A Levenberg-Marquardt polish of that guess on the angle residuals (finite-difference
- *     Jacobian on all threads, at polish_tolerance). Often enough on its own.
+ *     Jacobian on all threads, at polish_tolerance; a variable on a bound of its range whose
+ *     descent points outward is held there). Often enough on its own. If the polished objective
+ *     is above done_deg: horizon continuation from the guess, the polish on the rows up to 1/2
+ *     of the span and then on all of them, and if still above, in thirds (each early stage
+ *     stops at done_deg). An early pulse's error grows through the rest of the motion, so over
+ *     the whole span the late rows dominate and a polish can trade early pulses for late ones;
+ *     fitting the early motion first pins them.
  *  3. While the polished objective is above done_deg and budget is left: a CMA-ES run (pagmo's
  *     cmaes; every generation's offspring simulated on all threads, each into its own slot)
  *     from the guess, IPOP restarts with twice the population and a wider step each time; a
  *     run hands over to another LM polish once a point scores below handover_deg, converges,
  *     or spends its share.
  *  4. The best point re-evaluated at the search and at the params' tolerance.
- * Budget: max_evals simulations over all phases (each polish at most polish_evals of them);
+ * Budget: max_evals simulations over all phases (each polish at most polish_evals of them,
+ * a continuation in k stages k polish_evals);
  * time_limit_s stops it early with the best so far. For one seed the result is bit-identical
  * for any thread count. DYN_OPT_METHOD_SAMPLING keeps the first session's search
  * (Latin-hypercube sampling and NLopt local runs in horizon stages, then the polish).

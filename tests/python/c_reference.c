@@ -123,6 +123,7 @@ static void layout(void) {
   F(dyn_optimize_eval, t_reached_s); S_END();
   S_BEGIN(dyn_optimize_result); F(dyn_optimize_result, nmuscle); F(dyn_optimize_result, nx);
   F(dyn_optimize_result, ncoord); F(dyn_optimize_result, x); F(dyn_optimize_result, rms_coord_deg);
+  F(dyn_optimize_result, static_x);
   F(dyn_optimize_result, best); F(dyn_optimize_result, best_search);
   F(dyn_optimize_result, evaluations); F(dyn_optimize_result, global_evaluations);
   F(dyn_optimize_result, local_evaluations); F(dyn_optimize_result, failures);
