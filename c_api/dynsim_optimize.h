@@ -48,7 +48,7 @@
  *     or spends its share.
  *  4. The best point re-evaluated at the search and at the params' tolerance.
  * Budget: max_evals simulations over all phases (each polish at most polish_evals of them,
- * a continuation in k stages k polish_evals);
+ * a continuation in k stages k polish_evals, both continuations together max_evals / 2);
  * time_limit_s stops it early with the best so far. For one seed the result is bit-identical
  * for any thread count. DYN_OPT_METHOD_SAMPLING keeps the first session's search
  * (Latin-hypercube sampling and NLopt local runs in horizon stages, then the polish).
@@ -167,8 +167,9 @@ typedef struct dyn_optimize_def {
                                   (onset_s, offset_s, level); N >= 2 = N nodes, the values
                                   e_0 .. e_{N-1} in [0, 1] at t_k = t0 + k T / (N - 1) over the
                                   span [t0, t1] (T = t1 - t0), e linear between nodes (`--excitation
-                                  nodes:N`). N must not exceed the target's rows (finer nodes
-                                  are not determined by the motion); method CMAES only. */
+                                  nodes:N`), any N >= 2 (sizes follow the request; nodes finer
+                                  than the target's rows are not determined by the motion);
+                                  method CMAES only. */
   int internal_magic;
 } dyn_optimize_def;
 

@@ -424,12 +424,6 @@ dyn_optimizer *dyn_optimizer_create(const char *params_path, const char *target_
                                                                : DYN_EQUILIBRIUM_MODEL;
   if ((st = read_base_excitations(o, err)) != DYN_OK) goto fail;
   if ((st = read_target(o, err)) != DYN_OK) goto fail;
-  if (o->nodes > o->nrow) {
-    st = dyn_error_set(err, DYN_ERR_BAD_ARG, o->target_path, 0,
-                       "expected at most as many nodes per muscle as target rows (%d), found %d",
-                       o->nrow, o->nodes);
-    goto fail;
-  }
   if (o->nodes) { /* start point: the muscle file's excitations at the node times */
     double *e = malloc(sizeof(double) * ((size_t)o->nm + 1));
     if (!e) goto fail;

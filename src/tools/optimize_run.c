@@ -559,11 +559,14 @@ static dyn_status run_cmaes_in(dyn_optimizer *o, const dyn_optimize_def *d, run_
      from one guess: on held-out kicks (random_kicks.h, seed 11) that the whole-span polish
      missed, two stages found kicks 5, 20, 27, 30 and three stages kicks 5, 20, 21, 23, 27;
      each costs about as much as one whole-span polish, a CMA-ES run ten times that. */
+  const long cont_budget = d->max_evals / 2; /* both schedules together: CMA-ES keeps half */
+  long cont_used = 0;
   for (int ns = 2; ns <= 3 && fbest > d->done_deg && !rs->stop && !rs->timed_out; ns++) {
     memcpy(ucand, u0, sizeof(double) * (size_t)nx);
-    long left = d->max_evals - used;
+    long left = cont_budget - cont_used, used0 = used;
     cap = ns * lm_cap < left ? ns * lm_cap : left;
     if ((st = polish_staged(o, d, rs, ns, ucand, &fp, cap, &used, out, err)) != DYN_OK) return st;
+    cont_used += used - used0;
     if (fp < fbest) {
       fbest = fp;
       memcpy(ubest, ucand, sizeof(double) * (size_t)nx);

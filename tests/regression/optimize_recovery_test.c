@@ -1,9 +1,8 @@
 /* optimize_recovery_test.c -- the optimizer recovers a motion made by known excitations
  * (issue 7, "recovery test"): a target is made by a forward run (dyn_optimizer_save ->
  * dyn_run_params, the `dynsim run` route) of the kick model with pulses that are NOT the bundled
- * ones, then dyn_optimizer_run (part 1: the sampling method) starts from all excitations off
- * (kick.msl has no pulses) and must improve it greatly; part 2 (below): the default method must
- * reproduce another unseen target to the issue's bound and better.
+ * ones, then dyn_optimizer_run (the sampling method) starts from all excitations off (kick.msl
+ * has no pulses) and must improve it greatly.
  *
  * Budget: 0.5 s span (51 rows), DYN_RECOVERY_EVALS evaluations (default below), 2 threads:
  * a few seconds of 2 cores, ~3x under ASan. The found pulses need not equal the known ones (the
@@ -15,26 +14,19 @@
  * 1.06) since they stop at them (issue 18: a slightly different objective sends the sample into
  * another basin). The search is seed-sensitive on this target (seeds 2..5 gave 0.38, 0.76, 1.09,
  * 0.64 deg before): the 9-parameter pulse fit has several basins and the global sample of ~150
- * points does not always land in the right one. So part 1 checks what this method reliably
- * does, a large improvement from the all-off start (to <= 1.5 deg, from 10.4), and the issue's
- * 0.5 deg bound is checked on the default method in part 2.
+ * points does not always land in the right one. So this test checks what this method reliably
+ * does, a large improvement from the all-off start (to <= 1.5 deg, from 10.4); the issue's
+ * 0.5 deg bound is checked on the default method in optimize_issue_kicks_test.c and
+ * optimize_heldout_test.c.
  * This test keeps that first-session method (DYN_OPT_METHOD_SAMPLING). The default method of
  * issue 11 is tested on held-out kicks in optimize_heldout_test.c; on THIS target (0.5 s span,
  * glut_max2 active to 0.45 s) it ended at 0.74 deg after 1991 evaluations (static guess, LM,
- * one CMA-ES run stuck in another basin), a known miss reported with issue 11.
+ * one CMA-ES run stuck in another basin), a known miss reported with issue 11 (measured before
+ * the bound-aware LM and the horizon-continuation polish; not rerun since).
  *
- * Part 2, the default method (DYN_OPT_METHOD_CMAES: static guess, LM polish, CMA-ES) on a target
- * it has never seen: the second of the three kicks issue 11 measured by hand (rect_fem 0.00-0.35
- * s @ 0.6, glut_max2 0.40-0.75 @ 0.4, med_gas 0.10-0.80 @ 0.9; the first search ended at 0.78
- * deg on it), made by a forward run of data/params_forward.txt (1 s, 101 rows). Bounded: at
- * most 400 simulations on 2 threads. Checked: RMS <= 0.05 deg at the params' tolerance (the
- * target is exact for these 9 numbers; the issue's bound is 0.5), and each found time within
- * 5 ms and level within 0.02 of the known pulse (a 5 ms shift of an onset moves the motion by
- * ~0.06 deg RMS, so the RMS bound pins the pulses to about that size). Measured (machine at
- * load ~10): guess 1.57 deg -> 0.0002 deg after 102 simulations, the guess's polish alone (no
- * CMA-ES run, so the CMA-ES seed does not enter), 22 s wall. Of issue 11's other two kicks,
- * the third is found the same way (0.0007 deg, 157 simulations); the first still ends at 2.09
- * deg after the whole 2000-simulation budget (a known miss, reported with issue 11). */
+ * The default method on issue 11's three hand-made kicks (which this test's part 2 covered for
+ * the second one) is regression/optimize_issue_kicks_test.c.
+ */
 #define _DEFAULT_SOURCE
 #include <limits.h>
 #include <math.h>
@@ -111,51 +103,12 @@ int main(void) {
   }
   CHECK(!r.best.failed);
   CHECK(e0.rms_deg > 2.0); /* the start is far from the target, so the test can fail */
-  /* the sampling method's improvement (see the header: issue 7's 0.5 deg is part 2's bound) */
+  /* the sampling method's improvement (see the header: issue 7's 0.5 deg is checked on the
+     default method elsewhere) */
   CHECK(r.best.rms_deg <= 1.5);
   CHECK(r.ncoord == 2 && r.rms_coord_deg[0] <= 1.5);
   CHECK(r.rms_coord_deg[1] <= 1.5);
   dyn_optimize_result_free(&r);
-  dyn_optimizer_destroy(o);
-
-  /* part 2: the default method on issue 11's second hand-made kick (see the header) */
-  char pfwd[PATH_MAX], t2[300], m2[300], p2[300];
-  CHECK(realpath("data/params_forward.txt", pfwd) != NULL);
-  snprintf(t2, sizeof t2, "%s/issue_kick.mot", tmp);
-  snprintf(m2, sizeof m2, "%s/issue_kick.msl", tmp);
-  snprintf(p2, sizeof p2, "%s/issue_kick_params.txt", tmp);
-  static const char *const lab[3] = {"rect_fem", "glut_max2", "med_gas"};
-  const double x2[9] = {0.00, 0.35, 0.6, 0.40, 0.75, 0.4, 0.10, 0.80, 0.9};
-  dyn_optimize_def d2 = dyn_optimize_def_default();
-  d2.muscles = lab;
-  d2.nmuscle = 3;
-  o = dyn_optimizer_create(pfwd, "data/kick.mot", &d2, &err); /* kick.mot: its span only */
-  CHECK(o != NULL);
-  if (!o) return check_summary();
-  CHECK_STATUS(dyn_optimizer_save(o, x2, 9, m2, t2, p2, NULL, &err), DYN_OK);
-  dyn_optimizer_destroy(o);
-  d2 = dyn_optimize_def_default();
-  d2.threads = 2;
-  d2.max_evals = 400;
-  o = dyn_optimizer_create(pfwd, t2, &d2, &err);
-  CHECK(o != NULL);
-  if (!o) return check_summary();
-  dyn_optimize_result r2;
-  CHECK_STATUS(dyn_optimizer_run(o, NULL, &r2, &err), DYN_OK);
-  printf("default method, issue 11's second kick: guess %.3f deg -> %.4f deg, %ld evaluations, "
-         "%d CMA-ES runs, %.1f s wall\n", r2.static_eval.rms_deg, r2.best.rms_deg,
-         r2.evaluations, r2.cmaes_runs, r2.wall_s);
-  CHECK(!r2.best.failed);
-  CHECK(r2.best.rms_deg <= 0.05);
-  CHECK(r2.evaluations <= d2.max_evals + 3);
-  for (int j = 0; j < 3; j++) {
-    printf("  %-10s found %.4f %.4f %.4f   known %.4f %.4f %.4f\n", lab[j], r2.x[3 * j],
-           r2.x[3 * j + 1], r2.x[3 * j + 2], x2[3 * j], x2[3 * j + 1], x2[3 * j + 2]);
-    CHECK(fabs(r2.x[3 * j] - x2[3 * j]) <= 5e-3);
-    CHECK(fabs(r2.x[3 * j + 1] - x2[3 * j + 1]) <= 5e-3);
-    CHECK(fabs(r2.x[3 * j + 2] - x2[3 * j + 2]) <= 0.02);
-  }
-  dyn_optimize_result_free(&r2);
   dyn_optimizer_destroy(o);
 
   char cmd[300];

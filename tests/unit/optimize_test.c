@@ -143,7 +143,7 @@ int main(void) {
 
   /* determinism (T7): 2 threads == 1 thread, bit for bit */
   dyn_optimize_def r1 = dyn_optimize_def_default();
-  r1.max_evals = 60;
+  r1.max_evals = 150; /* 15 guess + polish, <= 75 horizon continuation, then CMA-ES */
   r1.stages = 2;
   r1.seed = 7;
   r1.threads = 1;
