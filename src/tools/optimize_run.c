@@ -479,7 +479,8 @@ static dyn_status polish(dyn_optimizer *o, const dyn_optimize_def *d, run_state 
   return polish_rows(o, d, rs, o->nrow, 0, u, f, budget, used, out, err);
 }
 
-/* Horizon continuation: LM on the rows up to k/nstage of the span for k = 1 .. nstage, each
+/* Horizon continuation: LM on the rows up to k/nstage of the span for k = 1 .. nstage (each
+ * early stage at most stage_cap evaluations, the last one the rest of budget), each
  * stage from the last one's point, the early stages stopped once their RMS is below done_deg.
  * Why: an error in an early pulse grows through the rest of the motion, so over the whole span
  * the late rows dominate the residuals and a Gauss-Newton step from a fair guess can trade the
@@ -489,14 +490,16 @@ static dyn_status polish(dyn_optimizer *o, const dyn_optimize_def *d, run_state 
  * stages' evaluations are shorter simulations (they stop at the horizon). *f: the objective of
  * the final, whole-span stage. */
 static dyn_status polish_staged(dyn_optimizer *o, const dyn_optimize_def *d, run_state *rs,
-                                int nstage, double *u, double *f, long budget, long *used,
-                                dyn_optimize_result *out, dyn_error *err) {
+                                int nstage, long stage_cap, double *u, double *f, long budget,
+                                long *used, dyn_optimize_result *out, dyn_error *err) {
   *f = HUGE_VAL;
   const long used0 = *used;
   for (int k = 1; k <= nstage; k++) {
     const int last = k == nstage;
     int nrow = last ? o->nrow : (int)((long)o->nrow * k / nstage);
-    long left = budget - (*used - used0), share = last ? left : left / (nstage - k + 1);
+    /* an early stage gets up to one polish's share (it usually stops sooner, at done_deg);
+       the last one what is left */
+    long left = budget - (*used - used0), share = last || stage_cap > left ? left : stage_cap;
     if (nrow < 2) continue;
     dyn_status st = polish_rows(o, d, rs, nrow, last ? 0 : d->done_deg, u, f, share, used, out,
                                 err);
@@ -565,7 +568,9 @@ static dyn_status run_cmaes_in(dyn_optimizer *o, const dyn_optimize_def *d, run_
     memcpy(ucand, u0, sizeof(double) * (size_t)nx);
     long left = cont_budget - cont_used, used0 = used;
     cap = ns * lm_cap < left ? ns * lm_cap : left;
-    if ((st = polish_staged(o, d, rs, ns, ucand, &fp, cap, &used, out, err)) != DYN_OK) return st;
+    if ((st = polish_staged(o, d, rs, ns, lm_cap, ucand, &fp, cap, &used, out, err)) != DYN_OK) {
+      return st;
+    }
     cont_used += used - used0;
     if (fp < fbest) {
       fbest = fp;

@@ -178,7 +178,13 @@ def test_optimize_mirrors_the_cli(tmp_path, cli):
     for f in ("optimized.msl", "optimized.mot"):
         assert filecmp.cmp(tmp_path / "py" / f, tmp_path / "cli" / f, shallow=False), f
     assert res["run"].output_motion == str(tmp_path / "py" / "optimized.mot")
+    # the result's arrays come sized by the request (nx = 9, ncoord = 2), copied before the
+    # C result is freed
+    assert res["nx"] == 9 and res["x"].shape == (9,) and res["static_x"].shape == (9,)
+    assert res["ncoord"] == 2 and res["rms_coord_deg"].shape == (2,)
     with dynsim.Evaluator("data/params_forward.txt", "data/kick.mot") as ev:
-        assert ev.evaluate(res["x"], final=True)["objective"] == res["best"]["objective"]
+        e = ev.evaluate(res["x"], final=True)
+        assert e["objective"] == res["best"]["objective"]
+        assert e["rms_coord_deg"].tolist() == res["best"]["rms_coord_deg"].tolist()
         # the muscle file's pulses are point 0 of the global sample: the best is no worse
         assert res["best_search"]["objective"] <= ev(ev.x0)
