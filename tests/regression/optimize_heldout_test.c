@@ -7,7 +7,10 @@
  * issue's rate: 19 of 20). The search never sees the known pulses; only the motion is checked
  * (several pulse sets can make nearly the same motion). Also: the final RMS is never worse
  * than the static guess's, and the guess and its residuals are reported.
- * Measured: see benchmarks/README.md (the same kicks are the first 10 of the 50-kick run). */
+ * Measured: see benchmarks/README.md (the same kicks are the first 10 of the 50-kick run).
+ * With the horizon-continuation polish (2026-12-22, same calls from a scratch driver, load 4-7):
+ * 10 of 10, kick 1 at 0.379 deg after the whole budget (a nearby local minimum), the others
+ * below 0.005 deg after 102-323 simulations; kick 5 (1.09 deg before) 0.0005 deg. */
 #define _DEFAULT_SOURCE
 #include <limits.h>
 #include <math.h>

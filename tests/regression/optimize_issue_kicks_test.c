@@ -21,7 +21,8 @@
  * Measured before the horizon-continuation polish (dynsim_optimize.h step 2b): kick 1 ended at
  * 2.09 deg after the whole 2000-simulation budget (rect_fem level pinned at 1.0, glut_max2
  * 0.31-0.54 @ 0.93); kicks 2 and 3 as now. After: 369, 80 and 179 simulations (kick 1 via the
- * two-stage continuation), 28, 7 and 18 s wall at load average 11-12 on 2 cores. */
+ * two-stage continuation), 28, 7 and 18 s wall at load average 11-12 on 2 cores, 10, 2.3 and
+ * 5.1 s at load 4.5. */
 #define _DEFAULT_SOURCE
 #include <limits.h>
 #include <math.h>
