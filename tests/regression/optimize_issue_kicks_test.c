@@ -18,7 +18,7 @@
  *    50 times that agreement yet tell another pattern apart: on kick 1, moving one number of the
  *    truth to the static guess's value (0.02-0.06 of a level, 10-30 ms of an edge) costs
  *    0.42-0.90 deg RMS for a level and 0.45-3.5 deg for an edge.
- * Measured before the horizon-continuation polish (dynsim_optimize.h step 2b): kick 1 ended at
+ * Measured before the horizon-continuation polish (dynsim_optimize.h, step 2): kick 1 ended at
  * 2.09 deg after the whole 2000-simulation budget (rect_fem level pinned at 1.0, glut_max2
  * 0.31-0.54 @ 0.93); kicks 2 and 3 as now. After: 369, 80 and 179 simulations (kick 1 via the
  * two-stage continuation), 28, 7 and 18 s wall at load average 11-12 on 2 cores, 10, 2.3 and
