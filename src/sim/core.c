@@ -93,6 +93,10 @@ dyn_status dyn_simcore_init(dyn_simcore *c, const dyn_model *m, const dyn_sim_de
   c->exc_t = NAN;
   c->clamp_t = INFINITY;
   const int nm = m->mm.nmuscle;
+  c->exc_time_only = 1; /* fixed for the sim: computed once here, not per right-hand side */
+  for (int i = 0; i < nm; i++) {
+    c->exc_time_only = c->exc_time_only && m->mm.muscle[i].excitation_iq < 0;
+  }
   c->exc = calloc((size_t)nm + 1, sizeof(double));
   c->active_points = malloc(sizeof(int) * ((size_t)nm + 1));
   c->params = calloc((size_t)nm + 1, sizeof(dyn_muscle_params));
@@ -222,10 +226,8 @@ const double *dyn_simcore_excitations(dyn_simcore *c, double t, const double *q)
     }
     c->exc_t = t;
   } else {
-    int time_only = 1;
-    for (int i = 0; i < nm; i++) time_only = time_only && mm->muscle[i].excitation_iq < 0;
-    if (time_only && t == c->exc_t) return c->exc;
-    c->exc_t = time_only ? t : NAN;
+    if (c->exc_time_only && t == c->exc_t) return c->exc;
+    c->exc_t = c->exc_time_only ? t : NAN;
     for (int i = 0; i < nm; i++) c->exc[i] = file_excitation(c, i, t, q);
   }
   for (int i = 0; i < nm; i++) {

@@ -44,6 +44,8 @@ typedef struct dyn_simcore {
   dyn_muscle_params *params;  /* (nmuscle) */
   double *exc;                /* (model nmuscle) excitations of the last evaluation */
   double exc_t;               /* their input time (NaN: none held) */
+  int exc_time_only;          /* 1: no muscle's file excitation is a function of a gencoord, so
+                                 the excitations at one input time can be reused */
   int callback_failed;        /* a user callback returned non-zero in this step */
   int *active_points;         /* (model nmuscle) active path points after the last step, -1 */
   double *breaks;             /* (nbreak) known input discontinuities, sorted, merged */
