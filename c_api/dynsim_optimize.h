@@ -121,9 +121,11 @@ typedef struct dyn_optimize_def {
   double failure_penalty_deg;  /* objective scale of a failed simulation, default 1e4 deg */
   int integrator;              /* -1 = params/default (cvode); else a dyn_integrator */
   double tolerance;            /* integrator accuracy during the search, dimensionless;
-                                  default 1e-5 (on the kick: objective within ~0.002 deg of
-                                  the 1e-6 value, ~30 % cheaper); <= 0 = the params'
-                                  tolerance. Final numbers always use the params' tolerance. */
+                                  default 1e-7: the coarsest accuracy at which the objective is
+                                  smooth in the pulse times (monotone, second differences below
+                                  1e-4 deg over 0.01 ms steps; at 1e-5 it is jagged at 2e-2 deg,
+                                  docs/muscle-laws.md); <= 0 = the params' tolerance. Final
+                                  numbers always use the params' tolerance. */
   /* dyn_optimizer_run only */
   int threads;                 /* worker threads; 0 = all online cores (default) */
   unsigned long seed;          /* seed of CMA-ES (or of the global sample); default 1 */
@@ -149,11 +151,12 @@ typedef struct dyn_optimize_def {
                                   (dyn_optimizer_static); 0 = from the muscle file's pulses */
   double sigma0;               /* CMAES: initial step of the first CMA-ES run, fraction of each
                                   variable's range, default 0.15 (restarts widen it) */
-  double polish_tolerance;     /* integrator accuracy of the LM polish, default 1e-7: at the
-                                  search tolerance the objective is jagged in the pulse times
-                                  (CVODE's step and order choices change discontinuously with
-                                  them, even with the edge stops; docs/muscle-laws.md), which a
-                                  finite-difference Jacobian reads as slope; <= 0 = params' */
+  double polish_tolerance;     /* integrator accuracy of the LM polish, default 1e-7 (as the
+                                  search): at a coarser one such as 1e-5 the objective is jagged
+                                  in the pulse times (CVODE's step and order choices change
+                                  discontinuously with them, even with the edge stops;
+                                  docs/muscle-laws.md), which a finite-difference Jacobian reads
+                                  as slope; <= 0 = params' */
   double handover_deg;         /* CMAES: a CMA-ES run hands over to the LM polish once a point
                                   scores below this, deg; default 0.3 */
   double done_deg;             /* CMAES: stop searching once the polished objective is below

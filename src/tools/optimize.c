@@ -28,7 +28,7 @@ dyn_optimize_def dyn_optimize_def_default(void) {
   d.effort = 0;
   d.failure_penalty_deg = 1e4;
   d.integrator = -1;
-  d.tolerance = 1e-5;
+  d.tolerance = 1e-7;
   d.threads = 0;
   d.seed = 1;
   d.max_evals = 800;

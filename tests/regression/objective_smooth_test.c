@@ -11,15 +11,15 @@
  * smooth function of the time at which a constant input switches on), so the RMS against the
  * target is monotone on each side of its minimum and its second differences at h = 1e-5 s are
  * f'' h^2, far below 1e-4 deg for a slope of ~0.01 deg per ms. What breaks this is integrator
- * noise of the size of its tolerance. Checked, at the optimizer's polish tolerance
- * (dyn_optimize_def_default().polish_tolerance, 1e-7: the accuracy of its finite-difference
- * Jacobian): monotone on each side of the minimum and |second difference| <= 1e-4 deg (the
+ * noise of the size of its tolerance. Checked, at the optimizer's search tolerance and at its
+ * polish tolerance (dyn_optimize_def_default().tolerance and .polish_tolerance, both 1e-7; one
+ * scan when they are equal): monotone on each side of the minimum and |second difference| <= 1e-4 deg (the
  * issue's bound) except within 2 samples of the minimum (the RMS has a corner there: |x| at its
  * zero); the objective rises by more than 10 x that bound over 1 ms (a real slope, so the
  * checks can fail). Measured at 1e-7: 7.1e-5 deg with the activations at 1/1000 of the accuracy
  * (docs/model.md#integrators), 2.3e-4 deg without; 1e-8 gives 3.2e-5, 5e-8 5.3e-5, 2e-7 1.4e-4.
- * Measured and printed, not checked: the same scan at the default search tolerance (1e-5),
- * where CVODE's order choices and Newton stopping make the objective jagged at the 1e-2 deg
+ * Measured and printed, not checked: the same scan at 1e-5 (the search tolerance until
+ * 2026-12-22), where CVODE's order choices and Newton stopping make the objective jagged at the 1e-2 deg
  * level (docs/muscle-laws.md#excitation-discontinuities-and-the-integrator).  */
 #define _DEFAULT_SOURCE
 #include <limits.h>
@@ -93,27 +93,33 @@ int main(void) {
   double maxd2;
   int breaks;
   dyn_optimize_def d = dyn_optimize_def_default();
-  const double search_tol = d.tolerance;
-  d.tolerance = d.polish_tolerance;
-  o = dyn_optimizer_create(params, target, &d, &err);
-  CHECK(o != NULL);
-  if (!o) return check_summary();
-  int imin = scan(o, xk, f, &maxd2, &breaks);
-  printf("accuracy %g (polish): minimum %.3g deg at onset %+.2f ms; f(-1 ms) %.5f, f(+1 ms) "
-         "%.5f deg; max |second difference| %.2e deg; %d monotonicity breaks\n", d.tolerance,
-         f[imin], (imin - 100) * 0.01, f[0], f[NS - 1], maxd2, breaks);
-  CHECK(maxd2 <= 1e-4);
-  CHECK(breaks == 0);
-  CHECK(f[0] - f[imin] > 1e-3 && f[NS - 1] - f[imin] > 1e-3);
-  CHECK(abs(imin - 100) <= 20); /* the minimum near the known onset (within 0.2 ms) */
-  dyn_optimizer_destroy(o);
+  const double tols[2] = {d.tolerance, d.polish_tolerance};
+  const char *what[2] = {"search", "polish"};
+  int imin = 0;
+  for (int k = 0; k < 2; k++) {
+    if (k == 1 && tols[1] == tols[0]) break; /* the same accuracy: the same scan */
+    d.tolerance = tols[k];
+    o = dyn_optimizer_create(params, target, &d, &err);
+    CHECK(o != NULL);
+    if (!o) return check_summary();
+    imin = scan(o, xk, f, &maxd2, &breaks);
+    printf("accuracy %g (%s%s): minimum %.3g deg at onset %+.2f ms; f(-1 ms) %.5f, f(+1 ms) "
+           "%.5f deg; max |second difference| %.2e deg; %d monotonicity breaks\n", d.tolerance,
+           what[k], tols[1] == tols[0] ? " and polish" : "", f[imin], (imin - 100) * 0.01, f[0],
+           f[NS - 1], maxd2, breaks);
+    CHECK(maxd2 <= 1e-4);
+    CHECK(breaks == 0);
+    CHECK(f[0] - f[imin] > 1e-3 && f[NS - 1] - f[imin] > 1e-3);
+    CHECK(abs(imin - 100) <= 20); /* the minimum near the known onset (within 0.2 ms) */
+    dyn_optimizer_destroy(o);
+  }
 
-  d.tolerance = search_tol; /* the search tolerance: measured only (see the header) */
+  d.tolerance = 1e-5; /* the former search tolerance: measured only (see the header) */
   o = dyn_optimizer_create(params, target, &d, &err);
   CHECK(o != NULL);
   if (!o) return check_summary();
   imin = scan(o, xk, f, &maxd2, &breaks);
-  printf("accuracy %g (search, not checked): minimum %.3g deg at onset %+.2f ms; max |second "
+  printf("accuracy %g (not checked): minimum %.3g deg at onset %+.2f ms; max |second "
          "difference| %.2e deg; %d monotonicity breaks\n", d.tolerance, f[imin],
          (imin - 100) * 0.01, maxd2, breaks);
   dyn_optimizer_destroy(o);

@@ -52,7 +52,7 @@ int main(void) {
     CHECK(r.has_static && r.static_nframe == 101);
     CHECK(!r.best.failed && isfinite(r.best.rms_deg));
     /* the search keeps the best it saw: never worse than its start (0.05 deg: the final value
-       is at the params' tolerance 1e-6, the guess's at the search tolerance 1e-5) */
+       is at the params' tolerance 1e-6, the guess's at the search tolerance, 1e-7) */
     CHECK(r.best.rms_deg <= r.static_eval.rms_deg + 0.05);
     CHECK(r.evaluations <= d.max_evals + 3);
     for (int j = 0; j < 3; j++) CHECK(r.x[3 * j] <= r.x[3 * j + 1]);
