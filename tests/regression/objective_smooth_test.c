@@ -5,7 +5,10 @@
  * Target: a forward run (dyn_optimizer_save -> dyn_run_params, the `dynsim run` route) of the
  * kick model over 0 .. 0.4 s with known pulses (rect_fem 0.05-0.20 s @ 0.8, glut_max2 0.20-0.35
  * @ 0.6, med_gas 0.00-0.30 @ 0.6). Scan: rect_fem's onset over +-1 ms around the known one in
- * 0.01 ms steps (201 points, the issue's sampling), the other numbers at their known values.
+ * 0.01 ms steps (201 points, the issue's sampling), the other numbers at their known values;
+ * then glut_max2's offset the same way (another muscle and an off-edge: measured 7.4e-6 deg).
+ * On another target (the issue's first hand-made kick over 0.4 s) rect_fem's offset scanned
+ * the same way gave 2.9e-5 deg, monotone (measured once, 2026-12-22; not part of the test).
  *
  * Expected, from the physics: the motion depends smoothly on the onset (the ODE solution is a
  * smooth function of the time at which a constant input switches on), so the RMS against the
@@ -34,14 +37,15 @@
 
 enum { NS = 201 };
 
-/* scan rect_fem's onset; returns the index of the minimum; fills max |d2| off the minimum and
-   the number of monotonicity breaks */
-static int scan(dyn_optimizer *o, const double *xk, double *f, double *maxd2, int *breaks) {
+/* scan pulse number j (0: rect_fem's onset, 4: glut_max2's offset) over +-1 ms; returns the
+   index of the minimum; fills max |d2| off the minimum and the number of monotonicity breaks */
+static int scan(dyn_optimizer *o, const double *xk, int j, double *f, double *maxd2,
+                int *breaks) {
   dyn_error err;
   for (int i = 0; i < NS; i++) {
     double x[9];
     memcpy(x, xk, sizeof x);
-    x[0] = xk[0] - 1e-3 + i * 1e-5;
+    x[j] = xk[j] - 1e-3 + i * 1e-5;
     dyn_optimize_eval ev;
     CHECK_STATUS(dyn_optimizer_evaluate(o, x, 9, 0, &ev, NULL, 0, &err), DYN_OK);
     f[i] = ev.objective;
@@ -96,21 +100,26 @@ int main(void) {
   const double tols[2] = {d.tolerance, d.polish_tolerance};
   const char *what[2] = {"search", "polish"};
   int imin = 0;
+  const int scanned[2] = {0, 4}; /* rect_fem's onset; glut_max2's offset (another muscle, an
+                                    off-edge, during the knee's swing) */
+  const char *sname[2] = {"rect_fem onset", "glut_max2 offset"};
   for (int k = 0; k < 2; k++) {
-    if (k == 1 && tols[1] == tols[0]) break; /* the same accuracy: the same scan */
+    if (k == 1 && tols[1] == tols[0]) break; /* the same accuracy: the same scans */
     d.tolerance = tols[k];
     o = dyn_optimizer_create(params, target, &d, &err);
     CHECK(o != NULL);
     if (!o) return check_summary();
-    imin = scan(o, xk, f, &maxd2, &breaks);
-    printf("accuracy %g (%s%s): minimum %.3g deg at onset %+.2f ms; f(-1 ms) %.5f, f(+1 ms) "
-           "%.5f deg; max |second difference| %.2e deg; %d monotonicity breaks\n", d.tolerance,
-           what[k], tols[1] == tols[0] ? " and polish" : "", f[imin], (imin - 100) * 0.01, f[0],
-           f[NS - 1], maxd2, breaks);
-    CHECK(maxd2 <= 1e-4);
-    CHECK(breaks == 0);
-    CHECK(f[0] - f[imin] > 1e-3 && f[NS - 1] - f[imin] > 1e-3);
-    CHECK(abs(imin - 100) <= 20); /* the minimum near the known onset (within 0.2 ms) */
+    for (int js = 0; js < 2; js++) {
+      imin = scan(o, xk, scanned[js], f, &maxd2, &breaks);
+      printf("accuracy %g (%s%s), %s: minimum %.3g deg at %+.2f ms; f(-1 ms) %.5f, f(+1 ms) "
+             "%.5f deg; max |second difference| %.2e deg; %d monotonicity breaks\n",
+             d.tolerance, what[k], tols[1] == tols[0] ? " and polish" : "", sname[js], f[imin],
+             (imin - 100) * 0.01, f[0], f[NS - 1], maxd2, breaks);
+      CHECK(maxd2 <= 1e-4);
+      CHECK(breaks == 0);
+      CHECK(f[0] - f[imin] > 1e-3 && f[NS - 1] - f[imin] > 1e-3);
+      CHECK(abs(imin - 100) <= 20); /* the minimum near the known time (within 0.2 ms) */
+    }
     dyn_optimizer_destroy(o);
   }
 
@@ -118,8 +127,8 @@ int main(void) {
   o = dyn_optimizer_create(params, target, &d, &err);
   CHECK(o != NULL);
   if (!o) return check_summary();
-  imin = scan(o, xk, f, &maxd2, &breaks);
-  printf("accuracy %g (not checked): minimum %.3g deg at onset %+.2f ms; max |second "
+  imin = scan(o, xk, 0, f, &maxd2, &breaks);
+  printf("accuracy %g (not checked), rect_fem onset: minimum %.3g deg at onset %+.2f ms; max |second "
          "difference| %.2e deg; %d monotonicity breaks\n", d.tolerance, f[imin],
          (imin - 100) * 0.01, maxd2, breaks);
   dyn_optimizer_destroy(o);
