@@ -103,7 +103,7 @@ void dyn_opt_fit_pulse_activation(const double *t, const double *a, int n, int s
                                   double t_end, double a_start, double c1, double c2,
                                   double tau_s, double *x);
 /* the parameters (law, constants, curves borrowed from the model) a sim gives model muscle im
-   (c_api/shim/sim.cpp); DYN_ERR_BAD_ARG for a bad index */
+   (src/sim/def.c); DYN_ERR_BAD_ARG for a bad index */
 struct dyn_muscle_params;
 dyn_status dyn_sim_muscle_params_internal(const dyn_model *m, int im, struct dyn_muscle_params *p);
 /* check a def's fields (optimize.c) */
