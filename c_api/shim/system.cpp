@@ -34,9 +34,7 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
 
   Transform calcMobilizerTransformFromQ(const State &, int, const Real *q) const override {
     for (int i = 0; i < n_; i++) qf_[iq_[i]] = q[i];
-    dyn_xform X;
-    dyn_chain_transform(&J_->chain, qf_.data(), &X);
-    return to_transform(X);
+    return to_transform(walked().X);
   }
   SpatialVec multiplyByHMatrix(const State &s, int nu, const Real *u) const override {
     return combine(columns(s, false), nu, u);
@@ -65,9 +63,21 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
   }
 
  private:
+  // the chain walked at the q in qf_ (this joint's entries), kept while they stay the same: X_FM,
+  // H and HDot at one q come from one walk (dyn_chain_walked_*: the same numbers)
+  const dyn_chain_walked &walked() const {
+    bool same = wvalid_;
+    for (int i = 0; i < n_; i++) same = same && wkey_[i] == qf_[iq_[i]];
+    if (!same) {
+      dyn_chain_walk(&J_->chain, qf_.data(), &walk_);
+      for (int i = 0; i < n_; i++) wkey_[i] = qf_[iq_[i]];
+      wvalid_ = true;
+    }
+    return walk_;
+  }
   // H (or HDot) columns at the state's q (and u), this joint's entries straight from the
-  // state; kept while q (and u) stay the same, so one realization walks the chain once for H
-  // and once for HDot however often Simbody multiplies by them
+  // state; kept while q (and u) stay the same, so Simbody's repeated multiplications by them
+  // cost one evaluation each
   const double *columns(const State &s, bool dot) const {
     const Vector &Q = s.getQ(), &U = s.getU();
     bool same = valid_[dot];
@@ -81,9 +91,9 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
     double *cols = cols_[dot];
     if (same) return cols;
     if (dot) {
-      dyn_chain_hdot(&J_->chain, qf_.data(), uf_.data(), iq_, n_, cols);
+      dyn_chain_walked_hdot(&walked(), uf_.data(), iq_, n_, cols);
     } else {
-      dyn_chain_jacobian(&J_->chain, qf_.data(), iq_, n_, cols);
+      dyn_chain_walked_jacobian(&walked(), iq_, n_, cols);
     }
     valid_[dot] = true;
     return cols;
@@ -105,6 +115,9 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
   mutable std::vector<double> qf_, uf_;
   mutable double cols_[2][36], key_[2][12];  // H and HDot columns; the q (and u) they hold
   mutable bool valid_[2] = {false, false};
+  mutable dyn_chain_walked walk_;  // the chain at the q in wkey_
+  mutable double wkey_[12];
+  mutable bool wvalid_ = false;
 };
 
 // restraint torques as a force element
