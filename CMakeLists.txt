@@ -78,12 +78,26 @@ if(DYN_CVODE_SOURCES)
 endif()
 
 file(GLOB DYN_SHIM_SOURCES CONFIGURE_DEPENDS c_api/shim/*.cpp)
-file(GLOB DYN_TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.c src/tools/*.cpp)
+file(GLOB DYN_TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.c)
 add_library(dynsim_engine OBJECT ${DYN_SHIM_SOURCES} ${DYN_TOOL_SOURCES})
 target_include_directories(dynsim_engine PUBLIC c_api PRIVATE src c_api/shim c_api/shim/cvode)
-target_link_libraries(dynsim_engine PRIVATE SimTKsimbody PkgConfig::NLOPT Pagmo::pagmo)
+target_link_libraries(dynsim_engine PRIVATE SimTKsimbody PkgConfig::NLOPT)
 set_target_properties(dynsim_core dynsim_engine PROPERTIES C_VISIBILITY_PRESET hidden
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+
+# ---- pagmo, in a module of its own (src/tools/cmaes_glue.h) ----------------------------------
+# libpagmo's load (static initialisers, boost, TBB) costs ~50 ms per process; libdynsim opens
+# this module only when the excitation search first runs CMA-ES (src/tools/cmaes_load.c), so
+# every other command and every program linking libdynsim starts without it.
+add_library(dynsim_pagmo SHARED src/tools/cmaes_pagmo.cpp)
+target_include_directories(dynsim_pagmo PRIVATE src)
+target_link_libraries(dynsim_pagmo PRIVATE Pagmo::pagmo)
+set_target_properties(dynsim_pagmo PROPERTIES CXX_VISIBILITY_PRESET hidden
+                      VISIBILITY_INLINES_HIDDEN ON VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR} LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+target_compile_definitions(dynsim_engine PRIVATE
+                           DYN_PAGMO_MODULE="$<TARGET_SONAME_FILE_NAME:dynsim_pagmo>")
+add_dependencies(dynsim_engine dynsim_pagmo) # whatever links libdynsim has the module built
 
 # Eigen (inside pagmo's headers) decides how it allocates from __SANITIZE_ADDRESS__: under ASan
 # our inline copies of pagmo::cmaes would allocate with Eigen's hand-made alignment while
@@ -93,7 +107,7 @@ if(DYN_SANITIZE)
                               COMPILE_OPTIONS "-U__SANITIZE_ADDRESS__")
 endif()
 set(DYN_LIB_OBJECTS $<TARGET_OBJECTS:dynsim_core> $<TARGET_OBJECTS:dynsim_engine>)
-set(DYN_LIB_DEPS SimTKsimbody Threads::Threads PkgConfig::NLOPT Pagmo::pagmo m)
+set(DYN_LIB_DEPS SimTKsimbody Threads::Threads PkgConfig::NLOPT ${CMAKE_DL_LIBS} m)
 if(TARGET dynsim_cvode)
   list(APPEND DYN_LIB_DEPS dynsim_cvode)
 endif()
@@ -136,6 +150,7 @@ install(TARGETS dynsim_static ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 if(TARGET dynsim_cvode)
   install(TARGETS dynsim_cvode EXPORT dynsimTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endif()
+install(TARGETS dynsim_pagmo LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS dynsim_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${DYN_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dynsim)
 set(DYN_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/dynsim)

@@ -1,6 +1,7 @@
 // cmaes_pagmo.cpp -- the one C++ translation unit of the tools: one CMA-ES run (Hansen &
 // Ostermeier 2001) from pagmo 2 (pagmo::cmaes, Debian libpagmo-dev) behind the C function
-// dyn_opt_cmaes_run (optimize_internal.h). Restarts (IPOP) are done by the caller, in C.
+// dyn_opt_cmaes_run_impl (cmaes_glue.h), built as its own module libdynsim_pagmo.so that
+// cmaes_load.c opens on first use. Restarts (IPOP) are done by the caller, in C.
 //
 // Parallel generations: pagmo 2.18's cmaes evaluates its offspring one by one through the
 // problem's fitness and has no batch-evaluator hook. So each generation is run twice on the same
@@ -64,9 +65,9 @@ struct udp {
 
 }  // namespace
 
-extern "C" int dyn_opt_cmaes_run(const dyn_opt_cmaes_def *d, const double *x0, double f0,
-                                 dyn_opt_batch_fn fn, void *ud, double *xbest, double *fbest,
-                                 long *evals) {
+extern "C" __attribute__((visibility("default"))) int dyn_opt_cmaes_run_impl(
+    const dyn_opt_cmaes_def *d, const double *x0, double f0, dyn_opt_batch_fn fn, void *ud,
+    double *xbest, double *fbest, long *evals) {
   try {
     auto c = std::make_shared<shared_ctx>();
     c->dim = d->dim;

@@ -615,6 +615,11 @@ static dyn_status run_cmaes_in(dyn_optimizer *o, const dyn_optimize_def *d, run_
       if (err) *err = rs->worker_err;
       return rs->worker_status;
     }
+    if (rc == -2) {
+      return dyn_error_set(err, DYN_ERR_UNSUPPORTED, NULL, 0,
+                           "CMA-ES needs the pagmo module, which could not be loaded: %s",
+                           dyn_opt_cmaes_load_error());
+    }
     if (rc < 0) return dyn_error_set(err, DYN_ERR_INTERNAL, NULL, 0, "pagmo CMA-ES failed");
     if (fr < fcma) {
       fcma = fr;

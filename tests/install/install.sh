@@ -32,6 +32,12 @@ for f in libdynsim.so libdynsim.a libdynsim_cvode.so cmake/dynsim/dynsimConfig.c
 done
 soname=$(readelf -d "$libdir/libdynsim.so" 2>/dev/null | sed -n 's/.*SONAME.*\[\(.*\)\]/\1/p')
 [ "$soname" = "libdynsim.so.0" ] || fail "SONAME '$soname', expected libdynsim.so.0"
+# the pagmo module (opened by libdynsim on the first CMA-ES run, src/tools/cmaes_load.c) sits
+# next to libdynsim, whose RUNPATH is its own directory, and libdynsim does not link pagmo
+[ -e "$libdir/libdynsim_pagmo.so.0" ] || fail "not installed: libdynsim_pagmo.so.0"
+runpath=$(readelf -d "$libdir/libdynsim.so" 2>/dev/null | sed -n 's/.*RUNPATH.*\[\(.*\)\]/\1/p')
+[ "$runpath" = '$ORIGIN' ] || fail "libdynsim RUNPATH '$runpath', expected \$ORIGIN"
+readelf -d "$libdir/libdynsim.so" | grep -q 'NEEDED.*libpagmo' && fail "libdynsim links libpagmo"
 
 # the reference: the example as built in the build tree (tests/CMakeLists.txt)
 ref=$("$bdir/tests/unit_readme_example_test" 2>&1) || fail "build-tree example failed: $ref"
