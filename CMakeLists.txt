@@ -96,7 +96,9 @@ set_target_properties(dynsim_pagmo PROPERTIES CXX_VISIBILITY_PRESET hidden
                       VISIBILITY_INLINES_HIDDEN ON VERSION ${PROJECT_VERSION}
                       SOVERSION ${PROJECT_VERSION_MAJOR} LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 target_compile_definitions(dynsim_engine PRIVATE
-                           DYN_PAGMO_MODULE="$<TARGET_SONAME_FILE_NAME:dynsim_pagmo>")
+                           DYN_PAGMO_MODULE="$<TARGET_SONAME_FILE_NAME:dynsim_pagmo>"
+                           DYN_PAGMO_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}"
+                           DYN_PAGMO_BUILD_DIR="${CMAKE_BINARY_DIR}/lib")
 add_dependencies(dynsim_engine dynsim_pagmo) # whatever links libdynsim has the module built
 
 # Eigen (inside pagmo's headers) decides how it allocates from __SANITIZE_ADDRESS__: under ASan
