@@ -217,7 +217,8 @@ int dyn_parse_bool(const char *tok, int *v);
 int dyn_grow(void **arr, int *cap, int need, size_t elem);
 
 /* Format a double with %.17g-class round-trip precision (shortest of %.15g/%.17g that reads
- * back exactly) into buf (>= 32 bytes); used by the writers. */
+ * back exactly) into buf (>= 32 bytes), '.' as the decimal point whatever the locale; used by
+ * every writer (.jnt, .msl, .mot, .ktx). */
 void dyn_fmt_double(char *buf, size_t size, double v);
 /* Same but never with an exponent (for numbers inside (x, y) pairs, docs/formats.md#numbers): the
  * fewest decimals (up to 340) that read back exactly; buf >= 720 bytes (DYN_FMT_FIXED_SIZE). */

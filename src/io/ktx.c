@@ -373,16 +373,6 @@ void dyn_ktx_free(dyn_ktx *k) {
 
 /* ---- writer (docs/formats.md#output-kinetics) ------------------------------------------------ */
 
-/* shortest of %.15g / %.17g that reads back to exactly v, C locale whatever LC_NUMERIC says */
-static void fmt_g(char *buf, size_t cap, double v) {
-  for (int prec = 15; prec <= 17; prec += 2) {
-    snprintf(buf, cap, "%.*g", prec, v);
-    for (char *c = buf; *c; c++) {
-      if (*c == ',') *c = '.';
-    }
-    if (dyn_strtod(buf, NULL) == v) return;
-  }
-}
 
 dyn_status dyn_ktx_write(const char *path, const dyn_ktx *k, dyn_error *err) {
   dyn_error_clear(err);
@@ -429,7 +419,7 @@ dyn_status dyn_ktx_write(const char *path, const dyn_ktx *k, dyn_error *err) {
   char b[64];
   for (int r = 0; r < k->nframes; r++) {
     for (int c = 0; c < ncol; c++) {
-      fmt_g(b, sizeof b, k->data[(long)r * ncol + c]);
+      dyn_fmt_double(b, sizeof b, k->data[(long)r * ncol + c]); /* exact, C locale */
       fprintf(fp, c + 1 < ncol ? "%s " : "%s\n", b);
     }
   }

@@ -6,6 +6,7 @@
  * and be split over tokens and lines, exponents and '+' are accepted inside (superset of
  * SIMM, docs/formats.md#numbers); names are compared with the docs/formats.md#names '_' mapping.
  */
+#define __STDC_WANT_IEC_60559_BFP_EXT__ 1 /* strfromd */
 #include <ctype.h>
 #include <errno.h>
 #include <limits.h>
@@ -533,9 +534,21 @@ int dyn_name_eq(const char *a, const char *b) {
   }
 }
 
+/* %.15g or %.17g into buf, with '.' whatever LC_NUMERIC says (the library never sets a locale,
+   but a host may). strfromd (ISO/IEC TS 18661-1, glibc >= 2.25) formats the number itself
+   without going through printf's format machinery, which a library that registers printf
+   extensions (libquadmath, loaded with Simbody's LAPACK) sends down its slow positional path:
+   the same text, a third fewer instructions per number in the writers. */
+static void fmt_g(char *buf, size_t size, const char *fmt, double v) {
+  strfromd(buf, size, fmt, v);
+  for (char *c = buf; *c; c++) {
+    if (*c == ',') *c = '.';
+  }
+}
+
 void dyn_fmt_double(char *buf, size_t size, double v) {
-  snprintf(buf, size, "%.15g", v);
-  if (dyn_strtod(buf, NULL) != v) snprintf(buf, size, "%.17g", v);
+  fmt_g(buf, size, "%.15g", v);
+  if (dyn_strtod(buf, NULL) != v) fmt_g(buf, size, "%.17g", v);
 }
 
 void dyn_fmt_fixed(char *buf, size_t size, double v) {

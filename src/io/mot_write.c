@@ -40,11 +40,6 @@ static void fmt_double(char *buf, size_t cap, const char *fmt, double v) {
   }
 }
 
-/* shortest of %.15g / %.17g that reads back to exactly v (lossless, F5) */
-static void fmt_exact(char *buf, size_t cap, double v) {
-  fmt_double(buf, cap, "%.15g", v);
-  if (dyn_strtod(buf, NULL) != v) fmt_double(buf, cap, "%.17g", v);
-}
 
 int dyn_motion_find_column(const dyn_motion *mot, const char *name) {
   if (!mot || !name || !mot->colnames) return -1;
@@ -128,7 +123,7 @@ dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step
   fputc('\n', fp);
   for (int r = 0; r < mot->nrow; r++) {
     for (int c = 0; c < mot->ncol; c++) {
-      fmt_exact(a, sizeof a, mot->data[(long)r * mot->ncol + c]);
+      dyn_fmt_double(a, sizeof a, mot->data[(long)r * mot->ncol + c]); /* lossless, F5 */
       fputs(a, fp);
       fputc('\t', fp);
     }
