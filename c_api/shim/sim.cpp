@@ -328,6 +328,11 @@ void lock_pieces(dyn_sim *s, const int *dirs) {
 constexpr double kActivationTol = 1.0 / 1000;
 
 // (re)start the chosen integrator from S->state
+// internal steps of RK-Merson or CPodes between two stops (a report or an excitation edge): at
+// 1e-6 and 10-ms reports the kick takes about 10, body40 with RK-Merson about 15 (741 right-hand
+// sides in 0.1 s)
+constexpr int kSimbodyStepLimit = 20000;
+
 dyn_status start_integrator(dyn_sim *s) {
   dyn::System &S = *s->S;
   if (s->integ) s->rhs_extra += s->integ->getNumRealizations();  // counts survive restarts
@@ -374,7 +379,7 @@ dyn_status start_integrator(dyn_sim *s) {
     s->integ.reset(cp);
   }
   s->integ->setAccuracy(s->def.accuracy);
-  s->integ->setInternalStepLimit(1000000);
+  s->integ->setInternalStepLimit(kSimbodyStepLimit);
   if (s->def.max_step_s > 0) s->integ->setMaximumStepSize(s->def.max_step_s);
   s->ts = std::make_unique<TimeStepper>(S.sys, *s->integ);
   s->ts->initialize(S.state);
@@ -403,6 +408,14 @@ void simbody_advance(dyn_sim *s, double te, double limit) {
     if (s->integ->getTime() >= te) break;
     Integrator::SuccessfulStepStatus st = s->integ->stepTo(te, limit);
     if (st == Integrator::EndOfSimulation) throw std::runtime_error("integrator ended early");
+    if (st == Integrator::ReachedStepLimit) {
+      // as CVODE's own step limit does (cvode_driver.c): an extreme state (a fuzzed 1e12 deg/s
+      // against a stiff restraint) or an accuracy too tight for it must fail, not run for ever
+      char why[160];
+      snprintf(why, sizeof why, "%d internal steps without reaching t = %.9g s (extreme state, "
+               "or accuracy too tight)", kSimbodyStepLimit, te);
+      throw std::runtime_error(why);
+    }
     if (st == Integrator::ReachedReportTime || st == Integrator::ReachedScheduledEvent) break;
   }
   S.state = s->integ->getState();

@@ -57,6 +57,17 @@ expect 2 "params.txt:9: expected \"tolerance\" in (0, 1)" run "$P"
 sed '10s/^0.050000 -10.504785/0.050000 1e300/' "$ktx" >"$tmp/lab/big.ktx"
 printf 'joint_file %s\nkinetics_file big.ktx\noutput_motion_file o.mot\n' "$jnt" >"$tmp/lab/inv.txt"
 expect 2 "big.ktx:10: frame 6, value 2 (element \"hip_flexion_gcv_10\"): expected a magnitude" run "$tmp/lab/inv.txt"
+# an absurd start (knee at -9e11 deg/s, found by fuzz_run) against the knee's stiff restraint:
+# every integrator gives up with exit 3 and writes nothing, instead of running for ever (CVODE at
+# its step limit; RK-Merson and CPodes at theirs, sim.cpp kSimbodyStepLimit). Within 30 s each:
+# the limits take 2 s (CVODE), 0.04 s and 0.6 s here.
+for integ in cvode rk_merson cpodes; do
+  params "$P" "integrator $integ" "output_motion_file fast.mot" "knee_flexion 82 -90e10"
+  start=$(date +%s)
+  expect 3 "failed" run "$P"
+  [ $(($(date +%s) - start)) -le 30 ] || fail "absurd start with $integ: over 30 s"
+  [ ! -e "$tmp/lab/fast.mot" ] || fail "absurd start with $integ left fast.mot"
+done
 # usage errors stay 1
 expect 1 "unknown command" bogus
 expect 1 "--tolerance expects a number in (0, 1)" run "$P" --tolerance 10
