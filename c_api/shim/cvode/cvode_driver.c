@@ -180,7 +180,10 @@ dyn_cv *dyn_cv_create(int n, double t0, const double *y0, double rtol, const dou
   if (!cv->A || !cv->LS) goto fail;
   what = "CVodeSetLinearSolver";
   if (CVodeSetLinearSolver(cv->mem, cv->LS, cv->A) != CV_SUCCESS) goto fail;
-  CVodeSetMaxNumSteps(cv->mem, 200000);
+  /* steps per call, i.e. between two stops (a report or an excitation edge): the kick takes
+     about 10 per 10-ms report, body40 about 90; an extreme state (tests/cli/hostile.sh) must fail
+     within a second, not after minutes */
+  CVodeSetMaxNumSteps(cv->mem, 50000);
   CVodeSetMaxErrTestFails(cv->mem, 20);
   CVodeSetMaxConvFails(cv->mem, 50);
   if (max_step > 0) CVodeSetMaxStep(cv->mem, max_step);
