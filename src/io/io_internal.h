@@ -220,6 +220,9 @@ int dyn_grow(void **arr, int *cap, int need, size_t elem);
  * back exactly) into buf (>= 32 bytes), '.' as the decimal point whatever the locale; used by
  * every writer (.jnt, .msl, .mot, .ktx). */
 void dyn_fmt_double(char *buf, size_t size, double v);
+/* One double in the strfromd format fmt ("%[.prec]{e,f,g}", no length modifier), '.' as the
+ * decimal point whatever the locale; dyn_fmt_double is built on it. */
+void dyn_fmt_number(char *buf, size_t size, const char *fmt, double v);
 /* Same but never with an exponent (for numbers inside (x, y) pairs, docs/formats.md#numbers): the
  * fewest decimals (up to 340) that read back exactly; buf >= 720 bytes (DYN_FMT_FIXED_SIZE). */
 #define DYN_FMT_FIXED_SIZE 720

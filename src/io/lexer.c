@@ -539,7 +539,7 @@ int dyn_name_eq(const char *a, const char *b) {
    without going through printf's format machinery, which a library that registers printf
    extensions (libquadmath, loaded with Simbody's LAPACK) sends down its slow positional path:
    the same text, a third fewer instructions per number in the writers. */
-static void fmt_g(char *buf, size_t size, const char *fmt, double v) {
+void dyn_fmt_number(char *buf, size_t size, const char *fmt, double v) {
   strfromd(buf, size, fmt, v);
   for (char *c = buf; *c; c++) {
     if (*c == ',') *c = '.';
@@ -547,8 +547,8 @@ static void fmt_g(char *buf, size_t size, const char *fmt, double v) {
 }
 
 void dyn_fmt_double(char *buf, size_t size, double v) {
-  fmt_g(buf, size, "%.15g", v);
-  if (dyn_strtod(buf, NULL) != v) fmt_g(buf, size, "%.17g", v);
+  dyn_fmt_number(buf, size, "%.15g", v);
+  if (dyn_strtod(buf, NULL) != v) dyn_fmt_number(buf, size, "%.17g", v);
 }
 
 void dyn_fmt_fixed(char *buf, size_t size, double v) {

@@ -20,7 +20,7 @@
  * shortest of "%.15g" / "%.17g" that reads back to the identical double (so 0.01 stays "0.01", and
  * write -> read is exact, which also keeps a strictly increasing time column strictly
  * increasing), instead of the Pipeline's %12.7lf. Numbers are formatted in the C locale
- * (see fmt_double). Non-finite values are refused (DYN_ERR_VALUE) since no reader takes them.
+ * (see dyn_fmt_number). Non-finite values are refused (DYN_ERR_VALUE) since no reader takes them.
  * Written through dyn_atomic_open/commit: the target is replaced only on success.
  */
 #include <math.h>
@@ -30,16 +30,6 @@
 #include "common/dyn_internal.h"
 #include "dynsim_io.h"
 #include "io/io_internal.h"
-
-/* printf honours LC_NUMERIC; the library never sets a locale but a host may. Replace a ','
- * decimal separator by '.' so the output is always C-locale. */
-static void fmt_double(char *buf, size_t cap, const char *fmt, double v) {
-  snprintf(buf, cap, fmt, v);
-  for (char *c = buf; *c; c++) {
-    if (*c == ',') *c = '.';
-  }
-}
-
 
 int dyn_motion_find_column(const dyn_motion *mot, const char *name) {
   if (!mot || !name || !mot->colnames) return -1;
@@ -113,11 +103,11 @@ dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step
   char a[64], b[64];
   fprintf(fp, "name %s\n", mot->name && mot->name[0] ? mot->name : "sd_motion");
   fprintf(fp, "datacolumns %d\ndatarows %d\n", mot->ncol, mot->nrow);
-  fmt_double(a, sizeof a, "%lf", r0);
-  fmt_double(b, sizeof b, "%lf", r1);
+  dyn_fmt_number(a, sizeof a, "%f", r0);
+  dyn_fmt_number(b, sizeof b, "%f", r1);
   fprintf(fp, "range %s %s\n", a, b);
   fputs("cursor 1.0 1.0 0.0\nkeys m_key\nwrap\nenforce_loops no\nenforce_constraints no\n", fp);
-  fmt_double(a, sizeof a, "%lf", step_s);
+  dyn_fmt_number(a, sizeof a, "%f", step_s);
   fprintf(fp, "calc_derivatives %s\nendheader\n\n", a);
   for (int c = 0; c < mot->ncol; c++) fprintf(fp, "%s\t", mot->colnames[c]);
   fputc('\n', fp);
