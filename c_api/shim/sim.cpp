@@ -254,8 +254,8 @@ void jac_muscle_columns(dyn_sim *s, double t, const double *y, double *J, int n)
     dyn_path_moment_arms(S.mm, &S.kin(st, q), &pe, s->r.data());
     const int ia = zy + s->zix[im];
     double dz[6];
-    dyn_simcore_muscle_jacobian(&s->c, (int)im, e[im], s->r.data(), u, pe.length, y[ia], y[ia + 1],
-                                dz);
+    const double a = dyn_simcore_activation(&s->c, (int)im, t, y[ia]);
+    dyn_simcore_muscle_jacobian(&s->c, (int)im, e[im], s->r.data(), u, pe.length, a, y[ia + 1], dz);
     g = 0;
     for (int j = 0; j < nq; j++) g[S.q_uindex[j]] = s->r[j];
     S.matter.multiplyByMInv(st, g, x);  // d(udot)/dF_i
@@ -333,9 +333,33 @@ constexpr double kActivationTol = 1.0 / 1000;
 // sides in 0.1 s)
 constexpr int kSimbodyStepLimit = 20000;
 
+// the activation states into the closed form's anchor at the state's time (dyn_simcore_anchor)
+void anchor_activations(dyn_sim *s) {
+  const dyn::System &S = *s->S;
+  std::vector<double> a(s->zix.size() + 1);
+  if (!s->zix.empty()) {
+    const Vector &z = S.forces.getZ(S.state);
+    for (size_t im = 0; im < s->zix.size(); im++) a[im] = z[s->zix[im]];
+  }
+  dyn_simcore_anchor(&s->c, S.state.getTime(), a.data());
+}
+
+// after an advance: the exact activations (docs/model.md#exact-activation) into the state, in
+// place of the integrated copies no right-hand side reads
+void put_exact_activations(dyn_sim *s) {
+  if (s->c.nexact == 0) return;
+  dyn::System &S = *s->S;
+  const double t = S.state.getTime();
+  Vector &z = S.forces.updZ(S.state);
+  for (size_t im = 0; im < s->zix.size(); im++) {
+    z[s->zix[im]] = dyn_simcore_activation(&s->c, (int)im, t, z[s->zix[im]]);
+  }
+}
+
 dyn_status start_integrator(dyn_sim *s) {
   dyn::System &S = *s->S;
   if (s->integ) s->rhs_extra += s->integ->getNumRealizations();  // counts survive restarts
+  anchor_activations(s);
   s->ts.reset();
   s->integ.reset();
   if (s->def.integrator == DYN_INTEGRATOR_CVODE) {
@@ -346,11 +370,14 @@ dyn_status start_integrator(dyn_sim *s) {
     std::vector<double> rtol(n, s->def.accuracy);
     for (int i = 0; i < n; i++) s->y[i] = Y[i];
     // fiber lengths (~0.1 m) get a tighter absolute tolerance than angles (~1 rad); activations
-    // a tighter relative and absolute one (docs/model.md#integrators: kActivationTol)
+    // a tighter relative and absolute one (docs/model.md#integrators: kActivationTol), except
+    // exact ones, whose integrated copy no right-hand side reads (docs/model.md#exact-activation):
+    // its weight is about 1, so it never limits a step
     for (size_t im = 0; im < s->zix.size(); im++) {
       int zi = S.state.getZStart() + S.forces.getZStart(S.state) + s->zix[im];
       s->atol[zi + 1] = 0.1 * s->def.accuracy;
       s->atol[zi] = rtol[zi] = kActivationTol * s->def.accuracy;
+      if (dyn_simcore_activation_is_exact(&s->c, (int)im)) s->atol[zi] = 1.0;
     }
     char buf[512];
     if (s->cv) {
@@ -398,6 +425,7 @@ int cvode_advance(dyn_sim *s, double te, char *buf, size_t n) {
   Vector &Y = S.state.updY();
   for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
   s->y = y;
+  put_exact_activations(s);
   return flag;
 }
 
@@ -422,6 +450,7 @@ void simbody_advance(dyn_sim *s, double te, double limit) {
   if (std::fabs(S.state.getTime() - te) > 1e-12 * (1 + std::fabs(te))) {
     throw std::runtime_error("integrator stopped early");
   }
+  put_exact_activations(s);
 }
 
 // CVODE reached a root of a gencoord excitation's jump at the state's time: restart on its new

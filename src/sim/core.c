@@ -85,6 +85,15 @@ static dyn_status collect_breaks(dyn_simcore *c) {
   return DYN_OK;
 }
 
+/* Muscle im's excitation is constant between the sim's known discontinuities
+ * (collect_breaks): no callback, and a pulse, a step function of time, or none (0). */
+static int piecewise_constant_excitation(const dyn_simcore *c, int im) {
+  const dyn_mmuscle *M = &c->m->mm.muscle[im];
+  if (c->def.excitation) return 0;
+  if (M->info.has_pulse || !M->excitation) return 1;
+  return M->excitation_iq < 0 && M->excitation->kind == DYN_FUNC_STEP;
+}
+
 dyn_status dyn_simcore_init(dyn_simcore *c, const dyn_model *m, const dyn_sim_def *d,
                             dyn_error *err) {
   memset(c, 0, sizeof *c);
@@ -108,8 +117,11 @@ dyn_status dyn_simcore_init(dyn_simcore *c, const dyn_model *m, const dyn_sim_de
   c->root_m = malloc(sizeof(int) * nknot);
   c->root_k = malloc(sizeof(int) * nknot);
   c->lock_x = malloc(sizeof(double) * ((size_t)nm + 1));
+  c->exact_act = calloc((size_t)nm + 1, 1);
+  c->act0 = calloc((size_t)nm + 1, sizeof(double));
+  c->anchor_t = NAN;
   if (!c->exc || !c->active_points || !c->params || !c->loads || !c->root_m || !c->root_k ||
-      !c->lock_x || collect_breaks(c) != DYN_OK) {
+      !c->lock_x || !c->exact_act || !c->act0 || collect_breaks(c) != DYN_OK) {
     return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
   }
   c->def.discontinuity_s = NULL; /* copied; the caller's array need not outlive create */
@@ -129,6 +141,8 @@ dyn_status dyn_simcore_init(dyn_simcore *c, const dyn_model *m, const dyn_sim_de
     dyn_status st = dyn_muscle_params_check(&c->params[im], M->name, err);
     if (st != DYN_OK) return st;
     c->nmuscle = im + 1;
+    c->exact_act[im] = law == DYN_MUSCLE_SIMM4 && piecewise_constant_excitation(c, im);
+    c->nexact += c->exact_act[im];
   }
   return DYN_OK;
 }
@@ -142,6 +156,10 @@ void dyn_simcore_free(dyn_simcore *c) {
   free(c->root_m);
   free(c->root_k);
   free(c->lock_x);
+  free(c->exact_act);
+  free(c->act0);
+  c->exact_act = NULL;
+  c->act0 = NULL;
   c->root_m = c->root_k = NULL;
   c->lock_x = NULL;
   c->exc = NULL;
@@ -247,12 +265,41 @@ static double lengthening(const dyn_simcore *c, const double *r, const double *u
   return vmt;
 }
 
+void dyn_simcore_anchor(dyn_simcore *c, double t, const double *a) {
+  c->anchor_t = t;
+  for (int im = 0; a && im < c->nmuscle; im++) c->act0[im] = a[im];
+}
+
+int dyn_simcore_activation_is_exact(const dyn_simcore *c, int im) {
+  return c->exact_act[im] && !isnan(c->anchor_t);
+}
+
+/* docs/model.md#exact-activation: with e constant since the anchor (t0, a0), model 4's
+ * activation law is linear in a with one rate k on the whole interval (a moves towards e and
+ * never crosses it, so the branch of e >= a is that of e >= a0):
+ *   a(t) = e + (a0 - e) exp(-k (t - t0)),  k = (c1 e + c2) / tau if e >= a0, else c2 / tau. */
+static double exact_activation(const dyn_simcore *c, int im, double t, double e) {
+  const dyn_muscle_params *p = &c->params[im];
+  const double a0 = c->act0[im];
+  const double k = (e >= a0 ? p->c1 * e + p->c2 : p->c2) / p->timescale_s;
+  return e + (a0 - e) * exp(-k * (t - c->anchor_t));
+}
+
+double dyn_simcore_activation(dyn_simcore *c, int im, double t, double a) {
+  if (!dyn_simcore_activation_is_exact(c, im)) return a;
+  /* an exact muscle's excitation is a function of time alone (no q) */
+  double e = file_excitation(c, im, dyn_simcore_input_time(c, t), NULL);
+  e = e > 1.0 ? 1.0 : (e >= 0.0 ? e : 0.0); /* as dyn_simcore_excitations clamps */
+  return exact_activation(c, im, t, e);
+}
+
 dyn_status dyn_simcore_muscle(dyn_simcore *c, int im, double t, const double *q,
                               const double *u, const double *r, double lmt, double a, double lm,
                               dyn_muscle_eval *out) {
   const double vmt = lengthening(c, r, u);
   const double *e = dyn_simcore_excitations(c, t, q);
   if (!e) return DYN_ERR_CALLBACK;
+  if (dyn_simcore_activation_is_exact(c, im)) a = exact_activation(c, im, t, e[im]);
   out->e = e[im];
   out->lmt = lmt;
   out->F = dyn_muscle_derivs(&c->params[im], out->e, a, lm, lmt, vmt, &out->adot, &out->lmdot,
@@ -267,7 +314,11 @@ void dyn_simcore_muscle_jacobian(const dyn_simcore *c, int im, double e, const d
   const double vmt = lengthening(c, r, u);
   double ad0, ld0, ad1, ld1;
   const double F0 = dyn_muscle_derivs(p, e, a, lm, lmt, vmt, &ad0, &ld0, NULL);
-  for (int col = 0; col < 2; col++) {
+  /* the right-hand side does not read an exact activation's state: its column is zero (and
+     the caller passes the exact a) */
+  const int first = dyn_simcore_activation_is_exact(c, im);
+  J[0] = J[1] = J[2] = 0;
+  for (int col = first; col < 2; col++) {
     const double base = col ? lm : a, scale = col ? p->L0_m : 1.0;
     const double h = 1.4901161193847656e-08 * (scale < fabs(base) ? fabs(base) : scale);
     const double F1 = col ? dyn_muscle_derivs(p, e, a, lm + h, lmt, vmt, &ad1, &ld1, NULL)

@@ -57,6 +57,14 @@ typedef struct dyn_simcore {
   int *root_m, *root_k;       /* (nroot) */
   double *lock_x;             /* (model nmuscle) */
   dyn_segment_load *loads;    /* (def.nload) the load callback's last loads */
+  /* Activations in closed form (docs/model.md#exact-activation): per muscle whether its
+   * activation is exact (model 4 law, the muscle file's excitation constant between the known
+   * discontinuities), and the anchor (t0, a0) it is exact from; set by dyn_simcore_anchor at
+   * every (re)start of the integrator (anchor_t NaN: none yet, every activation integrated) */
+  unsigned char *exact_act;   /* (model nmuscle) */
+  double *act0;               /* (model nmuscle) */
+  double anchor_t;
+  int nexact;
   long warnings[DYN_WARN_COUNT];
   dyn_error err;
 } dyn_simcore;
@@ -104,6 +112,16 @@ const double *dyn_simcore_excitations(dyn_simcore *c, double t, const double *q)
 dyn_status dyn_simcore_muscle(dyn_simcore *c, int im, double t, const double *q,
                               const double *u, const double *r, double lmt, double a, double lm,
                               dyn_muscle_eval *out);
+/* Anchor the exact activations (docs/model.md#exact-activation) at time t to the activation
+ * states a (model nmuscle, Nullable when the sim has no muscles); the integrator (re)starts at
+ * t from this state. */
+void dyn_simcore_anchor(dyn_simcore *c, double t, const double *a);
+/* 1 when muscle im's activation is exact (and anchored): the integrated activation state is
+ * then not used by the right-hand side and needs no error control */
+int dyn_simcore_activation_is_exact(const dyn_simcore *c, int im);
+/* the activation muscle im has at time t: the closed form from the anchor when exact, else a
+ * (the integrated state) */
+double dyn_simcore_activation(dyn_simcore *c, int im, double t, double a);
 /* Muscle im's Jacobian columns by forward differences of the muscle model alone at excitation
  * e, moment arms r and rates u (nq: vmt = -sum r_j u_j), path length lmt:
  * J[0..2] = d(adot, lmdot, F)/da, J[3..5] = d(adot, lmdot, F)/dlm (steps h = sqrt(eps)

@@ -4,9 +4,13 @@
  * onset/offset/level pulses of data/kick_guess.msl, is run again with a kinetics file whose
  * rect_fem column is that same pulse written as data (0 before the onset, the level from the
  * onset, 0 from the offset: the step rule). Both runs integrate the same equations with the same
- * breakpoints, so every output column agrees to the integrator's tolerance (1e-6 relative;
- * checked to 1e-4 of each column's range). With the column's level set to 0 instead, the
- * rect_fem activation changes by more than 0.1: the column really drives the muscle. */
+ * breakpoints, so every output column agrees to the integrators' error. The muscle-file route
+ * has its activations in closed form (docs/model.md#exact-activation), the kinetics route
+ * (a callback) integrates them, so both run at accuracy 1e-9: at 1e-6 the two differed by
+ * 3.5e-3 of the acceleration range where the knee reaches its stop (0.61 s), each of them
+ * within that of a 1e-11 run. Checked to 1e-4 of each column's range. With the column's level
+ * set to 0 instead, the rect_fem activation changes by more than 0.1: the column really drives
+ * the muscle. */
 #define _DEFAULT_SOURCE
 #include <math.h>
 #include <stdio.h>
@@ -17,6 +21,8 @@
 #include "dynsim.h"
 #include "dynsim_io.h"
 #include "dynsim_tools.h"
+
+static const double kAccuracy = 1e-9; /* see above */
 
 static dyn_status run(const char *dir, const char *ktx, double level, dyn_run_result *res) {
   char jnt[4096], msl[4096], par[4300], kp[4300];
@@ -52,6 +58,7 @@ static dyn_status run(const char *dir, const char *ktx, double level, dyn_run_re
   fclose(f);
   dyn_run_def rd = dyn_run_def_default();
   rd.output_dir = dir;
+  rd.tolerance = kAccuracy;
   dyn_status st = dyn_run_params(par, &rd, res, &err);
   if (st) fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.message);
   return st;

@@ -115,14 +115,17 @@ def test_sim_equals_c_readme_example(ref):
 def test_sim_pulses_equal_callable_and_muscle_file():
     # the muscle file's own pulses, given as a dict, as a callable, or left to the library:
     # the same excitations (model 8 rule e = level on [onset, offset)), so the same motion to
-    # round-off of the integrator (accuracy 1e-6; 1e-9 rad when the inputs agree exactly)
+    # the integrator's error. Left to the library, the activations are taken in closed form
+    # (docs/model.md#exact-activation); through a callback they are integrated. At accuracy
+    # 1e-6 the two differed by 2e-5 rad, so all run at 1e-9 (atol 1e-6 rad).
     with dynsim.Model(JNT, "data/kick_guess.msl") as m:
         pulses = {mu.name: mu.pulse for mu in m.muscles if mu.pulse}
         assert pulses, "kick_guess.msl has pulses"
         q0 = [-10 * math.pi / 180, 70 * math.pi / 180]
-        a = dynsim.Sim(m, q0=q0, excitations=pulses).run(0.3, 0.01)
-        b = dynsim.Sim(m, q0=q0, excitations=dynsim.pulses_to_excitation(m, pulses)).run(0.3, 0.01)
-        c = dynsim.Sim(m, q0=q0).run(0.3, 0.01)
+        a = dynsim.Sim(m, q0=q0, excitations=pulses, accuracy=1e-9).run(0.3, 0.01)
+        b = dynsim.Sim(m, q0=q0, excitations=dynsim.pulses_to_excitation(m, pulses),
+                       accuracy=1e-9).run(0.3, 0.01)
+        c = dynsim.Sim(m, q0=q0, accuracy=1e-9).run(0.3, 0.01)
         assert np.array_equal(table_array(a), table_array(b))
         assert np.allclose(table_array(a)[:, 1:3], table_array(c)[:, 1:3], atol=1e-6)
         knee = np.asarray(a["knee_flexion"])

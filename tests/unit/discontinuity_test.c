@@ -129,6 +129,34 @@ static double spin_run(dyn_integrator integ, double *qerr, long *etf) {
   return worst;
 }
 
+/* dyn_sim_set_activation mid-run re-anchors the closed form: from a = (0.5, 0.2) set at
+ * t = 0.1 s (both excitations 0 by then) the activations decay as a e^{-c2 (t - 0.1)/tau};
+ * returns the largest difference over the reports to 0.2 s */
+static double set_run(dyn_model *m, dyn_integrator integ) {
+  dyn_error err;
+  double q0[2] = {0.0, 45.0 / 57.29577951308232}, worst = 0;
+  dyn_sim_def d = dyn_sim_def_default();
+  d.integrator = integ;
+  d.max_step_s = 0.02;
+  d.q0 = q0;
+  d.enforce_ranges = 0;
+  dyn_sim *s = dyn_sim_create(m, &d, &err);
+  CHECK(s != NULL);
+  const double a_set[2] = {0.5, 0.2};
+  for (int k = 1; s && k <= 10; k++) {
+    CHECK_STATUS(dyn_sim_step(s, 0.02), DYN_OK);
+    if (k == 5) CHECK_STATUS(dyn_sim_set_activation(s, a_set, 2), DYN_OK);
+    const double t = dyn_sim_time_s(s);
+    dyn_muscle_state ms[2];
+    CHECK_STATUS(dyn_sim_get_muscle_states(s, ms, 2), DYN_OK);
+    for (int i = 0; k >= 5 && i < 2; i++) {
+      worst = fmax(worst, fabs(ms[i].a - a_set[i] * exp(-C2 * (t - 0.1) / TAU)));
+    }
+  }
+  dyn_sim_destroy(s);
+  return worst;
+}
+
 int main(void) {
   dyn_error err;
   dyn_model *m = dyn_model_load("tests/unit/fixtures/bad_models/two_link.jnt",
@@ -137,18 +165,23 @@ int main(void) {
     fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.message);
     return 1;
   }
-  /* CVODE at the default tolerance 1e-6, the issue's bound 1e-7 on the activation error
-   * against the closed form over the whole run (every report of 0.2 s), with both pulse edges
-   * and the three steps inside the first 0.02 s interval. Activations carry 1/1000 of the
-   * run's tolerance (docs/model.md#integrators); measured 6.3e-9 and 7.7e-9. With the run's
-   * plain tolerance the step-function muscle's smooth decay reached 3.0e-6 (1/300: 5.1e-8), so
-   * the check fails if that is undone. */
+  /* CVODE at the default tolerance 1e-6 over the whole run (every report of 0.2 s), with both
+   * pulse edges and the three steps inside the first 0.02 s interval. The muscle file's pulse
+   * and time step function are constant between the stops, so the sim takes these activations
+   * in closed form from its anchor at each stop (docs/model.md#exact-activation): the same
+   * formula as a_closed, anchored at the same times, so they agree to rounding (measured
+   * 5.6e-17; 1e-12 allows the exp chains to round differently). Integrated, they were 6.3e-9
+   * and 7.7e-9. */
   errs f = run(m, DYN_INTEGRATOR_CVODE, 0, 0, 0.02);
   printf("cvode, file pulse: |a - closed form| at 0.02 s %.3g, max %.3g; step function %.3g, "
          "%.3g; %ld error-test failures\n", f.first, f.worst, f.first_steps, f.worst_steps, f.etf);
-  CHECK_NEAR(f.worst, 0, 1e-7, 0);
-  CHECK_NEAR(f.worst_steps, 0, 1e-7, 0);
-  /* an excitation callback with its edges declared: the same bound (measured 9.9e-9) */
+  CHECK_NEAR(f.worst, 0, 1e-12, 0);
+  CHECK_NEAR(f.worst_steps, 0, 1e-12, 0);
+  /* An excitation callback with its edges declared: the activations are integrated (a callback's
+   * excitation is not known to be constant between its edges), with 1/1000 of the run's
+   * tolerance (docs/model.md#integrators). Issue 18's bound 1e-7 (measured 9.9e-9). With the
+   * run's plain tolerance this reached 6.5e-7 (and the gencoord case below 7.2e-6), so the
+   * check fails if that is undone. */
   errs c = run(m, DYN_INTEGRATOR_CVODE, 1, 1, 0.02);
   printf("cvode, callback with declared edges: %.3g, max %.3g; %ld error-test failures\n",
          c.first, c.worst, c.etf);
@@ -175,19 +208,26 @@ int main(void) {
    * with the roots switched off), by rejecting the steps that cross a jump: 63 error-test
    * failures against 12 with the roots. 40 separates the two. */
   CHECK(setf >= 0 && setf <= 40);
-  /* RK-Merson's error control is tighter in effect (measured ~1e-8 at accuracy 1e-6): the
-   * issue's 1e-7 holds over the whole run */
+  /* RK-Merson and CPodes take the same closed form (their force elements call the same
+   * muscle code, and the reported state carries the exact value): rounding, as CVODE's. Before
+   * the closed form RK-Merson measured ~1e-8 and CPodes ~1e-6 here. */
   errs k = run(m, DYN_INTEGRATOR_RK_MERSON, 0, 0, 0.02);
   printf("rk_merson: %.3g, max %.3g; steps %.3g, %.3g\n", k.first, k.worst, k.first_steps,
          k.worst_steps);
-  CHECK_NEAR(k.worst, 0, 1e-7, 0);
-  CHECK_NEAR(k.worst_steps, 0, 1e-7, 0);
-  /* CPodes (BDF like CVODE): tolerance-level, bound as CVODE's whole-run bound */
+  CHECK_NEAR(k.worst, 0, 1e-12, 0);
+  CHECK_NEAR(k.worst_steps, 0, 1e-12, 0);
   errs p = run(m, DYN_INTEGRATOR_CPODES, 0, 0, 0.02);
   printf("cpodes: %.3g, max %.3g; steps %.3g, %.3g\n", p.first, p.worst, p.first_steps,
          p.worst_steps);
-  CHECK_NEAR(p.worst, 0, 1e-5, 0);
-  CHECK_NEAR(p.worst_steps, 0, 1e-5, 0);
+  CHECK_NEAR(p.worst, 0, 1e-12, 0);
+  CHECK_NEAR(p.worst_steps, 0, 1e-12, 0);
+  /* set_run: the same closed form, re-anchored at the set (rounding; 1e-12 as above) */
+  for (int integ = 0; integ < 3; integ++) {
+    const double w = set_run(m, (dyn_integrator)integ);
+    printf("%s, activation set at 0.1 s: |a - closed form| max %.3g\n",
+           dyn_integrator_name((dyn_integrator)integ), w);
+    CHECK_NEAR(w, 0, 1e-12, 0);
+  }
   dyn_model_destroy(m);
   return check_summary();
 }
