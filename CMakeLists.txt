@@ -59,13 +59,13 @@ add_library(dynsim_core OBJECT ${DYN_CORE_SOURCES})
 target_include_directories(dynsim_core PUBLIC c_api PRIVATE src)
 
 # ---- CVODE driver, isolated (docs/model.md#simbody-sundials-clash) -------------
-file(GLOB DYN_CVODE_SOURCES CONFIGURE_DEPENDS c_api/shim/cvode/*.c)
+file(GLOB DYN_CVODE_SOURCES CONFIGURE_DEPENDS src/sim/cvode/*.c)
 if(DYN_CVODE_SOURCES)
   add_library(dynsim_cvode SHARED ${DYN_CVODE_SOURCES})
   set_target_properties(dynsim_cvode PROPERTIES C_VISIBILITY_PRESET hidden
                         VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-  target_include_directories(dynsim_cvode PRIVATE c_api/shim/cvode)
+  target_include_directories(dynsim_cvode PRIVATE src/sim/cvode)
   target_link_libraries(dynsim_cvode PRIVATE SUNDIALS::cvode_static SUNDIALS::nvecserial_static
                         SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static
                         "-Wl,--exclude-libs,ALL")
@@ -80,7 +80,7 @@ endif()
 file(GLOB DYN_SHIM_SOURCES CONFIGURE_DEPENDS c_api/shim/*.cpp)
 file(GLOB DYN_TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.c)
 add_library(dynsim_engine OBJECT ${DYN_SHIM_SOURCES} ${DYN_TOOL_SOURCES})
-target_include_directories(dynsim_engine PUBLIC c_api PRIVATE src c_api/shim c_api/shim/cvode)
+target_include_directories(dynsim_engine PUBLIC c_api PRIVATE src c_api/shim)
 target_link_libraries(dynsim_engine PRIVATE SimTKsimbody PkgConfig::NLOPT)
 set_target_properties(dynsim_core dynsim_engine PROPERTIES C_VISIBILITY_PRESET hidden
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

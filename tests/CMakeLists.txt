@@ -101,14 +101,15 @@ foreach(t ${dyn_all_tests})
   endif()
 endforeach()
 
-# tests/model: the plain-C model layer (src/model) alone, linked without Simbody.
+# tests/model: the plain-C model layer (src/model) and simulation core (src/sim) alone, linked
+# without Simbody (src/sim/ode.c drives CVODE through libdynsim_cvode).
 file(GLOB model_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/model/*_test.c)
 foreach(src ${model_tests})
   get_filename_component(name ${src} NAME_WE)
   add_executable(model_${name} ${src})
   set_target_properties(model_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_include_directories(model_${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/c_api)
-  target_link_libraries(model_${name} PRIVATE dynsim_core m)
+  target_link_libraries(model_${name} PRIVATE dynsim_core dynsim_cvode m)
   add_test(NAME model/${name} COMMAND model_${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(model/${name} PROPERTIES LABELS fast)
 endforeach()

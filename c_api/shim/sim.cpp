@@ -1,16 +1,15 @@
 // sim.cpp -- dyn_sim: one Simbody system per simulation with a muscle force element per muscle
-// (states a and lm as Simbody z variables) and one for the torque and load callbacks, and three
-// integrators (CVODE in its own library, Simbody's RK-Merson and CPodes). Everything that needs
-// no Simbody -- def checks, muscle parameters, excitations, the inputs' discontinuities, the
-// muscle part of the ODE and its Jacobian, warnings -- is src/sim/core.c (the dyn_simcore c).
+// (states a and lm as Simbody z variables) and one for the torque and load callbacks, and
+// Simbody's integrators RK-Merson and CPodes. The ODE, its Jacobian and the CVODE driving are
+// plain C (src/sim/ode.c) over the engine operations below (kOps); def checks, muscle
+// parameters, excitations, the inputs' discontinuities and warnings are src/sim/core.c.
 #include <cmath>
 #include <cstring>
 
-#include "cvode_driver.h"
 #include "internal.hpp"
 
 extern "C" {
-#include "sim/sim.h"
+#include "sim/ode.h"
 }
 
 using namespace SimTK;
@@ -25,6 +24,7 @@ struct CallbackFailure : std::runtime_error {
 
 struct dyn_sim {
   dyn_simcore c{};                 // def, muscles, inputs, warnings, error (src/sim/core.c)
+  dyn_simode o{};                  // the ODE and CVODE (src/sim/ode.c)
   dyn_sim_def &def = c.def;
   dyn_error &err = c.err;
   std::unique_ptr<dyn::System> S;
@@ -32,17 +32,12 @@ struct dyn_sim {
   std::vector<CacheEntryIndex> cacheix;     // per muscle: its dyn_muscle_eval
   std::unique_ptr<Integrator> integ;
   std::unique_ptr<TimeStepper> ts;
-  dyn_cv *cv = nullptr;
-  std::vector<double> y, atol;
   long rhs_extra = 0;  // Simbody integrators: realizations of the integrators replaced so far
-  // CVODE right-hand side through Simbody's operators (fast_rhs); false when the matter has
-  // constraints, which M^-1 alone ignores
-  bool fast = true;
-  SimTK::Vector mob, res, udot;          // scratch (nu): applied mobility forces, residual, udot
+  SimTK::Vector mob, res, udot, g, x;    // scratch (nu): the engine operations' in- and outputs
   SimTK::Vector_<SimTK::SpatialVec> bodies;  // scratch (nbody): applied body forces
-  std::vector<double> r;                 // scratch (nq): one muscle's moment arms
+  std::vector<double> r;                 // scratch (nq + 1): one muscle's moment arms
   ~dyn_sim() {
-    dyn_cv_destroy(cv);
+    dyn_simode_free(&o);
     dyn_simcore_free(&c);
   }
 };
@@ -50,43 +45,6 @@ struct dyn_sim {
 #define sim_fail(s, ...) dyn_simcore_fail(&(s)->c, __VA_ARGS__)
 
 namespace {
-
-dyn_status start_integrator(dyn_sim *s);
-
-// the y index of the first muscle state
-int z_start(const dyn_sim *s) {
-  const State &st = s->S->state;
-  return st.getZStart() + s->S->forces.getZStart(st);
-}
-
-// Muscle im at time t, (q, u) (model coordinates) and states (a, lm): its path, moment arms
-// into r (nq), and the muscle model's outputs into c (src/sim/core.c); returns the path.
-const dyn_path &muscle_eval(dyn_sim *s, const State &st, int im, double t, const double *q,
-                            const double *u, double a, double lm, double *r, dyn_muscle_eval &c) {
-  const dyn::System &S = *s->S;
-  const dyn_path &pe = S.eval_path(st, im, q);
-  dyn_path_moment_arms(S.mm, &S.kin(st, q), &pe, r);
-  const dyn_status rc = dyn_simcore_muscle(&s->c, im, t, q, u, r, pe.length, a, lm, &c);
-  if (rc == DYN_ERR_CALLBACK) throw CallbackFailure();
-  if (rc != DYN_OK) {
-    throw std::runtime_error(std::string("muscle ") + S.mm->muscle[im].name +
-                             ": non-finite force or state derivative");
-  }
-  return pe;
-}
-
-// the callbacks' generalized forces at (t, q, u), added to mob, and segment loads at t, added
-// to the bodies' spatial forces
-void add_torques(dyn_sim *s, double t, const double *q, const double *u, Vector &mob) {
-  const dyn::System &S = *s->S;
-  if (dyn_simcore_torques(&s->c, t, q, u, S.tau.data()) != DYN_OK) throw CallbackFailure();
-  for (int i = 0; i < S.mm->nq; i++) mob[S.q_uindex[i]] += S.tau[i];
-}
-void add_loads(dyn_sim *s, const State &st, double t, const double *q,
-               Vector_<SpatialVec> &bodies) {
-  if (dyn_simcore_loads(&s->c, t) != DYN_OK) throw CallbackFailure();
-  for (int l = 0; l < s->def.nload; l++) dyn::apply_segment_load(*s->S, st, q, s->c.loads[l], bodies);
-}
 
 // A muscle as a Simbody force element (Simbody's integrators, and every realization of the
 // Acceleration stage: queries, reactions): its tension as point forces on the host bodies, so
@@ -109,10 +67,15 @@ class MuscleForce : public Force::Custom::Implementation {
     const Vector &z = S.forces.getZ(st);
     dyn_muscle_eval &c =
         Value<dyn_muscle_eval>::updDowncast(S.forces.updCacheEntry(st, s_->cacheix[im_]));
-    s_->r.resize(S.mm->nq + 1);
-    const dyn_path &pe = muscle_eval(s_, st, im_, st.getTime(), q, u, z[s_->zix[im_]],
-                                     z[s_->zix[im_] + 1], s_->r.data(), c);
-    dyn::apply_path_force(S, st, pe, q, c.F, bodyForces, mobilityForces);
+    const dyn_status rc =
+        dyn_sim_muscle_eval(&s_->c, &S.kin(st, q), &S.path, s_->r.data(), im_, st.getTime(), q,
+                            u, z[s_->zix[im_]], z[s_->zix[im_] + 1], &c);
+    if (rc == DYN_ERR_CALLBACK) throw CallbackFailure();
+    if (rc != DYN_OK) {
+      throw std::runtime_error(std::string("muscle ") + S.mm->muscle[im_].name +
+                               ": non-finite force or state derivative");
+    }
+    dyn::apply_path_force(S, st, S.path, q, c.F, bodyForces, mobilityForces);
   }
   void realizeAcceleration(const State &st) const override {
     const dyn_muscle_eval &c =
@@ -128,6 +91,12 @@ class MuscleForce : public Force::Custom::Implementation {
   int im_;
 };
 
+// the segment loads of the load callback (in s->c.loads) onto the bodies' spatial forces
+void add_loads(const dyn_sim *s, const State &st, const double *q, const dyn_segment_load *loads,
+               int nload, Vector_<SpatialVec> &bodies) {
+  for (int l = 0; l < nload; l++) dyn::apply_segment_load(*s->S, st, q, loads[l], bodies);
+}
+
 // the torque and load callbacks as one force element (torques first, as the CVODE rhs)
 class InputForce : public Force::Custom::Implementation {
  public:
@@ -136,14 +105,40 @@ class InputForce : public Force::Custom::Implementation {
                  Vector &mobilityForces) const override {
     const dyn::System &S = *s_->S;
     const double *q = dyn::state_q(S, st);
-    if (s_->def.torque) add_torques(s_, st.getTime(), q, dyn::state_u(S, st), mobilityForces);
-    if (s_->def.load && s_->def.nload > 0) add_loads(s_, st, st.getTime(), q, bodyForces);
+    if (s_->def.torque) {
+      if (dyn_simcore_torques(&s_->c, st.getTime(), q, dyn::state_u(S, st), S.tau.data())) {
+        throw CallbackFailure();
+      }
+      for (int i = 0; i < S.mm->nq; i++) mobilityForces[S.q_uindex[i]] += S.tau[i];
+    }
+    if (s_->def.load && s_->def.nload > 0) {
+      if (dyn_simcore_loads(&s_->c, st.getTime()) != DYN_OK) throw CallbackFailure();
+      add_loads(s_, st, q, s_->c.loads, s_->def.nload, bodyForces);
+    }
   }
   Real calcPotentialEnergy(const State &) const override { return 0; }
 
  private:
   dyn_sim *s_;
 };
+
+// ---- the engine operations of src/sim/ode.c (dyn_sim_ops) --------------------------------
+
+// f() with every exception turned into a return value (ode.h): -1 for a failed user callback,
+// 1 for anything else, its one-line reason into why (Nullable)
+template <class F>
+int guarded(char *why, size_t n, F f) {
+  try {
+    f();
+    return 0;
+  } catch (const std::exception &e) {
+    if (why) dyn::engine_reason(e.what(), why, n);
+    return dynamic_cast<const CallbackFailure *>(&e) ? -1 : 1;
+  } catch (...) {
+    if (why) snprintf(why, n, "unknown C++ exception");
+    return 1;
+  }
+}
 
 // copy y into v (n) only where it differs, so an unchanged part keeps its stage realized
 template <class Upd>
@@ -157,248 +152,127 @@ void put_changed(const Vector &v, const double *y, Upd upd) {
 
 // Write y's q, u and z into the State only where they changed (a change of u alone, the
 // Jacobian's u columns, keeps the Position stage realized); then realize through Velocity.
-void set_y_through_velocity(dyn::System &S, const double *y) {
-  State &st = S.state;
-  const int nQ = st.getNQ(), nU = st.getNU();
-  put_changed(st.getQ(), y, [&]() -> Vector & { return st.updQ(); });
-  put_changed(st.getU(), y + nQ, [&]() -> Vector & { return st.updU(); });
-  put_changed(st.getZ(), y + nQ + nU, [&]() -> Vector & { return st.updZ(); });
-  dyn::couple_state(S, st);  // coupled mobilities on the constraint manifold (no-op without)
-  S.sys.realize(st, Stage::Velocity);
+int op_set_y(void *ctx, const double *y, double *q, double *u) {
+  dyn::System &S = *((dyn_sim *)ctx)->S;
+  return guarded(nullptr, 0, [&] {
+    State &st = S.state;
+    const int nQ = st.getNQ(), nU = st.getNU();
+    put_changed(st.getQ(), y, [&]() -> Vector & { return st.updQ(); });
+    put_changed(st.getU(), y + nQ, [&]() -> Vector & { return st.updU(); });
+    put_changed(st.getZ(), y + nQ + nU, [&]() -> Vector & { return st.updZ(); });
+    dyn::couple_state(S, st);  // coupled mobilities on the constraint manifold (no-op without)
+    S.sys.realize(st, Stage::Velocity);
+    dyn::get_state_q(S, q);
+    dyn::get_state_u(S, u);
+  });
 }
 
-// The ODE's right-hand side through Simbody's operators on a state realized only through
-// Velocity (docs/model.md#integrators): muscles, restraints and the torque callback as mobility
-// forces (a muscle's is F r, by virtual work), gravity and loads as body forces, then
-// udot = M^-1 (f_applied - c(q, u)) from Simbody's residual and M^-1 operators; each muscle's
-// (adot, lmdot) straight from the muscle model. No force element runs.
-void fast_rhs(dyn_sim *s, double t, const double *y, double *ydot) {
-  dyn::System &S = *s->S;
-  set_y_through_velocity(S, y);
-  const State &st = S.state;
-  const int nQ = st.getNQ(), nU = st.getNU(), nZ = st.getNZ(), nq = S.mm->nq;
-  const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
-  s->mob.resize(nU);
-  s->mob = 0;
-  const SpatialVec zero(Vec3(0), Vec3(0));
-  s->bodies = S.gravity ? S.gravity->getBodyForces(st)
-                        : Vector_<SpatialVec>(S.matter.getNumBodies(), zero);
-  for (int i = nQ + nU; i < nQ + nU + nZ; i++) ydot[i] = 0;
-  s->r.resize(nq + 1);
-  const int zy = z_start(s);
-  dyn_muscle_eval c;
-  for (size_t im = 0; im < s->zix.size(); im++) {
-    const int ia = zy + s->zix[im];
-    muscle_eval(s, st, (int)im, t, q, u, y[ia], y[ia + 1], s->r.data(), c);
-    for (int j = 0; j < nq; j++) s->mob[S.q_uindex[j]] += c.F * s->r[j];
-    ydot[ia] = c.adot;
-    ydot[ia + 1] = c.lmdot;
-  }
-  dyn_mmodel_restraints(S.mm, q, S.tau.data());
-  for (int j = 0; j < nq; j++) s->mob[S.q_uindex[j]] += S.tau[j];
-  if (s->def.torque) add_torques(s, t, q, u, s->mob);
-  if (s->def.load && s->def.nload > 0) add_loads(s, st, t, q, s->bodies);
-  s->udot.resize(nU);
-  s->udot = 0;
-  S.matter.calcResidualForceIgnoringConstraints(st, s->mob, s->bodies, s->udot, s->res);
-  s->res *= -1;  // f_applied - c(q, u)
-  S.matter.multiplyByMInv(st, s->res, s->udot);
-  const Vector &qdot = st.getQDot();
-  for (int i = 0; i < nQ; i++) ydot[i] = qdot[i];
-  for (int i = 0; i < nU; i++) ydot[nQ + i] = s->udot[i];
+void op_get_y(void *ctx, double *t, double *y) {
+  const State &st = ((dyn_sim *)ctx)->S->state;
+  *t = st.getTime();
+  const Vector &Y = st.getY();
+  for (int i = 0; i < Y.size(); i++) y[i] = Y[i];
 }
 
-int cvode_rhs(double t, const double *y, double *ydot, void *ud) {
-  dyn_sim *s = (dyn_sim *)ud;
-  State &st = s->S->state;
-  try {
-    if (s->fast) {
-      fast_rhs(s, t, y, ydot);
-    } else {
-      st.setTime(t);
-      Vector &Y = st.updY();
-      for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
-      dyn::couple_state(*s->S, st);  // coupled mobilities on the constraint manifold
-      s->S->sys.realize(st, Stage::Acceleration);
-      const Vector &YD = st.getYDot();
-      for (int i = 0; i < YD.size(); i++) ydot[i] = YD[i];
-    }
-    for (int i = 0; i < st.getNY(); i++) {
-      if (!std::isfinite(ydot[i])) return 1;  // recoverable: CVODE cuts the step
-    }
-    return 0;
-  } catch (const CallbackFailure &) {
-    return -1;
-  } catch (...) {
-    return 1;  // trial Newton states can be wild (docs/model.md#integrators)
-  }
+void op_put_y(void *ctx, double t, const double *y) {
+  State &st = ((dyn_sim *)ctx)->S->state;
+  st.setTime(t);
+  Vector &Y = st.updY();
+  for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
 }
 
-// Jacobian columns of muscle i's (a, lm): only muscle i's own derivatives and the
-// accelerations depend on them; d(udot)/dz_i = M^-1 r_i dF_i/dz_i because muscle i enters the
-// equations of motion only as the generalized force F_i r_i (r_i = moment arms, a function of
-// q), and d(adot, lmdot, F)/dz_i are difference quotients of the muscle model alone
-// (dyn_simcore_muscle_jacobian).
-void jac_muscle_columns(dyn_sim *s, double t, const double *y, double *J, int n) {
-  dyn::System &S = *s->S;
-  State &st = S.state;
-  set_y_through_velocity(S, y);
-  const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
-  const double *e = dyn_simcore_excitations(&s->c, t, q);
-  if (!e) throw CallbackFailure();
-  const int nqY = st.getNQ(), nuY = st.getNU(), nq = S.mm->nq, zy = z_start(s);
-  Vector g(nuY), x(nuY);
-  s->r.resize(nq + 1);
-  for (size_t im = 0; im < s->zix.size(); im++) {
-    const dyn_path &pe = S.eval_path(st, (int)im, q);
-    dyn_path_moment_arms(S.mm, &S.kin(st, q), &pe, s->r.data());
-    const int ia = zy + s->zix[im];
-    double dz[6];
-    dyn_simcore_muscle_jacobian(&s->c, (int)im, e[im], s->r.data(), u, pe.length, y[ia], y[ia + 1],
-                                dz);
-    g = 0;
-    for (int j = 0; j < nq; j++) g[S.q_uindex[j]] = s->r[j];
-    S.matter.multiplyByMInv(st, g, x);  // d(udot)/dF_i
-    for (int col = 0; col < 2; col++) {
-      double *Jc = J + (size_t)(ia + col) * n;
-      Jc[ia] = dz[3 * col];
-      Jc[ia + 1] = dz[3 * col + 1];
-      for (int j = 0; j < nuY; j++) Jc[nqY + j] = x[j] * dz[3 * col + 2];
-    }
-  }
+const dyn_mkin *op_kin(void *ctx, const double *q) {
+  const dyn::System &S = *((dyn_sim *)ctx)->S;
+  const dyn_mkin *K = nullptr;
+  guarded(nullptr, 0, [&] { K = &S.kin(S.state, q); });
+  return K;
 }
 
-// Jacobian of the sim's ODE, exploiting its structure (CVODE otherwise spends n = 2 nq +
-// 2 nmuscle right-hand sides per Jacobian on difference quotients): columns of q and u are
-// forward differences of the full right-hand side (2 nq evaluations); the muscle columns above.
-int cvode_jac(double t, const double *y, const double *fy, double *J, void *ud) {
-  dyn_sim *s = (dyn_sim *)ud;
-  const int n = (int)s->y.size(), nqu = s->S->state.getNQ() + s->S->state.getNU();
-  for (int k = 0; k < n * n; k++) J[k] = 0;
-  const int rc = dyn_sim_fd_columns(cvode_rhs, s, t, y, fy, n, nqu, J);
-  if (rc != 0) return rc;
-  try {
-    jac_muscle_columns(s, t, y, J, n);
-    return 0;
-  } catch (...) {
-    return 1;
-  }
+const dyn_mkin *op_pose(void *ctx, double *q, char *why, size_t n) {
+  dyn::System &S = *((dyn_sim *)ctx)->S;
+  const dyn_mkin *K = nullptr;
+  guarded(why, n, [&] {
+    S.sys.realize(S.state, Stage::Position);
+    dyn::get_state_q(S, q);
+    K = &S.kin(S.state, q);
+  });
+  return K;
 }
 
-// From this many states on (q, u and muscle states), CVODE solves its Newton systems with the
-// sparse direct solver (KLU) on the Jacobian's pattern (dyn_sim_jacobian_pattern): a muscle's
-// states enter only its own derivatives and the accelerations, so for many muscles most of the
-// matrix is zero. Below it the dense solver is cheaper (the kick has 18 states).
-constexpr int kSparseMinStates = 64;
-
-void set_sparse(dyn_sim *s) {
-  const State &st = s->S->state;
-  const int n = st.getNY();
-  std::vector<int> first(s->zix.size()), colptr(n + 1), rowind((size_t)n * n);
-  for (size_t im = 0; im < s->zix.size(); im++) first[im] = z_start(s) + s->zix[im];
-  dyn_sim_jacobian_pattern(n, st.getNQ(), st.getNU(), first.data(), (int)first.size(),
-                           colptr.data(), rowind.data());
-  dyn_cv_set_sparse(s->cv, cvode_jac, colptr.data(), rowind.data());
+// udot = M^-1 (f_applied - c(q, u)) from Simbody's residual and M^-1 operators
+// (docs/model.md#integrators): mob as mobility forces, gravity and the loads as body forces
+int op_accel(void *ctx, const double *q, const double *mob, const dyn_segment_load *loads,
+             int nload, double *ydot) {
+  dyn_sim *s = (dyn_sim *)ctx;
+  return guarded(nullptr, 0, [&] {
+    const dyn::System &S = *s->S;
+    const State &st = S.state;
+    const int nQ = st.getNQ(), nU = st.getNU();
+    s->mob.resize(nU);
+    for (int i = 0; i < nU; i++) s->mob[i] = mob[i];
+    const SpatialVec zero(Vec3(0), Vec3(0));
+    s->bodies = S.gravity ? S.gravity->getBodyForces(st)
+                          : Vector_<SpatialVec>(S.matter.getNumBodies(), zero);
+    add_loads(s, st, q, loads, nload, s->bodies);
+    s->udot.resize(nU);
+    s->udot = 0;
+    S.matter.calcResidualForceIgnoringConstraints(st, s->mob, s->bodies, s->udot, s->res);
+    s->res *= -1;  // f_applied - c(q, u)
+    S.matter.multiplyByMInv(st, s->res, s->udot);
+    const Vector &qdot = st.getQDot();
+    for (int i = 0; i < nQ; i++) ydot[i] = qdot[i];
+    for (int i = 0; i < nU; i++) ydot[nQ + i] = s->udot[i];
+  });
 }
 
-void describe_state(dyn_sim *s, char *buf, size_t n) {
-  const dyn::System &S = *s->S;
-  dyn_mmodel_describe_state(S.mm, dyn::state_q(S, S.state), dyn::state_u(S, S.state), buf, n);
+int op_minv(void *ctx, const double *g, double *x) {
+  dyn_sim *s = (dyn_sim *)ctx;
+  return guarded(nullptr, 0, [&] {
+    const int nU = s->S->state.getNU();
+    s->g.resize(nU);
+    s->x.resize(nU);
+    for (int i = 0; i < nU; i++) s->g[i] = g[i];
+    s->S->matter.multiplyByMInv(s->S->state, s->g, s->x);
+    for (int i = 0; i < nU; i++) x[i] = s->x[i];
+  });
 }
 
-// CVODE root functions (dyn_simcore_roots): the abscissa of each gencoord step excitation
-// minus one of its knots
-int cvode_root(double t, const double *y, double *g, void *ud) {
-  const dyn_sim *s = (const dyn_sim *)ud;
-  const dyn::System &S = *s->S;
-  for (int i = 0; i < S.mm->nq; i++) S.qs[i] = y[S.q_uindex[i]];
-  dyn_simcore_roots(&s->c, S.qs.data(), g);
-  return 0;
+// the whole ydot through the force elements (a system with constraints)
+int op_full_rhs(void *ctx, double t, const double *y, double *ydot) {
+  dyn::System &S = *((dyn_sim *)ctx)->S;
+  return guarded(nullptr, 0, [&] {
+    op_put_y(ctx, t, y);
+    dyn::couple_state(S, S.state);  // coupled mobilities on the constraint manifold
+    S.sys.realize(S.state, Stage::Acceleration);
+    const Vector &YD = S.state.getYDot();
+    for (int i = 0; i < YD.size(); i++) ydot[i] = YD[i];
+  });
 }
 
-// hold each root muscle's excitation on its current piece (dyn_simcore_lock_pieces)
-void lock_pieces(dyn_sim *s, const int *dirs) {
-  dyn_simcore_lock_pieces(&s->c, dyn::state_q(*s->S, s->S->state), dirs);
-}
-
-// CVODE tolerance of the activations relative to the run's accuracy (relative and absolute;
-// docs/model.md#integrators). At 1 the activation error on a smooth decay reached 3.0e-6 at
-// accuracy 1e-6; issue 18 asks for 1e-7. Measured (tests/unit/discontinuity_test.c): 1/100
-// gives 1.7e-7 at worst, 1/300 6.4e-8, 1/1000 9.9e-9.
-constexpr double kActivationTol = 1.0 / 1000;
-
-// (re)start the chosen integrator from S->state
 // internal steps of RK-Merson or CPodes between two stops (a report or an excitation edge): at
 // 1e-6 and 10-ms reports the kick takes about 10, body40 with RK-Merson about 15 (741 right-hand
 // sides in 0.1 s)
 constexpr int kSimbodyStepLimit = 20000;
 
-dyn_status start_integrator(dyn_sim *s) {
-  dyn::System &S = *s->S;
-  if (s->integ) s->rhs_extra += s->integ->getNumRealizations();  // counts survive restarts
-  s->ts.reset();
-  s->integ.reset();
-  if (s->def.integrator == DYN_INTEGRATOR_CVODE) {
-    const Vector &Y = S.state.getY();
-    int n = Y.size();
-    s->y.assign(n, 0);
-    s->atol.assign(n, s->def.accuracy);
-    std::vector<double> rtol(n, s->def.accuracy);
-    for (int i = 0; i < n; i++) s->y[i] = Y[i];
-    // fiber lengths (~0.1 m) get a tighter absolute tolerance than angles (~1 rad); activations
-    // a tighter relative and absolute one (docs/model.md#integrators: kActivationTol)
-    for (size_t im = 0; im < s->zix.size(); im++) {
-      int zi = S.state.getZStart() + S.forces.getZStart(S.state) + s->zix[im];
-      s->atol[zi + 1] = 0.1 * s->def.accuracy;
-      s->atol[zi] = rtol[zi] = kActivationTol * s->def.accuracy;
+// (re)start RK-Merson or CPodes from S->state
+int op_simbody_start(void *ctx, char *why, size_t n) {
+  dyn_sim *s = (dyn_sim *)ctx;
+  return guarded(why, n, [&] {
+    dyn::System &S = *s->S;
+    if (s->integ) s->rhs_extra += s->integ->getNumRealizations();  // counts survive restarts
+    s->ts.reset();
+    s->integ.reset();
+    if (s->def.integrator == DYN_INTEGRATOR_RK_MERSON) {
+      s->integ = std::make_unique<RungeKuttaMersonIntegrator>(S.sys);
+    } else {
+      s->integ = std::make_unique<CPodesIntegrator>(S.sys, CPodes::BDF, CPodes::Newton);
     }
-    char buf[512];
-    if (s->cv) {
-      if (dyn_cv_reinit(s->cv, S.state.getTime(), s->y.data()) != 0) {
-        return sim_fail(s, DYN_ERR_STEP, "CVODE re-initialisation failed");
-      }
-      lock_pieces(s, nullptr);
-      return DYN_OK;
-    }
-    s->cv = dyn_cv_create(n, S.state.getTime(), s->y.data(), s->def.accuracy, s->atol.data(),
-                          s->def.max_step_s, cvode_rhs, s, buf, sizeof buf);
-    if (!s->cv) return sim_fail(s, DYN_ERR_STEP, "%s", buf);
-    if (!s->def.cvode_dq_jacobian) dyn_cv_set_jac(s->cv, cvode_jac);
-    if (dyn_cv_set_rtol(s->cv, rtol.data()) != 0 ||
-        (s->c.nroot > 0 && dyn_cv_set_roots(s->cv, s->c.nroot, cvode_root) != 0)) {
-      return sim_fail(s, DYN_ERR_STEP, "CVODE per-state tolerances or root functions failed");
-    }
-    lock_pieces(s, nullptr);
-    if (!s->def.cvode_dq_jacobian && n >= kSparseMinStates) set_sparse(s);
-    return DYN_OK;
-  }
-  if (s->def.integrator == DYN_INTEGRATOR_RK_MERSON) {
-    s->integ = std::make_unique<RungeKuttaMersonIntegrator>(S.sys);
-  } else {
-    auto *cp = new CPodesIntegrator(S.sys, CPodes::BDF, CPodes::Newton);
-    s->integ.reset(cp);
-  }
-  s->integ->setAccuracy(s->def.accuracy);
-  s->integ->setInternalStepLimit(kSimbodyStepLimit);
-  if (s->def.max_step_s > 0) s->integ->setMaximumStepSize(s->def.max_step_s);
-  s->ts = std::make_unique<TimeStepper>(S.sys, *s->integ);
-  s->ts->initialize(S.state);
-  return DYN_OK;
-}
-
-// CVODE: advance to te, or to a root before it (DYN_CV_ROOT: the state is at the root's time);
-// < 0 with CVODE's failure text in buf
-int cvode_advance(dyn_sim *s, double te, char *buf, size_t n) {
-  dyn::System &S = *s->S;
-  double treached = S.state.getTime();
-  std::vector<double> y(s->y.size());
-  const int flag = dyn_cv_advance(s->cv, te, &treached, y.data(), buf, n);
-  if (flag < 0) return flag;
-  S.state.setTime(flag == DYN_CV_ROOT ? treached : te);
-  Vector &Y = S.state.updY();
-  for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
-  s->y = y;
-  return flag;
+    s->integ->setAccuracy(s->def.accuracy);
+    s->integ->setInternalStepLimit(kSimbodyStepLimit);
+    if (s->def.max_step_s > 0) s->integ->setMaximumStepSize(s->def.max_step_s);
+    s->ts = std::make_unique<TimeStepper>(S.sys, *s->integ);
+    s->ts->initialize(S.state);
+  });
 }
 
 // Simbody integrators: advance to te exactly, never past `limit` (>= te)
@@ -424,72 +298,35 @@ void simbody_advance(dyn_sim *s, double te, double limit) {
   }
 }
 
-// CVODE reached a root of a gencoord excitation's jump at the state's time: restart on its new
-// piece (at most a million per step)
-void cvode_root_restart(dyn_sim *s, long &nroot) {
-  std::vector<int> dirs(s->c.nroot);
-  dyn_cv_root_info(s->cv, dirs.data());
-  if (start_integrator(s) != DYN_OK) throw std::runtime_error(s->err.message);
-  lock_pieces(s, dirs.data());
-  if (++nroot > 1000000) throw std::runtime_error("excitation jumps without end");
+int op_simbody_advance(void *ctx, double te, double limit, char *why, size_t n) {
+  return guarded(why, n, [&] { simbody_advance((dyn_sim *)ctx, te, limit); });
 }
 
-// Integrate to tout, one segment per known discontinuity inside (dyn_simcore_segment): the
-// integrator stops exactly at each and restarts from the same state, so no step spans a jump;
-// CVODE also stops at the roots of gencoord excitations' jumps. 0, or CVODE's failure text in
-// buf; engine failures throw.
-int advance(dyn_sim *s, double tout, char *buf, size_t n) {
-  double t = s->S->state.getTime(), te, limit;
-  long nroot = 0;
-  for (int restart;; t = te) {
-    dyn_simcore_segment(&s->c, t, tout, &te, &restart, &limit);
-    if (s->cv) {
-      const int flag = cvode_advance(s, te, buf, n);
-      if (flag < 0) return 1;
-      if (flag == DYN_CV_ROOT) {
-        cvode_root_restart(s, nroot);
-        if (s->S->state.getTime() < te) {
-          te = s->S->state.getTime();
-          continue;
-        }
-      }
-    } else {
-      simbody_advance(s, te, limit);
-    }
-    if (restart) {
-      s->c.clamp_t = INFINITY;
-      if (start_integrator(s) != DYN_OK) throw std::runtime_error(s->err.message);
-    }
-    if (te == tout) return 0;
-  }
-}
+const dyn_sim_ops kOps = {op_set_y, op_get_y,   op_put_y,    op_pose,          op_kin,
+                          op_accel, op_minv,    op_full_rhs, op_simbody_start, op_simbody_advance};
 
-// a failed step: back to (t0, y0), integrator restarted, the error names the last good state
-dyn_status step_failed(dyn_sim *s, double t0, const Vector &y0, bool cvode, const char *why) {
-  const dyn_status code = s->c.callback_failed ? DYN_ERR_CALLBACK : DYN_ERR_STEP;
-  s->c.clamp_t = INFINITY;
-  s->S->state.setTime(t0);
-  s->S->state.updY() = y0;
-  start_integrator(s);
-  char st[512];
-  describe_state(s, st, sizeof st);
-  if (cvode) return sim_fail(s, code, "%s; last good state t = %.9g s: %s (deg, deg/s)", why, t0, st);
-  return sim_fail(s, code, "integration from t = %.9g s failed: %s; state: %s (deg, deg/s)", t0,
-                  why, st);
-}
+dyn_status start(dyn_sim *s) { return dyn_simode_start(&s->o); }
 
-// the model's muscle forces, the callbacks' element, the system, the initial state
+// the model's muscle forces, the callbacks' element, the system, the ODE, the initial state
 dyn_status build(dyn_sim *s) {
   const dyn_sim_def &d = s->def;
   const dyn_model *m = s->c.m;
   s->S = dyn::build_system(m, true);
   s->zix.resize(s->c.nmuscle);
   s->cacheix.resize(s->c.nmuscle);
+  s->r.assign(m->mm.nq + 1, 0.0);
   for (int im = 0; im < s->c.nmuscle; im++) Force::Custom(s->S->forces, new MuscleForce(s, im));
   if (d.torque || (d.load && d.nload > 0)) Force::Custom(s->S->forces, new InputForce(s));
   dyn::finish_system(*s->S);
-  s->fast = s->S->matter.getNumConstraints() == 0;
   State &st = s->S->state;
+  std::vector<int> first(s->c.nmuscle);  // the y index of each muscle's a
+  const int zy = st.getZStart() + s->S->forces.getZStart(st);
+  for (int im = 0; im < s->c.nmuscle; im++) first[im] = zy + s->zix[im];
+  const bool fast = s->S->matter.getNumConstraints() == 0;  // M^-1 alone ignores constraints
+  if (dyn_simode_init(&s->o, &s->c, &kOps, s, st.getNY(), st.getNQ(), st.getNU(),
+                      s->S->q_uindex.data(), first.data(), fast, &s->S->path) != DYN_OK) {
+    throw std::bad_alloc();
+  }
   st.setTime(d.t0_s);
   std::vector<double> q(m->mm.nq), u(m->mm.nq);
   dyn_simcore_initial_state(&s->c, q.data(), u.data());
@@ -501,7 +338,7 @@ dyn_status build(dyn_sim *s) {
     dyn_status rc = dyn_sim_equilibrate_muscles(s);
     if (rc != DYN_OK) return rc;
   }
-  return start_integrator(s);
+  return start(s);
 }
 
 }  // namespace
@@ -545,51 +382,18 @@ double dyn_sim_time_s(const dyn_sim *s) { return s ? s->S->state.getTime() : NAN
 
 dyn_status dyn_sim_get_cvode_stats(const dyn_sim *s, dyn_cvode_stats *out) {
   if (!s || !out) return DYN_ERR_BAD_ARG;
-  std::memset(out, 0, sizeof *out);
-  if (!s->cv) return DYN_ERR_UNSUPPORTED;
-  long st[6];
-  dyn_cv_stats(s->cv, st);
-  out->steps = st[0];
-  out->rhs = st[1];
-  out->jacobian_rhs = st[2];
-  out->jacobians = st[3];
-  out->convergence_failures = st[4];
-  out->error_test_failures = st[5];
-  return DYN_OK;
+  return dyn_simode_cvode_stats(&s->o, out);
 }
 
 long dyn_sim_rhs_count(const dyn_sim *s) {
   if (!s) return 0;
-  if (s->cv) return dyn_cv_nrhs(s->cv);
+  if (s->o.cv) return dyn_cv_nrhs(s->o.cv);
   /* realizations ~ rhs evaluations, summed over the integrators replaced at restarts */
   return s->rhs_extra + (s->integ ? s->integ->getNumRealizations() : 0);
 }
 
 dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
-  if (!s) return DYN_ERR_BAD_ARG;
-  dyn_error_clear(&s->err);
-  if (!(dt_s > 0) || !std::isfinite(dt_s)) return sim_fail(s, DYN_ERR_BAD_ARG, "dt must be > 0");
-  dyn::System &S = *s->S;
-  const double t0 = S.state.getTime();
-  const Vector saved = S.state.getY();  // t0 and y restore the state after a failure
-  s->c.callback_failed = 0;
-  s->c.exc_t = NAN;  // the caller may have changed what the excitation callback returns
-  char buf[1024];
-  try {
-    if (advance(s, t0 + dt_s, buf, sizeof buf) != 0) return step_failed(s, t0, saved, true, buf);
-    s->c.clamp_t = INFINITY;
-    S.sys.realize(S.state, Stage::Position);  // paths below; queries realize what they need
-  } catch (const std::exception &e) {
-    return step_failed(s, t0, saved, false, dyn::engine_reason(e.what(), buf, sizeof buf));
-  }
-  // conditional path points that switched on or off during the step (counted)
-  const double *q = dyn::state_q(S, S.state);
-  for (int im = 0; im < s->c.nmuscle; im++) {
-    dyn_simcore_path_points(&s->c, im, S.eval_path(S.state, im, q).n);
-  }
-  // docs/formats.md#jnt-gencoords: leaving the range on a side without a restraint stops the run
-  if (!s->def.enforce_ranges) return DYN_OK;
-  return dyn_mmodel_check_ranges(S.mm, dyn::state_q(S, S.state), S.state.getTime(), &s->err);
+  return s ? dyn_simode_step(&s->o, dt_s) : DYN_ERR_BAD_ARG;
 }
 
 dyn_status dyn_sim_get_q(const dyn_sim *s, double *q, int nq) {
@@ -617,20 +421,20 @@ dyn_status dyn_sim_get_udot(dyn_sim *s, double *udot, int nq) {
 dyn_status dyn_sim_set_q(dyn_sim *s, const double *q, int nq) {
   if (!s || !q || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
   dyn::set_state_q(*s->S, q);
-  return start_integrator(s);
+  return start(s);
 }
 
 dyn_status dyn_sim_set_u(dyn_sim *s, const double *u, int nq) {
   if (!s || !u || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
   dyn::set_state_u(*s->S, u);
-  return start_integrator(s);
+  return start(s);
 }
 
 static dyn_status set_z(dyn_sim *s, const double *v, int n, int off) {
   if (!s || !v || n != s->c.m->mm.nmuscle || s->zix.empty()) return DYN_ERR_BAD_ARG;
   Vector &z = s->S->forces.updZ(s->S->state);
   for (int im = 0; im < n; im++) z[s->zix[im] + off] = v[im];
-  return start_integrator(s);
+  return start(s);
 }
 
 dyn_status dyn_sim_set_activation(dyn_sim *s, const double *a, int n) { return set_z(s, a, n, 0); }
@@ -654,7 +458,7 @@ dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s) {
     z[s->zix[im] + 1] = lm;
   }
   S.sys.realize(S.state, Stage::Position);
-  return s->ts || s->cv ? start_integrator(s) : DYN_OK;
+  return s->ts || s->o.cv ? start(s) : DYN_OK;
   DYN_SHIM_CATCH(&s->err)
 }
 

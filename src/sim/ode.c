@@ -1,0 +1,354 @@
+/* ode.c -- the sim's ODE, its Jacobian and its integration by CVODE (ode.h), over the engine
+ * operations of c_api/shim/sim.cpp (docs/model.md#integrators). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sim/ode.h"
+
+/* CVODE tolerance of the activations relative to the run's accuracy (relative and absolute;
+ * docs/model.md#integrators). At 1 the activation error on a smooth decay reached 3.0e-6 at
+ * accuracy 1e-6; issue 18 asks for 1e-7. Measured (tests/unit/discontinuity_test.c): 1/100
+ * gives 1.7e-7 at worst, 1/300 6.4e-8, 1/1000 9.9e-9. */
+static const double kActivationTol = 1.0 / 1000;
+
+/* From this many states on (q, u and muscle states), CVODE solves its Newton systems with the
+ * sparse direct solver (KLU) on the Jacobian's pattern (dyn_sim_jacobian_pattern): a muscle's
+ * states enter only its own derivatives and the accelerations, so for many muscles most of the
+ * matrix is zero. Below it the dense solver is cheaper (the kick has 18 states). */
+enum { kSparseMinStates = 64 };
+
+/* CVODE root restarts within one step before the step fails (an excitation jumping without end) */
+enum { kMaxRootsPerStep = 1000000 };
+
+dyn_status dyn_simode_init(dyn_simode *o, dyn_simcore *c, const dyn_sim_ops *ops, void *ctx,
+                           int n, int nQ, int nU, const int *q_uindex, const int *first,
+                           int fast, dyn_path *path) {
+  memset(o, 0, sizeof *o);
+  o->c = c;
+  o->mm = &c->m->mm;
+  o->ops = ops;
+  o->ctx = ctx;
+  o->n = n;
+  o->nQ = nQ;
+  o->nU = nU;
+  o->nq = o->mm->nq;
+  o->q_uindex = q_uindex;
+  o->fast = fast;
+  o->path = path;
+  const size_t nd = 4 * (size_t)n + 3 * (size_t)nU + 4 * ((size_t)o->nq + 1);
+  o->y = malloc(sizeof(double) * nd);
+  o->first = malloc(sizeof(int) * ((size_t)c->nmuscle + (size_t)c->nroot + 1));
+  if (!o->y || !o->first) return DYN_ERR_NOMEM;
+  o->dirs = o->first + c->nmuscle;
+  o->y0 = o->y + n;
+  o->atol = o->y0 + n;
+  o->rtol = o->atol + n;
+  o->mob = o->rtol + n;
+  o->g = o->mob + nU;
+  o->x = o->g + nU;
+  o->r = o->x + nU;
+  o->q = o->r + o->nq + 1;
+  o->u = o->q + o->nq + 1;
+  o->tau = o->u + o->nq + 1;
+  for (int im = 0; im < c->nmuscle; im++) o->first[im] = first[im];
+  return DYN_OK;
+}
+
+void dyn_simode_free(dyn_simode *o) {
+  dyn_cv_destroy(o->cv);
+  free(o->y);
+  free(o->first);
+  memset(o, 0, sizeof *o);
+}
+
+dyn_status dyn_sim_muscle_eval(dyn_simcore *c, const dyn_mkin *K, dyn_path *path, double *r,
+                               int im, double t, const double *q, const double *u, double a,
+                               double lm, dyn_muscle_eval *out) {
+  const dyn_mmodel *mm = &c->m->mm;
+  dyn_path_eval(mm, K, im, q, path);
+  dyn_path_moment_arms(mm, K, path, r);
+  return dyn_simcore_muscle(c, im, t, q, u, r, path->length, a, lm, out);
+}
+
+/* the generalized forces tau (nq, per model coordinate) added to the mobility forces */
+static void add_mobility(const dyn_simode *o, const double *tau) {
+  for (int j = 0; j < o->nq; j++) o->mob[o->q_uindex[j]] += tau[j];
+}
+
+/* The right-hand side through the engine's operators on a state realized only through
+ * Velocity; no force element runs (docs/model.md#integrators). */
+static int fast_rhs(dyn_simode *o, double t, const double *y, double *ydot) {
+  dyn_simcore *c = o->c;
+  if (o->ops->set_y(o->ctx, y, o->q, o->u) != 0) return 1;
+  const dyn_mkin *K = o->ops->kin(o->ctx, o->q);
+  if (!K) return 1;
+  for (int i = 0; i < o->nU; i++) o->mob[i] = 0;
+  for (int i = o->nQ + o->nU; i < o->n; i++) ydot[i] = 0;
+  /* muscles: the tension as the mobility forces F r, the states' derivatives */
+  for (int im = 0; im < c->nmuscle; im++) {
+    const int ia = o->first[im];
+    dyn_muscle_eval ev;
+    const dyn_status rc = dyn_sim_muscle_eval(c, K, o->path, o->r, im, t, o->q, o->u, y[ia],
+                                              y[ia + 1], &ev);
+    if (rc == DYN_ERR_CALLBACK) return -1;
+    if (rc != DYN_OK) return 1;  /* non-finite: CVODE cuts the step */
+    for (int j = 0; j < o->nq; j++) o->mob[o->q_uindex[j]] += ev.F * o->r[j];
+    ydot[ia] = ev.adot;
+    ydot[ia + 1] = ev.lmdot;
+  }
+  /* restraints, then the torque callback, as mobility forces; the load callback's loads */
+  dyn_mmodel_restraints(o->mm, o->q, o->tau);
+  add_mobility(o, o->tau);
+  if (c->def.torque) {
+    if (dyn_simcore_torques(c, t, o->q, o->u, o->tau) != DYN_OK) return -1;
+    add_mobility(o, o->tau);
+  }
+  const int nload = c->def.load && c->def.nload > 0 ? c->def.nload : 0;
+  if (nload > 0 && dyn_simcore_loads(c, t) != DYN_OK) return -1;
+  return o->ops->accel(o->ctx, o->q, o->mob, c->loads, nload, ydot) != 0;
+}
+
+int dyn_simode_rhs(double t, const double *y, double *ydot, void *ud) {
+  dyn_simode *o = ud;
+  const int rc = o->fast ? fast_rhs(o, t, y, ydot) : o->ops->full_rhs(o->ctx, t, y, ydot);
+  if (rc != 0) return rc;  /* trial Newton states can be wild (docs/model.md#integrators) */
+  for (int i = 0; i < o->n; i++) {
+    if (!isfinite(ydot[i])) return 1;  /* recoverable: CVODE cuts the step */
+  }
+  return 0;
+}
+
+/* Jacobian columns of muscle k's (a, lm): only muscle k's own derivatives and the
+ * accelerations depend on them; d(udot)/dz_k = M^-1 r_k dF_k/dz_k because muscle k enters the
+ * equations of motion only as the generalized force F_k r_k (r_k = moment arms, a function of
+ * q), and d(adot, lmdot, F)/dz_k are difference quotients of the muscle model alone
+ * (dyn_simcore_muscle_jacobian). */
+static int jac_muscle_columns(dyn_simode *o, double t, const double *y, double *J) {
+  dyn_simcore *c = o->c;
+  if (o->ops->set_y(o->ctx, y, o->q, o->u) != 0) return 1;
+  const double *e = dyn_simcore_excitations(c, t, o->q);
+  const dyn_mkin *K = e ? o->ops->kin(o->ctx, o->q) : NULL;
+  if (!K) return 1;
+  for (int im = 0; im < c->nmuscle; im++) {
+    dyn_path_eval(o->mm, K, im, o->q, o->path);
+    dyn_path_moment_arms(o->mm, K, o->path, o->r);
+    const int ia = o->first[im];
+    double dz[6];
+    dyn_simcore_muscle_jacobian(c, im, e[im], o->r, o->u, o->path->length, y[ia], y[ia + 1], dz);
+    for (int i = 0; i < o->nU; i++) o->g[i] = 0;
+    for (int j = 0; j < o->nq; j++) o->g[o->q_uindex[j]] = o->r[j];
+    if (o->ops->minv(o->ctx, o->g, o->x) != 0) return 1;  /* d(udot)/dF_k */
+    for (int col = 0; col < 2; col++) {
+      double *Jc = J + (size_t)(ia + col) * o->n;
+      Jc[ia] = dz[3 * col];
+      Jc[ia + 1] = dz[3 * col + 1];
+      for (int j = 0; j < o->nU; j++) Jc[o->nQ + j] = o->x[j] * dz[3 * col + 2];
+    }
+  }
+  return 0;
+}
+
+/* The Jacobian by structure (CVODE otherwise spends n right-hand sides per Jacobian on
+ * difference quotients): q and u columns by forward differences (nQ + nU right-hand sides),
+ * the muscle columns above. */
+int dyn_simode_jac(double t, const double *y, const double *fy, double *J, void *ud) {
+  dyn_simode *o = ud;
+  for (size_t k = 0; k < (size_t)o->n * o->n; k++) J[k] = 0;
+  const int rc = dyn_sim_fd_columns(dyn_simode_rhs, o, t, y, fy, o->n, o->nQ + o->nU, J);
+  return rc != 0 ? rc : jac_muscle_columns(o, t, y, J);
+}
+
+/* model coordinates (and speeds, Nullable) of y */
+static void y_to_qu(const dyn_simode *o, const double *y, double *q, double *u) {
+  for (int i = 0; i < o->nq; i++) {
+    q[i] = y[o->q_uindex[i]];
+    if (u) u[i] = y[o->nQ + o->q_uindex[i]];
+  }
+}
+
+/* CVODE root functions (dyn_simcore_roots): the abscissa of each gencoord step excitation
+ * minus one of its knots */
+static int cvode_root(double t, const double *y, double *g, void *ud) {
+  dyn_simode *o = ud;
+  (void)t;
+  y_to_qu(o, y, o->q, NULL);
+  dyn_simcore_roots(o->c, o->q, g);
+  return 0;
+}
+
+/* hold each root muscle's excitation on its current piece (dyn_simcore_lock_pieces) at the
+ * state in o->y */
+static void lock_pieces(dyn_simode *o, const int *dirs) {
+  y_to_qu(o, o->y, o->q, NULL);
+  dyn_simcore_lock_pieces(o->c, o->q, dirs);
+}
+
+static void set_sparse(dyn_simode *o) {
+  const int n = o->n;
+  int *colptr = malloc(sizeof(int) * ((size_t)n + 1 + (size_t)n * n));
+  if (!colptr) return;  /* the dense solver stays */
+  dyn_sim_jacobian_pattern(n, o->nQ, o->nU, o->first, o->c->nmuscle, colptr, colptr + n + 1);
+  dyn_cv_set_sparse(o->cv, dyn_simode_jac, colptr, colptr + n + 1);
+  free(colptr);
+}
+
+/* a new CVODE from the state in o->y at t: fiber lengths (~0.1 m) get a tighter absolute
+ * tolerance than angles (~1 rad), activations a tighter relative and absolute one
+ * (kActivationTol) */
+static dyn_status create_cvode(dyn_simode *o, double t) {
+  dyn_simcore *c = o->c;
+  const double acc = c->def.accuracy;
+  for (int i = 0; i < o->n; i++) o->atol[i] = o->rtol[i] = acc;
+  for (int im = 0; im < c->nmuscle; im++) {
+    const int zi = o->first[im];
+    o->atol[zi + 1] = 0.1 * acc;
+    o->atol[zi] = o->rtol[zi] = kActivationTol * acc;
+  }
+  char buf[512];
+  o->cv = dyn_cv_create(o->n, t, o->y, acc, o->atol, c->def.max_step_s, dyn_simode_rhs, o, buf,
+                        sizeof buf);
+  if (!o->cv) return dyn_simcore_fail(c, DYN_ERR_STEP, "%s", buf);
+  if (!c->def.cvode_dq_jacobian) dyn_cv_set_jac(o->cv, dyn_simode_jac);
+  if (dyn_cv_set_rtol(o->cv, o->rtol) != 0 ||
+      (c->nroot > 0 && dyn_cv_set_roots(o->cv, c->nroot, cvode_root) != 0)) {
+    return dyn_simcore_fail(c, DYN_ERR_STEP, "CVODE per-state tolerances or root functions failed");
+  }
+  lock_pieces(o, NULL);
+  if (!c->def.cvode_dq_jacobian && o->n >= kSparseMinStates) set_sparse(o);
+  return DYN_OK;
+}
+
+dyn_status dyn_simode_start(dyn_simode *o) {
+  if (o->c->def.integrator != DYN_INTEGRATOR_CVODE) {
+    char why[512];
+    if (o->ops->simbody_start(o->ctx, why, sizeof why) != 0) {
+      return dyn_simcore_fail(o->c, DYN_ERR_INTERNAL, "the multibody engine failed: %s", why);
+    }
+    return DYN_OK;
+  }
+  double t;
+  o->ops->get_y(o->ctx, &t, o->y);
+  if (!o->cv) return create_cvode(o, t);
+  if (dyn_cv_reinit(o->cv, t, o->y) != 0) {
+    return dyn_simcore_fail(o->c, DYN_ERR_STEP, "CVODE re-initialisation failed");
+  }
+  lock_pieces(o, NULL);
+  return DYN_OK;
+}
+
+/* CVODE: advance to te, or to a root before it (DYN_CV_ROOT); the engine state gets the time
+ * reached (*t) and y; < 0 with CVODE's failure text in buf */
+static int cvode_advance(dyn_simode *o, double te, double *t, char *buf, size_t n) {
+  const int flag = dyn_cv_advance(o->cv, te, t, o->y, buf, n);
+  if (flag < 0) return flag;
+  if (flag != DYN_CV_ROOT) *t = te;
+  o->ops->put_y(o->ctx, *t, o->y);
+  return flag;
+}
+
+/* a failure of ours inside the advance: its reason into buf, as an engine failure's */
+static int advance_fail(char *buf, size_t n, const char *why) {
+  dyn_engine_reason(why, buf, n);
+  return 2;
+}
+
+/* CVODE reached a root of a gencoord excitation's jump at the state's time: restart on its new
+ * piece */
+static int cvode_root_restart(dyn_simode *o, long *nroot, char *buf, size_t n) {
+  dyn_cv_root_info(o->cv, o->dirs);
+  if (dyn_simode_start(o) != DYN_OK) return advance_fail(buf, n, o->c->err.message);
+  lock_pieces(o, o->dirs);
+  if (++*nroot > kMaxRootsPerStep) return advance_fail(buf, n, "excitation jumps without end");
+  return 0;
+}
+
+/* Integrate from t to tout, one segment per known discontinuity inside (dyn_simcore_segment):
+ * the integrator stops exactly at each and restarts from the same state, so no step spans a
+ * jump; CVODE also stops at the roots of gencoord excitations' jumps. 0; 1 with CVODE's failure
+ * text in buf; 2 with another failure's reason in buf. */
+static int advance(dyn_simode *o, double t, double tout, char *buf, size_t n) {
+  dyn_simcore *c = o->c;
+  double te, limit;
+  long nroot = 0;
+  for (int restart;; t = te) {
+    dyn_simcore_segment(c, t, tout, &te, &restart, &limit);
+    if (o->cv) {
+      double treached = t;
+      const int flag = cvode_advance(o, te, &treached, buf, n);
+      if (flag < 0) return 1;
+      if (flag == DYN_CV_ROOT) {
+        if (cvode_root_restart(o, &nroot, buf, n) != 0) return 2;
+        if (treached < te) {
+          te = treached;
+          continue;
+        }
+      }
+    } else if (o->ops->simbody_advance(o->ctx, te, limit, buf, n) != 0) {
+      return 2;
+    }
+    if (restart) {
+      c->clamp_t = INFINITY;
+      if (dyn_simode_start(o) != DYN_OK) return advance_fail(buf, n, c->err.message);
+    }
+    if (te == tout) return 0;
+  }
+}
+
+/* a failed step: back to (t0, y0), integrator restarted, the error names the last good state */
+static dyn_status step_failed(dyn_simode *o, double t0, int cvode, const char *why) {
+  dyn_simcore *c = o->c;
+  const dyn_status code = c->callback_failed ? DYN_ERR_CALLBACK : DYN_ERR_STEP;
+  c->clamp_t = INFINITY;
+  o->ops->put_y(o->ctx, t0, o->y0);
+  dyn_simode_start(o);
+  char st[512];
+  y_to_qu(o, o->y0, o->q, o->u);
+  dyn_mmodel_describe_state(o->mm, o->q, o->u, st, sizeof st);
+  if (cvode) {
+    return dyn_simcore_fail(c, code, "%s; last good state t = %.9g s: %s (deg, deg/s)", why, t0,
+                            st);
+  }
+  return dyn_simcore_fail(c, code, "integration from t = %.9g s failed: %s; state: %s (deg, deg/s)",
+                          t0, why, st);
+}
+
+dyn_status dyn_simode_step(dyn_simode *o, double dt_s) {
+  dyn_simcore *c = o->c;
+  dyn_error_clear(&c->err);
+  if (!(dt_s > 0) || !isfinite(dt_s)) return dyn_simcore_fail(c, DYN_ERR_BAD_ARG, "dt must be > 0");
+  double t0;
+  o->ops->get_y(o->ctx, &t0, o->y0);  /* t0 and y0 restore the state after a failure */
+  c->callback_failed = 0;
+  c->exc_t = NAN;  /* the caller may have changed what the excitation callback returns */
+  char buf[1024];
+  const int rc = advance(o, t0, t0 + dt_s, buf, sizeof buf);
+  if (rc != 0) return step_failed(o, t0, rc == 1, buf);
+  c->clamp_t = INFINITY;
+  /* conditional path points that switched on or off during the step (counted) */
+  const dyn_mkin *K = o->ops->pose(o->ctx, o->q, buf, sizeof buf);
+  if (!K) return step_failed(o, t0, 0, buf);
+  for (int im = 0; im < c->nmuscle; im++) {
+    dyn_path_eval(o->mm, K, im, o->q, o->path);
+    dyn_simcore_path_points(c, im, o->path->n);
+  }
+  /* docs/formats.md#jnt-gencoords: leaving the range on a side without a restraint stops the run */
+  if (!c->def.enforce_ranges) return DYN_OK;
+  double t;
+  o->ops->get_y(o->ctx, &t, o->y);
+  return dyn_mmodel_check_ranges(o->mm, o->q, t, &c->err);
+}
+
+dyn_status dyn_simode_cvode_stats(const dyn_simode *o, dyn_cvode_stats *out) {
+  memset(out, 0, sizeof *out);
+  if (!o->cv) return DYN_ERR_UNSUPPORTED;
+  long st[6];
+  dyn_cv_stats(o->cv, st);
+  out->steps = st[0];
+  out->rhs = st[1];
+  out->jacobian_rhs = st[2];
+  out->jacobians = st[3];
+  out->convergence_failures = st[4];
+  out->error_test_failures = st[5];
+  return DYN_OK;
+}
