@@ -22,11 +22,16 @@ struct CallbackFailure : std::runtime_error {
 
 }  // namespace
 
-struct dyn_sim {
-  dyn_simcore c{};                 // def, muscles, inputs, warnings, error (src/sim/core.c)
-  dyn_simode o{};                  // the ODE and CVODE (src/sim/ode.c)
-  dyn_sim_def &def = c.def;
-  dyn_error &err = c.err;
+// The Simbody half of a dyn_sim (src/sim/ode.h holds the handle and its C half): the system,
+// the muscles' z and cache indices, Simbody's integrators, the operations' scratch.
+struct dyn_sim_engine {
+  explicit dyn_sim_engine(dyn_sim *handle)
+      : h(handle), c(h->c), o(h->o), def(h->c.def), err(h->c.err) {}
+  dyn_sim *h;
+  dyn_simcore &c;  // def, muscles, inputs, warnings, error (src/sim/core.c)
+  dyn_simode &o;   // the ODE and CVODE (src/sim/ode.c)
+  dyn_sim_def &def;
+  dyn_error &err;
   std::unique_ptr<dyn::System> S;
   std::vector<ZIndex> zix;                  // per muscle: first of (a, lm)
   std::vector<CacheEntryIndex> cacheix;     // per muscle: its dyn_muscle_eval
@@ -36,13 +41,8 @@ struct dyn_sim {
   SimTK::Vector mob, res, udot, g, x;    // scratch (nu): the engine operations' in- and outputs
   SimTK::Vector_<SimTK::SpatialVec> bodies;  // scratch (nbody): applied body forces
   std::vector<double> r;                 // scratch (nq + 1): one muscle's moment arms
-  ~dyn_sim() {
-    dyn_simode_free(&o);
-    dyn_simcore_free(&c);
-  }
 };
-
-#define sim_fail(s, ...) dyn_simcore_fail(&(s)->c, __VA_ARGS__)
+using Engine = dyn_sim_engine;
 
 namespace {
 
@@ -51,7 +51,7 @@ namespace {
 // Simbody's mobilizer reactions are the bone-on-bone loads (reaction.cpp).
 class MuscleForce : public Force::Custom::Implementation {
  public:
-  MuscleForce(dyn_sim *s, int im) : s_(s), im_(im) {}
+  MuscleForce(Engine *s, int im) : s_(s), im_(im) {}
   void realizeTopology(State &st) const override {
     Vector z0(2);
     z0[0] = 0;
@@ -87,12 +87,12 @@ class MuscleForce : public Force::Custom::Implementation {
   Real calcPotentialEnergy(const State &) const override { return 0; }
 
  private:
-  dyn_sim *s_;
+  Engine *s_;
   int im_;
 };
 
 // the segment loads of the load callback (in s->c.loads) onto the bodies' spatial forces
-void add_loads(const dyn_sim *s, const State &st, const double *q, const dyn_segment_load *loads,
+void add_loads(const Engine *s, const State &st, const double *q, const dyn_segment_load *loads,
                int nload, Vector_<SpatialVec> &bodies) {
   for (int l = 0; l < nload; l++) dyn::apply_segment_load(*s->S, st, q, loads[l], bodies);
 }
@@ -100,7 +100,7 @@ void add_loads(const dyn_sim *s, const State &st, const double *q, const dyn_seg
 // the torque and load callbacks as one force element (torques first, as the CVODE rhs)
 class InputForce : public Force::Custom::Implementation {
  public:
-  explicit InputForce(dyn_sim *s) : s_(s) {}
+  explicit InputForce(Engine *s) : s_(s) {}
   void calcForce(const State &st, Vector_<SpatialVec> &bodyForces, Vector_<Vec3> &,
                  Vector &mobilityForces) const override {
     const dyn::System &S = *s_->S;
@@ -119,7 +119,7 @@ class InputForce : public Force::Custom::Implementation {
   Real calcPotentialEnergy(const State &) const override { return 0; }
 
  private:
-  dyn_sim *s_;
+  Engine *s_;
 };
 
 // ---- the engine operations of src/sim/ode.c (dyn_sim_ops) --------------------------------
@@ -153,7 +153,7 @@ void put_changed(const Vector &v, const double *y, Upd upd) {
 // Write y's q, u and z into the State only where they changed (a change of u alone, the
 // Jacobian's u columns, keeps the Position stage realized); then realize through Velocity.
 int op_set_y(void *ctx, const double *y, double *q, double *u) {
-  dyn::System &S = *((dyn_sim *)ctx)->S;
+  dyn::System &S = *((Engine *)ctx)->S;
   return guarded(nullptr, 0, [&] {
     State &st = S.state;
     const int nQ = st.getNQ(), nU = st.getNU();
@@ -168,28 +168,35 @@ int op_set_y(void *ctx, const double *y, double *q, double *u) {
 }
 
 void op_get_y(void *ctx, double *t, double *y) {
-  const State &st = ((dyn_sim *)ctx)->S->state;
+  const State &st = ((Engine *)ctx)->S->state;
   *t = st.getTime();
   const Vector &Y = st.getY();
   for (int i = 0; i < Y.size(); i++) y[i] = Y[i];
 }
 
 void op_put_y(void *ctx, double t, const double *y) {
-  State &st = ((dyn_sim *)ctx)->S->state;
+  State &st = ((Engine *)ctx)->S->state;
   st.setTime(t);
   Vector &Y = st.updY();
   for (int i = 0; i < Y.size(); i++) Y[i] = y[i];
 }
 
+double op_get_qu(void *ctx, double *q, double *u) {
+  const dyn::System &S = *((Engine *)ctx)->S;
+  if (q) dyn::get_state_q(S, q);
+  if (u) dyn::get_state_u(S, u);
+  return S.state.getTime();
+}
+
 const dyn_mkin *op_kin(void *ctx, const double *q) {
-  const dyn::System &S = *((dyn_sim *)ctx)->S;
+  const dyn::System &S = *((Engine *)ctx)->S;
   const dyn_mkin *K = nullptr;
   guarded(nullptr, 0, [&] { K = &S.kin(S.state, q); });
   return K;
 }
 
 const dyn_mkin *op_pose(void *ctx, double *q, char *why, size_t n) {
-  dyn::System &S = *((dyn_sim *)ctx)->S;
+  dyn::System &S = *((Engine *)ctx)->S;
   const dyn_mkin *K = nullptr;
   guarded(why, n, [&] {
     S.sys.realize(S.state, Stage::Position);
@@ -203,7 +210,7 @@ const dyn_mkin *op_pose(void *ctx, double *q, char *why, size_t n) {
 // (docs/model.md#integrators): mob as mobility forces, gravity and the loads as body forces
 int op_accel(void *ctx, const double *q, const double *mob, const dyn_segment_load *loads,
              int nload, double *ydot) {
-  dyn_sim *s = (dyn_sim *)ctx;
+  Engine *s = (Engine *)ctx;
   return guarded(nullptr, 0, [&] {
     const dyn::System &S = *s->S;
     const State &st = S.state;
@@ -226,7 +233,7 @@ int op_accel(void *ctx, const double *q, const double *mob, const dyn_segment_lo
 }
 
 int op_minv(void *ctx, const double *g, double *x) {
-  dyn_sim *s = (dyn_sim *)ctx;
+  Engine *s = (Engine *)ctx;
   return guarded(nullptr, 0, [&] {
     const int nU = s->S->state.getNU();
     s->g.resize(nU);
@@ -239,7 +246,7 @@ int op_minv(void *ctx, const double *g, double *x) {
 
 // the whole ydot through the force elements (a system with constraints)
 int op_full_rhs(void *ctx, double t, const double *y, double *ydot) {
-  dyn::System &S = *((dyn_sim *)ctx)->S;
+  dyn::System &S = *((Engine *)ctx)->S;
   return guarded(nullptr, 0, [&] {
     op_put_y(ctx, t, y);
     dyn::couple_state(S, S.state);  // coupled mobilities on the constraint manifold
@@ -256,7 +263,7 @@ constexpr int kSimbodyStepLimit = 20000;
 
 // (re)start RK-Merson or CPodes from S->state
 int op_simbody_start(void *ctx, char *why, size_t n) {
-  dyn_sim *s = (dyn_sim *)ctx;
+  Engine *s = (Engine *)ctx;
   return guarded(why, n, [&] {
     dyn::System &S = *s->S;
     if (s->integ) s->rhs_extra += s->integ->getNumRealizations();  // counts survive restarts
@@ -276,7 +283,7 @@ int op_simbody_start(void *ctx, char *why, size_t n) {
 }
 
 // Simbody integrators: advance to te exactly, never past `limit` (>= te)
-void simbody_advance(dyn_sim *s, double te, double limit) {
+void simbody_advance(Engine *s, double te, double limit) {
   dyn::System &S = *s->S;
   for (int guard = 0; guard < 100000000; guard++) {
     if (s->integ->getTime() >= te) break;
@@ -299,16 +306,21 @@ void simbody_advance(dyn_sim *s, double te, double limit) {
 }
 
 int op_simbody_advance(void *ctx, double te, double limit, char *why, size_t n) {
-  return guarded(why, n, [&] { simbody_advance((dyn_sim *)ctx, te, limit); });
+  return guarded(why, n, [&] { simbody_advance((Engine *)ctx, te, limit); });
 }
 
-const dyn_sim_ops kOps = {op_set_y, op_get_y,   op_put_y,    op_pose,          op_kin,
-                          op_accel, op_minv,    op_full_rhs, op_simbody_start, op_simbody_advance};
+// realizations ~ rhs evaluations, summed over the integrators replaced at restarts
+long op_simbody_rhs(void *ctx) {
+  const Engine *s = (Engine *)ctx;
+  return s->rhs_extra + (s->integ ? s->integ->getNumRealizations() : 0);
+}
 
-dyn_status start(dyn_sim *s) { return dyn_simode_start(&s->o); }
+const dyn_sim_ops kOps = {op_set_y, op_get_y, op_put_y, op_get_qu, op_pose, op_kin, op_accel,
+                          op_minv, op_full_rhs, op_simbody_start, op_simbody_advance,
+                          op_simbody_rhs};
 
 // the model's muscle forces, the callbacks' element, the system, the ODE, the initial state
-dyn_status build(dyn_sim *s) {
+dyn_status build(Engine *s) {
   const dyn_sim_def &d = s->def;
   const dyn_model *m = s->c.m;
   s->S = dyn::build_system(m, true);
@@ -335,10 +347,10 @@ dyn_status build(dyn_sim *s) {
   if (s->c.nmuscle > 0) {
     Vector &z = s->S->forces.updZ(st);
     for (int im = 0; im < s->c.nmuscle; im++) z[s->zix[im]] = d.a0 ? d.a0[im] : 0.0;
-    dyn_status rc = dyn_sim_equilibrate_muscles(s);
+    dyn_status rc = dyn_sim_equilibrate_muscles(s->h);
     if (rc != DYN_OK) return rc;
   }
-  return start(s);
+  return dyn_simode_start(&s->o);
 }
 
 }  // namespace
@@ -349,15 +361,16 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
   dyn_error_clear(err);
   const dyn_sim_def d = def ? *def : dyn_sim_def_default();
   if (dyn_sim_check_def(m, &d, err) != DYN_OK) return nullptr;
-  dyn_sim *s = nullptr;
+  dyn_sim *h = nullptr;
   try {
-    s = new dyn_sim();
-    if (dyn_simcore_init(&s->c, m, &d, err) != DYN_OK) {
-      delete s;
+    h = new dyn_sim();
+    if (dyn_simcore_init(&h->c, m, &d, err) != DYN_OK) {
+      dyn_sim_destroy(h);
       return nullptr;
     }
-    if (build(s) == DYN_OK) return s;
-    dyn_error_copy(err, &s->err);
+    h->eng = new Engine(h);
+    if (build(h->eng) == DYN_OK) return h;
+    dyn_error_copy(err, &h->c.err);
   } catch (const std::exception &e) {
     char why[512];
     dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "cannot create the simulation: %s",
@@ -365,160 +378,84 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
   } catch (...) {
     dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "unknown exception creating the simulation");
   }
-  delete s;
+  dyn_sim_destroy(h);
   return nullptr;
 }
 
-void dyn_sim_destroy(dyn_sim *s) { delete s; }
-
-const dyn_error *dyn_sim_error(const dyn_sim *s) { return s ? &s->err : nullptr; }
-
-long dyn_sim_warning_count(const dyn_sim *s, dyn_warning w) {
-  if (!s || w < 0 || w >= DYN_WARN_COUNT) return 0;
-  return s->c.warnings[w];
+void dyn_sim_destroy(dyn_sim *h) {
+  if (!h) return;
+  delete h->eng;
+  dyn_simode_free(&h->o);
+  dyn_simcore_free(&h->c);
+  delete h;
 }
 
-double dyn_sim_time_s(const dyn_sim *s) { return s ? s->S->state.getTime() : NAN; }
-
-dyn_status dyn_sim_get_cvode_stats(const dyn_sim *s, dyn_cvode_stats *out) {
-  if (!s || !out) return DYN_ERR_BAD_ARG;
-  return dyn_simode_cvode_stats(&s->o, out);
-}
-
-long dyn_sim_rhs_count(const dyn_sim *s) {
-  if (!s) return 0;
-  if (s->o.cv) return dyn_cv_nrhs(s->o.cv);
-  /* realizations ~ rhs evaluations, summed over the integrators replaced at restarts */
-  return s->rhs_extra + (s->integ ? s->integ->getNumRealizations() : 0);
-}
-
-dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
-  return s ? dyn_simode_step(&s->o, dt_s) : DYN_ERR_BAD_ARG;
-}
-
-dyn_status dyn_sim_get_q(const dyn_sim *s, double *q, int nq) {
-  if (!s || !q || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
-  dyn::get_state_q(*s->S, q);
-  return DYN_OK;
-}
-
-dyn_status dyn_sim_get_u(const dyn_sim *s, double *u, int nq) {
-  if (!s || !u || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
-  dyn::get_state_u(*s->S, u);
-  return DYN_OK;
-}
-
-dyn_status dyn_sim_get_udot(dyn_sim *s, double *udot, int nq) {
-  if (!s || !udot || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
+dyn_status dyn_sim_get_udot(dyn_sim *h, double *udot, int nq) {
+  if (!h || !udot || nq != h->c.m->mm.nq) return DYN_ERR_BAD_ARG;
+  const dyn::System &S = *h->eng->S;
   DYN_SHIM_TRY
-  s->S->sys.realize(s->S->state, Stage::Acceleration);
-  const Vector &ud = s->S->state.getUDot();
-  for (int i = 0; i < nq; i++) udot[i] = ud[s->S->q_uindex[i]];
+  S.sys.realize(S.state, Stage::Acceleration);
+  const Vector &ud = S.state.getUDot();
+  for (int i = 0; i < nq; i++) udot[i] = ud[S.q_uindex[i]];
   return DYN_OK;
-  DYN_SHIM_CATCH(&s->err)
+  DYN_SHIM_CATCH(&h->c.err)
 }
 
-dyn_status dyn_sim_set_q(dyn_sim *s, const double *q, int nq) {
-  if (!s || !q || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
-  dyn::set_state_q(*s->S, q);
-  return start(s);
+dyn_status dyn_sim_set_q(dyn_sim *h, const double *q, int nq) {
+  if (!h || !q || nq != h->c.m->mm.nq) return DYN_ERR_BAD_ARG;
+  dyn::set_state_q(*h->eng->S, q);
+  return dyn_simode_start(&h->o);
 }
 
-dyn_status dyn_sim_set_u(dyn_sim *s, const double *u, int nq) {
-  if (!s || !u || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
-  dyn::set_state_u(*s->S, u);
-  return start(s);
+dyn_status dyn_sim_set_u(dyn_sim *h, const double *u, int nq) {
+  if (!h || !u || nq != h->c.m->mm.nq) return DYN_ERR_BAD_ARG;
+  dyn::set_state_u(*h->eng->S, u);
+  return dyn_simode_start(&h->o);
 }
 
-static dyn_status set_z(dyn_sim *s, const double *v, int n, int off) {
-  if (!s || !v || n != s->c.m->mm.nmuscle || s->zix.empty()) return DYN_ERR_BAD_ARG;
-  Vector &z = s->S->forces.updZ(s->S->state);
-  for (int im = 0; im < n; im++) z[s->zix[im] + off] = v[im];
-  return start(s);
-}
-
-dyn_status dyn_sim_set_activation(dyn_sim *s, const double *a, int n) { return set_z(s, a, n, 0); }
-dyn_status dyn_sim_set_fiber_length(dyn_sim *s, const double *lm, int n) {
-  return set_z(s, lm, n, 1);
-}
-
-dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s) {
-  if (!s) return DYN_ERR_BAD_ARG;
-  if (s->zix.empty()) return DYN_OK;
-  DYN_SHIM_TRY
-  dyn::System &S = *s->S;
-  S.sys.realize(S.state, Stage::Position);
-  const double *q = dyn::state_q(S, S.state);
-  Vector &z = S.forces.updZ(S.state);
-  for (int im = 0; im < (int)s->zix.size(); im++) {
-    double lm = 0;
-    const double lmt = S.eval_path(S.state, im, q).length;
-    dyn_status st = dyn_simcore_equilibrate(&s->c, im, lmt, z[s->zix[im]], &lm);
-    if (st != DYN_OK) return st;
-    z[s->zix[im] + 1] = lm;
-  }
-  S.sys.realize(S.state, Stage::Position);
-  return s->ts || s->o.cv ? start(s) : DYN_OK;
-  DYN_SHIM_CATCH(&s->err)
-}
-
-dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int n) {
-  if (!s || !ms || n != s->c.m->mm.nmuscle) return DYN_ERR_BAD_ARG;
-  if (s->zix.empty()) {
+dyn_status dyn_sim_get_muscle_states(dyn_sim *h, dyn_muscle_state *ms, int n) {
+  if (!h || !ms || n != h->c.m->mm.nmuscle) return DYN_ERR_BAD_ARG;
+  const Engine &E = *h->eng;
+  if (E.zix.empty()) {
     memset(ms, 0, sizeof *ms * (size_t)n);
     return DYN_OK;
   }
   DYN_SHIM_TRY
-  dyn::System &S = *s->S;
+  const dyn::System &S = *E.S;
   S.sys.realize(S.state, Stage::Acceleration);
   const Vector &z = S.forces.getZ(S.state);
   for (int im = 0; im < n; im++) {
     const dyn_muscle_eval &c =
-        Value<dyn_muscle_eval>::downcast(S.forces.getCacheEntry(S.state, s->cacheix[im]));
-    ms[im] = {c.e, z[s->zix[im]], z[s->zix[im] + 1], c.lmdot, c.lmt, c.F};
+        Value<dyn_muscle_eval>::downcast(S.forces.getCacheEntry(S.state, E.cacheix[im]));
+    ms[im] = {c.e, z[E.zix[im]], z[E.zix[im] + 1], c.lmdot, c.lmt, c.F};
   }
   return DYN_OK;
-  DYN_SHIM_CATCH(&s->err)
+  DYN_SHIM_CATCH(&h->c.err)
 }
 
-dyn_status dyn_sim_calc_reaction(dyn_sim *s, int ij, dyn_reaction *out, double *muscle_part,
+dyn_status dyn_sim_calc_reaction(dyn_sim *h, int ij, dyn_reaction *out, double *muscle_part,
                                  int nmuscle) {
-  const dyn_mmodel *mm = s ? &s->c.m->mm : nullptr;
-  if (!s || !out || ij < 0 || ij >= mm->njoint || (muscle_part && nmuscle != mm->nmuscle)) {
+  const dyn_mmodel *mm = h ? &h->c.m->mm : nullptr;
+  if (!h || !out || ij < 0 || ij >= mm->njoint || (muscle_part && nmuscle != mm->nmuscle)) {
     return DYN_ERR_BAD_ARG;
   }
+  const Engine &E = *h->eng;
   DYN_SHIM_TRY
-  dyn::System &S = *s->S;
+  const dyn::System &S = *E.S;
   S.sys.realize(S.state, Stage::Acceleration);
   std::vector<double> q(mm->nq + 1), F(mm->nmuscle, 0.0);
   dyn::get_state_q(S, q.data());
-  for (size_t im = 0; im < s->cacheix.size(); im++) {
-    F[im] = Value<dyn_muscle_eval>::downcast(S.forces.getCacheEntry(S.state, s->cacheix[im])).get().F;
+  for (size_t im = 0; im < E.cacheix.size(); im++) {
+    F[im] = Value<dyn_muscle_eval>::downcast(S.forces.getCacheEntry(S.state, E.cacheix[im])).get().F;
   }
-  const int nload = s->def.load ? s->def.nload : 0;
-  if (nload > 0 && dyn_simcore_loads(&s->c, S.state.getTime()) != DYN_OK) {
-    return sim_fail(s, DYN_ERR_CALLBACK, "the load callback returned non-zero");
+  const int nload = h->c.def.load ? h->c.def.nload : 0;
+  if (nload > 0 && dyn_simcore_loads(&h->c, S.state.getTime()) != DYN_OK) {
+    return dyn_simcore_fail(&h->c, DYN_ERR_CALLBACK, "the load callback returned non-zero");
   }
   dyn::joint_reaction(S, S.state, ij, q.data(), F.empty() ? nullptr : F.data(), out, muscle_part,
-                      nload > 0 ? s->c.loads : nullptr, nload);
+                      nload > 0 ? h->c.loads : nullptr, nload);
   return DYN_OK;
-  DYN_SHIM_CATCH(&s->err)
-}
-
-dyn_status dyn_sim_get_moment_arms(dyn_sim *s, double *r, int nmuscle, int nq) {
-  if (!s || !r || nmuscle != s->c.m->mm.nmuscle || nq != s->c.m->mm.nq) {
-    return DYN_ERR_BAD_ARG;
-  }
-  DYN_SHIM_TRY
-  dyn::System &S = *s->S;
-  S.sys.realize(S.state, Stage::Position);
-  const double *q = dyn::state_q(S, S.state);
-  for (int im = 0; im < nmuscle; im++) {
-    dyn_path_moment_arms(S.mm, &S.kin(S.state, q), &S.eval_path(S.state, im, q),
-                         r + (size_t)im * nq);
-  }
-  return DYN_OK;
-  DYN_SHIM_CATCH(&s->err)
+  DYN_SHIM_CATCH(&h->c.err)
 }
 
 }  // extern "C"

@@ -225,6 +225,7 @@ dyn_status dyn_simode_start(dyn_simode *o) {
     if (o->ops->simbody_start(o->ctx, why, sizeof why) != 0) {
       return dyn_simcore_fail(o->c, DYN_ERR_INTERNAL, "the multibody engine failed: %s", why);
     }
+    o->started = 1;
     return DYN_OK;
   }
   double t;

@@ -27,6 +27,8 @@ typedef struct dyn_sim_ops {
   /* the engine state's time and y (n), and y (n) back into it at time t (nothing realized) */
   void (*get_y)(void *ctx, double *t, double *y);
   void (*put_y)(void *ctx, double t, const double *y);
+  /* the engine state's time; its model coordinates and speeds out (nq each, Nullable) */
+  double (*get_qu)(void *ctx, double *q, double *u);
   /* the engine state realized through Position: its model coordinates out (nq), its joint
    * kinematics returned (NULL on failure) */
   const dyn_mkin *(*pose)(void *ctx, double *q, char *why, size_t n);
@@ -46,6 +48,8 @@ typedef struct dyn_sim_ops {
    * advance it to te exactly, never past limit */
   int (*simbody_start)(void *ctx, char *why, size_t n);
   int (*simbody_advance)(void *ctx, double te, double limit, char *why, size_t n);
+  /* their right-hand sides so far (realizations), over every restart */
+  long (*simbody_rhs)(void *ctx);
 } dyn_sim_ops;
 
 /* The ODE of one sim: y = (q's, u's of the engine state, then z = (a, lm) per muscle). */
@@ -59,6 +63,7 @@ typedef struct dyn_simode {
   int *first;            /* (c->nmuscle) y index of each muscle's a (lm follows) */
   int *dirs;             /* (c->nroot) scratch: the directions of CVODE's roots */
   int fast;              /* 1: right-hand side through accel (no constraints); 0: full_rhs */
+  int started;           /* the engine's integrator was started (simbody_start succeeded) */
   dyn_path *path;        /* the engine's path scratch (one muscle at a time) */
   dyn_cv *cv;            /* CVODE, when it is the integrator (after dyn_simode_start) */
   /* scratch: y, its saved copy at a step's start, CVODE tolerances (n); mobility forces, a
@@ -102,6 +107,15 @@ dyn_status dyn_simode_step(dyn_simode *o, double dt_s);
 /* CVODE's counters (dyn_sim_get_cvode_stats); DYN_ERR_UNSUPPORTED (zeros) with another
  * integrator */
 dyn_status dyn_simode_cvode_stats(const dyn_simode *o, dyn_cvode_stats *out);
+
+/* The sim handle (dynsim.h): its C half and the engine's (c_api/shim/sim.cpp, which creates
+ * and destroys it and answers the calls that need the engine's force elements; src/sim/api.c
+ * the others). */
+struct dyn_sim {
+  dyn_simcore c;
+  dyn_simode o;
+  struct dyn_sim_engine *eng;
+};
 
 #ifdef __cplusplus
 }

@@ -102,9 +102,23 @@ static int op_simbody_advance(void *ctx, double te, double limit, char *why, siz
   return op_simbody_start(ctx, why, n);
 }
 
-static const dyn_sim_ops kOps = {op_set_y, op_get_y, op_put_y,    op_pose,          op_kin,
-                                 op_accel, op_minv,  op_full_rhs, op_simbody_start,
-                                 op_simbody_advance};
+static long op_simbody_rhs(void *ctx) {
+  (void)ctx;
+  CHECK(!"simbody_rhs called");
+  return 0;
+}
+static double op_get_qu(void *ctx, double *q, double *u) {
+  const engine *E = ctx;
+  double qq[NQ], uu[NQ];
+  model_qu(E->y, q ? q : qq, u ? u : uu);
+  return E->t;
+}
+
+static const dyn_sim_ops kOps = {
+    .set_y = op_set_y, .get_y = op_get_y, .put_y = op_put_y, .get_qu = op_get_qu,
+    .pose = op_pose, .kin = op_kin, .accel = op_accel, .minv = op_minv, .full_rhs = op_full_rhs,
+    .simbody_start = op_simbody_start, .simbody_advance = op_simbody_advance,
+    .simbody_rhs = op_simbody_rhs};
 
 static int excite(double t, int nmuscle, double *e, void *ud) {
   (void)t, (void)ud;

@@ -1,0 +1,103 @@
+/* api.c -- the dyn_sim functions of dynsim_model.h that need no Simbody force element: errors,
+ * warnings, counters, stepping, state access and muscle equilibrium over the engine operations
+ * (ode.h). Creation, destruction, udot, setting q and u, the muscle states and reactions are
+ * c_api/shim/sim.cpp. */
+#include <math.h>
+
+#include "sim/ode.h"
+
+const dyn_error *dyn_sim_error(const dyn_sim *s) { return s ? &s->c.err : NULL; }
+
+long dyn_sim_warning_count(const dyn_sim *s, dyn_warning w) {
+  if (!s || w < 0 || w >= DYN_WARN_COUNT) return 0;
+  return s->c.warnings[w];
+}
+
+double dyn_sim_time_s(const dyn_sim *s) {
+  return s ? s->o.ops->get_qu(s->o.ctx, NULL, NULL) : NAN;
+}
+
+dyn_status dyn_sim_get_cvode_stats(const dyn_sim *s, dyn_cvode_stats *out) {
+  if (!s || !out) return DYN_ERR_BAD_ARG;
+  return dyn_simode_cvode_stats(&s->o, out);
+}
+
+long dyn_sim_rhs_count(const dyn_sim *s) {
+  if (!s) return 0;
+  return s->o.cv ? dyn_cv_nrhs(s->o.cv) : s->o.ops->simbody_rhs(s->o.ctx);
+}
+
+dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
+  return s ? dyn_simode_step(&s->o, dt_s) : DYN_ERR_BAD_ARG;
+}
+
+dyn_status dyn_sim_get_q(const dyn_sim *s, double *q, int nq) {
+  if (!s || !q || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
+  s->o.ops->get_qu(s->o.ctx, q, NULL);
+  return DYN_OK;
+}
+
+dyn_status dyn_sim_get_u(const dyn_sim *s, double *u, int nq) {
+  if (!s || !u || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
+  s->o.ops->get_qu(s->o.ctx, NULL, u);
+  return DYN_OK;
+}
+
+/* muscle states z (a: off 0, lm: off 1) of every muscle from v (n), the integrator restarted */
+static dyn_status set_z(dyn_sim *s, const double *v, int n, int off) {
+  if (!s || !v || n != s->c.m->mm.nmuscle || s->c.nmuscle == 0) return DYN_ERR_BAD_ARG;
+  dyn_simode *o = &s->o;
+  double t;
+  o->ops->get_y(o->ctx, &t, o->y);
+  for (int im = 0; im < n; im++) o->y[o->first[im] + off] = v[im];
+  o->ops->put_y(o->ctx, t, o->y);
+  return dyn_simode_start(o);
+}
+
+dyn_status dyn_sim_set_activation(dyn_sim *s, const double *a, int n) { return set_z(s, a, n, 0); }
+
+dyn_status dyn_sim_set_fiber_length(dyn_sim *s, const double *lm, int n) {
+  return set_z(s, lm, n, 1);
+}
+
+/* the engine state realized through Position and its kinematics, or NULL with the engine's
+ * failure in s->c.err */
+static const dyn_mkin *pose(dyn_sim *s) {
+  char why[512];
+  const dyn_mkin *K = s->o.ops->pose(s->o.ctx, s->o.q, why, sizeof why);
+  if (!K) dyn_simcore_fail(&s->c, DYN_ERR_INTERNAL, "the multibody engine failed: %s", why);
+  return K;
+}
+
+dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s) {
+  if (!s) return DYN_ERR_BAD_ARG;
+  if (s->c.nmuscle == 0) return DYN_OK;
+  dyn_simode *o = &s->o;
+  const dyn_mkin *K = pose(s);
+  if (!K) return s->c.err.code;
+  double t;
+  o->ops->get_y(o->ctx, &t, o->y);
+  dyn_status st = DYN_OK;
+  for (int im = 0; st == DYN_OK && im < s->c.nmuscle; im++) {
+    dyn_path_eval(o->mm, K, im, o->q, o->path);
+    double lm = 0;
+    st = dyn_simcore_equilibrate(&s->c, im, o->path->length, o->y[o->first[im]], &lm);
+    if (st == DYN_OK) o->y[o->first[im] + 1] = lm;
+  }
+  o->ops->put_y(o->ctx, t, o->y);  /* the muscles before a failing one stay equilibrated */
+  if (st != DYN_OK) return st;
+  return o->cv || o->started ? dyn_simode_start(o) : DYN_OK;
+}
+
+dyn_status dyn_sim_get_moment_arms(dyn_sim *s, double *r, int nmuscle, int nq) {
+  if (!s || !r || nmuscle != s->c.m->mm.nmuscle || nq != s->c.m->mm.nq) {
+    return DYN_ERR_BAD_ARG;
+  }
+  const dyn_mkin *K = pose(s);
+  if (!K) return s->c.err.code;
+  for (int im = 0; im < nmuscle; im++) {
+    dyn_path_eval(s->o.mm, K, im, s->o.q, s->o.path);
+    dyn_path_moment_arms(s->o.mm, K, s->o.path, r + (size_t)im * nq);
+  }
+  return DYN_OK;
+}
