@@ -25,13 +25,11 @@ struct CallbackFailure : std::runtime_error {
 // The Simbody half of a dyn_sim (src/sim/ode.h holds the handle and its C half): the system,
 // the muscles' z and cache indices, Simbody's integrators, the operations' scratch.
 struct dyn_sim_engine {
-  explicit dyn_sim_engine(dyn_sim *handle)
-      : h(handle), c(h->c), o(h->o), def(h->c.def), err(h->c.err) {}
+  explicit dyn_sim_engine(dyn_sim *handle) : h(handle), c(h->c), o(h->o), def(h->c.def) {}
   dyn_sim *h;
   dyn_simcore &c;  // def, muscles, inputs, warnings, error (src/sim/core.c)
   dyn_simode &o;   // the ODE and CVODE (src/sim/ode.c)
   dyn_sim_def &def;
-  dyn_error &err;
   std::unique_ptr<dyn::System> S;
   std::vector<ZIndex> zix;                  // per muscle: first of (a, lm)
   std::vector<CacheEntryIndex> cacheix;     // per muscle: its dyn_muscle_eval
@@ -45,6 +43,11 @@ struct dyn_sim_engine {
 using Engine = dyn_sim_engine;
 
 namespace {
+
+// muscle im's outputs at the last evaluation of its force element at st (its cache entry)
+const dyn_muscle_eval &cached_eval(const Engine &E, const State &st, int im) {
+  return Value<dyn_muscle_eval>::downcast(E.S->forces.getCacheEntry(st, E.cacheix[im]));
+}
 
 // A muscle as a Simbody force element (Simbody's integrators, and every realization of the
 // Acceleration stage: queries, reactions): its tension as point forces on the host bodies, so
@@ -78,8 +81,7 @@ class MuscleForce : public Force::Custom::Implementation {
     dyn::apply_path_force(S, st, S.path, q, c.F, bodyForces, mobilityForces);
   }
   void realizeAcceleration(const State &st) const override {
-    const dyn_muscle_eval &c =
-        Value<dyn_muscle_eval>::downcast(s_->S->forces.getCacheEntry(st, s_->cacheix[im_]));
+    const dyn_muscle_eval &c = cached_eval(*s_, st, im_);
     Vector &zdot = s_->S->forces.updZDot(st);
     zdot[s_->zix[im_]] = c.adot;
     zdot[s_->zix[im_] + 1] = c.lmdot;
@@ -425,8 +427,7 @@ dyn_status dyn_sim_get_muscle_states(dyn_sim *h, dyn_muscle_state *ms, int n) {
   S.sys.realize(S.state, Stage::Acceleration);
   const Vector &z = S.forces.getZ(S.state);
   for (int im = 0; im < n; im++) {
-    const dyn_muscle_eval &c =
-        Value<dyn_muscle_eval>::downcast(S.forces.getCacheEntry(S.state, E.cacheix[im]));
+    const dyn_muscle_eval &c = cached_eval(E, S.state, im);
     ms[im] = {c.e, z[E.zix[im]], z[E.zix[im] + 1], c.lmdot, c.lmt, c.F};
   }
   return DYN_OK;
@@ -445,9 +446,7 @@ dyn_status dyn_sim_calc_reaction(dyn_sim *h, int ij, dyn_reaction *out, double *
   S.sys.realize(S.state, Stage::Acceleration);
   std::vector<double> q(mm->nq + 1), F(mm->nmuscle, 0.0);
   dyn::get_state_q(S, q.data());
-  for (size_t im = 0; im < E.cacheix.size(); im++) {
-    F[im] = Value<dyn_muscle_eval>::downcast(S.forces.getCacheEntry(S.state, E.cacheix[im])).get().F;
-  }
+  for (size_t im = 0; im < E.cacheix.size(); im++) F[im] = cached_eval(E, S.state, (int)im).F;
   const int nload = h->c.def.load ? h->c.def.nload : 0;
   if (nload > 0 && dyn_simcore_loads(&h->c, S.state.getTime()) != DYN_OK) {
     return dyn_simcore_fail(&h->c, DYN_ERR_CALLBACK, "the load callback returned non-zero");

@@ -222,7 +222,9 @@ std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity, bool
     const Vec3 g(mm->gravity[0], mm->gravity[1], mm->gravity[2]);
     S->gravity = std::make_unique<Force::Gravity>(S->forces, S->matter, g);
   }
-  if (with_restraints && dyn_mmodel_has_restraints(mm)) Force::Custom(S->forces, new RestraintForce(S.get()));
+  if (with_restraints && dyn_mmodel_has_restraints(mm)) {
+    Force::Custom(S->forces, new RestraintForce(S.get()));
+  }
   return S;
 }
 
@@ -251,15 +253,30 @@ void finish_system(System &S) {
   set_state_q(S, S.qs.data());
 }
 
-void set_state_q(System &S, const double *q) {
-  Vector &Q = S.state.updQ();
-  for (size_t i = 0; i < S.q_uindex.size(); i++) Q[S.q_uindex[i]] = q[i];
-  for (const auto &c : S.shadow_slots) Q[c.first] = q[c.second];
+namespace {
+
+// model coordinates (or speeds) x into a State's Q (or U) v, the coupled copies included
+void put_model(const System &S, const double *x, Vector &v) {
+  for (size_t i = 0; i < S.q_uindex.size(); i++) v[S.q_uindex[i]] = x[i];
+  for (const auto &c : S.shadow_slots) v[c.first] = x[c.second];
 }
-void set_state_u(System &S, const double *u) {
-  Vector &U = S.state.updU();
-  for (size_t i = 0; i < S.q_uindex.size(); i++) U[S.q_uindex[i]] = u[i];
-  for (const auto &c : S.shadow_slots) U[c.first] = u[c.second];
+// and back: x (model order) from a State's Q (or U) v
+const double *get_model(const System &S, const Vector &v, double *x) {
+  for (size_t i = 0; i < S.q_uindex.size(); i++) x[i] = v[S.q_uindex[i]];
+  return x;
+}
+
+}  // namespace
+
+void set_state_q(System &S, const double *q) { put_model(S, q, S.state.updQ()); }
+void set_state_u(System &S, const double *u) { put_model(S, u, S.state.updU()); }
+void get_state_q(const System &S, double *q) { get_model(S, S.state.getQ(), q); }
+void get_state_u(const System &S, double *u) { get_model(S, S.state.getU(), u); }
+const double *state_q(const System &S, const State &st) {
+  return get_model(S, st.getQ(), S.qs.data());
+}
+const double *state_u(const System &S, const State &st) {
+  return get_model(S, st.getU(), S.us.data());
 }
 void couple_state(const System &S, State &st) {
   if (S.shadow_slots.empty()) return;
@@ -273,20 +290,6 @@ void fold_coupled(const System &S, Vector &f) {
     f[S.q_uindex[c.second]] += f[c.first];
     f[c.first] = 0;
   }
-}
-void get_state_q(const System &S, double *q) {
-  for (size_t i = 0; i < S.q_uindex.size(); i++) q[i] = S.state.getQ()[S.q_uindex[i]];
-}
-void get_state_u(const System &S, double *u) {
-  for (size_t i = 0; i < S.q_uindex.size(); i++) u[i] = S.state.getU()[S.q_uindex[i]];
-}
-const double *state_q(const System &S, const State &st) {
-  for (size_t i = 0; i < S.q_uindex.size(); i++) S.qs[i] = st.getQ()[S.q_uindex[i]];
-  return S.qs.data();
-}
-const double *state_u(const System &S, const State &st) {
-  for (size_t i = 0; i < S.q_uindex.size(); i++) S.us[i] = st.getU()[S.q_uindex[i]];
-  return S.us.data();
 }
 
 Transform to_transform(const dyn_xform &X) {

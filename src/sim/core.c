@@ -1,8 +1,8 @@
 /* core.c -- the part of a simulation that needs no Simbody (sim.h): muscle parameters,
  * excitations and the user callbacks at the input time, the discontinuities of the inputs and
  * the integration segments between them, one muscle's contribution to the ODE and its
- * Jacobian columns, the initial fibre lengths, the warnings. c_api/shim/sim.cpp calls these
- * from its force elements, its CVODE right-hand side and Jacobian, and dyn_sim_step. */
+ * Jacobian columns, the initial fibre lengths, the warnings. ode.c calls these from the CVODE
+ * right-hand side, Jacobian and step, c_api/shim/sim.cpp from its force elements. */
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>

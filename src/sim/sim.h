@@ -1,8 +1,8 @@
 /* sim.h -- the simulation core in plain C (no Simbody): definition defaults and checks, the
  * name tables, the per-sim bookkeeping a dyn_sim carries beside its Simbody system (excitations,
  * the discontinuities of the inputs, warnings, muscle parameters), and the muscle part of the
- * ODE and its Jacobian. c_api/shim/sim.cpp and inverse.cpp are the only users; src/sim/README.md
- * describes the split. Internal: never installed. */
+ * ODE and its Jacobian. ode.c, api.c, c_api/shim/sim.cpp and inverse.cpp are the users;
+ * src/sim/README.md describes the split. Internal: never installed. */
 #ifndef DYN_SIM_H
 #define DYN_SIM_H
 

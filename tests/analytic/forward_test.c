@@ -238,8 +238,8 @@ int main(void) {
     printf("CVODE vs RK-Merson vs CPodes on the nominal kick: max difference %.3g deg\n", worst);
     CHECK(worst <= 0.01); /* deg; three 1e-8 solutions of the same ODE */
     /* CVODE with its own difference-quotient Jacobian instead of the structured one
-       (sim.cpp cvode_jac): the Newton matrix only changes convergence, not the solution, so
-       both solve the same ODE to 1e-8: 0.01 deg as above */
+       (src/sim/ode.c dyn_simode_jac): the Newton matrix only changes convergence, not the
+       solution, so both solve the same ODE to 1e-8: 0.01 deg as above */
     dyn_sim_def d = dyn_sim_def_default();
     d.accuracy = 1e-8;
     d.max_step_s = 0.01;
