@@ -1,5 +1,5 @@
-// sim.cpp -- dyn_sim: one Simbody system per simulation with a muscle force element per muscle
-// (states a and lm as Simbody z variables) and one for the torque and load callbacks, and
+// sim.cpp -- dyn_sim: one Simbody system per simulation with one force element for the muscles
+// (states a and lm as Simbody z variables) and the torque and load callbacks, and
 // Simbody's integrators RK-Merson and CPodes. The ODE, its Jacobian and the CVODE driving are
 // plain C (src/sim/ode.c) over the engine operations below (kOps); def checks, muscle
 // parameters, excitations, the inputs' discontinuities and warnings are src/sim/core.c.
@@ -31,67 +31,26 @@ struct dyn_sim_engine {
   dyn_simode &o;   // the ODE and CVODE (src/sim/ode.c)
   dyn_sim_def &def;
   std::unique_ptr<dyn::System> S;
-  std::vector<ZIndex> zix;                  // per muscle: first of (a, lm)
-  std::vector<CacheEntryIndex> cacheix;     // per muscle: its dyn_muscle_eval
+  ZIndex z0;                 // the muscles' (a, lm) pairs in the force subsystem's z, from here
+  CacheEntryIndex cacheix;   // the muscles' dyn_muscle_eval (nmuscle)
   std::unique_ptr<Integrator> integ;
   std::unique_ptr<TimeStepper> ts;
   long rhs_extra = 0;  // Simbody integrators: realizations of the integrators replaced so far
   SimTK::Vector mob, res, udot, g, x;    // scratch (nu): the engine operations' in- and outputs
   SimTK::Vector_<SimTK::SpatialVec> bodies;  // scratch (nbody): applied body forces
   std::vector<double> r;                 // scratch (nq + 1): one muscle's moment arms
+  int za(int im) const { return z0 + 2 * im; }  // muscle im's a in that z (lm follows)
 };
 using Engine = dyn_sim_engine;
 
 namespace {
 
-// muscle im's outputs at the last evaluation of its force element at st (its cache entry)
+using Evals = Value<std::vector<dyn_muscle_eval>>;
+
+// muscle im's outputs at the last evaluation of the force element at st (its cache entry)
 const dyn_muscle_eval &cached_eval(const Engine &E, const State &st, int im) {
-  return Value<dyn_muscle_eval>::downcast(E.S->forces.getCacheEntry(st, E.cacheix[im]));
+  return Evals::downcast(E.S->forces.getCacheEntry(st, E.cacheix)).get()[im];
 }
-
-// A muscle as a Simbody force element (Simbody's integrators, and every realization of the
-// Acceleration stage: queries, reactions): its tension as point forces on the host bodies, so
-// Simbody's mobilizer reactions are the bone-on-bone loads (reaction.cpp).
-class MuscleForce : public Force::Custom::Implementation {
- public:
-  MuscleForce(Engine *s, int im) : s_(s), im_(im) {}
-  void realizeTopology(State &st) const override {
-    Vector z0(2);
-    z0[0] = 0;
-    z0[1] = s_->c.params[im_].L0_m;
-    s_->zix[im_] = s_->S->forces.allocateZ(st, z0);
-    s_->cacheix[im_] =
-        s_->S->forces.allocateCacheEntry(st, Stage::Dynamics, new Value<dyn_muscle_eval>());
-  }
-  void calcForce(const State &st, Vector_<SpatialVec> &bodyForces, Vector_<Vec3> &,
-                 Vector &mobilityForces) const override {
-    const dyn::System &S = *s_->S;
-    const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
-    const Vector &z = S.forces.getZ(st);
-    dyn_muscle_eval &c =
-        Value<dyn_muscle_eval>::updDowncast(S.forces.updCacheEntry(st, s_->cacheix[im_]));
-    const dyn_status rc =
-        dyn_sim_muscle_eval(&s_->c, &S.kin(st, q), &S.path, s_->r.data(), im_, st.getTime(), q,
-                            u, z[s_->zix[im_]], z[s_->zix[im_] + 1], &c);
-    if (rc == DYN_ERR_CALLBACK) throw CallbackFailure();
-    if (rc != DYN_OK) {
-      throw std::runtime_error(std::string("muscle ") + S.mm->muscle[im_].name +
-                               ": non-finite force or state derivative");
-    }
-    dyn::apply_path_force(S, st, S.path, q, c.F, bodyForces, mobilityForces);
-  }
-  void realizeAcceleration(const State &st) const override {
-    const dyn_muscle_eval &c = cached_eval(*s_, st, im_);
-    Vector &zdot = s_->S->forces.updZDot(st);
-    zdot[s_->zix[im_]] = c.adot;
-    zdot[s_->zix[im_] + 1] = c.lmdot;
-  }
-  Real calcPotentialEnergy(const State &) const override { return 0; }
-
- private:
-  Engine *s_;
-  int im_;
-};
 
 // the segment loads of the load callback (in s->c.loads) onto the bodies' spatial forces
 void add_loads(const Engine *s, const State &st, const double *q, const dyn_segment_load *loads,
@@ -99,23 +58,58 @@ void add_loads(const Engine *s, const State &st, const double *q, const dyn_segm
   for (int l = 0; l < nload; l++) dyn::apply_segment_load(*s->S, st, q, loads[l], bodies);
 }
 
-// the torque and load callbacks as one force element (torques first, as the CVODE rhs)
-class InputForce : public Force::Custom::Implementation {
+// The muscles and the torque and load callbacks as one Simbody force element (Simbody's
+// integrators, and every realization of the Acceleration stage: queries, reactions). Each
+// tension acts as point forces on the host bodies, so Simbody's mobilizer reactions are the
+// bone-on-bone loads (reaction.cpp); then the torques and the loads, in the CVODE rhs's order.
+class ModelForce : public Force::Custom::Implementation {
  public:
-  explicit InputForce(Engine *s) : s_(s) {}
+  explicit ModelForce(Engine *s) : s_(s) {}
+  void realizeTopology(State &st) const override {
+    const int n = s_->c.nmuscle;
+    if (n == 0) return;
+    Vector z0(2 * n);
+    for (int im = 0; im < n; im++) {
+      z0[2 * im] = 0;
+      z0[2 * im + 1] = s_->c.params[im].L0_m;
+    }
+    s_->z0 = s_->S->forces.allocateZ(st, z0);
+    s_->cacheix = s_->S->forces.allocateCacheEntry(
+        st, Stage::Dynamics, new Evals(std::vector<dyn_muscle_eval>((size_t)n)));
+  }
   void calcForce(const State &st, Vector_<SpatialVec> &bodyForces, Vector_<Vec3> &,
                  Vector &mobilityForces) const override {
     const dyn::System &S = *s_->S;
-    const double *q = dyn::state_q(S, st);
-    if (s_->def.torque) {
-      if (dyn_simcore_torques(&s_->c, st.getTime(), q, dyn::state_u(S, st), S.tau.data())) {
-        throw CallbackFailure();
+    const double *q = dyn::state_q(S, st), *u = dyn::state_u(S, st);
+    const Vector &z = S.forces.getZ(st);
+    for (int im = 0; im < s_->c.nmuscle; im++) {
+      dyn_muscle_eval &c = Evals::updDowncast(S.forces.updCacheEntry(st, s_->cacheix)).upd()[im];
+      const dyn_status rc = dyn_sim_muscle_eval(&s_->c, &S.kin(st, q), &S.path, s_->r.data(), im,
+                                                st.getTime(), q, u, z[s_->za(im)],
+                                                z[s_->za(im) + 1], &c);
+      if (rc == DYN_ERR_CALLBACK) throw CallbackFailure();
+      if (rc != DYN_OK) {
+        throw std::runtime_error(std::string("muscle ") + S.mm->muscle[im].name +
+                                 ": non-finite force or state derivative");
       }
+      dyn::apply_path_force(S, st, S.path, q, c.F, bodyForces, mobilityForces);
+    }
+    if (s_->def.torque) {
+      if (dyn_simcore_torques(&s_->c, st.getTime(), q, u, S.tau.data())) throw CallbackFailure();
       for (int i = 0; i < S.mm->nq; i++) mobilityForces[S.q_uindex[i]] += S.tau[i];
     }
     if (s_->def.load && s_->def.nload > 0) {
       if (dyn_simcore_loads(&s_->c, st.getTime()) != DYN_OK) throw CallbackFailure();
       add_loads(s_, st, q, s_->c.loads, s_->def.nload, bodyForces);
+    }
+  }
+  void realizeAcceleration(const State &st) const override {
+    if (s_->c.nmuscle == 0) return;
+    Vector &zdot = s_->S->forces.updZDot(st);
+    for (int im = 0; im < s_->c.nmuscle; im++) {
+      const dyn_muscle_eval &c = cached_eval(*s_, st, im);
+      zdot[s_->za(im)] = c.adot;
+      zdot[s_->za(im) + 1] = c.lmdot;
     }
   }
   Real calcPotentialEnergy(const State &) const override { return 0; }
@@ -326,16 +320,15 @@ dyn_status build(Engine *s) {
   const dyn_sim_def &d = s->def;
   const dyn_model *m = s->c.m;
   s->S = dyn::build_system(m, true);
-  s->zix.resize(s->c.nmuscle);
-  s->cacheix.resize(s->c.nmuscle);
   s->r.assign(m->mm.nq + 1, 0.0);
-  for (int im = 0; im < s->c.nmuscle; im++) Force::Custom(s->S->forces, new MuscleForce(s, im));
-  if (d.torque || (d.load && d.nload > 0)) Force::Custom(s->S->forces, new InputForce(s));
+  if (s->c.nmuscle > 0 || d.torque || (d.load && d.nload > 0)) {
+    Force::Custom(s->S->forces, new ModelForce(s));
+  }
   dyn::finish_system(*s->S);
   State &st = s->S->state;
   std::vector<int> first(s->c.nmuscle);  // the y index of each muscle's a
   const int zy = st.getZStart() + s->S->forces.getZStart(st);
-  for (int im = 0; im < s->c.nmuscle; im++) first[im] = zy + s->zix[im];
+  for (int im = 0; im < s->c.nmuscle; im++) first[im] = zy + s->za(im);
   const bool fast = s->S->matter.getNumConstraints() == 0;  // M^-1 alone ignores constraints
   if (dyn_simode_init(&s->o, &s->c, &kOps, s, st.getNY(), st.getNQ(), st.getNU(),
                       s->S->q_uindex.data(), first.data(), fast, &s->S->path) != DYN_OK) {
@@ -348,7 +341,7 @@ dyn_status build(Engine *s) {
   dyn::set_state_u(*s->S, u.data());
   if (s->c.nmuscle > 0) {
     Vector &z = s->S->forces.updZ(st);
-    for (int im = 0; im < s->c.nmuscle; im++) z[s->zix[im]] = d.a0 ? d.a0[im] : 0.0;
+    for (int im = 0; im < s->c.nmuscle; im++) z[s->za(im)] = d.a0 ? d.a0[im] : 0.0;
     dyn_status rc = dyn_sim_equilibrate_muscles(s->h);
     if (rc != DYN_OK) return rc;
   }
@@ -418,7 +411,7 @@ dyn_status dyn_sim_set_u(dyn_sim *h, const double *u, int nq) {
 dyn_status dyn_sim_get_muscle_states(dyn_sim *h, dyn_muscle_state *ms, int n) {
   if (!h || !ms || n != h->c.m->mm.nmuscle) return DYN_ERR_BAD_ARG;
   const Engine &E = *h->eng;
-  if (E.zix.empty()) {
+  if (h->c.nmuscle == 0) {
     memset(ms, 0, sizeof *ms * (size_t)n);
     return DYN_OK;
   }
@@ -428,7 +421,7 @@ dyn_status dyn_sim_get_muscle_states(dyn_sim *h, dyn_muscle_state *ms, int n) {
   const Vector &z = S.forces.getZ(S.state);
   for (int im = 0; im < n; im++) {
     const dyn_muscle_eval &c = cached_eval(E, S.state, im);
-    ms[im] = {c.e, z[E.zix[im]], z[E.zix[im] + 1], c.lmdot, c.lmt, c.F};
+    ms[im] = {c.e, z[E.za(im)], z[E.za(im) + 1], c.lmdot, c.lmt, c.F};
   }
   return DYN_OK;
   DYN_SHIM_CATCH(&h->c.err)
@@ -446,7 +439,7 @@ dyn_status dyn_sim_calc_reaction(dyn_sim *h, int ij, dyn_reaction *out, double *
   S.sys.realize(S.state, Stage::Acceleration);
   std::vector<double> q(mm->nq + 1), F(mm->nmuscle, 0.0);
   dyn::get_state_q(S, q.data());
-  for (size_t im = 0; im < E.cacheix.size(); im++) F[im] = cached_eval(E, S.state, (int)im).F;
+  for (int im = 0; im < h->c.nmuscle; im++) F[im] = cached_eval(E, S.state, im).F;
   const int nload = h->c.def.load ? h->c.def.nload : 0;
   if (nload > 0 && dyn_simcore_loads(&h->c, S.state.getTime()) != DYN_OK) {
     return dyn_simcore_fail(&h->c, DYN_ERR_CALLBACK, "the load callback returned non-zero");
