@@ -1,8 +1,8 @@
 /* sim.h -- the simulation core in plain C (no Simbody): definition defaults and checks, the
  * name tables, the per-sim bookkeeping a dyn_sim carries beside its Simbody system (excitations,
  * the discontinuities of the inputs, warnings, muscle parameters), and the muscle part of the
- * ODE and its Jacobian. c_api/shim/sim.cpp and inverse.cpp are the only users; src/sim/README.md
- * describes the split. Internal: never installed. */
+ * ODE and its Jacobian. ode.c, api.c, c_api/shim/sim.cpp and inverse.cpp are the users;
+ * src/sim/README.md describes the split. Internal: never installed. */
 #ifndef DYN_SIM_H
 #define DYN_SIM_H
 
@@ -113,9 +113,8 @@ dyn_status dyn_simcore_muscle(dyn_simcore *c, int im, double t, const double *q,
                               const double *u, const double *r, double lmt, double a, double lm,
                               dyn_muscle_eval *out);
 /* Anchor the exact activations (docs/model.md#exact-activation) at time t to the activation
- * states a (model nmuscle, Nullable when the sim has no muscles); the integrator (re)starts at
- * t from this state. */
-void dyn_simcore_anchor(dyn_simcore *c, double t, const double *a);
+ * states y[first[im]] of the state y the integrator (re)starts from at t. */
+void dyn_simcore_anchor(dyn_simcore *c, double t, const double *y, const int *first);
 /* 1 when muscle im's activation is exact (and anchored): the integrated activation state is
  * then not used by the right-hand side and needs no error control */
 int dyn_simcore_activation_is_exact(const dyn_simcore *c, int im);
