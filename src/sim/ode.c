@@ -59,6 +59,8 @@ void dyn_simode_free(dyn_simode *o) {
   dyn_cv_destroy(o->cv);
   free(o->y);
   free(o->first);
+  free(o->cvmap);
+  free(o->yf);
   memset(o, 0, sizeof *o);
 }
 
@@ -185,12 +187,90 @@ static void lock_pieces(dyn_simode *o, const int *dirs) {
   dyn_simcore_lock_pieces(o->c, o->q, dirs);
 }
 
-static void set_sparse(dyn_simode *o) {
+/* ---- CVODE's states: y without the exact activations ------------------------------------ */
+
+/* CVODE's y (ncv) into the full y (n): the exact activations stay at their values in o->y (the
+ * anchor's, which no right-hand side reads; constant, so the engine state keeps them) */
+static void expand_y(const dyn_simode *o, const double *ycv, double *y) {
+  memcpy(y, o->y, sizeof(double) * (size_t)o->n);
+  for (int k = 0; k < o->ncv; k++) y[o->cvmap[k]] = ycv[k];
+}
+
+static int cv_rhs(double t, const double *ycv, double *ydotcv, void *ud) {
+  dyn_simode *o = ud;
+  expand_y(o, ycv, o->yf);
+  const int rc = dyn_simode_rhs(t, o->yf, o->ff, o);
+  for (int k = 0; rc == 0 && k < o->ncv; k++) ydotcv[k] = o->ff[o->cvmap[k]];
+  return rc;
+}
+
+/* the full Jacobian at the expanded state, then CVODE's rows and columns of it (the exact
+ * activations' rows and columns are zero: nothing reads them, and their rates depend on t only) */
+static int cv_jac(double t, const double *ycv, const double *fycv, double *Jcv, void *ud) {
+  dyn_simode *o = ud;
+  expand_y(o, ycv, o->yj);
+  for (int i = 0; i < o->n; i++) o->fj[i] = 0;
+  for (int k = 0; k < o->ncv; k++) o->fj[o->cvmap[k]] = fycv[k];
+  const int rc = dyn_simode_jac(t, o->yj, o->fj, o->Jf, o);
+  for (int l = 0; rc == 0 && l < o->ncv; l++) {
+    const double *col = o->Jf + (size_t)o->cvmap[l] * o->n;
+    for (int k = 0; k < o->ncv; k++) Jcv[(size_t)l * o->ncv + k] = col[o->cvmap[k]];
+  }
+  return rc;
+}
+
+/* CVODE's states (cvmap, ncv) and scratch; ncv = n when no activation is exact */
+static dyn_status cv_states(dyn_simode *o) {
+  dyn_simcore *c = o->c;
   const int n = o->n;
-  int *colptr = malloc(sizeof(int) * ((size_t)n + 1 + (size_t)n * n));
+  o->cvmap = malloc(sizeof(int) * (size_t)n);
+  if (!o->cvmap) return DYN_ERR_NOMEM;
+  char *skip = calloc((size_t)n, 1);
+  if (!skip) return DYN_ERR_NOMEM;
+  for (int im = 0; im < c->nmuscle; im++) skip[o->first[im]] = dyn_simcore_activation_is_exact(c, im);
+  o->ncv = 0;
+  for (int i = 0; i < n; i++) {
+    if (!skip[i]) o->cvmap[o->ncv++] = i;
+  }
+  free(skip);
+  if (o->ncv == n) return DYN_OK;
+  o->yf = malloc(sizeof(double) * (5 * (size_t)n + (size_t)n * n));
+  if (!o->yf) return DYN_ERR_NOMEM;
+  o->ff = o->yf + n;
+  o->yj = o->ff + n;
+  o->fj = o->yj + n;
+  o->ycv = o->fj + n;
+  o->Jf = o->ycv + n;
+  return DYN_OK;
+}
+
+/* y (n) into CVODE's states (ncv) */
+static const double *to_cv(dyn_simode *o, const double *y) {
+  if (o->ncv == o->n) return y;
+  for (int k = 0; k < o->ncv; k++) o->ycv[k] = y[o->cvmap[k]];
+  return o->ycv;
+}
+
+static void set_sparse(dyn_simode *o) {
+  const int n = o->n, m = o->ncv;
+  int *colptr = malloc(sizeof(int) * ((size_t)n + 1 + (size_t)n * n + (size_t)n));
   if (!colptr) return;  /* the dense solver stays */
-  dyn_sim_jacobian_pattern(n, o->nQ, o->nU, o->first, o->c->nmuscle, colptr, colptr + n + 1);
-  dyn_cv_set_sparse(o->cv, dyn_simode_jac, colptr, colptr + n + 1);
+  int *rowind = colptr + n + 1, *inv = rowind + (size_t)n * n;
+  dyn_sim_jacobian_pattern(n, o->nQ, o->nU, o->first, o->c->nmuscle, colptr, rowind);
+  if (m < n) {  /* the pattern of CVODE's rows and columns, in place (rows stay ascending) */
+    for (int i = 0; i < n; i++) inv[i] = -1;
+    for (int k = 0; k < m; k++) inv[o->cvmap[k]] = k;
+    int nnz = 0;
+    for (int l = 0; l < m; l++) {
+      const int from = colptr[o->cvmap[l]], to = colptr[o->cvmap[l] + 1];
+      colptr[l] = nnz;
+      for (int p = from; p < to; p++) {
+        if (inv[rowind[p]] >= 0) rowind[nnz++] = inv[rowind[p]];
+      }
+    }
+    colptr[m] = nnz;
+  }
+  dyn_cv_set_sparse(o->cv, m < n ? cv_jac : dyn_simode_jac, colptr, rowind);
   free(colptr);
 }
 
@@ -209,17 +289,23 @@ static dyn_status create_cvode(dyn_simode *o, double t) {
        (docs/model.md#exact-activation): weight about 1, so it never limits a step */
     if (dyn_simcore_activation_is_exact(c, im)) o->atol[zi] = 1.0;
   }
+  if (cv_states(o) != DYN_OK) return dyn_simcore_fail(c, DYN_ERR_NOMEM, "out of memory");
+  const int whole = o->ncv == o->n;
+  for (int k = 0; k < o->ncv; k++) {  /* in place: cvmap[k] >= k */
+    o->atol[k] = o->atol[o->cvmap[k]];
+    o->rtol[k] = o->rtol[o->cvmap[k]];
+  }
   char buf[512];
-  o->cv = dyn_cv_create(o->n, t, o->y, acc, o->atol, c->def.max_step_s, dyn_simode_rhs, o, buf,
-                        sizeof buf);
+  o->cv = dyn_cv_create(o->ncv, t, to_cv(o, o->y), acc, o->atol, c->def.max_step_s,
+                        whole ? dyn_simode_rhs : cv_rhs, o, buf, sizeof buf);
   if (!o->cv) return dyn_simcore_fail(c, DYN_ERR_STEP, "%s", buf);
-  if (!c->def.cvode_dq_jacobian) dyn_cv_set_jac(o->cv, dyn_simode_jac);
+  if (!c->def.cvode_dq_jacobian) dyn_cv_set_jac(o->cv, whole ? dyn_simode_jac : cv_jac);
   if (dyn_cv_set_rtol(o->cv, o->rtol) != 0 ||
       (c->nroot > 0 && dyn_cv_set_roots(o->cv, c->nroot, cvode_root) != 0)) {
     return dyn_simcore_fail(c, DYN_ERR_STEP, "CVODE per-state tolerances or root functions failed");
   }
   lock_pieces(o, NULL);
-  if (!c->def.cvode_dq_jacobian && o->n >= kSparseMinStates) set_sparse(o);
+  if (!c->def.cvode_dq_jacobian && o->ncv >= kSparseMinStates) set_sparse(o);
   return DYN_OK;
 }
 
@@ -245,7 +331,7 @@ dyn_status dyn_simode_start(dyn_simode *o) {
     return DYN_OK;
   }
   if (!o->cv) return create_cvode(o, t);
-  if (dyn_cv_reinit(o->cv, t, o->y) != 0) {
+  if (dyn_cv_reinit(o->cv, t, to_cv(o, o->y)) != 0) {
     return dyn_simcore_fail(o->c, DYN_ERR_STEP, "CVODE re-initialisation failed");
   }
   lock_pieces(o, NULL);
@@ -255,8 +341,10 @@ dyn_status dyn_simode_start(dyn_simode *o) {
 /* CVODE: advance to te, or to a root before it (DYN_CV_ROOT); the engine state gets the time
  * reached (*t) and y; < 0 with CVODE's failure text in buf */
 static int cvode_advance(dyn_simode *o, double te, double *t, char *buf, size_t n) {
-  const int flag = dyn_cv_advance(o->cv, te, t, o->y, buf, n);
+  const int whole = o->ncv == o->n;
+  const int flag = dyn_cv_advance(o->cv, te, t, whole ? o->y : o->ycv, buf, n);
   if (flag < 0) return flag;
+  for (int k = 0; !whole && k < o->ncv; k++) o->y[o->cvmap[k]] = o->ycv[k];
   if (flag != DYN_CV_ROOT) *t = te;
   exact_activations(o, *t, o->y);
   o->ops->put_y(o->ctx, *t, o->y);

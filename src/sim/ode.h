@@ -69,6 +69,12 @@ typedef struct dyn_simode {
   /* scratch: y, its saved copy at a step's start, CVODE tolerances (n); mobility forces, a
    * generalized force and M^-1 of it (nU); moment arms, coordinates, speeds, forces (nq + 1) */
   double *y, *y0, *atol, *rtol, *mob, *g, *x, *r, *q, *u, *tau;
+  /* CVODE's states: y without the exact activations (docs/model.md#exact-activation), ncv of
+   * them, cvmap[k] the y index of CVODE's k-th (ncv == n: CVODE has y itself). Scratch for
+   * CVODE's callbacks: y and ydot expanded (n), CVODE's y (ncv), the full Jacobian (n x n). */
+  int ncv;
+  int *cvmap;
+  double *yf, *ff, *yj, *fj, *ycv, *Jf;
 } dyn_simode;
 
 /* The ODE of the sim whose core is c: n states, nQ + nU of them the engine's q's and u's,
