@@ -216,12 +216,13 @@ int dyn_parse_bool(const char *tok, int *v);
  * array is then unchanged). */
 int dyn_grow(void **arr, int *cap, int need, size_t elem);
 
-/* Format a double with %.17g-class round-trip precision (shortest of %.15g/%.17g that reads
- * back exactly) into buf (>= 32 bytes), '.' as the decimal point whatever the locale; used by
- * every writer (.jnt, .msl, .mot, .ktx). */
+/* Format a double with %.17g-class round-trip precision (the bytes of strfromd's "%.15g" when
+ * that reads back exactly, else of its "%.17g", in round-to-nearest) into buf (>= 32 bytes),
+ * '.' as the decimal point whatever the locale; used by every writer (.jnt, .msl, .mot, .ktx).
+ * fmt_double.cpp: exact digits from double-conversion, no printf machinery. */
 void dyn_fmt_double(char *buf, size_t size, double v);
 /* One double in the strfromd format fmt ("%[.prec]{e,f,g}", no length modifier), '.' as the
- * decimal point whatever the locale; dyn_fmt_double is built on it. */
+ * decimal point whatever the locale (the .mot header's %f; tests compare dyn_fmt_double with it). */
 void dyn_fmt_number(char *buf, size_t size, const char *fmt, double v);
 /* Same but never with an exponent (for numbers inside (x, y) pairs, docs/formats.md#numbers): the
  * fewest decimals (up to 340) that read back exactly; buf >= 720 bytes (DYN_FMT_FIXED_SIZE). */

@@ -538,17 +538,13 @@ int dyn_name_eq(const char *a, const char *b) {
    but a host may). strfromd (ISO/IEC TS 18661-1, glibc >= 2.25) formats the number itself
    without going through printf's format machinery, which a library that registers printf
    extensions (libquadmath, loaded with Simbody's LAPACK) sends down its slow positional path:
-   the same text, a third fewer instructions per number in the writers. */
+   the same text, a third fewer instructions per number. The writers' data go through
+   dyn_fmt_double (fmt_double.cpp), which gives strfromd's bytes from exact digits. */
 void dyn_fmt_number(char *buf, size_t size, const char *fmt, double v) {
   strfromd(buf, size, fmt, v);
   for (char *c = buf; *c; c++) {
     if (*c == ',') *c = '.';
   }
-}
-
-void dyn_fmt_double(char *buf, size_t size, double v) {
-  dyn_fmt_number(buf, size, "%.15g", v);
-  if (dyn_strtod(buf, NULL) != v) dyn_fmt_number(buf, size, "%.17g", v);
 }
 
 void dyn_fmt_fixed(char *buf, size_t size, double v) {
