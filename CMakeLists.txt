@@ -47,9 +47,9 @@ pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 # pagmo 2 (Debian libpagmo-dev): CMA-ES of the excitation search (src/tools/cmaes_pagmo.cpp)
 find_package(pagmo REQUIRED CONFIG)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
-# double-conversion (Debian libdouble-conversion-dev): exact digits for the writers' numbers
-# (src/io/fmt_double.cpp), the bytes strfromd gave at a twentieth of the cost
-find_package(double-conversion REQUIRED CONFIG)
+# Dragonbox (Debian libdragonbox-dev, header only): the shortest round-trip digits of the
+# writers' numbers (src/io/fmt_double.cpp), the bytes strfromd gave at a small share of the cost
+find_package(dragonbox REQUIRED CONFIG)
 
 # ---- the library: one set of objects, built shared and static ------------------------------
 # Every library source compiles with hidden visibility; only declarations marked DYN_API in
@@ -60,7 +60,7 @@ file(GLOB DYN_CORE_SOURCES CONFIGURE_DEPENDS
      src/common/*.c src/io/*.c src/io/*.cpp src/muscle/*.c src/model/*.c src/sim/*.c)
 add_library(dynsim_core OBJECT ${DYN_CORE_SOURCES})
 target_include_directories(dynsim_core PUBLIC c_api PRIVATE src)
-target_link_libraries(dynsim_core PRIVATE double-conversion::double-conversion)
+target_link_libraries(dynsim_core PRIVATE dragonbox::dragonbox)
 
 # ---- CVODE driver, isolated (docs/model.md#simbody-sundials-clash) -------------
 file(GLOB DYN_CVODE_SOURCES CONFIGURE_DEPENDS c_api/shim/cvode/*.c)
@@ -113,8 +113,7 @@ if(DYN_SANITIZE)
                               COMPILE_OPTIONS "-U__SANITIZE_ADDRESS__")
 endif()
 set(DYN_LIB_OBJECTS $<TARGET_OBJECTS:dynsim_core> $<TARGET_OBJECTS:dynsim_engine>)
-set(DYN_LIB_DEPS SimTKsimbody double-conversion::double-conversion Threads::Threads PkgConfig::NLOPT
-    ${CMAKE_DL_LIBS} m)
+set(DYN_LIB_DEPS SimTKsimbody Threads::Threads PkgConfig::NLOPT ${CMAKE_DL_LIBS} m)
 if(TARGET dynsim_cvode)
   list(APPEND DYN_LIB_DEPS dynsim_cvode)
 endif()
@@ -151,8 +150,7 @@ target_link_libraries(dynsim_cli PRIVATE ${GIF_LIB})
 # ---- install: lib, headers (include/dynsim/), CLI, dynsimConfig.cmake, dynsim.pc ----------
 file(GLOB DYN_PUBLIC_HEADERS CONFIGURE_DEPENDS c_api/*.h)
 # dynsim::dynsim is the shared library; libdynsim.a is for `pkg-config --static` users (its
-# Simbody, double-conversion, NLopt and libdynsim_cvode dependencies are in dynsim.pc's
-# Libs.private)
+# Simbody, NLopt and libdynsim_cvode dependencies are in dynsim.pc's Libs.private)
 install(TARGETS dynsim EXPORT dynsimTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS dynsim_static ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 if(TARGET dynsim_cvode)

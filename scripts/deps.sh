@@ -3,7 +3,7 @@
 # apt when everything is already installed. See README "Dependencies" for why each is here.
 set -euo pipefail
 PKGS="cmake make gcc g++ clang pkg-config libsimbody-dev libsundials-dev libsuitesparse-dev libnlopt-dev libpagmo-dev
-      libdouble-conversion-dev
+      libdragonbox-dev
       gnuplot-nox libcairo2-dev libgif-dev xvfb xauth imagemagick python3"
 # the Python and Octave front ends (python/, octave/): package, MEX build, tests, examples
 PKGS="$PKGS python3-venv python3-numpy python3-pytest python3-pandas python3-matplotlib

@@ -1,20 +1,25 @@
 // fmt_double.cpp -- dyn_fmt_double: the writers' number text (docs/formats.md#numbers) from
-// the digits of Debian's double-conversion (Google's exact dtoa: Grisu with a bignum fallback),
-// laid out the way glibc's %.15g / %.17g lay them out. The bytes are those strfromd gave
-// (tests/io/fmt_double_test.c compares both on millions of doubles); it costs about a
-// twentieth of the instructions, and no locale is ever consulted.
+// the shortest round-trip digits of Dragonbox (Debian libdragonbox-dev, header only: Junekey
+// Jeon's exact shortest binary-to-decimal algorithm), laid out the way glibc's %.15g / %.17g
+// lay them out. The bytes are those strfromd gave (tests/io/fmt_double_test.c compares both on
+// millions of doubles) at a small share of the instructions, and no locale is ever consulted.
 //
 // What strfromd gave: "%.15g" when that reads back exactly, else "%.17g".
 //  - %.15g reads back iff the shortest round-trip digit string has at most 15 digits, and then
 //    its digits are the shortest ones: 15-digit decimals lie more than two ulps apart (relative
-//    spacing >= 1e-15 > 2 * 2^-52 for normal numbers), so at most one of them lies within the value's rounding
-//    interval, and it is both the correctly rounded %.15g and the padded shortest string.
-//  - %.17g is the value correctly rounded to 17 digits. glibc rounds an exact tie to even;
-//    double-conversion's PRECISION mode rounds it away from zero. A tie needs the exact binary
-//    value to have exactly 18 significant decimal digits: with |v| = n 2^e, n odd, that is
-//    e < 0 and n 5^-e in [1e17, 1e18) (the exact expansion is n 5^-e times 10^e). That case is
-//    detected and rounded to even here (1 + 2^-17 = 1.00000762939453125 is one).
-#include <double-conversion/double-to-string.h>
+//    spacing >= 1e-15 > 2 * 2^-52 for normal numbers), so at most one of them lies within the
+//    value's rounding interval, and it is both the correctly rounded %.15g and the padded
+//    shortest string.
+//  - %.17g is the value correctly rounded to 17 digits, an exact tie rounded to even. When the
+//    shortest string has 17 digits it is that: Dragonbox returns, of the shortest strings, the
+//    one closest to the value, and its default tie rule (binary_to_decimal_rounding to_even)
+//    is glibc's. Every 17-digit neighbour reads back, so none is excluded. A tie needs the exact
+//    value to have 18 significant digits (1 + 2^-17 = 1.00000762939453125 is one); the test
+//    builds tens of thousands of them.
+//    When the shortest has 16 digits (a third of the inverse run's numbers), the 17th is not in
+//    it: round17 rounds the exact value itself, in integers (below), or, outside the range
+//    where those fit (|v| below about 1e-10 or from 1e17 on), strfromd does.
+#include <dragonbox/dragonbox.h>
 
 #include <cfloat>
 #include <cmath>
@@ -28,7 +33,38 @@ extern "C" {
 
 namespace {
 
-using double_conversion::DoubleToStringConverter;
+const uint64_t kPow10[20] = {1ULL, 10ULL, 100ULL, 1000ULL, 10000ULL, 100000ULL, 1000000ULL,
+                             10000000ULL, 100000000ULL, 1000000000ULL, 10000000000ULL,
+                             100000000000ULL, 1000000000000ULL, 10000000000000ULL,
+                             100000000000000ULL, 1000000000000000ULL, 10000000000000000ULL,
+                             100000000000000000ULL, 1000000000000000000ULL,
+                             10000000000000000000ULL};
+
+// the decimal digits of n > 0 into d (no terminator); returns their count
+int put_digits(uint64_t n, char *d) {
+  int len = 1;
+  while (len < 20 && n >= kPow10[len]) len++;
+  static const char pairs[] =
+      "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+      "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+      "8081828384858687888990919293949596979899";
+  char *p = d + len;
+  while (n >= 100) {
+    const unsigned r = (unsigned)(n % 100);
+    n /= 100;
+    p -= 2;
+    p[0] = pairs[2 * r];
+    p[1] = pairs[2 * r + 1];
+  }
+  if (n >= 10) {
+    p -= 2;
+    p[0] = pairs[2 * n];
+    p[1] = pairs[2 * n + 1];
+  } else {
+    *--p = (char)('0' + n);
+  }
+  return len;
+}
 
 // Lay out digits d[0..len) (no trailing zeros; value 0.d * 10^point) as %.<prec>g does
 // (C11 7.21.6.1: exponent X = point - 1; style e if X < -4 or X >= prec, else f; trailing
@@ -69,39 +105,41 @@ int layout(char *out, bool neg, const char *d, int len, int point, int prec) {
   return (int)(p - out);
 }
 
-int strip_zeros(const char *d, int len) {
-  while (len > 1 && d[len - 1] == '0') len--;
-  return len;
-}
-
-// The tie of |v| at 17 digits (see the top): returns 1 and the 17 digits rounded to even.
-int tie17(double av, char *d, int *len, int *point) {
+// The 17 significant digits of av > 0 correctly rounded, half to even, into d (no trailing
+// zeros; *len, *point as for layout) when av * 10^t fits the exact integer arithmetic below,
+// t = 17 - point10, where point10 is the decimal point of av's shortest string. With av = m 2^e
+// (m the 53-bit significand): av 10^t = m 5^t 2^(e+t), m 5^t < 2^53 5^27 < 2^116, and the
+// rounding is a right shift with the bits shifted out compared with one half. Returns 0 when
+// t is outside [0, 27] (the caller then asks strfromd).
+int round17(double av, int point10, char *d, int *len, int *point) {
+  const int t = 17 - point10;
+  if (t < 0 || t > 27) return 0;
   uint64_t bits;
   memcpy(&bits, &av, sizeof bits);
-  const int be = (int)(bits >> 52 & 0x7ff);
-  uint64_t n = bits & ((UINT64_C(1) << 52) - 1);
-  int e;
-  if (be == 0) {
-    e = -1074;  // subnormal: no tie (q > 25), but keep the arithmetic right
+  const uint64_t m = (bits & ((UINT64_C(1) << 52) - 1)) | (UINT64_C(1) << 52);  // normal only
+  const int e = (int)(bits >> 52 & 0x7ff) - 1075;
+  uint64_t p5 = 1;  // 5^t < 2^63 for t <= 27
+  for (int i = 0; i < t; i++) p5 *= 5;
+  const unsigned __int128 P = (unsigned __int128)m * p5;
+  const int k = e + t;  // av 10^t = P 2^k
+  unsigned __int128 N;
+  if (k >= 0) {
+    if (k > 10) return 0;  // cannot happen for 16-digit values; keep the shift in range
+    N = P << k;
   } else {
-    n |= UINT64_C(1) << 52;
-    e = be - 1075;
+    const int sh = -k;
+    if (sh > 120) return 0;
+    N = P >> sh;
+    const unsigned __int128 rem = P - (N << sh), half = (unsigned __int128)1 << (sh - 1);
+    if (rem > half || (rem == half && (N & 1))) N++;
   }
-  if (n == 0) return 0;
-  while (!(n & 1)) {
-    n >>= 1;
-    e++;
-  }
-  if (e >= 0 || -e > 25) return 0;  // 5^26 > 1e18: n 5^q cannot have 18 digits
-  unsigned __int128 D = n;
-  for (int i = 0; i < -e; i++) D *= 5;
-  const unsigned __int128 lo = (unsigned __int128)100000000000000000ULL;  // 1e17
-  if (D < lo || D >= lo * 10) return 0;
-  uint64_t a = (uint64_t)(D / 10);  // 17 digits; the dropped digit is the 5 of the tie
-  if (a & 1) a++;                  // to even (a odd, so a + 1 < 1e17 still has 17 digits)
-  for (int i = 16; i >= 0; i--, a /= 10) d[i] = (char)('0' + a % 10);
-  *len = strip_zeros(d, 17);
-  *point = 18 + e;  // v = D 10^e and D has 18 digits
+  const uint64_t lo = UINT64_C(10000000000000000), hi = UINT64_C(100000000000000000);
+  if (N < lo || N >= hi) return 0;  // not 17 digits: leave it to strfromd
+  put_digits((uint64_t)N, d);
+  int l = 17;
+  while (l > 1 && d[l - 1] == '0') l--;
+  *len = l;
+  *point = point10;
   return 1;
 }
 
@@ -115,22 +153,21 @@ extern "C" void dyn_fmt_double(char *buf, size_t size, double v) {
     if (dyn_strtod(buf, nullptr) != v) dyn_fmt_number(buf, size, "%.17g", v);
     return;
   }
-  char d[DoubleToStringConverter::kBase10MaximalLength + 2];
-  char out[40];
-  bool neg;
-  int len, point;
-  DoubleToStringConverter::DoubleToAscii(v, DoubleToStringConverter::SHORTEST, 0, d, sizeof d,
-                                         &neg, &len, &point);
-  neg = std::signbit(v);  // -0 prints as "-0", as printf does
-  int prec = 15;
-  if (len > 15) {
-    prec = 17;
-    // 17 shortest digits are the closest 17-digit string, i.e. the correctly rounded one
-    // (ties aside); 16 need the 17th digit from PRECISION mode
-    if (!tie17(std::fabs(v), d, &len, &point) && len == 16) {
-      DoubleToStringConverter::DoubleToAscii(v, DoubleToStringConverter::PRECISION, 17, d,
-                                             sizeof d, &neg, &len, &point);
-      len = strip_zeros(d, len);
+  char d[24], out[40];
+  const bool neg = std::signbit(v);  // -0 prints as "-0", as printf does
+  int len = 1, point = 1, prec = 15;
+  if (v == 0) {
+    d[0] = '0';
+  } else {
+    const auto r = jkj::dragonbox::to_decimal(std::fabs(v));  // no trailing zeros
+    len = put_digits(r.significand, d);
+    point = r.exponent + len;  // v = 0.d * 10^point
+    if (len > 15) {
+      prec = 17;
+      if (len == 16 && !round17(std::fabs(v), point, d, &len, &point)) {
+        dyn_fmt_number(buf, size, "%.17g", v);
+        return;
+      }
     }
   }
   const int n = layout(out, neg, d, len, point, prec);  // at most 24 characters

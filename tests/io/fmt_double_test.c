@@ -1,11 +1,11 @@
-/* fmt_double_test.c -- dyn_fmt_double (src/io/fmt_double.cpp: double-conversion's digits in
+/* fmt_double_test.c -- dyn_fmt_double (src/io/fmt_double.cpp: Dragonbox's shortest digits in
  * glibc's %g layout) gives byte for byte what the writers printed before: glibc's
  * strfromd "%.15g" when that reads back exactly, else "%.17g" (the reference below, written
  * here from glibc alone). Compared on
  *   - edge cases: zeros, subnormals, the extremes, every power of two and of ten with their
  *     neighbours, the %g style switches (1e-5, 1e-4, 1e15, 1e16, 1e17), small integers;
  *   - exact ties at 17 digits (v = n 2^-q whose exact expansion has 18 digits), which glibc
- *     rounds to even and double-conversion alone would round away from zero;
+ *     rounds to even (so does Dragonbox's default tie rule; half-up would differ);
  *   - random bit patterns over the whole range and random values of the writers' sizes
  *     (angles, torques, times, short decimals): DYN_FMT_N of each (default 1,000,000; the
  *     session that wrote this ran 50,000,000 once, see benchmarks/README.md);
