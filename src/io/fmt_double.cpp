@@ -145,13 +145,13 @@ int round17(double av, int point10, char *d, int *len, int *point) {
 
 }  // namespace
 
-extern "C" void dyn_fmt_double(char *buf, size_t size, double v) {
+extern "C" size_t dyn_fmt_double(char *buf, size_t size, double v) {
   if (!std::isfinite(v) || (v != 0 && std::fabs(v) < DBL_MIN)) {
     // non-finite values (no writer passes them) and subnormals, whose ulp is a larger share of
     // the value than the argument above allows: strfromd itself, as before
     dyn_fmt_number(buf, size, "%.15g", v);
     if (dyn_strtod(buf, nullptr) != v) dyn_fmt_number(buf, size, "%.17g", v);
-    return;
+    return size ? strlen(buf) : 0;
   }
   char d[24], out[40];
   const bool neg = std::signbit(v);  // -0 prints as "-0", as printf does
@@ -166,13 +166,14 @@ extern "C" void dyn_fmt_double(char *buf, size_t size, double v) {
       prec = 17;
       if (len == 16 && !round17(std::fabs(v), point, d, &len, &point)) {
         dyn_fmt_number(buf, size, "%.17g", v);
-        return;
+        return size ? strlen(buf) : 0;
       }
     }
   }
   const int n = layout(out, neg, d, len, point, prec);  // at most 24 characters
-  if (size == 0) return;
+  if (size == 0) return 0;
   const size_t k = (size_t)n < size - 1 ? (size_t)n : size - 1;
   memcpy(buf, out, k);
   buf[k] = '\0';
+  return k;
 }

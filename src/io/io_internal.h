@@ -220,7 +220,8 @@ int dyn_grow(void **arr, int *cap, int need, size_t elem);
  * that reads back exactly, else of its "%.17g", in round-to-nearest) into buf (>= 32 bytes),
  * '.' as the decimal point whatever the locale; used by every writer (.jnt, .msl, .mot, .ktx).
  * fmt_double.cpp: exact digits from double-conversion, no printf machinery. */
-void dyn_fmt_double(char *buf, size_t size, double v);
+#define DYN_FMT_DOUBLE_MAX 31 /* the longest text it writes ("-2.2250738585072009e-308": 24) */
+size_t dyn_fmt_double(char *buf, size_t size, double v); /* returns strlen(buf) */
 /* One double in the strfromd format fmt ("%[.prec]{e,f,g}", no length modifier), '.' as the
  * decimal point whatever the locale (the .mot header's %f; tests compare dyn_fmt_double with it). */
 void dyn_fmt_number(char *buf, size_t size, const char *fmt, double v);

@@ -414,15 +414,24 @@ dyn_status dyn_ktx_write(const char *path, const dyn_ktx *k, dyn_error *err) {
   for (int i = 0; i < k->nelements; i++) {
     const char *nm = k->names[i];
     int brk = i + 1 == k->nelements || !strcmp(nm, "time") || strstr(nm, "_acc") != NULL;
-    fprintf(fp, "%s%c", nm, brk ? '\n' : ' ');
+    fputs(nm, fp);
+    fputc(brk ? '\n' : ' ', fp);
   }
-  char b[64];
+  /* one frame of text at a time, written with one fwrite */
+  char *line = malloc((size_t)ncol * (DYN_FMT_DOUBLE_MAX + 1) + 1);
+  if (!line) {
+    dyn_atomic_abort(&af);
+    return dyn_error_set(err, DYN_ERR_NOMEM, path, 0, "out of memory");
+  }
   for (int r = 0; r < k->nframes; r++) {
+    char *p = line;
     for (int c = 0; c < ncol; c++) {
-      dyn_fmt_double(b, sizeof b, k->data[(long)r * ncol + c]); /* exact, C locale */
-      fprintf(fp, c + 1 < ncol ? "%s " : "%s\n", b);
+      p += dyn_fmt_double(p, DYN_FMT_DOUBLE_MAX + 1, k->data[(long)r * ncol + c]); /* exact */
+      *p++ = c + 1 < ncol ? ' ' : '\n';
     }
+    fwrite(line, 1, (size_t)(p - line), fp);
   }
+  free(line);
   /* what dynsim writes, dynsim reads back: never more than the readers' data limit */
   if (af.direct == 0 && ftell(fp) > DYN_IO_MAX_DATA_BYTES) {
     dyn_atomic_abort(&af);

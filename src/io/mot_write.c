@@ -109,17 +109,29 @@ dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step
   fputs("cursor 1.0 1.0 0.0\nkeys m_key\nwrap\nenforce_loops no\nenforce_constraints no\n", fp);
   dyn_fmt_number(a, sizeof a, "%f", step_s);
   fprintf(fp, "calc_derivatives %s\nendheader\n\n", a);
-  for (int c = 0; c < mot->ncol; c++) fprintf(fp, "%s\t", mot->colnames[c]);
+  for (int c = 0; c < mot->ncol; c++) {
+    fputs(mot->colnames[c], fp);
+    fputc('\t', fp);
+  }
   fputc('\n', fp);
+  /* one row of text at a time, written with one fwrite */
+  char *line = malloc((size_t)mot->ncol * (DYN_FMT_DOUBLE_MAX + 1) + 2);
+  if (!line) {
+    dyn_atomic_abort(&af);
+    return dyn_error_set(err, DYN_ERR_NOMEM, path, 0, "out of memory");
+  }
   for (int r = 0; r < mot->nrow; r++) {
+    char *p = line;
     for (int c = 0; c < mot->ncol; c++) {
-      dyn_fmt_double(a, sizeof a, mot->data[(long)r * mot->ncol + c]); /* lossless, F5 */
-      fputs(a, fp);
-      fputc('\t', fp);
+      /* lossless, F5 */
+      p += dyn_fmt_double(p, DYN_FMT_DOUBLE_MAX + 1, mot->data[(long)r * mot->ncol + c]);
+      *p++ = '\t';
     }
-    fputc('\n', fp);
+    *p++ = '\n';
+    fwrite(line, 1, (size_t)(p - line), fp);
     /* what dynsim writes, dynsim reads back: never more than the readers' data limit */
     if (af.direct == 0 && (r & 1023) == 1023 && ftell(fp) > DYN_IO_MAX_DATA_BYTES) {
+      free(line);
       dyn_atomic_abort(&af);
       return dyn_error_set(err, DYN_ERR_LIMIT, path, 0,
                            "expected a motion of at most %ld bytes (the readers' limit), found "
@@ -127,6 +139,7 @@ dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step
                            (long)DYN_IO_MAX_DATA_BYTES, r + 1, mot->nrow);
     }
   }
+  free(line);
   if (af.direct == 0 && ftell(fp) > DYN_IO_MAX_DATA_BYTES) {
     dyn_atomic_abort(&af);
     return dyn_error_set(err, DYN_ERR_LIMIT, path, 0,

@@ -32,9 +32,9 @@ static void ref_fmt(char *buf, size_t size, double v) {
 static void cmp1(double v) {
   char a[64], b[64];
   ref_fmt(a, sizeof a, v);
-  dyn_fmt_double(b, sizeof b, v);
+  const size_t nb = dyn_fmt_double(b, sizeof b, v);
   n_cmp++;
-  if (strcmp(a, b) != 0) {
+  if (strcmp(a, b) != 0 || nb != strlen(b) || nb > DYN_FMT_DOUBLE_MAX) {
     if (n_bad++ < 20) {
       uint64_t bits;
       memcpy(&bits, &v, sizeof bits);
@@ -163,7 +163,7 @@ int main(void) {
   /* a small buffer is cut and terminated, as strfromd does */
   {
     char b[8];
-    dyn_fmt_double(b, sizeof b, -1.2345678901234567);
+    CHECK(dyn_fmt_double(b, sizeof b, -1.2345678901234567) == 7);
     CHECK(strcmp(b, "-1.2345") == 0);
   }
 
