@@ -21,6 +21,8 @@ struct Inverse {
   std::unique_ptr<Force::DiscreteForces> discrete;  // handle; the subsystem owns the element
   Vector mob, ud, res;
   Vector_<SpatialVec> bodies, ext;
+  Vector applied, dummy;         // scratch of reaction(), sized once (nu)
+  Vector_<SpatialVec> mus, rf;   // scratch of reaction(): applied body forces, reactions (nb)
   dyn_reaction *all = nullptr;           // Nullable (nframe x njoint): every masked joint's reaction
   const unsigned char *mask = nullptr;   // (njoint) with `all`: the joints to compute
 };
@@ -38,14 +40,16 @@ void add_muscles(const Inverse &I, int f, const double *q, Vector_<SpatialVec> &
 
 // with the torques applied, the reaction of d.reaction_joint at frame f
 void reaction(Inverse &I, int f, const double *q) {
-  const int nmus = I.m->mm.nmuscle, nu = I.S->state.getNU();
+  const int nmus = I.m->mm.nmuscle;
   // applied: the joint torques plus what the residual already accounted for (restraints,
   // muscle corrections); body forces (gravity, muscles) stay applied by their elements
-  I.discrete->setAllMobilityForces(I.S->state, I.res + I.mob);
-  Vector_<SpatialVec> mus = I.ext;  // external loads + muscle point forces
-  Vector dummy(nu, 0.0);
-  add_muscles(I, f, q, mus, dummy);
-  I.discrete->setAllBodyForces(I.S->state, mus);
+  I.applied = I.res;
+  I.applied += I.mob;
+  I.discrete->setAllMobilityForces(I.S->state, I.applied);
+  I.mus = I.ext;  // external loads + muscle point forces
+  I.dummy = 0;
+  add_muscles(I, f, q, I.mus, I.dummy);
+  I.discrete->setAllBodyForces(I.S->state, I.mus);
   I.S->sys.realize(I.S->state, Stage::Acceleration);
   const double *F = I.d.muscle_force_N ? I.d.muscle_force_N + (size_t)f * nmus : nullptr;
   const dyn_segment_load *L = I.d.loads ? I.d.loads + (size_t)f * I.d.nload : nullptr;
@@ -54,12 +58,14 @@ void reaction(Inverse &I, int f, const double *q) {
                         I.d.nload);
     return;
   }
-  // the applied forces do not depend on the joint asked for: one realized state serves them all
+  // the applied forces do not depend on the joint asked for: one realized state and one
+  // computation of the mobilizer reactions serve them all
   const int nj = I.m->mm.njoint;
+  I.S->matter.calcMobilizerReactionForces(I.S->state, I.rf);
   for (int ij = 0; ij < nj; ij++) {
     if (!I.mask[ij]) continue;
-    dyn::joint_reaction(*I.S, I.S->state, ij, q, F, &I.all[(size_t)f * nj + ij], nullptr, L,
-                        I.d.nload);
+    dyn::joint_reaction(*I.S, I.S->state, I.rf, ij, q, F, &I.all[(size_t)f * nj + ij], nullptr,
+                        L, I.d.nload);
   }
 }
 
@@ -113,7 +119,8 @@ extern "C" dyn_status dyn_inverse_dynamics_rot(const dyn_model *m, const dyn_inv
   if (st != DYN_OK) return st;
   DYN_SHIM_TRY
   // restraints are applied as mobility forces (include_restraints), never twice
-  Inverse I{m, d, dyn::build_system(m, d.include_gravity != 0, false), nullptr, {}, {}, {}, {}, {}};
+  Inverse I{m, d, dyn::build_system(m, d.include_gravity != 0, false), nullptr, {}, {}, {}, {},
+            {}, {}, {}, {}, {}};
   if (reac_all && joint_mask) {
     I.all = reac_all;
     I.mask = joint_mask;
@@ -128,6 +135,9 @@ extern "C" dyn_status dyn_inverse_dynamics_rot(const dyn_model *m, const dyn_inv
   I.res.resize(nu);
   I.bodies.resize(nb);
   I.ext.resize(nb);
+  I.applied.resize(nu);
+  I.dummy.resize(nu);
+  I.mus.resize(nb);
   for (int f = 0; f < nframe; f++) {
     const size_t o = (size_t)f * nq;
     st = dyn_inverse_check_frame(m, f, q + o, u + o, udot + o, err);

@@ -34,10 +34,16 @@ void put(const Vec3 &v, double *out) {
 void joint_reaction(const System &S, const State &st, int ij, const double *q,
                     const double *tension, dyn_reaction *out, double *muscle_part,
                     const dyn_segment_load *loads, int nload) {
-  const dyn_mmodel *mm = S.mm;
-  const dyn_mjoint &J = mm->joint[ij];
   Vector_<SpatialVec> rf;
   S.matter.calcMobilizerReactionForces(st, rf);
+  joint_reaction(S, st, rf, ij, q, tension, out, muscle_part, loads, nload);
+}
+
+void joint_reaction(const System &S, const State &st, const Vector_<SpatialVec> &rf, int ij,
+                    const double *q, const double *tension, dyn_reaction *out,
+                    double *muscle_part, const dyn_segment_load *loads, int nload) {
+  const dyn_mmodel *mm = S.mm;
+  const dyn_mjoint &J = mm->joint[ij];
   const Rotation R_GP = segment_pose(S, st, J.parent, q).R();
   const char *in = mm->distal + (size_t)ij * mm->nseg;  // precomputed at load
   Vec3 F_G(0), M_G(0);
