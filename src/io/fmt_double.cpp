@@ -42,8 +42,9 @@ const uint64_t kPow10[20] = {1ULL, 10ULL, 100ULL, 1000ULL, 10000ULL, 100000ULL, 
 
 // the decimal digits of n > 0 into d (no terminator); returns their count
 int put_digits(uint64_t n, char *d) {
-  int len = 1;
-  while (len < 20 && n >= kPow10[len]) len++;
+  // digit count from the bit length: floor(bits * log10(2)) is the count or one less
+  const int t = ((64 - __builtin_clzll(n)) * 1233) >> 12;
+  const int len = t + (t < 20 && n >= kPow10[t]);
   static const char pairs[] =
       "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
       "40414243444546474849505152535455565758596061626364656667686970717273747576777879"

@@ -7,9 +7,11 @@ if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
 endif()
 
 file(GLOB DYN_FUZZ_CORE_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_SOURCE_DIR}/src/common/*.c ${CMAKE_SOURCE_DIR}/src/io/*.c)
+     ${CMAKE_SOURCE_DIR}/src/common/*.c ${CMAKE_SOURCE_DIR}/src/io/*.c
+     ${CMAKE_SOURCE_DIR}/src/io/*.cpp)
 add_library(dynsim_fuzz_core STATIC ${DYN_FUZZ_CORE_SOURCES})
 target_include_directories(dynsim_fuzz_core PUBLIC ${CMAKE_SOURCE_DIR}/c_api PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(dynsim_fuzz_core PRIVATE dragonbox::dragonbox) # src/io/fmt_double.cpp
 target_compile_options(dynsim_fuzz_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined
                        -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 target_link_libraries(dynsim_fuzz_core PUBLIC m)
