@@ -1,4 +1,4 @@
-// fmt_double.cpp -- dyn_fmt_double: the writers' number text (docs/formats.md#numbers) from
+// fmt_double.cpp -- dyn_fmt_double: the writers' number text (docs/formats.md#output-motion) from
 // the shortest round-trip digits of Dragonbox (Debian libdragonbox-dev, header only: Junekey
 // Jeon's exact shortest binary-to-decimal algorithm), laid out the way glibc's %.15g / %.17g
 // lay them out. The bytes are those strfromd gave (tests/io/fmt_double_test.c compares both on
