@@ -408,6 +408,8 @@ dyn_status dyn_ktx_write(const char *path, const dyn_ktx *k, dyn_error *err) {
   dyn_status st = dyn_atomic_open(&af, path, err);
   if (st != DYN_OK) return st;
   FILE *fp = af.fp;
+  char *iobuf = dyn_io_file_buffer(&af, 4096 + (size_t)k->nelements * 64 +
+                                            (size_t)k->nframes * (size_t)ncol * 26);
   if (!k->enforce_constraints) fputs("enforce_constraints no\n", fp);
   fprintf(fp, "frames %d\nelements %d\notherdata %d\n\n", k->nframes, k->nelements,
           k->otherdata);
@@ -421,6 +423,7 @@ dyn_status dyn_ktx_write(const char *path, const dyn_ktx *k, dyn_error *err) {
   char *line = malloc((size_t)ncol * (DYN_FMT_DOUBLE_MAX + 1) + 1);
   if (!line) {
     dyn_atomic_abort(&af);
+    free(iobuf);
     return dyn_error_set(err, DYN_ERR_NOMEM, path, 0, "out of memory");
   }
   for (int r = 0; r < k->nframes; r++) {
@@ -435,9 +438,12 @@ dyn_status dyn_ktx_write(const char *path, const dyn_ktx *k, dyn_error *err) {
   /* what dynsim writes, dynsim reads back: never more than the readers' data limit */
   if (af.direct == 0 && ftell(fp) > DYN_IO_MAX_DATA_BYTES) {
     dyn_atomic_abort(&af);
+    free(iobuf);
     return dyn_error_set(err, DYN_ERR_LIMIT, path, 0,
                          "expected kinetics of at most %ld bytes (the readers' limit)",
                          (long)DYN_IO_MAX_DATA_BYTES);
   }
-  return dyn_atomic_commit(&af, err);
+  st = dyn_atomic_commit(&af, err);
+  free(iobuf); /* after the file is closed */
+  return st;
 }

@@ -57,6 +57,17 @@ int dyn_motion_find_column(const dyn_motion *mot, const char *name) {
   return -1;
 }
 
+char *dyn_io_file_buffer(dyn_atomic_file *af, size_t want) {
+  if (af->direct != 0 || want <= BUFSIZ) return NULL;
+  const size_t size = want < ((size_t)1 << 20) ? want : ((size_t)1 << 20);
+  char *buf = malloc(size);
+  if (buf && setvbuf(af->fp, buf, _IOFBF, size) != 0) {
+    free(buf);
+    return NULL;
+  }
+  return buf;
+}
+
 dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step_s,
                             dyn_error *err) {
   dyn_error_clear(err);
@@ -100,6 +111,9 @@ dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step
   dyn_status st = dyn_atomic_open(&af, path, err);
   if (st != DYN_OK) return st;
   FILE *fp = af.fp;
+  /* the whole text in one write when it fits 1 MiB: header, names, values of <= 25 characters */
+  char *iobuf = dyn_io_file_buffer(&af, 4096 + (size_t)mot->ncol * 64 +
+                                            (size_t)mot->nrow * (size_t)mot->ncol * 26);
   char a[64], b[64];
   fprintf(fp, "name %s\n", mot->name && mot->name[0] ? mot->name : "sd_motion");
   fprintf(fp, "datacolumns %d\ndatarows %d\n", mot->ncol, mot->nrow);
@@ -118,6 +132,7 @@ dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step
   char *line = malloc((size_t)mot->ncol * (DYN_FMT_DOUBLE_MAX + 1) + 2);
   if (!line) {
     dyn_atomic_abort(&af);
+    free(iobuf);
     return dyn_error_set(err, DYN_ERR_NOMEM, path, 0, "out of memory");
   }
   for (int r = 0; r < mot->nrow; r++) {
@@ -133,6 +148,7 @@ dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step
     if (af.direct == 0 && (r & 1023) == 1023 && ftell(fp) > DYN_IO_MAX_DATA_BYTES) {
       free(line);
       dyn_atomic_abort(&af);
+      free(iobuf);
       return dyn_error_set(err, DYN_ERR_LIMIT, path, 0,
                            "expected a motion of at most %ld bytes (the readers' limit), found "
                            "more after row %d of %d",
@@ -142,11 +158,14 @@ dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step
   free(line);
   if (af.direct == 0 && ftell(fp) > DYN_IO_MAX_DATA_BYTES) {
     dyn_atomic_abort(&af);
+    free(iobuf);
     return dyn_error_set(err, DYN_ERR_LIMIT, path, 0,
                          "expected a motion of at most %ld bytes (the readers' limit)",
                          (long)DYN_IO_MAX_DATA_BYTES);
   }
-  return dyn_atomic_commit(&af, err);
+  st = dyn_atomic_commit(&af, err);
+  free(iobuf); /* after the file is closed */
+  return st;
 }
 
 void dyn_motion_free(dyn_motion *mot) {
