@@ -225,15 +225,15 @@ size_t dyn_fmt_double(char *buf, size_t size, double v); /* returns strlen(buf) 
 /* One double in the strfromd format fmt ("%[.prec]{e,f,g}", no length modifier), '.' as the
  * decimal point whatever the locale (the .mot header's %f; tests compare dyn_fmt_double with it). */
 void dyn_fmt_number(char *buf, size_t size, const char *fmt, double v);
+/* Same but never with an exponent (for numbers inside (x, y) pairs, docs/formats.md#numbers): the
+ * fewest decimals (up to 340) that read back exactly; buf >= 720 bytes (DYN_FMT_FIXED_SIZE). */
+#define DYN_FMT_FIXED_SIZE 720
+void dyn_fmt_fixed(char *buf, size_t size, double v);
 /* Give a writer's temporary output file (af->direct == 0, just opened) a stdio buffer of
  * min(want, 1 MiB) bytes so that a file of up to that size goes out in one write() instead of
  * one per 4 KiB. Returns the buffer, to be freed after the file is committed or aborted (NULL:
  * stdio's own buffer is kept; stdout and devices always keep theirs). mot_write.c. */
 char *dyn_io_file_buffer(dyn_atomic_file *af, size_t want);
-/* Same but never with an exponent (for numbers inside (x, y) pairs, docs/formats.md#numbers): the
- * fewest decimals (up to 340) that read back exactly; buf >= 720 bytes (DYN_FMT_FIXED_SIZE). */
-#define DYN_FMT_FIXED_SIZE 720
-void dyn_fmt_fixed(char *buf, size_t size, double v);
 
 #ifdef __cplusplus
 }
