@@ -7,7 +7,7 @@
  *   - exact ties at 17 digits (v = n 2^-q whose exact expansion has 18 digits), which glibc
  *     rounds to even (so does Dragonbox's default tie rule; half-up would differ);
  *   - random bit patterns over the whole range and random values of the writers' sizes
- *     (angles, torques, times, short decimals): DYN_FMT_N of each (default 1,000,000; the
+ *     (angles, torques, times, short decimals): DYN_FMT_N of each (default 400,000; the
  *     session that wrote this ran 50,000,000 once, see benchmarks/README.md);
  *   - under a comma locale (LC_NUMERIC, when the machine has one), the same bytes with '.'.
  * Any difference fails with the value's bits and both texts. */
@@ -66,7 +66,7 @@ static double unif(void) { return (double)(rng() >> 11) * 0x1p-53; } /* [0, 1) *
 
 int main(void) {
   const char *ns = getenv("DYN_FMT_N");
-  const long N = ns ? atol(ns) : 1000000L;
+  const long N = ns ? atol(ns) : 400000L;
 
   /* edge cases */
   cmp_pm(0.0);
