@@ -47,6 +47,9 @@ pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 # pagmo 2 (Debian libpagmo-dev): CMA-ES of the excitation search (src/tools/cmaes_pagmo.cpp)
 find_package(pagmo REQUIRED CONFIG)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# Dragonbox (Debian libdragonbox-dev, header only): the shortest round-trip digits of the
+# writers' numbers (src/io/fmt_double.cpp), the bytes strfromd gave at a small share of the cost
+find_package(dragonbox REQUIRED CONFIG)
 
 # ---- the library: one set of objects, built shared and static ------------------------------
 # Every library source compiles with hidden visibility; only declarations marked DYN_API in
@@ -54,9 +57,10 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # dynsim_core: the plain C part (formats, functions, muscle math; no Simbody).
 # dynsim_engine: the C++ shim over Simbody and the C tools over the public API.
 file(GLOB DYN_CORE_SOURCES CONFIGURE_DEPENDS
-     src/common/*.c src/io/*.c src/muscle/*.c src/model/*.c src/sim/*.c)
+     src/common/*.c src/io/*.c src/io/*.cpp src/muscle/*.c src/model/*.c src/sim/*.c)
 add_library(dynsim_core OBJECT ${DYN_CORE_SOURCES})
 target_include_directories(dynsim_core PUBLIC c_api PRIVATE src)
+target_link_libraries(dynsim_core PRIVATE dragonbox::dragonbox)
 
 # ---- CVODE driver, isolated (docs/model.md#simbody-sundials-clash) -------------
 file(GLOB DYN_CVODE_SOURCES CONFIGURE_DEPENDS src/sim/cvode/*.c)
