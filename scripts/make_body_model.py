@@ -17,7 +17,8 @@ near its optimal length.
              12 per arm; 2 to 5 points each; every third muscle (30) gets an excitation
              pulse, 0.1-0.4 s or 0.4-0.7 s
 
-The knee, patella and restraint functions are copied from models/kick/kick.jnt and the
+The knee and patella functions are copied from models/kick/kick.jnt; the joint stops are the
+kick's knee stop scaled by the inertia each joint stops (stop_functions); the
 default muscle (curves, model 8 dynamics) from models/kick/kick.msl, so both models read alike.
 
   python3 scripts/make_body_model.py [outdir]     (default models/body40, run from the repo root)
@@ -55,7 +56,7 @@ def interp(pts, x):
 KICK_JNT = read("models/kick/kick.jnt")
 KICK_MSL = read("models/kick/kick.msl")
 KNEE_FUNCS = {n: function_block(KICK_JNT, n) for n in ("f10", "f11", "f20", "f21", "f22")}
-STOP_FUNCS = {n: function_block(KICK_JNT, n) for n in ("f30", "f31")}
+STOP_FUNCS = {"f30": function_block(KICK_JNT, "f30")}
 
 # ---- segments: name, mass (kg), mass centre (m), principal inertia (kg m^2) ----
 SEGMENTS = [("ground", 0.0, (0, 0, 0), (0, 0, 0)),
@@ -167,6 +168,37 @@ for name, parent, child, trans, rots in JOINTS:
         R = mul(R, rot(axis, dof(g)))
     Rp, pp = POSE[parent]
     POSE[child] = (mul(Rp, R), tuple(a + b for a, b in zip(pp, apply(Rp, t))))
+
+
+def distal_segments(seg):
+    """seg and every segment below it"""
+    out = [seg]
+    for _, parent, child, _, _ in JOINTS:
+        if parent in out and child not in out:
+            out.append(child)
+    return out
+
+
+SEG = {name: (mass, com, inertia) for name, mass, com, inertia in SEGMENTS}
+
+
+def axis_inertia(joint_child, axis):
+    """moment of inertia (kg m^2) of the segments distal to a joint about its axis (a unit
+    vector in the child's frame) through the child's origin, at the default pose"""
+    R0, o = POSE[joint_child]
+    n = math.sqrt(sum(a * a for a in axis))
+    a = apply(R0, tuple(v / n for v in axis))
+    total = 0.0
+    for seg in distal_segments(joint_child):
+        mass, com, inertia = SEG[seg]
+        R, _ = POSE[seg]
+        d = tuple(x - y for x, y in zip(ground_point(seg, com), o))
+        along = sum(x * y for x, y in zip(d, a))
+        # a^T R diag(I) R^T a + m (|d|^2 - (d.a)^2)
+        la = [sum(R[k][i] * a[k] for k in range(3)) for i in range(3)]
+        total += sum(inertia[i] * la[i] ** 2 for i in range(3))
+        total += mass * (sum(x * x for x in d) - along * along)
+    return total
 
 
 def ground_point(seg, p):
@@ -311,6 +343,39 @@ def fmt(v):
     return "%.6g" % v
 
 
+def stop_functions():
+    """gencoord -> (function name, scale, distal inertia): the stiffness of a joint stop in
+    proportion to what it stops. The kick's stops were sized for a knee and a hip (f30,
+    200 N m/deg, the OpenSim soccer-kick knee_stop_r; f31, 50 N m/deg), which stop a shank
+    and foot (0.5 kg m^2 about the knee here) or a whole leg. Copied onto a hand (about
+    3e-3 kg m^2) or the toes (4e-4 kg m^2) the same spring rings at sqrt(k / I), 10 to 40
+    times the knee stop's 24 Hz: the passive pull of a lone extensor or pronator pressed those
+    segments into their stops, where they bounced for the whole run and set CVODE's step
+    (benchmarks/README.md, session 5). Here each stop is f30 scaled by the inertia distal to
+    the joint about its axis over the knee's (at most 1): every stop rings at the knee stop's
+    frequency or slower and penetrates about as far for the torque it resists per unit
+    inertia."""
+    i_ref = axis_inertia("tibia_r", (0, 0, -1))
+    out, n = {}, 100
+    for name, parent, child, trans, rots in JOINTS:
+        for axis, g in rots:
+            if g in DEFAULT:
+                inertia = axis_inertia(child, axis)
+                out[g] = ("f%d" % n, min(1.0, inertia / i_ref), inertia)
+                n += 1
+    return out
+
+
+def scaled_function(block, name, scale):
+    lines = ["beginfunction " + name]
+    for x, y in knots(block):
+        lines.append("(%s, %s)" % (fmt(x), fmt(y * scale)))
+    return "\n".join(lines + ["endfunction", ""])
+
+
+STOPS = stop_functions()
+
+
 def write_jnt(path):
     out = ["/* body40.jnt -- written by scripts/make_body_model.py: a benchmark model of the size",
            "   of SIMM's full-body dynamic model (40 gencoords). Not an anatomical model; see",
@@ -346,16 +411,23 @@ def write_jnt(path):
     for name, lo, hi, default, trans in GENCOORDS:
         out += ["begingencoord " + name, "range %s %s" % (fmt(lo), fmt(hi)),
                 "default_value " + fmt(default)]
-        if not trans:  # the kick's stops at both ends; translations are free within +-10 m
-            out += ["clamped yes", "minrestraint f31", "maxrestraint f31"]
+        if not trans:  # stops at both ends (stop_functions); translations free within +-10 m
+            f = STOPS[name][0]
+            out += ["clamped yes", "minrestraint " + f, "maxrestraint " + f]
         out += ["endgencoord", ""]
     out += ["/* rotational identity (deg) */", "beginfunction f1", "(-360.0, -360.0)",
             "(360.0, 360.0)", "endfunction", "",
             "/* translational identity (m) */", "beginfunction f2", "(-100.0, -100.0)",
             "(100.0, 100.0)", "endfunction", "",
-            "/* knee and patella functions and stops: copied from models/kick/kick.jnt */"]
-    for block in list(KNEE_FUNCS.values()) + list(STOP_FUNCS.values()):
+            "/* knee and patella functions: copied from models/kick/kick.jnt */"]
+    for block in KNEE_FUNCS.values():
         out.append(block)
+    out.append("/* joint stops (scripts/make_body_model.py stop_functions): the kick's knee stop f30,")
+    out.append("   200 N m/deg, scaled by the inertia distal to the joint about its axis over the")
+    out.append("   knee's, at most 1 (every stop rings at the knee stop's frequency or slower) */")
+    for name, (f, scale, inertia) in sorted(STOPS.items(), key=lambda kv: int(kv[1][0][1:])):
+        out.append("/* %s: %.4g kg m^2 about the axis, scale %.4g */" % (name, inertia, scale))
+        out.append(scaled_function(STOP_FUNCS["f30"], f, scale))
     with open(path, "w") as f:
         f.write("\n".join(out))
 
