@@ -189,8 +189,11 @@ void fast_rhs(dyn_sim *s, double t, const double *y, double *ydot) {
   dyn_muscle_eval c;
   for (size_t im = 0; im < s->zix.size(); im++) {
     const int ia = zy + s->zix[im];
-    muscle_eval(s, st, (int)im, t, q, u, y[ia], y[ia + 1], s->r.data(), c);
-    for (int j = 0; j < nq; j++) s->mob[S.q_uindex[j]] += c.F * s->r[j];
+    const dyn_path &pe = muscle_eval(s, st, (int)im, t, q, u, y[ia], y[ia + 1], s->r.data(), c);
+    for (int k = 0; k < pe.ncoord; k++) {  // r is exactly 0 off the muscle's coordinates
+      const int j = pe.coord ? pe.coord[k] : k;
+      s->mob[S.q_uindex[j]] += c.F * s->r[j];
+    }
     ydot[ia] = c.adot;
     ydot[ia + 1] = c.lmdot;
   }
@@ -257,7 +260,10 @@ void jac_muscle_columns(dyn_sim *s, double t, const double *y, double *J, int n)
     dyn_simcore_muscle_jacobian(&s->c, (int)im, e[im], s->r.data(), u, pe.length, y[ia], y[ia + 1],
                                 dz);
     g = 0;
-    for (int j = 0; j < nq; j++) g[S.q_uindex[j]] = s->r[j];
+    for (int k = 0; k < pe.ncoord; k++) {  // r is exactly 0 off the muscle's coordinates
+      const int j = pe.coord ? pe.coord[k] : k;
+      g[S.q_uindex[j]] = s->r[j];
+    }
     S.matter.multiplyByMInv(st, g, x);  // d(udot)/dF_i
     for (int col = 0; col < 2; col++) {
       double *Jc = J + (size_t)(ia + col) * n;

@@ -187,6 +187,14 @@ typedef struct dyn_mmuscle {
   const dyn_msl_muscle *src;
   const dyn_function *tendon, *active, *passive, *fv, *excitation;  /* passive..: Nullable */
   int excitation_iq;   /* -1: time abscissa */
+  /* the coordinates the path can depend on, ascending (resolve.c muscle_coords): those whose
+   * joint a point's, wrap object's or kinematic segment's host body is distal to, the
+   * coordinates of its moving points, of its conditional points' ranges, of the kinematic
+   * joints carrying its points, and the coupled mobilities they turn. The path's points do not
+   * move with any other coordinate, so its moment arms there are exactly 0
+   * (docs/model-layer.md#per-muscle-coordinates). */
+  int ncoord;
+  int *coord;          /* (ncoord) */
 } dyn_mmuscle;
 
 typedef struct dyn_mmodel {
@@ -259,13 +267,17 @@ void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_
 /* One muscle's active path at one q. Capacity from the model (dyn_path_init). */
 typedef struct dyn_path {
   int nq, n;         /* coordinates; active points */
+  int im;            /* the muscle dyn_path_eval evaluated */
+  int ncoord;        /* its coordinate list (dyn_mmuscle.coord; all nq for a hand-built
+                        model without one): dlocal rows hold only these coordinates */
+  const int *coord;  /* (ncoord) Nullable: 0 .. nq-1 */
   double *pts_G;     /* (n x 3) active points in ground */
   double *pts_host;  /* (n x 3) in their host body frame */
   int *host;         /* (n) host segments */
   int *index;        /* (n) index into the muscle's points */
   double *dlocal;    /* (n x nq x 3) motion of each point relative to its host body per unit
                         dq_j, in ground (moving points, kinematic segments); a row is valid
-                        only where local[k] is 1 */
+                        only where local[k] is 1, and there only for j in coord */
   int *local;        /* (n) 1 if point k moves relative to its host body (dlocal row set),
                         0 for a fixed point on a body (its row is zero and is not written) */
   int *segq, *nsegq; /* (nseg x nq), (nseg): the coordinates j whose joint segment s is
@@ -297,7 +309,8 @@ int dyn_wrap_solve(const dyn_mwrap *w, const double P[3], const double S[3], dou
                    double T2[3], double *arc);
 /* g = dL/dP_k (3): unit vectors along the path, e_{k-1} - e_k (arc pieces skipped) */
 void dyn_path_gradient(const dyn_path *pe, int k, double g[3]);
-/* moment arms r = -dL/dq (nq, m or dimensionless) */
+/* moment arms r = -dL/dq (nq, m or dimensionless); every entry is written, those outside the
+ * muscle's coordinate list (dyn_mmuscle.coord) are exactly +0 */
 void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path *pe,
                           double *r);
 /* generalized forces of tension F (N) from the points' motion relative to their bodies, added

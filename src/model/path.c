@@ -88,6 +88,9 @@ void dyn_path_eval(const dyn_mmodel *m, const dyn_mkin *K, int im, const double 
   const dyn_mmuscle *M = &m->muscle[im];
   const int nq = m->nq;
   pe->n = 0;
+  pe->im = im;
+  pe->coord = M->coord;
+  pe->ncoord = M->coord ? M->ncoord : nq;
   pe->length = 0;
   for (int i = 0; i < M->npoint; i++) {
     const dyn_mpoint *P = &M->points[i];
@@ -114,7 +117,8 @@ void dyn_path_eval(const dyn_mmodel *m, const dyn_mkin *K, int im, const double 
     /* motion of the point relative to its host body per unit dq_j, in ground (none for a
      * fixed point on a body: local 0, its dlocal row is not read) */
     pe->local[k] = moving || kin;
-    for (int j = 0; j < nq && (moving || kin); j++) {
+    for (int t = 0; t < pe->ncoord && (moving || kin); t++) {
+      const int j = pe->coord ? pe->coord[t] : t;
       double d[3] = {0, 0, 0};
       if (moving) memcpy(d, pe->dp + 3 * j, sizeof d);
       if (kin) {
@@ -149,6 +153,7 @@ void dyn_path_gradient(const dyn_path *pe, int k, double g[3]) {
 void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path *pe,
                           double *r) {
   const int nq = m->nq;
+  const int *cs = pe->coord, nc = pe->ncoord;
   for (int j = 0; j < nq; j++) r[j] = 0;
   /* dL/dq_j = sum_k g_k . dP_k/dq_j, dP/dq = motion of the host body (twist) + motion
    * within it (moving points, kinematic segments) */
@@ -169,7 +174,10 @@ void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path
         r[j] -= g[0] * dP[0] + g[1] * dP[1] + g[2] * dP[2];
       }
     }
-    for (int j = 0; pe->local[k] && j < nq; j++) {
+    /* a point moving on its body: only the muscle's coordinates move it, the others would
+     * subtract g . 0 as above */
+    for (int t = 0; pe->local[k] && t < nc; t++) {
+      const int j = cs ? cs[t] : t;
       double dP[3];
       memcpy(dP, pe->dlocal + ((size_t)k * nq + j) * 3, sizeof dP);
       if (m->distal[(size_t)m->q[j].joint * m->nseg + pe->host[k]]) {
@@ -196,9 +204,13 @@ void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path
 
 void dyn_path_local_forces(const dyn_path *pe, double F, double *tau) {
   const int nq = pe->nq;
-  for (int j = 0; j < nq; j++) {
+  /* outside the coordinate list (ascending) every row is zero: corr stays +0 there, as the
+   * full loop left it (corr - F g . 0 = corr, corr is never -0) */
+  for (int j = 0, t = 0; j < nq; j++) {
     double corr = 0;
-    for (int k = 0; k < pe->n; k++) {
+    const int listed = !pe->coord || (t < pe->ncoord && pe->coord[t] == j);
+    if (listed && pe->coord) t++;
+    for (int k = 0; listed && k < pe->n; k++) {
       double g[3];
       if (!pe->local[k]) continue; /* a zero row: corr - F g . 0 = corr (corr is never -0) */
       const double *d = pe->dlocal + ((size_t)k * nq + j) * 3;

@@ -529,6 +529,59 @@ static dyn_status resolve_muscle(dyn_mmodel *m, const dyn_jnt_file *j, const dyn
   return resolve_curves(j, f, gc2q, src, M, err);
 }
 
+/* mark in `in` (nq flags) the coordinates that move body segment `host`'s frame */
+static void mark_host(const dyn_mmodel *m, int host, char *in) {
+  for (int j = 0; j < m->nq; j++) {
+    if (m->distal[(size_t)m->q[j].joint * m->nseg + host]) in[j] = 1;
+  }
+  for (int ij = 0; ij < m->njoint; ij++) {  /* coupled mobilities turning a joint above it */
+    const dyn_mjoint *J = &m->joint[ij];
+    if (!m->distal[(size_t)ij * m->nseg + host]) continue;
+    for (int k = 0; k < J->nshadow; k++) in[J->shadow[k]] = 1;
+  }
+}
+
+/* mark the coordinates that move segment s within its host: the kinematic joints from s up to
+ * its host body */
+static void mark_kinematic(const dyn_mmodel *m, int s, char *in) {
+  for (int guard = 0; guard < m->nseg && m->seg[s].kinematic && m->seg[s].parent_joint >= 0;
+       guard++) {
+    const dyn_mjoint *J = &m->joint[m->seg[s].parent_joint];
+    for (int j = 0; j < m->nq; j++) {
+      if (dyn_chain_depends_on(&J->chain, j)) in[j] = 1;
+    }
+    s = J->parent;
+  }
+}
+
+/* each muscle's coordinate list (dyn_mmuscle.coord); needs the distal sets */
+static dyn_status muscle_coords(dyn_mmodel *m, char *in) {
+  for (int im = 0; im < m->nmuscle; im++) {
+    dyn_mmuscle *M = &m->muscle[im];
+    memset(in, 0, (size_t)m->nq);
+    for (int ip = 0; ip < M->npoint; ip++) {
+      const dyn_mpoint *P = &M->points[ip];
+      mark_host(m, P->host, in);
+      mark_kinematic(m, P->segment, in);
+      for (int c = 0; c < 3; c++) {
+        if (P->moving[c]) in[P->moving_iq[c]] = 1;
+      }
+      for (int r = 0; r < P->nrange; r++) in[P->ranges[r].iq] = 1;
+    }
+    for (int w = 0; w < M->nwrap; w++) {
+      const dyn_mwrap *W = &m->wrap[M->wraps[w].iw];
+      mark_host(m, W->host, in);
+      mark_kinematic(m, W->segment, in);
+    }
+    M->coord = calloc((size_t)m->nq + 1, sizeof *M->coord);
+    if (!M->coord) return DYN_ERR_NOMEM;
+    for (int j = 0; j < m->nq; j++) {
+      if (in[j]) M->coord[M->ncoord++] = j;
+    }
+  }
+  return DYN_OK;
+}
+
 static dyn_status allocate(dyn_mmodel *m, const dyn_jnt_file *j, const dyn_msl_file *f,
                            dyn_error *err) {
   const size_t ns = (size_t)j->nsegment, nj = (size_t)j->njoint;
@@ -564,6 +617,10 @@ static dyn_status resolve_all(dyn_mmodel *m, const dyn_jnt_file *j, const dyn_ms
   lump_kinematic_masses(m, (double *)work);
   distal_sets(m);
   memcpy(m->gravity, j->gravity, sizeof m->gravity);
+  char *in = calloc((size_t)m->nq + 1, 1);
+  st = in ? muscle_coords(m, in) : DYN_ERR_NOMEM;
+  free(in);
+  if (st != DYN_OK) return dyn_error_set(err, st, j->path, 0, "out of memory");
   return DYN_OK;
 }
 
@@ -590,6 +647,7 @@ void dyn_mmodel_free(dyn_mmodel *m) {
     for (int ip = 0; ip < m->muscle[im].npoint; ip++) free(m->muscle[im].points[ip].ranges);
     free(m->muscle[im].points);
     free(m->muscle[im].wraps);
+    free(m->muscle[im].coord);
   }
   free(m->wrap);
   free(m->q);

@@ -464,7 +464,8 @@ static void set_tangent_point(const dyn_mmodel *m, const dyn_mkin *K, const dyn_
   pe->wrapuse[k] = use;
   pe->arc[k] = 0;
   pe->local[k] = 1; /* its row is written (zero unless the wrap object's segment is kinematic) */
-  for (int j = 0; j < nq; j++) {
+  for (int t = 0; t < pe->ncoord; t++) {
+    const int j = pe->coord ? pe->coord[t] : t;
     double d[3] = {0, 0, 0};
     if (m->seg[s].kinematic) {
       const double *kw = K->kw + ((size_t)s * nq + j) * 3, *kv = K->kv + ((size_t)s * nq + j) * 3;
