@@ -302,8 +302,19 @@ void set_sparse(dyn_sim *s) {
   const int n = st.getNY();
   std::vector<int> first(s->zix.size()), colptr(n + 1), rowind((size_t)n * n);
   for (size_t im = 0; im < s->zix.size(); im++) first[im] = z_start(s) + s->zix[im];
-  dyn_sim_jacobian_pattern(n, st.getNQ(), st.getNU(), first.data(), (int)first.size(),
-                           colptr.data(), rowind.data());
+  // a muscle's rows depend on the q and u of its own coordinates (and of its excitation's)
+  const dyn::System &S = *s->S;
+  const int nU = st.getNU();
+  std::vector<char> dep(s->zix.size() * nU, 1);
+  for (size_t im = 0; im < s->zix.size() && st.getNQ() == nU; im++) {
+    const dyn_mmuscle &M = S.mm->muscle[im];
+    char *d = dep.data() + im * nU;
+    for (int j = 0; M.coord && j < S.mm->nq; j++) d[S.q_uindex[j]] = 0;
+    for (int k = 0; M.coord && k < M.ncoord; k++) d[S.q_uindex[M.coord[k]]] = 1;
+    if (M.excitation_iq >= 0) d[S.q_uindex[M.excitation_iq]] = 1;
+  }
+  dyn_sim_jacobian_pattern(n, st.getNQ(), nU, first.data(), (int)first.size(),
+                           st.getNQ() == nU ? dep.data() : nullptr, colptr.data(), rowind.data());
   dyn_cv_set_sparse(s->cv, cvode_jac, colptr.data(), rowind.data());
 }
 

@@ -356,8 +356,8 @@ void dyn_simcore_initial_state(const dyn_simcore *c, double *q, double *u) {
   }
 }
 
-void dyn_sim_jacobian_pattern(int n, int nQ, int nU, const int *first, int nmuscle, int *colptr,
-                              int *rowind) {
+void dyn_sim_jacobian_pattern(int n, int nQ, int nU, const int *first, int nmuscle,
+                              const char *dep, int *colptr, int *rowind) {
   int nnz = 0;
   colptr[0] = 0;
   for (int col = 0; col < n; col++) {
@@ -366,7 +366,14 @@ void dyn_sim_jacobian_pattern(int n, int nQ, int nU, const int *first, int nmusc
       if (col == first[k] || col == first[k] + 1) owner = first[k];
     }
     if (owner < 0) {
-      for (int i = 0; i < n; i++) rowind[nnz++] = i;
+      const int mob = col < nQ ? col : col - nQ; /* the mobility of a q or u column */
+      for (int i = 0; i < n; i++) {
+        int k = -1; /* the muscle whose state row i is */
+        for (int kk = 0; dep && i >= nQ + nU && kk < nmuscle && k < 0; kk++) {
+          if (i == first[kk] || i == first[kk] + 1) k = kk;
+        }
+        if (k < 0 || dep[(size_t)k * nU + mob]) rowind[nnz++] = i;
+      }
     } else {
       for (int i = nQ; i < nQ + nU; i++) rowind[nnz++] = i;
       rowind[nnz++] = owner;

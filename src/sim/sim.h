@@ -132,10 +132,13 @@ dyn_status dyn_simcore_equilibrate(dyn_simcore *c, int im, double lmt, double a,
 void dyn_simcore_path_points(dyn_simcore *c, int im, int n);
 
 /* The sparsity pattern (CSC) of the ODE Jacobian with n states, nQ q's then nU u's, and muscle
- * k's (a, lm) at y indices first[k], first[k] + 1: q and u columns are full; a muscle state's
- * column has the u rows and its muscle's own two rows. colptr (n + 1), rowind (capacity n n). */
-void dyn_sim_jacobian_pattern(int n, int nQ, int nU, const int *first, int nmuscle, int *colptr,
-                              int *rowind);
+ * k's (a, lm) at y indices first[k], first[k] + 1: q and u columns have every q and u row and
+ * muscle k's two rows where dep[k nU + i] is set for the column's mobility i (the q column
+ * i < nQ, the u column nQ + i; dep (nmuscle x nU) Nullable: every row, and needs nQ == nU
+ * otherwise); a muscle state's column has the u rows and its muscle's own two rows.
+ * colptr (n + 1), rowind (capacity n n). */
+void dyn_sim_jacobian_pattern(int n, int nQ, int nU, const int *first, int nmuscle,
+                              const char *dep, int *colptr, int *rowind);
 
 /* ---- inverse dynamics (def.c) ----------------------------------------------------------- */
 

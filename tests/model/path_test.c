@@ -5,7 +5,11 @@
  *     count follows the range, and r = -dL/dq equals central differences of the length;
  *  3. the kick model (patella kinematic segment, conditional points): r = -dL/dq by central
  *     differences at random poses;
- *  4. the generalized force of the points moving on their bodies vanishes for "flex". */
+ *  4. the generalized force of the points moving on their bodies vanishes for "flex";
+ *  5. models/body40 (40 coordinates, a free pelvis, kinematic patellae, conditional points):
+ *     r = -dL/dq by central differences over every coordinate at random poses, and off each
+ *     muscle's coordinate list (dyn_mmuscle.coord) r is exactly 0 and the length does not
+ *     change at all. */
 #include <math.h>
 #include <string.h>
 
@@ -77,8 +81,59 @@ static void kick(void) {
   unload(&x);
 }
 
+static void body40(void) {
+  fixture x;
+  if (!load(&x, "models/body40/body40.jnt", "models/body40/body40.msl")) return;
+  enum { NQ = 40 };
+  CHECK(x.m.nq == NQ);
+  if (x.m.nq != NQ) {
+    unload(&x);
+    return;
+  }
+  unsigned seed = 40;
+  long listed = 0, off = 0;
+  for (int trial = 0; trial < 4; trial++) {
+    double q[NQ], qq[NQ], r[NQ];
+    for (int j = 0; j < NQ; j++) {  /* inside every range (translations within +-0.5 m) */
+      const double lo = fmax(x.m.q[j].range[0], -0.5), hi = fmin(x.m.q[j].range[1], 0.5);
+      q[j] = urand(&seed, lo, hi);
+    }
+    for (int im = 0; im < x.m.nmuscle; im++) {
+      const dyn_mmuscle *M = &x.m.muscle[im];
+      length(&x, im, q);
+      dyn_path_moment_arms(&x.m, &x.K, &x.pe, r);
+      for (int j = 0, t = 0; j < NQ; j++) {
+        const int in = t < M->ncoord && M->coord[t] == j;
+        if (in) t++;
+        const double h = 1e-6;
+        memcpy(qq, q, sizeof qq);
+        qq[j] = q[j] + h;
+        const double lp = length(&x, im, qq);
+        qq[j] = q[j] - h;
+        const double lm = length(&x, im, qq);
+        /* check_arms_fd's tolerance: truncation ~h^2 times the third derivative of L (paths
+         * under 2 m), round-off ~1e-16 / h */
+        CHECK_NEAR(r[j], -(lp - lm) / (2 * h), 1e-8, 0);
+        if (!in) {
+          /* no point, wrap object or kinematic segment of the path moves with q_j */
+          CHECK(r[j] == 0 && lp == lm);
+          off++;
+        } else {
+          listed++;
+        }
+      }
+    }
+  }
+  /* every point moves with the free pelvis and the joints above its segments, so a list holds
+   * more than the 1 to 3 joints a muscle crosses, but far from all 40 coordinates */
+  printf("body40: %ld listed and %ld off-list moment arms checked\n", listed, off);
+  CHECK(listed > 0 && off > listed);
+  unload(&x);
+}
+
 int main(void) {
   planar();
   kick();
+  body40();
   return check_summary();
 }

@@ -304,7 +304,7 @@ static void pattern(void) {
   /* 2 q, 2 u, muscles at 4 and 6: columns 0..3 full (8 rows), 4..7 rows 2, 3 and the muscle's */
   const int first[2] = {4, 6};
   int colptr[9], rowind[64];
-  dyn_sim_jacobian_pattern(8, 2, 2, first, 2, colptr, rowind);
+  dyn_sim_jacobian_pattern(8, 2, 2, first, 2, NULL, colptr, rowind);
   for (int col = 0; col < 4; col++) CHECK(colptr[col + 1] - colptr[col] == 8);
   for (int col = 4; col < 8; col++) {
     const int *r = rowind + colptr[col];
@@ -313,6 +313,17 @@ static void pattern(void) {
     CHECK(r[0] == 2 && r[1] == 3 && r[2] == own && r[3] == own + 1);
   }
   CHECK(colptr[8] == 48);
+  /* muscle 0 depends on mobility 1 only, muscle 1 on mobility 0 only: column q0 (and u0) has
+   * the q, u rows and muscle 1's two, column q1 (and u1) muscle 0's; muscle columns as above */
+  const char dep[4] = {0, 1, 1, 0};
+  dyn_sim_jacobian_pattern(8, 2, 2, first, 2, dep, colptr, rowind);
+  for (int col = 0; col < 4; col++) {
+    const int *r = rowind + colptr[col];
+    const int own = col % 2 == 0 ? 6 : 4;
+    CHECK(colptr[col + 1] - colptr[col] == 6);
+    CHECK(r[0] == 0 && r[1] == 1 && r[2] == 2 && r[3] == 3 && r[4] == own && r[5] == own + 1);
+  }
+  CHECK(colptr[8] == 40);
 }
 
 int main(void) {
