@@ -302,7 +302,7 @@ void set_sparse(dyn_sim *s) {
   const int n = st.getNY();
   std::vector<int> first(s->zix.size()), colptr(n + 1), rowind((size_t)n * n);
   for (size_t im = 0; im < s->zix.size(); im++) first[im] = z_start(s) + s->zix[im];
-  // a muscle's rows depend on the q and u of its own coordinates (and of its excitation's)
+  // a muscle's rows depend on the q and u of the coordinates it crosses (and its excitation's)
   const dyn::System &S = *s->S;
   const int nU = st.getNU();
   std::vector<char> dep(s->zix.size() * nU, 1);
@@ -310,7 +310,7 @@ void set_sparse(dyn_sim *s) {
     const dyn_mmuscle &M = S.mm->muscle[im];
     char *d = dep.data() + im * nU;
     for (int j = 0; M.coord && j < S.mm->nq; j++) d[S.q_uindex[j]] = 0;
-    for (int k = 0; M.coord && k < M.ncoord; k++) d[S.q_uindex[M.coord[k]]] = 1;
+    for (int k = 0; M.coord && k < M.ncross; k++) d[S.q_uindex[M.cross[k]]] = 1;
     if (M.excitation_iq >= 0) d[S.q_uindex[M.excitation_iq]] = 1;
   }
   dyn_sim_jacobian_pattern(n, st.getNQ(), nU, first.data(), (int)first.size(),

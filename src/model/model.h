@@ -187,14 +187,18 @@ typedef struct dyn_mmuscle {
   const dyn_msl_muscle *src;
   const dyn_function *tendon, *active, *passive, *fv, *excitation;  /* passive..: Nullable */
   int excitation_iq;   /* -1: time abscissa */
-  /* the coordinates the path can depend on, ascending (resolve.c muscle_coords): those whose
-   * joint a point's, wrap object's or kinematic segment's host body is distal to, the
-   * coordinates of its moving points, of its conditional points' ranges, of the kinematic
-   * joints carrying its points, and the coupled mobilities they turn. The path's points do not
-   * move with any other coordinate, so its moment arms there are exactly 0
-   * (docs/model-layer.md#per-muscle-coordinates). */
+  /* Two coordinate lists, ascending (resolve.c muscle_coords;
+   * docs/model-layer.md#per-muscle-coordinates). coord: the coordinates that move any of the
+   * path's points -- those whose joint a point's, wrap object's or kinematic segment's host
+   * body is distal to, the coordinates of its moving points, of its conditional points'
+   * ranges, of the kinematic joints carrying its points, and coupled mobilities; off it the
+   * moment arms are exactly 0 and skipping it changes no bit. cross: the subset the length
+   * depends on -- a coordinate turning every host body together moves the path rigidly, its
+   * moment arm is 0 up to round-off -- for the Jacobian's sparsity. */
   int ncoord;
   int *coord;          /* (ncoord) */
+  int ncross;
+  int *cross;          /* (ncross) */
 } dyn_mmuscle;
 
 typedef struct dyn_mmodel {

@@ -529,18 +529,6 @@ static dyn_status resolve_muscle(dyn_mmodel *m, const dyn_jnt_file *j, const dyn
   return resolve_curves(j, f, gc2q, src, M, err);
 }
 
-/* mark in `in` (nq flags) the coordinates that move body segment `host`'s frame */
-static void mark_host(const dyn_mmodel *m, int host, char *in) {
-  for (int j = 0; j < m->nq; j++) {
-    if (m->distal[(size_t)m->q[j].joint * m->nseg + host]) in[j] = 1;
-  }
-  for (int ij = 0; ij < m->njoint; ij++) {  /* coupled mobilities turning a joint above it */
-    const dyn_mjoint *J = &m->joint[ij];
-    if (!m->distal[(size_t)ij * m->nseg + host]) continue;
-    for (int k = 0; k < J->nshadow; k++) in[J->shadow[k]] = 1;
-  }
-}
-
 /* mark the coordinates that move segment s within its host: the kinematic joints from s up to
  * its host body */
 static void mark_kinematic(const dyn_mmodel *m, int s, char *in) {
@@ -554,30 +542,73 @@ static void mark_kinematic(const dyn_mmodel *m, int s, char *in) {
   }
 }
 
-/* each muscle's coordinate list (dyn_mmuscle.coord); needs the distal sets */
-static dyn_status muscle_coords(dyn_mmodel *m, char *in) {
+/* mark in `in` (nq flags) the coordinates that move body segment `host`'s frame */
+static void mark_host(const dyn_mmodel *m, int host, char *in) {
+  for (int j = 0; j < m->nq; j++) {
+    if (m->distal[(size_t)m->q[j].joint * m->nseg + host]) in[j] = 1;
+  }
+  for (int ij = 0; ij < m->njoint; ij++) {  /* coupled mobilities turning a joint above it */
+    const dyn_mjoint *J = &m->joint[ij];
+    if (!m->distal[(size_t)ij * m->nseg + host]) continue;
+    for (int k = 0; k < J->nshadow; k++) in[J->shadow[k]] = 1;
+  }
+}
+
+/* 1 if joint ij moves some but not all of the n host bodies h (docs/model-layer.md#per-muscle-coordinates) */
+static int crosses(const dyn_mmodel *m, int ij, const int *h, int n) {
+  int k = 0;
+  for (int i = 0; i < n; i++) k += m->distal[(size_t)ij * m->nseg + h[i]] != 0;
+  return k > 0 && k < n;
+}
+
+/* a list of the coordinates flagged in `in` (nq) into *list, *n */
+static dyn_status flagged(const dyn_mmodel *m, const char *in, int **list, int *n) {
+  *list = calloc((size_t)m->nq + 1, sizeof **list);
+  if (!*list) return DYN_ERR_NOMEM;
+  for (int j = 0; j < m->nq; j++) {
+    if (in[j]) (*list)[(*n)++] = j;
+  }
+  return DYN_OK;
+}
+
+/* each muscle's coordinate lists (dyn_mmuscle.coord, .cross); needs the distal sets. in, own
+ * (nq flags), h (capacity max_points): scratch */
+static dyn_status muscle_coords(dyn_mmodel *m, char *in, char *own, int *h) {
   for (int im = 0; im < m->nmuscle; im++) {
     dyn_mmuscle *M = &m->muscle[im];
+    int nh = 0;
     memset(in, 0, (size_t)m->nq);
+    memset(own, 0, (size_t)m->nq);  /* coordinates moving a point within its body or the
+                                       active point set */
     for (int ip = 0; ip < M->npoint; ip++) {
       const dyn_mpoint *P = &M->points[ip];
-      mark_host(m, P->host, in);
-      mark_kinematic(m, P->segment, in);
+      h[nh++] = P->host;
+      mark_kinematic(m, P->segment, own);
       for (int c = 0; c < 3; c++) {
-        if (P->moving[c]) in[P->moving_iq[c]] = 1;
+        if (P->moving[c]) own[P->moving_iq[c]] = 1;
       }
-      for (int r = 0; r < P->nrange; r++) in[P->ranges[r].iq] = 1;
+      for (int r = 0; r < P->nrange; r++) own[P->ranges[r].iq] = 1;
     }
     for (int w = 0; w < M->nwrap; w++) {
       const dyn_mwrap *W = &m->wrap[M->wraps[w].iw];
-      mark_host(m, W->host, in);
-      mark_kinematic(m, W->segment, in);
+      h[nh++] = W->host;
+      mark_kinematic(m, W->segment, own);
     }
-    M->coord = calloc((size_t)m->nq + 1, sizeof *M->coord);
-    if (!M->coord) return DYN_ERR_NOMEM;
+    for (int i = 0; i < nh; i++) mark_host(m, h[i], in);
+    for (int j = 0; j < m->nq; j++) in[j] = in[j] || own[j];
+    dyn_status st = flagged(m, in, &M->coord, &M->ncoord);
+    if (st != DYN_OK) return st;
+    /* the crossed ones: a coordinate turning every host body together moves the path rigidly */
     for (int j = 0; j < m->nq; j++) {
-      if (in[j]) M->coord[M->ncoord++] = j;
+      if (crosses(m, m->q[j].joint, h, nh)) own[j] = 1;
     }
+    for (int ij = 0; ij < m->njoint; ij++) {  /* coupled mobilities of a crossed joint */
+      for (int k = 0; crosses(m, ij, h, nh) && k < m->joint[ij].nshadow; k++) {
+        own[m->joint[ij].shadow[k]] = 1;
+      }
+    }
+    st = flagged(m, own, &M->cross, &M->ncross);
+    if (st != DYN_OK) return st;
   }
   return DYN_OK;
 }
@@ -617,9 +648,11 @@ static dyn_status resolve_all(dyn_mmodel *m, const dyn_jnt_file *j, const dyn_ms
   lump_kinematic_masses(m, (double *)work);
   distal_sets(m);
   memcpy(m->gravity, j->gravity, sizeof m->gravity);
-  char *in = calloc((size_t)m->nq + 1, 1);
-  st = in ? muscle_coords(m, in) : DYN_ERR_NOMEM;
+  char *in = calloc(2 * (size_t)m->nq + 1, 1);
+  int *h = calloc((size_t)m->max_points + 1, sizeof *h);
+  st = in && h ? muscle_coords(m, in, in + m->nq, h) : DYN_ERR_NOMEM;
   free(in);
+  free(h);
   if (st != DYN_OK) return dyn_error_set(err, st, j->path, 0, "out of memory");
   return DYN_OK;
 }
@@ -648,6 +681,7 @@ void dyn_mmodel_free(dyn_mmodel *m) {
     free(m->muscle[im].points);
     free(m->muscle[im].wraps);
     free(m->muscle[im].coord);
+    free(m->muscle[im].cross);
   }
   free(m->wrap);
   free(m->q);

@@ -9,7 +9,7 @@
  *  5. models/body40 (40 coordinates, a free pelvis, kinematic patellae, conditional points):
  *     r = -dL/dq by central differences over every coordinate at random poses, and off each
  *     muscle's coordinate list (dyn_mmuscle.coord) r is exactly 0 and the length does not
- *     change at all. */
+ *     change at all; on it but off the crossed ones (dyn_mmuscle.cross) r is round-off. */
 #include <math.h>
 #include <string.h>
 
@@ -91,7 +91,7 @@ static void body40(void) {
     return;
   }
   unsigned seed = 40;
-  long listed = 0, off = 0;
+  long listed = 0, rigid = 0, off = 0;
   for (int trial = 0; trial < 4; trial++) {
     double q[NQ], qq[NQ], r[NQ];
     for (int j = 0; j < NQ; j++) {  /* inside every range (translations within +-0.5 m) */
@@ -102,9 +102,12 @@ static void body40(void) {
       const dyn_mmuscle *M = &x.m.muscle[im];
       length(&x, im, q);
       dyn_path_moment_arms(&x.m, &x.K, &x.pe, r);
-      for (int j = 0, t = 0; j < NQ; j++) {
+      for (int j = 0, t = 0, c = 0; j < NQ; j++) {
         const int in = t < M->ncoord && M->coord[t] == j;
+        const int crossed = c < M->ncross && M->cross[c] == j;
         if (in) t++;
+        if (crossed) c++;
+        CHECK(in || !crossed);  /* cross is a subset of coord */
         const double h = 1e-6;
         memcpy(qq, q, sizeof qq);
         qq[j] = q[j] + h;
@@ -118,16 +121,22 @@ static void body40(void) {
           /* no point, wrap object or kinematic segment of the path moves with q_j */
           CHECK(r[j] == 0 && lp == lm);
           off++;
+        } else if (!crossed) {
+          /* q_j turns all of the path's bodies together: a rigid motion, r_j is 0 up to the
+           * round-off of its ~10 terms of size |g| |dP| < 2 m (1e-12) */
+          CHECK_NEAR(r[j], 0, 1e-12, 0);
+          rigid++;
         } else {
           listed++;
         }
       }
     }
   }
-  /* every point moves with the free pelvis and the joints above its segments, so a list holds
-   * more than the 1 to 3 joints a muscle crosses, but far from all 40 coordinates */
-  printf("body40: %ld listed and %ld off-list moment arms checked\n", listed, off);
-  CHECK(listed > 0 && off > listed);
+  /* a muscle crosses 1 to 3 joints; every point moves with the free pelvis and the joints
+   * above its segments */
+  printf("body40: moment arms checked: %ld crossed, %ld rigid, %ld off the list\n", listed,
+         rigid, off);
+  CHECK(listed > 0 && rigid > listed && off > listed);
   unload(&x);
 }
 
