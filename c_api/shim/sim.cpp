@@ -41,7 +41,9 @@ struct dyn_sim {
   SimTK::Vector mob, res, udot;          // scratch (nu): applied mobility forces, residual, udot
   SimTK::Vector_<SimTK::SpatialVec> bodies;  // scratch (nbody): applied body forces
   std::vector<double> r;                 // scratch (nq): one muscle's moment arms
+  dyn_marms arms{};                      // each muscle's length and moment arms at its q
   ~dyn_sim() {
+    dyn_marms_free(&arms);
     dyn_cv_destroy(cv);
     dyn_simcore_free(&c);
   }
@@ -59,6 +61,35 @@ int z_start(const dyn_sim *s) {
   return st.getZStart() + s->S->forces.getZStart(st);
 }
 
+// Muscle im's path length at q, its moment arms into r (nq): kept per muscle while q over its
+// coordinates is unchanged (dyn_marms, src/model/path.c), else from its path
+double muscle_arms(dyn_sim *s, const State &st, int im, const double *q, double *r) {
+  const dyn::System &S = *s->S;
+  double L;
+  const double *kept = dyn_marms_get(&s->arms, S.mm, im, q, &L);
+  if (kept) {
+    std::memcpy(r, kept, sizeof(double) * S.mm->nq);
+    return L;
+  }
+  const dyn_path &pe = S.eval_path(st, im, q);
+  dyn_path_moment_arms(S.mm, &S.kin(st, q), &pe, r);
+  dyn_marms_put(&s->arms, S.mm, im, q, pe.length, r);
+  return pe.length;
+}
+
+// Muscle im's model at time t, (q, u), moment arms r, path length L and states (a, lm): its
+// outputs into c (src/sim/core.c)
+void muscle_model(dyn_sim *s, int im, double t, const double *q, const double *u, const double *r,
+                  double L, double a, double lm, dyn_muscle_eval &c) {
+  const dyn::System &S = *s->S;
+  const dyn_status rc = dyn_simcore_muscle(&s->c, im, t, q, u, r, L, a, lm, &c);
+  if (rc == DYN_ERR_CALLBACK) throw CallbackFailure();
+  if (rc != DYN_OK) {
+    throw std::runtime_error(std::string("muscle ") + S.mm->muscle[im].name +
+                             ": non-finite force or state derivative");
+  }
+}
+
 // Muscle im at time t, (q, u) (model coordinates) and states (a, lm): its path, moment arms
 // into r (nq), and the muscle model's outputs into c (src/sim/core.c); returns the path.
 const dyn_path &muscle_eval(dyn_sim *s, const State &st, int im, double t, const double *q,
@@ -66,12 +97,7 @@ const dyn_path &muscle_eval(dyn_sim *s, const State &st, int im, double t, const
   const dyn::System &S = *s->S;
   const dyn_path &pe = S.eval_path(st, im, q);
   dyn_path_moment_arms(S.mm, &S.kin(st, q), &pe, r);
-  const dyn_status rc = dyn_simcore_muscle(&s->c, im, t, q, u, r, pe.length, a, lm, &c);
-  if (rc == DYN_ERR_CALLBACK) throw CallbackFailure();
-  if (rc != DYN_OK) {
-    throw std::runtime_error(std::string("muscle ") + S.mm->muscle[im].name +
-                             ": non-finite force or state derivative");
-  }
+  muscle_model(s, im, t, q, u, r, pe.length, a, lm, c);
   return pe;
 }
 
@@ -189,9 +215,11 @@ void fast_rhs(dyn_sim *s, double t, const double *y, double *ydot) {
   dyn_muscle_eval c;
   for (size_t im = 0; im < s->zix.size(); im++) {
     const int ia = zy + s->zix[im];
-    const dyn_path &pe = muscle_eval(s, st, (int)im, t, q, u, y[ia], y[ia + 1], s->r.data(), c);
-    for (int k = 0; k < pe.ncoord; k++) {  // r is exactly 0 off the muscle's coordinates
-      const int j = pe.coord ? pe.coord[k] : k;
+    const double L = muscle_arms(s, st, (int)im, q, s->r.data());
+    muscle_model(s, (int)im, t, q, u, s->r.data(), L, y[ia], y[ia + 1], c);
+    const dyn_mmuscle &M = S.mm->muscle[im];
+    for (int k = 0; k < (M.coord ? M.ncoord : nq); k++) {  // r is exactly 0 off its coordinates
+      const int j = M.coord ? M.coord[k] : k;
       s->mob[S.q_uindex[j]] += c.F * s->r[j];
     }
     ydot[ia] = c.adot;
@@ -253,15 +281,14 @@ void jac_muscle_columns(dyn_sim *s, double t, const double *y, double *J, int n)
   Vector g(nuY), x(nuY);
   s->r.resize(nq + 1);
   for (size_t im = 0; im < s->zix.size(); im++) {
-    const dyn_path &pe = S.eval_path(st, (int)im, q);
-    dyn_path_moment_arms(S.mm, &S.kin(st, q), &pe, s->r.data());
+    const double L = muscle_arms(s, st, (int)im, q, s->r.data());
     const int ia = zy + s->zix[im];
     double dz[6];
-    dyn_simcore_muscle_jacobian(&s->c, (int)im, e[im], s->r.data(), u, pe.length, y[ia], y[ia + 1],
-                                dz);
+    dyn_simcore_muscle_jacobian(&s->c, (int)im, e[im], s->r.data(), u, L, y[ia], y[ia + 1], dz);
     g = 0;
-    for (int k = 0; k < pe.ncoord; k++) {  // r is exactly 0 off the muscle's coordinates
-      const int j = pe.coord ? pe.coord[k] : k;
+    const dyn_mmuscle &M = S.mm->muscle[im];
+    for (int k = 0; k < (M.coord ? M.ncoord : nq); k++) {  // r is exactly 0 off its coordinates
+      const int j = M.coord ? M.coord[k] : k;
       g[S.q_uindex[j]] = s->r[j];
     }
     S.matter.multiplyByMInv(st, g, x);  // d(udot)/dF_i
@@ -500,6 +527,7 @@ dyn_status build(dyn_sim *s) {
   const dyn_sim_def &d = s->def;
   const dyn_model *m = s->c.m;
   s->S = dyn::build_system(m, true);
+  if (dyn_marms_init(&s->arms, s->S->mm) != DYN_OK) throw std::bad_alloc();
   s->zix.resize(s->c.nmuscle);
   s->cacheix.resize(s->c.nmuscle);
   for (int im = 0; im < s->c.nmuscle; im++) Force::Custom(s->S->forces, new MuscleForce(s, im));

@@ -321,6 +321,31 @@ void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path
  * to tau (nq): with the point forces on the bodies they make Q = F r exactly */
 void dyn_path_local_forces(const dyn_path *pe, double F, double *tau);
 
+/* ---- per-muscle geometry cache (path.c) -------------------------------------------------- */
+
+/* Each muscle's path length and moment arms, kept with the q they were computed at over the
+ * muscle's coordinate list (dyn_mmuscle.coord): its path depends on no other coordinate, so
+ * while those are unchanged (a difference quotient over a u, or over a q the muscle does not
+ * depend on) the kept numbers are the ones dyn_path_eval and dyn_path_moment_arms would give,
+ * bit for bit. */
+typedef struct dyn_marms {
+  int nmuscle, nq;
+  char *valid;     /* (nmuscle) */
+  double *key;     /* (nmuscle x nq) q over the muscle's list, packed */
+  double *length;  /* (nmuscle) m */
+  double *r;       /* (nmuscle x nq) moment arms, every coordinate */
+} dyn_marms;
+
+dyn_status dyn_marms_init(dyn_marms *C, const dyn_mmodel *m);
+void dyn_marms_free(dyn_marms *C);
+/* muscle im's kept length and moment arms (r, nq) if they were computed at q (nq) over its
+ * coordinate list; NULL otherwise (then compute and dyn_marms_put them) */
+const double *dyn_marms_get(const dyn_marms *C, const dyn_mmodel *m, int im, const double *q,
+                            double *length);
+/* keep muscle im's length and moment arms r (nq) at q */
+void dyn_marms_put(dyn_marms *C, const dyn_mmodel *m, int im, const double *q, double length,
+                   const double *r);
+
 /* ---- path forces on bodies (force.c) ----------------------------------------------------- */
 
 /* One point force of a muscle's tension: on host segment `host`, the force f (N, ground) and

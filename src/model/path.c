@@ -220,3 +220,52 @@ void dyn_path_local_forces(const dyn_path *pe, double F, double *tau) {
     tau[j] += corr;
   }
 }
+
+dyn_status dyn_marms_init(dyn_marms *C, const dyn_mmodel *m) {
+  memset(C, 0, sizeof *C);
+  const size_t nm = (size_t)m->nmuscle, nq = (size_t)m->nq;
+  C->nmuscle = m->nmuscle;
+  C->nq = m->nq;
+  C->valid = calloc(nm + 1, 1);
+  C->key = calloc(nm * nq + 1, sizeof *C->key);
+  C->length = calloc(nm + 1, sizeof *C->length);
+  C->r = calloc(nm * nq + 1, sizeof *C->r);
+  if (!C->valid || !C->key || !C->length || !C->r) {
+    dyn_marms_free(C);
+    return DYN_ERR_NOMEM;
+  }
+  return DYN_OK;
+}
+
+void dyn_marms_free(dyn_marms *C) {
+  if (!C) return;
+  free(C->valid);
+  free(C->key);
+  free(C->length);
+  free(C->r);
+  memset(C, 0, sizeof *C);
+}
+
+const double *dyn_marms_get(const dyn_marms *C, const dyn_mmodel *m, int im, const double *q,
+                            double *length) {
+  const dyn_mmuscle *M = &m->muscle[im];
+  if (!C->valid || !C->valid[im] || !M->coord) return NULL;
+  const double *key = C->key + (size_t)im * C->nq;
+  /* bit equality (memcmp, not ==): -0 and +0 or two NaNs would give different paths */
+  for (int t = 0; t < M->ncoord; t++) {
+    if (memcmp(&key[t], &q[M->coord[t]], sizeof *q) != 0) return NULL;
+  }
+  *length = C->length[im];
+  return C->r + (size_t)im * C->nq;
+}
+
+void dyn_marms_put(dyn_marms *C, const dyn_mmodel *m, int im, const double *q, double length,
+                   const double *r) {
+  const dyn_mmuscle *M = &m->muscle[im];
+  if (!C->valid || !M->coord) return;
+  double *key = C->key + (size_t)im * C->nq;
+  for (int t = 0; t < M->ncoord; t++) key[t] = q[M->coord[t]];
+  C->length[im] = length;
+  memcpy(C->r + (size_t)im * C->nq, r, (size_t)C->nq * sizeof *r);
+  C->valid[im] = 1;
+}
