@@ -42,7 +42,7 @@ static void virtual_work(void) {
   for (int trial = 0; trial < 20; trial++) {
     const double q[2] = {urand(&seed, -0.8, 1.5), urand(&seed, 0.05, 2.0)};
     for (int im = 0; im < x.m.nmuscle; im++) {
-      double Q[2] = {0, 0}, qq[2];
+      double Q[2] = {0, 0};
       length(&x, im, q);
       CHECK(2 * (x.pe.n - 1) <= 64);
       const int n = dyn_path_point_forces(&x.pe, &x.K, F, pf);
@@ -61,13 +61,8 @@ static void virtual_work(void) {
       for (int j = 0; j < nq; j++) {
         /* r by central differences (h = 1e-6: truncation ~1e-13 m, round-off ~1e-10 m), so
          * F r to 250 x 1e-8 */
-        const double h = 1e-6;
-        memcpy(qq, q, sizeof qq);
-        qq[j] = q[j] + h;
-        const double lp = length(&x, im, qq);
-        qq[j] = q[j] - h;
-        const double lm = length(&x, im, qq);
-        CHECK_NEAR(Q[j], -F * (lp - lm) / (2 * h), F * 1e-8, 0);
+        double lp, lm;
+        CHECK_NEAR(Q[j], F * arm_fd(&x, im, q, j, 1e-6, &lp, &lm), F * 1e-8, 0);
       }
     }
   }

@@ -56,4 +56,18 @@ static inline double length(fixture *x, int im, const double *q) {
   return x->pe.length;
 }
 
+/* muscle im's lengths at q with q_j moved by +h and -h into *lp, *lm (q is left as it was);
+ * returns the central difference -(lp - lm) / 2h, the moment arm r_j it approximates */
+static inline double arm_fd(fixture *x, int im, const double *q, int j, double h, double *lp,
+                            double *lm) {
+  double qq[64];
+  const int nq = x->m.nq < 64 ? x->m.nq : 64;
+  memcpy(qq, q, (size_t)nq * sizeof *q);
+  qq[j] = q[j] + h;
+  *lp = length(x, im, qq);
+  qq[j] = q[j] - h;
+  *lm = length(x, im, qq);
+  return -(*lp - *lm) / (2 * h);
+}
+
 #endif

@@ -21,17 +21,12 @@
  * round-off ~1e-16 / h = 1e-10 m) against the analytic arms, to 1e-8 m */
 static void check_arms_fd(fixture *x, int im, const double *q) {
   const int nq = x->m.nq;
-  double r[16], qq[16];
+  double r[16];
   length(x, im, q);
   dyn_path_moment_arms(&x->m, &x->K, &x->pe, r);
   for (int j = 0; j < nq; j++) {
-    const double h = 1e-6;
-    memcpy(qq, q, (size_t)nq * sizeof *q);
-    qq[j] = q[j] + h;
-    const double lp = length(x, im, qq);
-    qq[j] = q[j] - h;
-    const double lm = length(x, im, qq);
-    CHECK_NEAR(r[j], -(lp - lm) / (2 * h), 1e-8, 0);
+    double lp, lm;
+    CHECK_NEAR(r[j], arm_fd(x, im, q, j, 1e-6, &lp, &lm), 1e-8, 0);
   }
 }
 
@@ -93,7 +88,7 @@ static void body40(void) {
   unsigned seed = 40;
   long listed = 0, rigid = 0, off = 0;
   for (int trial = 0; trial < 4; trial++) {
-    double q[NQ], qq[NQ], r[NQ];
+    double q[NQ], r[NQ];
     for (int j = 0; j < NQ; j++) {  /* inside every range (translations within +-0.5 m) */
       const double lo = fmax(x.m.q[j].range[0], -0.5), hi = fmin(x.m.q[j].range[1], 0.5);
       q[j] = urand(&seed, lo, hi);
@@ -108,15 +103,11 @@ static void body40(void) {
         if (in) t++;
         if (crossed) c++;
         CHECK(in || !crossed);  /* cross is a subset of coord */
-        const double h = 1e-6;
-        memcpy(qq, q, sizeof qq);
-        qq[j] = q[j] + h;
-        const double lp = length(&x, im, qq);
-        qq[j] = q[j] - h;
-        const double lm = length(&x, im, qq);
+        double lp, lm;
+        const double fd = arm_fd(&x, im, q, j, 1e-6, &lp, &lm);
         /* check_arms_fd's tolerance: truncation ~h^2 times the third derivative of L (paths
          * under 2 m), round-off ~1e-16 / h */
-        CHECK_NEAR(r[j], -(lp - lm) / (2 * h), 1e-8, 0);
+        CHECK_NEAR(r[j], fd, 1e-8, 0);
         if (!in) {
           /* no point, wrap object or kinematic segment of the path moves with q_j */
           CHECK(r[j] == 0 && lp == lm);
