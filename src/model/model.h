@@ -187,6 +187,18 @@ typedef struct dyn_mmuscle {
   const dyn_msl_muscle *src;
   const dyn_function *tendon, *active, *passive, *fv, *excitation;  /* passive..: Nullable */
   int excitation_iq;   /* -1: time abscissa */
+  /* Two coordinate lists, ascending (resolve.c muscle_coords;
+   * docs/model-layer.md#per-muscle-coordinates). coord: the coordinates that move any of the
+   * path's points -- those whose joint a point's, wrap object's or kinematic segment's host
+   * body is distal to, the coordinates of its moving points, of its conditional points'
+   * ranges, of the kinematic joints carrying its points, and coupled mobilities; off it the
+   * moment arms are exactly 0 and skipping it changes no bit. cross: the subset the length
+   * depends on -- a coordinate turning every host body together moves the path rigidly, its
+   * moment arm is 0 up to round-off -- for the Jacobian's sparsity. */
+  int ncoord;
+  int *coord;          /* (ncoord) */
+  int ncross;
+  int *cross;          /* (ncross) */
 } dyn_mmuscle;
 
 typedef struct dyn_mmodel {
@@ -259,13 +271,17 @@ void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_
 /* One muscle's active path at one q. Capacity from the model (dyn_path_init). */
 typedef struct dyn_path {
   int nq, n;         /* coordinates; active points */
+  int im;            /* the muscle dyn_path_eval evaluated */
+  int ncoord;        /* its coordinate list (dyn_mmuscle.coord; all nq for a hand-built
+                        model without one): dlocal rows hold only these coordinates */
+  const int *coord;  /* (ncoord) Nullable: 0 .. nq-1 */
   double *pts_G;     /* (n x 3) active points in ground */
   double *pts_host;  /* (n x 3) in their host body frame */
   int *host;         /* (n) host segments */
   int *index;        /* (n) index into the muscle's points */
   double *dlocal;    /* (n x nq x 3) motion of each point relative to its host body per unit
                         dq_j, in ground (moving points, kinematic segments); a row is valid
-                        only where local[k] is 1 */
+                        only where local[k] is 1, and there only for j in coord */
   int *local;        /* (n) 1 if point k moves relative to its host body (dlocal row set),
                         0 for a fixed point on a body (its row is zero and is not written) */
   int *segq, *nsegq; /* (nseg x nq), (nseg): the coordinates j whose joint segment s is
@@ -297,12 +313,38 @@ int dyn_wrap_solve(const dyn_mwrap *w, const double P[3], const double S[3], dou
                    double T2[3], double *arc);
 /* g = dL/dP_k (3): unit vectors along the path, e_{k-1} - e_k (arc pieces skipped) */
 void dyn_path_gradient(const dyn_path *pe, int k, double g[3]);
-/* moment arms r = -dL/dq (nq, m or dimensionless) */
+/* moment arms r = -dL/dq (nq, m or dimensionless); every entry is written, those outside the
+ * muscle's coordinate list (dyn_mmuscle.coord) are exactly +0 */
 void dyn_path_moment_arms(const dyn_mmodel *m, const dyn_mkin *K, const dyn_path *pe,
                           double *r);
 /* generalized forces of tension F (N) from the points' motion relative to their bodies, added
  * to tau (nq): with the point forces on the bodies they make Q = F r exactly */
 void dyn_path_local_forces(const dyn_path *pe, double F, double *tau);
+
+/* ---- per-muscle geometry cache (path.c) -------------------------------------------------- */
+
+/* Each muscle's path length and moment arms, kept with the q they were computed at over the
+ * muscle's coordinate list (dyn_mmuscle.coord): its path depends on no other coordinate, so
+ * while those are unchanged (a difference quotient over a u, or over a q the muscle does not
+ * depend on) the kept numbers are the ones dyn_path_eval and dyn_path_moment_arms would give,
+ * bit for bit. */
+typedef struct dyn_marms {
+  int nmuscle, nq;
+  char *valid;     /* (nmuscle) */
+  double *key;     /* (nmuscle x nq) q over the muscle's list, packed */
+  double *length;  /* (nmuscle) m */
+  double *r;       /* (nmuscle x nq) moment arms, every coordinate */
+} dyn_marms;
+
+dyn_status dyn_marms_init(dyn_marms *C, const dyn_mmodel *m);
+void dyn_marms_free(dyn_marms *C);
+/* muscle im's kept length and moment arms (r, nq) if they were computed at q (nq) over its
+ * coordinate list; NULL otherwise (then compute and dyn_marms_put them) */
+const double *dyn_marms_get(const dyn_marms *C, const dyn_mmodel *m, int im, const double *q,
+                            double *length);
+/* keep muscle im's length and moment arms r (nq) at q */
+void dyn_marms_put(dyn_marms *C, const dyn_mmodel *m, int im, const double *q, double length,
+                   const double *r);
 
 /* ---- path forces on bodies (force.c) ----------------------------------------------------- */
 

@@ -39,7 +39,7 @@ dyn_status dyn_simode_init(dyn_simode *o, dyn_simcore *c, const dyn_sim_ops *ops
   const size_t nd = 4 * (size_t)n + 3 * (size_t)nU + 4 * ((size_t)o->nq + 1);
   o->y = malloc(sizeof(double) * nd);
   o->first = malloc(sizeof(int) * ((size_t)c->nmuscle + (size_t)c->nroot + 1));
-  if (!o->y || !o->first) return DYN_ERR_NOMEM;
+  if (!o->y || !o->first || dyn_marms_init(&o->arms, o->mm) != DYN_OK) return DYN_ERR_NOMEM;
   o->dirs = o->first + c->nmuscle;
   o->y0 = o->y + n;
   o->atol = o->y0 + n;
@@ -57,11 +57,36 @@ dyn_status dyn_simode_init(dyn_simode *o, dyn_simcore *c, const dyn_sim_ops *ops
 
 void dyn_simode_free(dyn_simode *o) {
   dyn_cv_destroy(o->cv);
+  dyn_marms_free(&o->arms);
   free(o->y);
   free(o->first);
   free(o->cvmap);
   free(o->yf);
   memset(o, 0, sizeof *o);
+}
+
+/* muscle im's path length at q, its moment arms into o->r (nq): kept per muscle while q over
+ * its coordinate list is unchanged (dyn_marms, src/model/path.c), else from its path at K */
+static double muscle_arms(dyn_simode *o, const dyn_mkin *K, int im, const double *q) {
+  double L;
+  const double *kept = dyn_marms_get(&o->arms, o->mm, im, q, &L);
+  if (kept) {
+    memcpy(o->r, kept, sizeof(double) * (size_t)o->nq);
+    return L;
+  }
+  dyn_path_eval(o->mm, K, im, q, o->path);
+  dyn_path_moment_arms(o->mm, K, o->path, o->r);
+  dyn_marms_put(&o->arms, o->mm, im, q, o->path->length, o->r);
+  return o->path->length;
+}
+
+/* g (nU, engine order) += f r of muscle im, over its coordinate list (r is exactly 0 off it) */
+static void add_arms(const dyn_simode *o, int im, double f, double *g) {
+  const dyn_mmuscle *M = &o->mm->muscle[im];
+  for (int k = 0; k < (M->coord ? M->ncoord : o->nq); k++) {
+    const int j = M->coord ? M->coord[k] : k;
+    g[o->q_uindex[j]] += f * o->r[j];
+  }
 }
 
 dyn_status dyn_sim_muscle_eval(dyn_simcore *c, const dyn_mkin *K, dyn_path *path, double *r,
@@ -91,11 +116,11 @@ static int fast_rhs(dyn_simode *o, double t, const double *y, double *ydot) {
   for (int im = 0; im < c->nmuscle; im++) {
     const int ia = o->first[im];
     dyn_muscle_eval ev;
-    const dyn_status rc = dyn_sim_muscle_eval(c, K, o->path, o->r, im, t, o->q, o->u, y[ia],
-                                              y[ia + 1], &ev);
+    const double L = muscle_arms(o, K, im, o->q);
+    const dyn_status rc = dyn_simcore_muscle(c, im, t, o->q, o->u, o->r, L, y[ia], y[ia + 1], &ev);
     if (rc == DYN_ERR_CALLBACK) return -1;
     if (rc != DYN_OK) return 1;  /* non-finite: CVODE cuts the step */
-    for (int j = 0; j < o->nq; j++) o->mob[o->q_uindex[j]] += ev.F * o->r[j];
+    add_arms(o, im, ev.F, o->mob);
     ydot[ia] = ev.adot;
     ydot[ia + 1] = ev.lmdot;
   }
@@ -133,14 +158,13 @@ static int jac_muscle_columns(dyn_simode *o, double t, const double *y, double *
   const dyn_mkin *K = e ? o->ops->kin(o->ctx, o->q) : NULL;
   if (!K) return 1;
   for (int im = 0; im < c->nmuscle; im++) {
-    dyn_path_eval(o->mm, K, im, o->q, o->path);
-    dyn_path_moment_arms(o->mm, K, o->path, o->r);
+    const double L = muscle_arms(o, K, im, o->q);
     const int ia = o->first[im];
     double dz[6];
     const double a = dyn_simcore_activation(c, im, t, y[ia]); /* docs/model.md#exact-activation */
-    dyn_simcore_muscle_jacobian(c, im, e[im], o->r, o->u, o->path->length, a, y[ia + 1], dz);
+    dyn_simcore_muscle_jacobian(c, im, e[im], o->r, o->u, L, a, y[ia + 1], dz);
     for (int i = 0; i < o->nU; i++) o->g[i] = 0;
-    for (int j = 0; j < o->nq; j++) o->g[o->q_uindex[j]] = o->r[j];
+    add_arms(o, im, 1.0, o->g);
     if (o->ops->minv(o->ctx, o->g, o->x) != 0) return 1;  /* d(udot)/dF_k */
     for (int col = 0; col < 2; col++) {
       double *Jc = J + (size_t)(ia + col) * o->n;
@@ -256,7 +280,18 @@ static void set_sparse(dyn_simode *o) {
   int *colptr = malloc(sizeof(int) * ((size_t)n + 1 + (size_t)n * n + (size_t)n));
   if (!colptr) return;  /* the dense solver stays */
   int *rowind = colptr + n + 1, *inv = rowind + (size_t)n * n;
-  dyn_sim_jacobian_pattern(n, o->nQ, o->nU, o->first, o->c->nmuscle, colptr, rowind);
+  /* a muscle's rows depend on the q and u of the coordinates it crosses (and its excitation's) */
+  const int nm = o->c->nmuscle, nU = o->nU;
+  char *dep = o->nQ == nU ? malloc((size_t)nm * nU + 1) : NULL;
+  for (int im = 0; dep && im < nm; im++) {
+    const dyn_mmuscle *M = &o->mm->muscle[im];
+    char *d = dep + (size_t)im * nU;
+    memset(d, M->coord ? 0 : 1, (size_t)nU);
+    for (int k = 0; M->coord && k < M->ncross; k++) d[o->q_uindex[M->cross[k]]] = 1;
+    if (M->excitation_iq >= 0) d[o->q_uindex[M->excitation_iq]] = 1;
+  }
+  dyn_sim_jacobian_pattern(n, o->nQ, nU, o->first, nm, dep, colptr, rowind);
+  free(dep);
   if (m < n) {  /* the pattern of CVODE's rows and columns, in place (rows stay ascending) */
     for (int i = 0; i < n; i++) inv[i] = -1;
     for (int k = 0; k < m; k++) inv[o->cvmap[k]] = k;

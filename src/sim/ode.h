@@ -74,6 +74,7 @@ typedef struct dyn_simode {
    * CVODE's callbacks: y and ydot expanded (n), CVODE's y (ncv), the full Jacobian (n x n). */
   int ncv;
   int *cvmap;
+  dyn_marms arms;        /* each muscle's length and moment arms at its q (src/model/path.c) */
   double *yf, *ff, *yj, *fj, *ycv, *Jf;
 } dyn_simode;
 

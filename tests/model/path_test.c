@@ -5,7 +5,11 @@
  *     count follows the range, and r = -dL/dq equals central differences of the length;
  *  3. the kick model (patella kinematic segment, conditional points): r = -dL/dq by central
  *     differences at random poses;
- *  4. the generalized force of the points moving on their bodies vanishes for "flex". */
+ *  4. the generalized force of the points moving on their bodies vanishes for "flex";
+ *  5. models/body40 (40 coordinates, a free pelvis, kinematic patellae, conditional points):
+ *     r = -dL/dq by central differences over every coordinate at random poses, and off each
+ *     muscle's coordinate list (dyn_mmuscle.coord) r is exactly 0 and the length does not
+ *     change at all; on it but off the crossed ones (dyn_mmuscle.cross) r is round-off. */
 #include <math.h>
 #include <string.h>
 
@@ -17,17 +21,12 @@
  * round-off ~1e-16 / h = 1e-10 m) against the analytic arms, to 1e-8 m */
 static void check_arms_fd(fixture *x, int im, const double *q) {
   const int nq = x->m.nq;
-  double r[16], qq[16];
+  double r[16];
   length(x, im, q);
   dyn_path_moment_arms(&x->m, &x->K, &x->pe, r);
   for (int j = 0; j < nq; j++) {
-    const double h = 1e-6;
-    memcpy(qq, q, (size_t)nq * sizeof *q);
-    qq[j] = q[j] + h;
-    const double lp = length(x, im, qq);
-    qq[j] = q[j] - h;
-    const double lm = length(x, im, qq);
-    CHECK_NEAR(r[j], -(lp - lm) / (2 * h), 1e-8, 0);
+    double lp, lm;
+    CHECK_NEAR(r[j], arm_fd(x, im, q, j, 1e-6, &lp, &lm), 1e-8, 0);
   }
 }
 
@@ -77,8 +76,64 @@ static void kick(void) {
   unload(&x);
 }
 
+static void body40(void) {
+  fixture x;
+  if (!load(&x, "models/body40/body40.jnt", "models/body40/body40.msl")) return;
+  enum { NQ = 40 };
+  CHECK(x.m.nq == NQ);
+  if (x.m.nq != NQ) {
+    unload(&x);
+    return;
+  }
+  unsigned seed = 40;
+  long listed = 0, rigid = 0, off = 0;
+  for (int trial = 0; trial < 4; trial++) {
+    double q[NQ], r[NQ];
+    for (int j = 0; j < NQ; j++) {  /* inside every range (translations within +-0.5 m) */
+      const double lo = fmax(x.m.q[j].range[0], -0.5), hi = fmin(x.m.q[j].range[1], 0.5);
+      q[j] = urand(&seed, lo, hi);
+    }
+    for (int im = 0; im < x.m.nmuscle; im++) {
+      const dyn_mmuscle *M = &x.m.muscle[im];
+      length(&x, im, q);
+      dyn_path_moment_arms(&x.m, &x.K, &x.pe, r);
+      for (int j = 0, t = 0, c = 0; j < NQ; j++) {
+        const int in = t < M->ncoord && M->coord[t] == j;
+        const int crossed = c < M->ncross && M->cross[c] == j;
+        if (in) t++;
+        if (crossed) c++;
+        CHECK(in || !crossed);  /* cross is a subset of coord */
+        double lp, lm;
+        const double fd = arm_fd(&x, im, q, j, 1e-6, &lp, &lm);
+        /* check_arms_fd's tolerance: truncation ~h^2 times the third derivative of L (paths
+         * under 2 m), round-off ~1e-16 / h */
+        CHECK_NEAR(r[j], fd, 1e-8, 0);
+        if (!in) {
+          /* no point, wrap object or kinematic segment of the path moves with q_j */
+          CHECK(r[j] == 0 && lp == lm);
+          off++;
+        } else if (!crossed) {
+          /* q_j turns all of the path's bodies together: a rigid motion, r_j is 0 up to the
+           * round-off of its ~10 terms of size |g| |dP| < 2 m (1e-12) */
+          CHECK_NEAR(r[j], 0, 1e-12, 0);
+          rigid++;
+        } else {
+          listed++;
+        }
+      }
+    }
+  }
+  /* a muscle crosses 1 to 3 joints; every point moves with the free pelvis and the joints
+   * above its segments */
+  printf("body40: moment arms checked: %ld crossed, %ld rigid, %ld off the list\n", listed,
+         rigid, off);
+  CHECK(listed > 0 && rigid > listed && off > listed);
+  unload(&x);
+}
+
 int main(void) {
   planar();
   kick();
+  body40();
   return check_summary();
 }
