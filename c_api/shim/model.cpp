@@ -39,6 +39,7 @@ dyn_model *dyn_model_load(const char *jnt_path, const char *msl_path, dyn_error 
   dyn_model *m = nullptr;
   try {
     m = new dyn_model();
+    m->engine = &dyn::calc_engine;
     if (read_and_resolve(m, jnt_path, msl_path, err) == DYN_OK) {
       auto S = dyn::build_system(m, true);  // assemble once: Simbody-level problems at load
       dyn::finish_system(*S);

@@ -1,4 +1,4 @@
-/* calc.c -- the arithmetic of the model-level calc functions (c_api/shim/calc.cpp) on one
+/* calc.c -- the arithmetic of the model-level calc functions (calc_api.c) on one
  * kinematics evaluation: argument checks, potential energies, mass centres, the motion of a
  * kinematic segment's points within their host, wrap tangent points of a path. No Simbody;
  * the engine supplies only kinetic energy and the host bodies' station velocities. */

@@ -1,7 +1,7 @@
 /* handle.h -- struct dyn_model, the public model handle (c_api/dynsim.h): the read files and
  * the resolved model of resolve.c, immutable after dyn_model_load (c_api/shim/model.cpp).
- * Defined in C so that the query functions (query.c) and the simulation core (src/sim/) read
- * it without Simbody. Internal: never installed. */
+ * Defined in C so that the query (query.c) and calc (calc_api.c) functions and the simulation
+ * core (src/sim/) read it without Simbody. Internal: never installed. */
 #ifndef DYN_MODEL_HANDLE_H
 #define DYN_MODEL_HANDLE_H
 
@@ -11,11 +11,31 @@
 extern "C" {
 #endif
 
+/* The multibody engine's part of the model-level calc functions (calc_api.c): a system of the
+ * model posed at one state, its joint kinematics there, its kinetic energy and station
+ * velocities. c_api/shim/calc.cpp provides it over Simbody (dyn_model_load puts it in the
+ * handle); tests/model/calc_api_test.c hand-makes one. No operation lets an exception out. */
+typedef struct dyn_model_engine {
+  /* *pose: a system of m posed at q (realized through Position) and, u Nullable, at speeds u
+   * (through Velocity); *K its joint kinematics at q, with the segments that are bodies where
+   * the engine has them (src/model/kin.c); both valid until release (*pose), which is NULL
+   * after a failure. */
+  dyn_status (*pose)(const struct dyn_model *m, const double *q, const double *u, void **pose,
+                     const dyn_mkin **K, dyn_error *err);
+  void (*release)(void *pose);
+  /* kinetic energy (J) of every body at the posed speeds */
+  dyn_status (*kinetic_energy)(void *pose, double *ke, dyn_error *err);
+  /* velocity in ground (3) of the point ch (3, its frame) fixed on segment s's host body */
+  dyn_status (*station_velocity)(void *pose, int s, const double ch[3], double v[3],
+                                 dyn_error *err);
+} dyn_model_engine;
+
 struct dyn_model {
   dyn_jnt_file jnt;
   dyn_msl_file msl;
   int has_msl;    /* msl holds a read muscle file */
   dyn_mmodel mm;  /* resolved from jnt and msl (resolve.c) */
+  const dyn_model_engine *engine;  /* the calc functions' engine (NULL: they fail) */
 };
 
 /* Read the joint file and (msl_path Nullable) the muscle file into m (zeroed by the caller);
