@@ -106,9 +106,6 @@ void apply_segment_load(const System &S, const SimTK::State &st, const double *q
                         const dyn_segment_load &L,
                         SimTK::Vector_<SimTK::SpatialVec> &bodyForces);
 
-// the engine of the model-level calc functions (calc.cpp; dyn_model_load puts it in the handle)
-extern const dyn_model_engine calc_engine;
-
 // exceptions -> dyn_error
 dyn_status fail(dyn_error *err, dyn_status code, const char *fmt, ...);
 

@@ -2,7 +2,7 @@
  * and moment arms, segment poses, path points, wrap tangents, energies and mass centres at one
  * state. Argument checks, loops and output assembly are here; the multibody engine only poses
  * a system and answers kinetic energy and station velocities (dyn_model_engine, handle.h;
- * c_api/shim/calc.cpp over Simbody). Each call poses its own system, so these functions are
+ * c_api/shim/model.cpp over Simbody). Each call poses its own system, so these functions are
  * thread-safe on a const model. */
 #include <string.h>
 

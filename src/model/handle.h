@@ -1,5 +1,5 @@
-/* handle.h -- struct dyn_model, the public model handle (c_api/dynsim.h): the read files and
- * the resolved model of resolve.c, immutable after dyn_model_load (c_api/shim/model.cpp).
+/* handle.h -- struct dyn_model, the public model handle (c_api/dynsim.h): the read files, the
+ * resolved model of resolve.c and the engine table, immutable after dyn_model_load (query.c).
  * Defined in C so that the query (query.c) and calc (calc_api.c) functions and the simulation
  * core (src/sim/) read it without Simbody. Internal: never installed. */
 #ifndef DYN_MODEL_HANDLE_H
@@ -11,10 +11,11 @@
 extern "C" {
 #endif
 
-/* The multibody engine's part of the model-level calc functions (calc_api.c): a system of the
- * model posed at one state, its joint kinematics there, its kinetic energy and station
- * velocities. c_api/shim/calc.cpp provides it over Simbody (dyn_model_load puts it in the
- * handle); tests/model/calc_api_test.c hand-makes one. No operation lets an exception out. */
+/* The multibody engine's part of loading a model (query.c) and of the model-level calc
+ * functions (calc_api.c): a system of the model posed at one state, its joint kinematics
+ * there, its kinetic energy and station velocities; the GCV fit and a trial assembly.
+ * c_api/shim/model.cpp provides it over Simbody (dyn_model_load puts it in the handle);
+ * tests/model/calc_api_test.c hand-makes one. No operation lets an exception out. */
 typedef struct dyn_model_engine {
   /* *pose: a system of m posed at q (realized through Position) and, u Nullable, at speeds u
    * (through Velocity); *K its joint kinematics at q, with the segments that are bodies where
@@ -28,6 +29,11 @@ typedef struct dyn_model_engine {
   /* velocity in ground (3) of the point ch (3, its frame) fixed on segment s's host body */
   dyn_status (*station_velocity)(void *pose, int s, const double ch[3], double v[3],
                                  dyn_error *err);
+  /* at load (dyn_model_load_with): fit the GCV function f to its samples at cutoff_hz
+   * (docs/model.md#gcv-smoothing); assemble m's system once, so that problems only the
+   * engine sees are reported at load */
+  dyn_status (*fit_gcv)(dyn_function *f, double cutoff_hz, dyn_error *err);
+  dyn_status (*assemble)(const struct dyn_model *m, dyn_error *err);
 } dyn_model_engine;
 
 struct dyn_model {
@@ -38,12 +44,12 @@ struct dyn_model {
   const dyn_model_engine *engine;  /* the calc functions' engine (NULL: they fail) */
 };
 
-/* Read the joint file and (msl_path Nullable) the muscle file into m (zeroed by the caller);
- * GCV functions are not fitted here (the fit is Simbody's, c_api/shim/gcv.cpp). */
-dyn_status dyn_model_read_files(dyn_model *m, const char *jnt_path, const char *msl_path,
-                                dyn_error *err);
-/* Free what dyn_model_read_files and dyn_mmodel_resolve put in m (not m itself). */
-void dyn_model_free_contents(dyn_model *m);
+/* dyn_model_load (dynsim.h) over the engine e: read the joint file and (msl_path Nullable) the
+ * muscle file, fit their GCV functions through e->fit_gcv, resolve (resolve.c), then
+ * e->assemble. NULL with err (Nullable) set on failure. The handle is freed by
+ * dyn_model_destroy (query.c). */
+dyn_model *dyn_model_load_with(const dyn_model_engine *e, const char *jnt_path,
+                               const char *msl_path, dyn_error *err);
 
 /* ---- the arithmetic of the model-level calc functions (calc.c) ---------------------------- */
 

@@ -1,26 +1,68 @@
-/* query.c -- the model handle's query functions (dynsim.h, dynsim_model.h): counts, names,
+/* query.c -- loading the model handle (read, fit GCV functions through the engine, resolve,
+ * assemble once through the engine) and its query functions (dynsim.h, dynsim_model.h): counts, names,
  * lookups, per-coordinate/segment/joint/muscle info, the reader warnings, planarity and which
  * joints a muscle crosses. Plain reads of the resolved model (resolve.c); no Simbody. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "common/dyn_internal.h"
 #include "model/handle.h"
 
-dyn_status dyn_model_read_files(dyn_model *m, const char *jnt_path, const char *msl_path,
-                                dyn_error *err) {
+/* GCV functions (begingcvspline, gcv_spline excitations) are fitted at load, through the
+ * engine (docs/model.md#gcv-smoothing) */
+static dyn_status fit_gcv(const dyn_model_engine *e, dyn_function *fs, int nf, const char *path,
+                          dyn_error *err) {
+  for (int i = 0; i < nf; i++) {
+    if (fs[i].kind != DYN_FUNC_GCV) continue;
+    dyn_error e2;
+    dyn_status st = e->fit_gcv(&fs[i], fs[i].cutoff_hz, &e2);
+    if (st != DYN_OK) return dyn_error_set(err, st, path, fs[i].line, "GCV spline: %s", e2.message);
+  }
+  return DYN_OK;
+}
+
+static dyn_status read_and_resolve(dyn_model *m, const char *jnt_path, const char *msl_path,
+                                   dyn_error *err) {
   dyn_status st = dyn_jnt_read(jnt_path, &m->jnt, err);
   if (st == DYN_OK && msl_path) {
     st = dyn_msl_read(msl_path, &m->msl, err);
     m->has_msl = st == DYN_OK;
   }
+  const dyn_model_engine *e = m->engine;
+  if (st == DYN_OK) st = fit_gcv(e, m->jnt.functions, m->jnt.nfunction, m->jnt.path, err);
+  if (st == DYN_OK) st = fit_gcv(e, m->msl.functions, m->msl.nfunction, m->msl.path, err);
+  if (st == DYN_OK) st = dyn_mmodel_resolve(&m->mm, &m->jnt, m->has_msl ? &m->msl : NULL, err);
   return st;
 }
 
-void dyn_model_free_contents(dyn_model *m) {
+dyn_model *dyn_model_load_with(const dyn_model_engine *engine, const char *jnt_path,
+                               const char *msl_path, dyn_error *err) {
+  dyn_error_clear(err);
+  if (!jnt_path) {
+    dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0, "dyn_model_load: jnt_path is NULL");
+    return NULL;
+  }
+  dyn_model *m = calloc(1, sizeof *m);
+  if (!m) {
+    dyn_error_set(err, DYN_ERR_NOMEM, jnt_path, 0, "out of memory");
+    return NULL;
+  }
+  m->engine = engine;
+  if (read_and_resolve(m, jnt_path, msl_path, err) == DYN_OK &&
+      engine->assemble(m, err) == DYN_OK) {
+    return m;
+  }
+  dyn_model_destroy(m);
+  return NULL;
+}
+
+void dyn_model_destroy(dyn_model *m) {
+  if (!m) return;
   dyn_mmodel_free(&m->mm);
   dyn_jnt_free(&m->jnt);
   dyn_msl_free(&m->msl);
+  free(m);
 }
 
 int dyn_model_nq(const dyn_model *m) { return m ? m->mm.nq : 0; }

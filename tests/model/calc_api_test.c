@@ -4,7 +4,7 @@
  * differences of the host's pose along u. Checked: moment arms against differences of the
  * lengths, path points against the length, the gravity potential against the whole mass
  * centre, mass-centre velocities against differences of the positions, argument and engine
- * failures, and that every posed system is released. */
+ * failures, that every posed system is released; loading through the table (dyn_model_load_with). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -77,8 +77,24 @@ static dyn_status hand_station_velocity(void *pose, int s, const double ch[3], d
   return DYN_OK;
 }
 
-static const dyn_model_engine hand = {hand_pose_at, hand_release, hand_kinetic_energy,
-                                      hand_station_velocity};
+/* the load operations: count the GCV fits and assemblies, fail on request */
+static int nfit, nassemble, fail_fit, fail_assemble;
+
+static dyn_status hand_fit_gcv(dyn_function *f, double cutoff_hz, dyn_error *err) {
+  nfit++;
+  if (fail_fit) return dyn_error_set(err, DYN_ERR_VALUE, NULL, 0, "hand: no fit");
+  f->cutoff_hz = cutoff_hz; /* the hand fit leaves the samples as they are */
+  return DYN_OK;
+}
+
+static dyn_status hand_assemble(const dyn_model *m, dyn_error *err) {
+  nassemble++;
+  if (fail_assemble) return dyn_error_set(err, DYN_ERR_MODEL, m->jnt.path, 0, "hand: refused");
+  return DYN_OK;
+}
+
+static const dyn_model_engine hand = {hand_pose_at,          hand_release, hand_kinetic_energy,
+                                      hand_station_velocity, hand_fit_gcv, hand_assemble};
 
 /* lengths and moment arms: r = -dL/dq by central differences of the lengths (h = 1e-6:
  * truncation ~h^2 |L'''| ~ 1e-12 m, round-off ~1e-16 * 0.5 m / h ~ 1e-10 m) */
@@ -217,6 +233,38 @@ static void failures(fixture *x, dyn_model *md) {
         DYN_ERR_BAD_ARG);
 }
 
+/* dyn_model_load_with: read, fit each GCV function once, resolve, assemble once; a failing
+ * fit names the file and line, a failing assembly its message; nothing posed meanwhile */
+static void loading(const fixture *x) {
+  dyn_error e;
+  nassemble = 0;
+  dyn_model *m = dyn_model_load_with(&hand, "models/kick/kick.jnt", "data/kick_nominal.msl", &e);
+  CHECK(m != NULL);
+  if (m) {
+    CHECK(nassemble == 1 && m->engine == &hand);
+    CHECK(dyn_model_nq(m) == x->m.nq && dyn_model_nmuscle(m) == x->m.nmuscle);
+    CHECK(dyn_model_nsegment(m) == x->m.nseg);
+    dyn_model_destroy(m);
+  }
+  fail_assemble = 1;
+  m = dyn_model_load_with(&hand, "models/kick/kick.jnt", NULL, &e);
+  CHECK(m == NULL && e.code == DYN_ERR_MODEL && strstr(e.message, "hand: refused") != NULL);
+  fail_assemble = 0;
+  nfit = 0;
+  m = dyn_model_load_with(&hand, "tests/io/good/jnt_leg.jnt", NULL, &e);
+  if (!m) fprintf(stderr, "%s:%d: %s\n", e.file, e.line, e.message);
+  CHECK(m != NULL && nfit == 1);
+  dyn_model_destroy(m);
+  fail_fit = 1;
+  m = dyn_model_load_with(&hand, "tests/io/good/jnt_leg.jnt", NULL, &e);
+  CHECK(m == NULL && e.code == DYN_ERR_VALUE && e.line > 0);
+  CHECK(strstr(e.message, "GCV spline: hand: no fit") != NULL);
+  CHECK(strstr(e.file, "jnt_leg.jnt") != NULL);
+  fail_fit = 0;
+  CHECK(dyn_model_load_with(&hand, NULL, NULL, &e) == NULL && e.code == DYN_ERR_BAD_ARG);
+  dyn_model_destroy(NULL);
+}
+
 int main(void) {
   fixture x;
   if (load(&x, "models/kick/kick.jnt", "data/kick_nominal.msl")) {
@@ -228,6 +276,7 @@ int main(void) {
     poses(&x, &md);
     energy_and_mass_centers(&x, &md);
     failures(&x, &md);
+    loading(&x);
     CHECK(alive == 0);
     unload(&x);
   }
