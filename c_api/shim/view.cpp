@@ -1,7 +1,7 @@
 // view.cpp -- dyn_model_view_motion: playback in the Simbody visualizer (dynsim_view.h).
 // The visualizer only needs a System to attach to; the scene is drawn in ground by a
-// DecorationGenerator: the public pose and path calls give the frame's geometry, the
-// primitives come from src/model/scene.c, and this file turns each into a decoration.
+// DecorationGenerator: each frame's primitives come from src/model/scene.c (dyn_scene_frame),
+// and this file turns each into a decoration.
 #include <chrono>
 #include <cstdlib>
 #include <thread>
@@ -19,7 +19,7 @@ namespace {
 
 class Scene : public DecorationGenerator {
  public:
-  Scene(const dyn_model *m, int nq) : m_(m), nq_(nq) {
+  explicit Scene(const dyn_model *m) {
     if (dyn_scene_init(&sc_, m) != DYN_OK) throw std::bad_alloc();
   }
   ~Scene() override { dyn_scene_free(&sc_); }
@@ -28,7 +28,7 @@ class Scene : public DecorationGenerator {
     value_ = value;
   }
   void generateDecorations(const State &, Array_<DecorativeGeometry> &geom) override {
-    if (!q_ || frame() != DYN_OK) return;
+    if (!q_ || dyn_scene_frame(&sc_, q_, value_) != DYN_OK) return;
     for (int i = 0; i < sc_.nprim; i++) {
       const dyn_scene_prim &p = sc_.prim[i];
       const Vec3 a(p.a[0], p.a[1], p.a[2]), b(p.b[0], p.b[1], p.b[2]);
@@ -42,22 +42,6 @@ class Scene : public DecorationGenerator {
   }
 
  private:
-  // the frame's primitives: bones from the segment poses, each muscle's path, wrap outlines
-  dyn_status frame() {
-    dyn_scene_clear(&sc_);
-    dyn_status st = dyn_model_calc_segment_poses(m_, q_, nq_, sc_.pos, sc_.rot, sc_.nseg, nullptr);
-    if (st == DYN_OK) st = dyn_scene_add_bones(&sc_);
-    for (int im = 0; st == DYN_OK && im < dyn_model_nmuscle(m_); im++) {
-      int np = 0;
-      if (dyn_model_calc_muscle_path(m_, q_, nq_, im, sc_.pts, sc_.maxp, &np, nullptr) != DYN_OK) {
-        continue;
-      }
-      st = dyn_scene_add_path(&sc_, np, value_ ? value_ + im : nullptr);
-    }
-    return st == DYN_OK ? dyn_scene_add_wraps(&sc_) : st;
-  }
-  const dyn_model *m_;
-  int nq_;
   dyn_scene sc_;
   const double *q_ = nullptr, *value_ = nullptr;
 };
@@ -68,11 +52,9 @@ extern "C" dyn_status dyn_model_view_motion(const dyn_model *m, int nframe, cons
                                             const double *q, int nq, const double *muscle_value,
                                             int nmuscle, double slowdown, int loops,
                                             dyn_error *err) {
-  if (!m || nframe < 1 || !t_s || !q || nq != dyn_model_nq(m) ||
-      (muscle_value && nmuscle != dyn_model_nmuscle(m)) || !(slowdown > 0) || loops < 1) {
-    return dyn::fail(err, DYN_ERR_BAD_ARG, "dyn_model_view_motion: bad argument (nq %d, model %d)",
-                     nq, m ? dyn_model_nq(m) : -1);
-  }
+  dyn_status st = dyn_scene_check_view(m, nframe, t_s, q, nq, muscle_value, nmuscle, slowdown,
+                                       loops, err);
+  if (st != DYN_OK) return st;
   const char *display = std::getenv("DISPLAY");
   if (!display || !*display) {
     return dyn::fail(err, DYN_ERR_UNSUPPORTED, "no display (DISPLAY is not set): the Simbody "
@@ -89,7 +71,7 @@ extern "C" dyn_status dyn_model_view_motion(const dyn_model *m, int nframe, cons
   viz.setWindowTitle("dynsim view");
   // sagittal view: camera on the +z (right) side looking along -z, x anterior to the right
   viz.setCameraTransform(Transform(Vec3(0.15, -0.45, 2.1)));
-  Scene *scene = new Scene(m, nq);  // owned by viz
+  Scene *scene = new Scene(m);  // owned by viz
   viz.addDecorationGenerator(scene);
   State state = sys.realizeTopology();
   for (int loop = 0; loop < loops; loop++) {

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/dyn_internal.h"
 #include "model/scene.h"
 
 static const double kPi = 3.14159265358979323846;
@@ -177,6 +178,34 @@ dyn_status dyn_scene_add_wraps(dyn_scene *sc) {
     if (w->segment < 0 || w->segment >= sc->nseg) continue;
     dyn_status st = outline(sc, w);
     if (st != DYN_OK) return st;
+  }
+  return DYN_OK;
+}
+
+dyn_status dyn_scene_frame(dyn_scene *sc, const double *q, const double *value) {
+  const dyn_model *m = sc->m;
+  const int nq = dyn_model_nq(m);
+  dyn_scene_clear(sc);
+  dyn_status st = dyn_model_calc_segment_poses(m, q, nq, sc->pos, sc->rot, sc->nseg, NULL);
+  if (st == DYN_OK) st = dyn_scene_add_bones(sc);
+  for (int im = 0; st == DYN_OK && im < dyn_model_nmuscle(m); im++) {
+    int np = 0;
+    if (dyn_model_calc_muscle_path(m, q, nq, im, sc->pts, sc->maxp, &np, NULL) != DYN_OK) {
+      continue;
+    }
+    st = dyn_scene_add_path(sc, np, value ? value + im : NULL);
+  }
+  return st == DYN_OK ? dyn_scene_add_wraps(sc) : st;
+}
+
+dyn_status dyn_scene_check_view(const dyn_model *m, int nframe, const double *t_s,
+                                const double *q, int nq, const double *muscle_value,
+                                int nmuscle, double slowdown, int loops, dyn_error *err) {
+  if (!m || nframe < 1 || !t_s || !q || nq != dyn_model_nq(m) ||
+      (muscle_value && nmuscle != dyn_model_nmuscle(m)) || !(slowdown > 0) || loops < 1) {
+    return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0,
+                         "dyn_model_view_motion: bad argument (nq %d, model %d)", nq,
+                         m ? dyn_model_nq(m) : -1);
   }
   return DYN_OK;
 }

@@ -4,11 +4,14 @@
  *     each massive parent to it, and for the end segment a line to twice its COM offset;
  *  2. every point of every wrap outline lies on its object's surface (sphere, ellipsoid,
  *     cylinder and torus in the wraplimb and wrapring fixtures), checked in the wrap frame;
- *  3. a path polyline coloured blue (value 0) .. red (1), muscle red without a value. */
+ *  3. a path polyline coloured blue (value 0) .. red (1), muscle red without a value;
+ *  4. dyn_scene_frame over a hand-made engine (hand_engine.h) gives exactly the primitives of
+ *     the poses, paths and wraps put in by hand; the view's argument check. */
 #include <math.h>
 #include <string.h>
 
 #include "check.h"
+#include "hand_engine.h"
 #include "model/scene.h"
 #include "model_fixture.h"
 
@@ -144,6 +147,58 @@ static void path_colour(void) {
   unload(&x);
 }
 
+/* a frame of the wraplimb fixture through the calc functions equals the one built by hand
+ * from the C kinematics and paths (the hand engine's poses are those: bit for bit) */
+static void frame(void) {
+  fixture x;
+  if (!load(&x, "tests/model/fixtures/wraplimb.jnt", "tests/model/fixtures/wraplimb.msl")) {
+    return;
+  }
+  struct dyn_model md = fixture_handle(&x);
+  md.engine = &hand;
+  dyn_scene sc, ref;
+  CHECK_STATUS(dyn_scene_init(&sc, &md), DYN_OK);
+  CHECK_STATUS(dyn_scene_init(&ref, &md), DYN_OK);
+  const int nm = x.m.nmuscle;
+  const double q[5] = {0.4, -0.3, 1.1, 0.7, -0.9};
+  double value[16];
+  CHECK(x.m.nq == 5 && nm >= 2 && nm <= 16);
+  for (int im = 0; im < nm && im < 16; im++) value[im] = (double)im / nm;
+  CHECK_STATUS(dyn_scene_frame(&sc, q, value), DYN_OK);
+  dyn_scene_clear(&ref);
+  poses(&x, &ref, q);
+  CHECK_STATUS(dyn_scene_add_bones(&ref), DYN_OK);
+  for (int im = 0; im < nm; im++) {
+    dyn_path_eval(&x.m, &x.K, im, q, &x.pe);
+    memcpy(ref.pts, x.pe.pts_G, 3 * (size_t)x.pe.n * sizeof(double));
+    CHECK_STATUS(dyn_scene_add_path(&ref, x.pe.n, value + im), DYN_OK);
+  }
+  CHECK_STATUS(dyn_scene_add_wraps(&ref), DYN_OK);
+  CHECK(sc.nprim == ref.nprim && sc.nprim > 0);
+  for (int i = 0; i < sc.nprim && i < ref.nprim; i++) {
+    CHECK(memcmp(&sc.prim[i], &ref.prim[i], sizeof sc.prim[i]) == 0);
+  }
+  CHECK(alive == 0);
+  /* without an engine there are no poses: the frame fails and holds nothing */
+  md.engine = NULL;
+  CHECK(dyn_scene_frame(&sc, q, NULL) == DYN_ERR_UNSUPPORTED && sc.nprim == 0);
+  md.engine = &hand;
+  const double t[2] = {0, 0.1};
+  double q2[10] = {0};
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, value, nm, 1, 1, NULL), DYN_OK);
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, value, nm + 1, 1, 1, NULL),
+               DYN_ERR_BAD_ARG);
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, NULL, nm + 1, 1, 1, NULL), DYN_OK);
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 4, NULL, 0, 1, 1, NULL), DYN_ERR_BAD_ARG);
+  CHECK_STATUS(dyn_scene_check_view(&md, 0, t, q2, 5, NULL, 0, 1, 1, NULL), DYN_ERR_BAD_ARG);
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, NULL, 0, NAN, 1, NULL), DYN_ERR_BAD_ARG);
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, NULL, 0, 1, 0, NULL), DYN_ERR_BAD_ARG);
+  CHECK_STATUS(dyn_scene_check_view(NULL, 2, t, q2, 5, NULL, 0, 1, 1, NULL), DYN_ERR_BAD_ARG);
+  dyn_scene_free(&sc);
+  dyn_scene_free(&ref);
+  unload(&x);
+}
+
 int main(void) {
   bones();
   int types[8] = {0};
@@ -151,5 +206,6 @@ int main(void) {
   wraps("tests/model/fixtures/wrapring.jnt", "tests/model/fixtures/wrapring.msl", types);
   CHECK(types[DYN_WRAPOBJ_SPHERE] && types[DYN_WRAPOBJ_CYLINDER] && types[DYN_WRAPOBJ_TORUS]);
   path_colour();
+  frame();
   return check_summary();
 }
