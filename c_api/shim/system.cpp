@@ -7,6 +7,10 @@
 
 #include "internal.hpp"
 
+extern "C" {
+#include "model/mobilizer.h"
+}
+
 using namespace SimTK;
 
 namespace dyn {
@@ -17,24 +21,24 @@ SpatialVec spatial(const double *c) {
   return SpatialVec(Vec3(c[0], c[1], c[2]), Vec3(c[3], c[4], c[5]));
 }
 
-// The SIMM joint as MobilizedBody::Custom over dyn_chain_* (src/model/chain.c). The chain reads
-// q by model coordinate; a custom joint reads only its own coordinates and its coupled
-// mobilities (resolve.c), so the scratch arrays need only those entries. Mobility i is
-// coordinate iq_[i]: the own ones first, then the coupled copies.
+// The SIMM joint as MobilizedBody::Custom over dyn_mobilizer (src/model/mobilizer.c: the
+// chain's X_FM, H and HDot, kept while the joint's q and u stay the same). Mobility i is
+// coordinate mb_.iq[i]: the own ones first, then the coupled copies.
 class SimmMobilizer : public MobilizedBody::Custom::Implementation {
  public:
   SimmMobilizer(SimbodyMatterSubsystem &matter, const System *S, int ij)
       : Implementation(matter, S->mm->joint[ij].nq + S->mm->joint[ij].nshadow,
                        S->mm->joint[ij].nq + S->mm->joint[ij].nshadow, 0),
-        S_(S), J_(&S->mm->joint[ij]), ij_(ij), n_(J_->nq + J_->nshadow), qf_(S->mm->nq + 1),
-        uf_(S->mm->nq + 1) {
-    for (int i = 0; i < n_; i++) iq_[i] = i < J_->nq ? J_->q[i] : J_->shadow[i - J_->nq];
+        S_(S), ij_(ij) {
+    init();
   }
+  SimmMobilizer(const SimmMobilizer &o) : Implementation(o), S_(o.S_), ij_(o.ij_) { init(); }
+  SimmMobilizer &operator=(const SimmMobilizer &) = delete;
+  ~SimmMobilizer() override { dyn_mobilizer_free(&mb_); }
   Implementation *clone() const override { return new SimmMobilizer(*this); }
 
   Transform calcMobilizerTransformFromQ(const State &, int, const Real *q) const override {
-    for (int i = 0; i < n_; i++) qf_[iq_[i]] = q[i];
-    return to_transform(walked().X);
+    return to_transform(*dyn_mobilizer_transform(&mb_, q));
   }
   SpatialVec multiplyByHMatrix(const State &s, int nu, const Real *u) const override {
     return combine(columns(s, false), nu, u);
@@ -63,40 +67,23 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
   }
 
  private:
-  // the chain walked at the q in qf_ (this joint's entries), kept while they stay the same: X_FM,
-  // H and HDot at one q come from one walk (dyn_chain_walked_*: the same numbers)
-  const dyn_chain_walked &walked() const {
-    bool same = wvalid_;
-    for (int i = 0; i < n_; i++) same = same && wkey_[i] == qf_[iq_[i]];
-    if (!same) {
-      dyn_chain_walk(&J_->chain, qf_.data(), &walk_);
-      for (int i = 0; i < n_; i++) wkey_[i] = qf_[iq_[i]];
-      wvalid_ = true;
+  void init() {
+    if (dyn_mobilizer_init(&mb_, S_->mm, ij_) != DYN_OK) {
+      dyn_mobilizer_free(&mb_);
+      throw std::bad_alloc();
     }
-    return walk_;
   }
-  // H (or HDot) columns at the state's q (and u), this joint's entries straight from the
-  // state; kept while q (and u) stay the same, so Simbody's repeated multiplications by them
-  // cost one evaluation each
+  // H (or HDot) columns at the state's q (and u): this joint's entries straight from the state
   const double *columns(const State &s, bool dot) const {
     const Vector &Q = s.getQ(), &U = s.getU();
-    bool same = valid_[dot];
-    for (int i = 0; i < n_; i++) {
-      const int iq = iq_[i];
-      const int k = i < J_->nq ? S_->q_uindex[iq] : S_->shadow_uindex[6 * ij_ + i - J_->nq];
-      same = same && key_[dot][i] == Q[k] && (!dot || key_[dot][6 + i] == U[k]);
-      key_[dot][i] = qf_[iq] = Q[k];
-      if (dot) key_[dot][6 + i] = uf_[iq] = U[k];
+    const int nq = mb_.J->nq;
+    double q[12], u[12];
+    for (int i = 0; i < mb_.n; i++) {
+      const int k = i < nq ? S_->q_uindex[mb_.iq[i]] : S_->shadow_uindex[6 * ij_ + i - nq];
+      q[i] = Q[k];
+      if (dot) u[i] = U[k];
     }
-    double *cols = cols_[dot];
-    if (same) return cols;
-    if (dot) {
-      dyn_chain_walked_hdot(&walked(), uf_.data(), iq_, n_, cols);
-    } else {
-      dyn_chain_walked_jacobian(&walked(), iq_, n_, cols);
-    }
-    valid_[dot] = true;
-    return cols;
+    return dyn_mobilizer_columns(&mb_, q, dot ? u : nullptr);
   }
   static SpatialVec combine(const double *cols, int nu, const Real *u) {
     SpatialVec V(Vec3(0), Vec3(0));
@@ -110,14 +97,8 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
     }
   }
   const System *S_;
-  const dyn_mjoint *J_;
-  int ij_, n_, iq_[12];
-  mutable std::vector<double> qf_, uf_;
-  mutable double cols_[2][36], key_[2][12];  // H and HDot columns; the q (and u) they hold
-  mutable bool valid_[2] = {false, false};
-  mutable dyn_chain_walked walk_;  // the chain at the q in wkey_
-  mutable double wkey_[12];
-  mutable bool wvalid_ = false;
+  int ij_;
+  mutable dyn_mobilizer mb_;
 };
 
 // restraint torques as a force element
