@@ -18,6 +18,9 @@ static const double kActivationTol = 1.0 / 1000;
  * matrix is zero. Below it the dense solver is cheaper (the kick has 18 states). */
 enum { kSparseMinStates = 64 };
 
+/* CVODE's default Jacobian age (steps) */
+enum { kJacobianAge = 51 };
+
 /* CVODE root restarts within one step before the step fails (an excitation jumping without end) */
 enum { kMaxRootsPerStep = 1000000 };
 
@@ -341,6 +344,16 @@ static dyn_status create_cvode(dyn_simode *o, double t) {
   }
   lock_pieces(o, NULL);
   if (!c->def.cvode_dq_jacobian && o->ncv >= kSparseMinStates) set_sparse(o);
+  /* Our Jacobian costs nQ + nU right-hand sides (its difference quotients) and a step about
+   * 1.3: renewing it at CVODE's default age (51 steps) spent about half of body40's run on
+   * Jacobians (92 right-hand sides each). Renewed at least every 2 (nQ + nU) steps, it costs at
+   * most about a third of the steps' own right-hand sides; the kick (2 + 2) keeps 51. The age
+   * does not touch the error control, only how fast Newton converges (body40, 1 simulated s:
+   * 82 -> 24 Jacobians, 5825 -> 5890 right-hand sides; docs/model.md#integrators). */
+  if (!c->def.cvode_dq_jacobian) {
+    const long age = 2L * (o->nQ + o->nU);
+    if (age > kJacobianAge) dyn_cv_set_jac_age(o->cv, age);
+  }
   return DYN_OK;
 }
 

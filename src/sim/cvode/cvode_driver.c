@@ -119,6 +119,10 @@ int dyn_cv_root_info(const dyn_cv *cv, int *dirs) {
   return CVodeGetRootInfo(cv->mem, dirs) == CV_SUCCESS ? 0 : -1;
 }
 
+int dyn_cv_set_jac_age(dyn_cv *cv, long steps) {
+  return CVodeSetJacEvalFrequency(cv->mem, steps) == CV_SUCCESS ? 0 : -1;
+}
+
 int dyn_cv_set_jac(dyn_cv *cv, dyn_cv_jac jac) {
   cv->jac = jac;
   return CVodeSetJacFn(cv->mem, jac ? jac_adapter : NULL) == CV_SUCCESS ? 0 : -1;

@@ -44,6 +44,9 @@ DYN_CV_EXPORT int dyn_cv_advance(dyn_cv *cv, double tout, double *t_reached, dou
                                  char *errbuf, size_t errlen);
 /* Use a user Jacobian instead of CVODE's difference quotients (NULL: back to those). */
 DYN_CV_EXPORT int dyn_cv_set_jac(dyn_cv *cv, dyn_cv_jac jac);
+/* Recompute the Jacobian at least every `steps` steps (CVODE's default 51), for the linear
+ * solver in use (call it after dyn_cv_set_sparse, which attaches a new one). */
+DYN_CV_EXPORT int dyn_cv_set_jac_age(dyn_cv *cv, long steps);
 /* Sparse direct linear solver (KLU) on a fixed pattern instead of the dense one: jac writes
  * the dense J as dyn_cv_jac does, and only the entries on the pattern are used (CSC: colptr
  * (n + 1), rowind (colptr[n]), rows ascending in each column). -1 when this build has no KLU
