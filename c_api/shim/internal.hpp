@@ -112,6 +112,18 @@ void apply_segment_load(const System &S, const SimTK::State &st, const double *q
                         const dyn_segment_load &L,
                         SimTK::Vector_<SimTK::SpatialVec> &bodyForces);
 
+// the inverse-dynamics operations of the model engine (inverse.cpp; dyn_model_engine,
+// src/model/handle.h)
+dyn_status inverse_open(const dyn_model *m, int gravity, int reactions, void **inv,
+                        dyn_error *err);
+void inverse_close(void *inv);
+dyn_status inverse_frame(void *inv, const double *q, const double *u, const double *a,
+                         const double *tau_r, const double *F, const dyn_segment_load *L,
+                         int nload, double *tau, const dyn_mkin **K, dyn_error *err);
+dyn_status inverse_reactions(void *inv, const double *q, const double *F,
+                             const dyn_segment_load *L, int nload, int joint,
+                             const unsigned char *mask, dyn_reaction *out, dyn_error *err);
+
 // exceptions -> dyn_error
 dyn_status fail(dyn_error *err, dyn_status code, const char *fmt, ...);
 

@@ -1,6 +1,6 @@
 // model.cpp -- the model handle's engine (dyn_model_engine, src/model/handle.h) over Simbody:
 // a system posed at one state, its kinetic energy and station velocities, the GCV fit and the
-// trial assembly at load; and dyn_model_load over it. Loading, the queries and the calc
+// trial assembly at load, inverse dynamics (inverse.cpp); and dyn_model_load over it. Loading, the queries and the calc
 // functions themselves are C (src/model/query.c, calc_api.c).
 #include "internal.hpp"
 
@@ -65,8 +65,16 @@ dyn_status assemble(const dyn_model *m, dyn_error *err) {
   }
 }
 
-const dyn_model_engine engine = {pose,     release,   kinetic_energy, station_velocity,
-                                 dyn_function_fit_gcv, assemble};
+const dyn_model_engine engine = {pose,
+                                 release,
+                                 kinetic_energy,
+                                 station_velocity,
+                                 dyn_function_fit_gcv,
+                                 assemble,
+                                 dyn::inverse_open,
+                                 dyn::inverse_close,
+                                 dyn::inverse_frame,
+                                 dyn::inverse_reactions};
 
 }  // namespace
 

@@ -34,6 +34,25 @@ typedef struct dyn_model_engine {
    * engine sees are reported at load */
   dyn_status (*fit_gcv)(dyn_function *f, double cutoff_hz, dyn_error *err);
   dyn_status (*assemble)(const struct dyn_model *m, dyn_error *err);
+  /* inverse dynamics (src/sim/inverse.c, c_api/shim/inverse.cpp): *inv a system of m with
+   * gravity applied when `gravity`, restraints not applied (the caller passes them as tau_r),
+   * ready for inverse_reactions when `reactions`; NULL after a failure. Freed by
+   * inverse_close. */
+  dyn_status (*inverse_open)(const struct dyn_model *m, int gravity, int reactions, void **inv,
+                             dyn_error *err);
+  void (*inverse_close)(void *inv);
+  /* one frame at q, u, accelerations a (nq): tau (nq) the mobility forces that give a with the
+   * applied forces, which are gravity, tau_r (Nullable, nq: the restraint torques), the muscle
+   * tensions F (Nullable, nmuscle) along their paths and the loads L (nload, Nullable);
+   * K (Nullable): *K the joint kinematics at q, valid until the next call */
+  dyn_status (*inverse_frame)(void *inv, const double *q, const double *u, const double *a,
+                              const double *tau_r, const double *F, const dyn_segment_load *L,
+                              int nload, double *tau, const dyn_mkin **K, dyn_error *err);
+  /* after inverse_frame at the same frame, with its tau applied: mask NULL, the reaction of
+   * joint `joint` into *out; else that of every joint j with mask[j] set into out[j] (njoint) */
+  dyn_status (*inverse_reactions)(void *inv, const double *q, const double *F,
+                                  const dyn_segment_load *L, int nload, int joint,
+                                  const unsigned char *mask, dyn_reaction *out, dyn_error *err);
 } dyn_model_engine;
 
 struct dyn_model {

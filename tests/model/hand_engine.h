@@ -93,7 +93,12 @@ static dyn_status hand_assemble(const dyn_model *m, dyn_error *err) {
   return DYN_OK;
 }
 
-static const dyn_model_engine hand = {hand_pose_at,          hand_release, hand_kinetic_energy,
-                                      hand_station_velocity, hand_fit_gcv, hand_assemble};
+/* no inverse operations: tests/model/inverse_test.c has a hand engine of its own for them */
+static const dyn_model_engine hand = {.pose = hand_pose_at,
+                                      .release = hand_release,
+                                      .kinetic_energy = hand_kinetic_energy,
+                                      .station_velocity = hand_station_velocity,
+                                      .fit_gcv = hand_fit_gcv,
+                                      .assemble = hand_assemble};
 
 #endif
