@@ -311,9 +311,44 @@ long op_simbody_rhs(void *ctx) {
   return s->rhs_extra + (s->integ ? s->integ->getNumRealizations() : 0);
 }
 
+dyn_status op_udot(void *ctx, double *udot, dyn_error *err) {
+  DYN_SHIM_TRY
+  const dyn::System &S = *((Engine *)ctx)->S;
+  S.sys.realize(S.state, Stage::Acceleration);
+  const Vector &ud = S.state.getUDot();
+  for (int i = 0; i < S.mm->nq; i++) udot[i] = ud[S.q_uindex[i]];
+  return DYN_OK;
+  DYN_SHIM_CATCH(err)
+}
+
+dyn_status op_muscle_states(void *ctx, dyn_muscle_state *ms, dyn_error *err) {
+  DYN_SHIM_TRY
+  const Engine &E = *(Engine *)ctx;
+  const dyn::System &S = *E.S;
+  S.sys.realize(S.state, Stage::Acceleration);
+  const Vector &z = S.forces.getZ(S.state);
+  for (int im = 0; im < S.mm->nmuscle; im++) {
+    const dyn_muscle_eval &c = cached_eval(E, S.state, im);
+    ms[im] = {c.e, z[E.za(im)], z[E.za(im) + 1], c.lmdot, c.lmt, c.F};
+  }
+  return DYN_OK;
+  DYN_SHIM_CATCH(err)
+}
+
+dyn_status op_reaction(void *ctx, int ij, const double *q, const double *F,
+                       const dyn_segment_load *L, int nload, dyn_reaction *out,
+                       double *muscle_part, dyn_error *err) {
+  DYN_SHIM_TRY
+  const dyn::System &S = *((Engine *)ctx)->S;
+  S.sys.realize(S.state, Stage::Acceleration);
+  dyn::joint_reaction(S, S.state, ij, q, F, out, muscle_part, L, nload);
+  return DYN_OK;
+  DYN_SHIM_CATCH(err)
+}
+
 const dyn_sim_ops kOps = {op_set_y, op_get_y, op_put_y, op_get_qu, op_pose, op_kin, op_accel,
                           op_minv, op_full_rhs, op_simbody_start, op_simbody_advance,
-                          op_simbody_rhs};
+                          op_simbody_rhs, op_udot, op_muscle_states, op_reaction};
 
 // the model's muscle forces, the callbacks' element, the system, the ODE, the initial state
 dyn_status build(Engine *s) {
@@ -385,17 +420,6 @@ void dyn_sim_destroy(dyn_sim *h) {
   delete h;
 }
 
-dyn_status dyn_sim_get_udot(dyn_sim *h, double *udot, int nq) {
-  if (!h || !udot || nq != h->c.m->mm.nq) return DYN_ERR_BAD_ARG;
-  const dyn::System &S = *h->eng->S;
-  DYN_SHIM_TRY
-  S.sys.realize(S.state, Stage::Acceleration);
-  const Vector &ud = S.state.getUDot();
-  for (int i = 0; i < nq; i++) udot[i] = ud[S.q_uindex[i]];
-  return DYN_OK;
-  DYN_SHIM_CATCH(&h->c.err)
-}
-
 dyn_status dyn_sim_set_q(dyn_sim *h, const double *q, int nq) {
   if (!h || !q || nq != h->c.m->mm.nq) return DYN_ERR_BAD_ARG;
   dyn::set_state_q(*h->eng->S, q);
@@ -406,48 +430,6 @@ dyn_status dyn_sim_set_u(dyn_sim *h, const double *u, int nq) {
   if (!h || !u || nq != h->c.m->mm.nq) return DYN_ERR_BAD_ARG;
   dyn::set_state_u(*h->eng->S, u);
   return dyn_simode_start(&h->o);
-}
-
-dyn_status dyn_sim_get_muscle_states(dyn_sim *h, dyn_muscle_state *ms, int n) {
-  if (!h || !ms || n != h->c.m->mm.nmuscle) return DYN_ERR_BAD_ARG;
-  const Engine &E = *h->eng;
-  if (h->c.nmuscle == 0) {
-    memset(ms, 0, sizeof *ms * (size_t)n);
-    return DYN_OK;
-  }
-  DYN_SHIM_TRY
-  const dyn::System &S = *E.S;
-  S.sys.realize(S.state, Stage::Acceleration);
-  const Vector &z = S.forces.getZ(S.state);
-  for (int im = 0; im < n; im++) {
-    const dyn_muscle_eval &c = cached_eval(E, S.state, im);
-    ms[im] = {c.e, z[E.za(im)], z[E.za(im) + 1], c.lmdot, c.lmt, c.F};
-  }
-  return DYN_OK;
-  DYN_SHIM_CATCH(&h->c.err)
-}
-
-dyn_status dyn_sim_calc_reaction(dyn_sim *h, int ij, dyn_reaction *out, double *muscle_part,
-                                 int nmuscle) {
-  const dyn_mmodel *mm = h ? &h->c.m->mm : nullptr;
-  if (!h || !out || ij < 0 || ij >= mm->njoint || (muscle_part && nmuscle != mm->nmuscle)) {
-    return DYN_ERR_BAD_ARG;
-  }
-  const Engine &E = *h->eng;
-  DYN_SHIM_TRY
-  const dyn::System &S = *E.S;
-  S.sys.realize(S.state, Stage::Acceleration);
-  std::vector<double> q(mm->nq + 1), F(mm->nmuscle, 0.0);
-  dyn::get_state_q(S, q.data());
-  for (int im = 0; im < h->c.nmuscle; im++) F[im] = cached_eval(E, S.state, im).F;
-  const int nload = h->c.def.load ? h->c.def.nload : 0;
-  if (nload > 0 && dyn_simcore_loads(&h->c, S.state.getTime()) != DYN_OK) {
-    return dyn_simcore_fail(&h->c, DYN_ERR_CALLBACK, "the load callback returned non-zero");
-  }
-  dyn::joint_reaction(S, S.state, ij, q.data(), F.empty() ? nullptr : F.data(), out, muscle_part,
-                      nload > 0 ? h->c.loads : nullptr, nload);
-  return DYN_OK;
-  DYN_SHIM_CATCH(&h->c.err)
 }
 
 }  // extern "C"

@@ -1,8 +1,10 @@
 /* api.c -- the dyn_sim functions of dynsim_model.h that need no Simbody force element: errors,
- * warnings, counters, stepping, state access and muscle equilibrium over the engine operations
- * (ode.h). Creation, destruction, udot, setting q and u, the muscle states and reactions are
- * c_api/shim/sim.cpp. */
+ * warnings, counters, stepping, state access, udot, the muscle states, joint reactions and
+ * muscle equilibrium over the engine operations (ode.h). Creation, destruction and setting q
+ * and u are c_api/shim/sim.cpp. */
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "sim/ode.h"
 
@@ -100,4 +102,50 @@ dyn_status dyn_sim_get_moment_arms(dyn_sim *s, double *r, int nmuscle, int nq) {
     dyn_path_moment_arms(s->o.mm, K, s->o.path, r + (size_t)im * nq);
   }
   return DYN_OK;
+}
+
+dyn_status dyn_sim_get_udot(dyn_sim *s, double *udot, int nq) {
+  if (!s || !udot || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
+  return s->o.ops->udot(s->o.ctx, udot, &s->c.err);
+}
+
+dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int n) {
+  if (!s || !ms || n != s->c.m->mm.nmuscle) return DYN_ERR_BAD_ARG;
+  if (s->c.nmuscle == 0) { /* muscles off: no states, no forces */
+    memset(ms, 0, sizeof *ms * (size_t)n);
+    return DYN_OK;
+  }
+  return s->o.ops->muscle_states(s->o.ctx, ms, &s->c.err);
+}
+
+dyn_status dyn_sim_calc_reaction(dyn_sim *s, int ij, dyn_reaction *out, double *muscle_part,
+                                 int nmuscle) {
+  const dyn_mmodel *mm = s ? &s->c.m->mm : NULL;
+  if (!s || !out || ij < 0 || ij >= mm->njoint || (muscle_part && nmuscle != mm->nmuscle)) {
+    return DYN_ERR_BAD_ARG;
+  }
+  /* the state's q and the muscle tensions (0 with muscles off), the loads at its time */
+  const size_t nm = (size_t)mm->nmuscle;
+  double *q = malloc((size_t)(mm->nq + 1) * sizeof *q);
+  double *F = nm ? calloc(nm, sizeof *F) : NULL;
+  dyn_muscle_state *ms = nm ? malloc(nm * sizeof *ms) : NULL;
+  if (!q || (nm && (!F || !ms))) {
+    free(q), free(F), free(ms);
+    return dyn_simcore_fail(&s->c, DYN_ERR_NOMEM, "out of memory");
+  }
+  const double t = s->o.ops->get_qu(s->o.ctx, q, NULL);
+  dyn_status st = DYN_OK;
+  if (s->c.nmuscle > 0 && (st = s->o.ops->muscle_states(s->o.ctx, ms, &s->c.err)) == DYN_OK) {
+    for (size_t im = 0; im < nm; im++) F[im] = ms[im].F;
+  }
+  const int nload = s->c.def.load ? s->c.def.nload : 0;
+  if (st == DYN_OK && nload > 0 && dyn_simcore_loads(&s->c, t) != DYN_OK) {
+    st = dyn_simcore_fail(&s->c, DYN_ERR_CALLBACK, "the load callback returned non-zero");
+  }
+  if (st == DYN_OK) {
+    st = s->o.ops->reaction(s->o.ctx, ij, q, F, nload > 0 ? s->c.loads : NULL, nload, out,
+                            muscle_part, &s->c.err);
+  }
+  free(q), free(F), free(ms);
+  return st;
 }

@@ -96,7 +96,7 @@ int dyn_extra_fill(double *row, const dyn_model *m, const dyn_params *p, const d
  * dyn_model_calc_segment_poses writes them): no pose computation of its own */
 int dyn_extra_fill_rot(double *row, const dyn_model *m, const dyn_params *p, const double *q,
                        const double *u, const dyn_reaction *r, const double *rot, dyn_error *err);
-/* c_api/shim/inverse.cpp: dyn_model_calc_inverse_dynamics that also writes the segment rotations
+/* src/sim/inverse.c: dyn_model_calc_inverse_dynamics that also writes the segment rotations
  * of every frame (Nullable rot, nframe x nseg x 9) from the engine state it poses anyway, and
  * (Nullable reac_all, nframe x njoint) the reaction of every joint with joint_mask[ij] set, the
  * torques applied, from one system (not one per joint) */
