@@ -511,6 +511,26 @@ static void take_model_warnings(dyn_run_result *res, const dyn_run_def *d, const
   }
 }
 
+/* docs/formats.md#params-initial-state: a muscle's initial activation outside [0, 1] (model 4's
+   activation law is written for [0, 1]) is used as given, with a warning */
+static void take_activation_warnings(dyn_run_result *res, const dyn_run_def *d,
+                                     const dyn_params *p, const dyn_model *m) {
+  for (int k = 0; k < p->ninit; k++) {
+    const dyn_params_init *in = &p->inits[k];
+    if (in->nv < 1 || dyn_model_find_q(m, in->name) >= 0 || dyn_model_find_muscle(m, in->name) < 0) {
+      continue;
+    }
+    if (in->v[0] >= 0.0 && in->v[0] <= 1.0) continue;
+    dyn_read_warning w;
+    memset(&w, 0, sizeof w);
+    snprintf(w.file, sizeof w.file, "%s", p->path ? p->path : "");
+    w.line = in->line;
+    snprintf(w.text, sizeof w.text, "muscle \"%s\": initial activation %g is outside [0, 1]; "
+             "used as given", in->name, in->v[0]);
+    take_warnings(res, d, &w, 1);
+  }
+}
+
 dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_run_result *result,
                           dyn_error *err) {
   dyn_error local_err; /* err is Nullable; inner calls' codes are read back from it */
@@ -548,6 +568,7 @@ dyn_status dyn_run_params(const char *params_path, const dyn_run_def *def, dyn_r
     goto done;
   }
   take_model_warnings(res, &d, ctx.m);
+  take_activation_warnings(res, &d, &p, ctx.m);
   /* docs/formats.md#params-keys: a non-keyword name must be a segment, gencoord or muscle, in
    * either run mode */
   for (int k = 0; k < p.ninit; k++) {

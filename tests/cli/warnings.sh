@@ -8,6 +8,7 @@
 #  - run: a short row at frame 50 of inverse.ktx ends the data with a warning naming the line
 #    and the counts, and the run covers the 49 frames before it;
 #  - plot refuses a repeated column name and takes name#2;
+#  - a muscle's initial activation outside [0, 1] warns with the params line (--strict: exit 2);
 #  - a forward run that leaves a gencoord's range (no restraint) exits 3, writes nothing and
 #    still shows the model's warning before its error;
 #  - SIGTERM while the run is blocked writing its second output leaves nothing (exit 143).
@@ -89,6 +90,27 @@ printf 'joint_file %s\nend_time 0.1\noutput_motion_file tri.mot\npelvis_tilt 0 0
 rc=$?
 [ "$rc" = 0 ] || fail "run triangle model: exit $rc ($(cat "$tmp/err"))"
 grep -q "^dynsim: warning: $PWD/$tri:13: segment 'pelvis'" "$tmp/err" || fail "run: model warning not printed ($(cat "$tmp/err"))"
+
+# an initial activation outside [0, 1] (docs/formats.md#params-initial-state): used as given,
+# with a warning naming the params line; --strict refuses and writes nothing
+mkdir "$tmp/act"
+sed -e "s|^joint_file .*|joint_file $PWD/models/kick/kick.jnt|" \
+    -e "s|^muscle_file .*|muscle_file $PWD/data/kick_guess.msl|" \
+    -e "s|^output_kinetics_file .*|output_kinetics_file none|" \
+    -e "s|^end_time .*|end_time 0.05|" data/params_forward.txt >"$tmp/act/params.txt"
+printf 'rect_fem 1.5\n' >>"$tmp/act/params.txt"
+line=$(wc -l <"$tmp/act/params.txt")
+"$cli" run "$tmp/act/params.txt" >"$tmp/out" 2>"$tmp/err"
+rc=$?
+[ "$rc" = 0 ] || fail "run activation 1.5: exit $rc ($(cat "$tmp/err"))"
+grep -q "^dynsim: warning: $tmp/act/params.txt:$line: muscle \"rect_fem\": initial activation 1.5 is outside \[0, 1\]; used as given$" "$tmp/err" ||
+  fail "run activation 1.5: warning $(cat "$tmp/err")"
+[ -e "$tmp/act/forward.mot" ] || fail "run activation 1.5: no output"
+rm -f "$tmp/act/forward.mot"
+"$cli" run "$tmp/act/params.txt" --strict >"$tmp/out" 2>"$tmp/err"
+rc=$?
+[ "$rc" = 2 ] || fail "run --strict activation 1.5: exit $rc, expected 2"
+[ ! -e "$tmp/act/forward.mot" ] || fail "run --strict activation 1.5 wrote its output"
 
 # ---- exit 3: valid input, the simulation fails (pelvis_tilt leaves [-90, 90] deg, no
 # restraint: 2000 deg/s from 0 passes 90 deg within 0.1 s whatever gravity does)
