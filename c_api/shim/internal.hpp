@@ -19,6 +19,13 @@ extern "C" {
 
 namespace dyn {
 
+// A state the model cannot be evaluated at (a muscle's force or state derivative not finite,
+// e.g. from an absurd initial activation): a simulation failure (DYN_ERR_STEP), not an engine
+// fault
+struct StateFailure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 // Test hook (tests/unit/function_based_oracle.hpp): makes the mobilizer of joint J, which has
 // no coupled mobilities, in place of Simbody's Pin and the SIMM custom mobilizer
 using MobilizerFactory = SimTK::MobilizedBody (*)(SimTK::MobilizedBody &parent,
@@ -139,6 +146,9 @@ inline const char *engine_reason(const char *what, char *buf, size_t n) {
   }                                                                                          \
   catch (const std::bad_alloc &) {                                                           \
     return dyn::fail(err, DYN_ERR_NOMEM, "out of memory");                                   \
+  }                                                                                          \
+  catch (const dyn::StateFailure &e) {                                                       \
+    return dyn::fail(err, DYN_ERR_STEP, "the simulation failed: %s", e.what());              \
   }                                                                                          \
   catch (const std::exception &e) {                                                          \
     char why_[512];                                                                          \

@@ -89,8 +89,8 @@ class ModelForce : public Force::Custom::Implementation {
                                                 z[s_->za(im) + 1], &c);
       if (rc == DYN_ERR_CALLBACK) throw CallbackFailure();
       if (rc != DYN_OK) {
-        throw std::runtime_error(std::string("muscle ") + S.mm->muscle[im].name +
-                                 ": non-finite force or state derivative");
+        throw dyn::StateFailure(std::string("muscle ") + S.mm->muscle[im].name +
+                                ": non-finite force or state derivative");
       }
       dyn::apply_path_force(S, st, S.path, q, c.F, bodyForces, mobilityForces);
     }
@@ -121,7 +121,8 @@ class ModelForce : public Force::Custom::Implementation {
 // ---- the engine operations of src/sim/ode.c (dyn_sim_ops) --------------------------------
 
 // f() with every exception turned into a return value (ode.h): -1 for a failed user callback,
-// 1 for anything else, its one-line reason into why (Nullable)
+// 2 for a state the model cannot be evaluated at (dyn::StateFailure), 1 for anything else, its
+// one-line reason into why (Nullable)
 template <class F>
 int guarded(char *why, size_t n, F f) {
   try {
@@ -129,7 +130,8 @@ int guarded(char *why, size_t n, F f) {
     return 0;
   } catch (const std::exception &e) {
     if (why) dyn::engine_reason(e.what(), why, n);
-    return dynamic_cast<const CallbackFailure *>(&e) ? -1 : 1;
+    if (dynamic_cast<const CallbackFailure *>(&e)) return -1;
+    return dynamic_cast<const dyn::StateFailure *>(&e) ? 2 : 1;
   } catch (...) {
     if (why) snprintf(why, n, "unknown C++ exception");
     return 1;
@@ -262,6 +264,9 @@ int op_simbody_start(void *ctx, char *why, size_t n) {
   Engine *s = (Engine *)ctx;
   return guarded(why, n, [&] {
     dyn::System &S = *s->S;
+    // the initial state's forces first: a state the model cannot be evaluated at then fails
+    // here as itself, not wrapped in Simbody's integrator-initialisation message
+    S.sys.realize(S.state, Stage::Acceleration);
     if (s->integ) s->rhs_extra += s->integ->getNumRealizations();  // counts survive restarts
     s->ts.reset();
     s->integ.reset();

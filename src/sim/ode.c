@@ -372,7 +372,9 @@ dyn_status dyn_simode_start(dyn_simode *o) {
   dyn_simcore_anchor(o->c, t, o->y, o->first);
   if (o->c->def.integrator != DYN_INTEGRATOR_CVODE) {
     char why[512];
-    if (o->ops->simbody_start(o->ctx, why, sizeof why) != 0) {
+    const int rc = o->ops->simbody_start(o->ctx, why, sizeof why);
+    if (rc == 2) return dyn_simcore_fail(o->c, DYN_ERR_STEP, "the simulation failed: %s", why);
+    if (rc != 0) {
       return dyn_simcore_fail(o->c, DYN_ERR_INTERNAL, "the multibody engine failed: %s", why);
     }
     o->started = 1;

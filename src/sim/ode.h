@@ -18,7 +18,9 @@ extern "C" {
 #endif
 
 /* The engine's operations. ctx is the table's user data. An operation that returns int returns
- * 0 on success and non-zero when the engine failed (the state may be wild: a Newton trial);
+ * 0 on success and non-zero when the engine failed (the state may be wild: a Newton trial):
+ * -1 a user callback failed, 2 the model cannot be evaluated at the state (a muscle's force or
+ * derivative not finite), 1 anything else;
  * where it takes (why, n) it writes the one-line reason there. None may let an exception out. */
 typedef struct dyn_sim_ops {
   /* y (n, State order: q's, u's, then z's) into the engine state where it changed, coupled

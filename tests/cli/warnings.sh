@@ -9,6 +9,7 @@
 #    and the counts, and the run covers the 49 frames before it;
 #  - plot refuses a repeated column name and takes name#2;
 #  - a muscle's initial activation outside [0, 1] warns with the params line (--strict: exit 2);
+#    1e308 fails as a simulation (exit 3) with each integrator;
 #  - a forward run that leaves a gencoord's range (no restraint) exits 3, writes nothing and
 #    still shows the model's warning before its error;
 #  - SIGTERM while the run is blocked writing its second output leaves nothing (exit 143).
@@ -111,6 +112,18 @@ rm -f "$tmp/act/forward.mot"
 rc=$?
 [ "$rc" = 2 ] || fail "run --strict activation 1.5: exit $rc, expected 2"
 [ ! -e "$tmp/act/forward.mot" ] || fail "run --strict activation 1.5 wrote its output"
+
+# an absurd initial activation (1e308): the model cannot be evaluated there, a simulation
+# failure (exit 3, the muscle named) with every integrator, not an engine fault (exit 4)
+sed -i 's/^rect_fem 1.5$/rect_fem 1e308/' "$tmp/act/params.txt"
+for integ in cvode rk_merson cpodes; do
+  "$cli" run "$tmp/act/params.txt" --integrator "$integ" >"$tmp/out" 2>"$tmp/err"
+  rc=$?
+  [ "$rc" = 3 ] || fail "run activation 1e308 ($integ): exit $rc, expected 3 ($(cat "$tmp/err"))"
+  grep -q "the simulation failed: muscle rect_fem: non-finite" "$tmp/err" ||
+    fail "run activation 1e308 ($integ): message $(cat "$tmp/err")"
+  [ ! -e "$tmp/act/forward.mot" ] || fail "run activation 1e308 ($integ) wrote its output"
+done
 
 # ---- exit 3: valid input, the simulation fails (pelvis_tilt leaves [-90, 90] deg, no
 # restraint: 2000 deg/s from 0 passes 90 deg within 0.1 s whatever gravity does)
