@@ -313,8 +313,8 @@ static void set_sparse(dyn_simode *o) {
 }
 
 /* a new CVODE from the state in o->y at t: fiber lengths (~0.1 m) get a tighter absolute
- * tolerance than angles (~1 rad), activations a tighter relative and absolute one
- * (kActivationTol) */
+ * tolerance than angles (~1 rad), integrated activations a tighter relative and absolute one
+ * (kActivationTol); exact activations are not CVODE's states (cv_states) */
 static dyn_status create_cvode(dyn_simode *o, double t) {
   dyn_simcore *c = o->c;
   const double acc = c->def.accuracy;
@@ -323,9 +323,6 @@ static dyn_status create_cvode(dyn_simode *o, double t) {
     const int zi = o->first[im];
     o->atol[zi + 1] = 0.1 * acc;
     o->atol[zi] = o->rtol[zi] = kActivationTol * acc;
-    /* an exact activation's integrated copy, which no right-hand side reads
-       (docs/model.md#exact-activation): weight about 1, so it never limits a step */
-    if (dyn_simcore_activation_is_exact(c, im)) o->atol[zi] = 1.0;
   }
   if (cv_states(o) != DYN_OK) return dyn_simcore_fail(c, DYN_ERR_NOMEM, "out of memory");
   const int whole = o->ncv == o->n;
@@ -347,9 +344,9 @@ static dyn_status create_cvode(dyn_simode *o, double t) {
   /* Our Jacobian costs nQ + nU right-hand sides (its difference quotients) and a step about
    * 1.3: renewing it at CVODE's default age (51 steps) spent about half of body40's run on
    * Jacobians (92 right-hand sides each). Renewed at least every 2 (nQ + nU) steps, it costs at
-   * most about a third of the steps' own right-hand sides; the kick (2 + 2) keeps 51. The age
+   * most about 0.4 of the steps' own right-hand sides; the kick (2 + 2) keeps 51. The age
    * does not touch the error control, only how fast Newton converges (body40, 1 simulated s:
-   * 82 -> 24 Jacobians, 5825 -> 5890 right-hand sides; docs/model.md#integrators). */
+   * 82 -> 30 Jacobians, 5825 -> 5750 right-hand sides; docs/model.md#integrators). */
   if (!c->def.cvode_dq_jacobian) {
     const long age = 2L * (o->nQ + o->nU);
     if (age > kJacobianAge) dyn_cv_set_jac_age(o->cv, age);
