@@ -216,6 +216,13 @@ double dyn_simcore_input_time(const dyn_simcore *c, double t) {
   return t < c->clamp_t ? t : c->clamp_t;
 }
 
+/* *v clamped to [0, 1] (NaN -> 0); 1 when it was outside */
+static int clamp_unit(double *v) {
+  if (*v >= 0.0 && *v <= 1.0) return 0;
+  *v = *v > 1.0 ? 1.0 : 0.0;
+  return 1;
+}
+
 /* muscle im's excitation from the muscle file at time t and q */
 static double file_excitation(const dyn_simcore *c, int im, double t, const double *q) {
   const dyn_mmodel *mm = &c->m->mm;
@@ -248,13 +255,7 @@ const double *dyn_simcore_excitations(dyn_simcore *c, double t, const double *q)
     c->exc_t = c->exc_time_only ? t : NAN;
     for (int i = 0; i < nm; i++) c->exc[i] = file_excitation(c, i, t, q);
   }
-  for (int i = 0; i < nm; i++) {
-    double *e = &c->exc[i];
-    if (!(*e >= 0.0) || *e > 1.0) {
-      c->warnings[DYN_WARN_EXCITATION_CLAMP]++;
-      *e = *e > 1.0 ? 1.0 : 0.0;
-    }
-  }
+  for (int i = 0; i < nm; i++) c->warnings[DYN_WARN_EXCITATION_CLAMP] += clamp_unit(&c->exc[i]);
   return c->exc;
 }
 
@@ -289,7 +290,7 @@ double dyn_simcore_activation(dyn_simcore *c, int im, double t, double a) {
   if (!dyn_simcore_activation_is_exact(c, im)) return a;
   /* an exact muscle's excitation is a function of time alone (no q) */
   double e = file_excitation(c, im, dyn_simcore_input_time(c, t), NULL);
-  e = e > 1.0 ? 1.0 : (e >= 0.0 ? e : 0.0); /* as dyn_simcore_excitations clamps */
+  clamp_unit(&e); /* as dyn_simcore_excitations (which counts the clamps, once per evaluation) */
   return exact_activation(c, im, t, e);
 }
 
@@ -350,8 +351,7 @@ dyn_status dyn_simcore_loads(dyn_simcore *c, double t) {
 }
 
 dyn_status dyn_simcore_equilibrate(dyn_simcore *c, int im, double lmt, double a, double *lm) {
-  a = 0.0 < a ? a : 0.0; /* clamped to [0, 1] (NaN -> 0) */
-  a = a < 1.0 ? a : 1.0;
+  clamp_unit(&a);
   dyn_muscle_eq_info info;
   /* DYN_EQUILIBRIUM_PIPELINE: balance with the file's passive curve where that has a clean
    * root (a taut tendon and |residual| <= 1e-8 F0), else fall back to the dynamics' own law */
