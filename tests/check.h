@@ -8,10 +8,23 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static int check_failures_ = 0;
 static int check_count_ = 0;
+
+/* Remove a test's temporary directory and everything in it (rm -rf, the path quoted); the
+ * status of system(), 0 on success. Callers decide whether a failure is a failed check. */
+static inline int check_remove_dir(const char *dir) {
+  const size_t n = strlen(dir) + 16;
+  char *cmd = (char *)malloc(n);
+  if (!cmd) return -1;
+  snprintf(cmd, n, "rm -rf '%s'", dir);
+  const int rc = system(cmd);
+  free(cmd);
+  return rc;
+}
 
 #define CHECK(c)                                                                           \
   do {                                                                                     \

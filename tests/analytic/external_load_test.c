@@ -159,9 +159,7 @@ int main(void) {
   }
   dyn_run_result_free(&res);
   dyn_ktx_free(&k);
-  char cmd[100];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-  if (system(cmd) != 0) fprintf(stderr, "cannot remove %s\n", dir);
+  if (check_remove_dir(dir) != 0) fprintf(stderr, "cannot remove %s\n", dir);
   dyn_model_destroy(m);
   return check_summary();
 }

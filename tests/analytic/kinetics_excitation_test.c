@@ -97,8 +97,6 @@ int main(void) {
   dyn_run_result_free(&a);
   dyn_run_result_free(&b);
   dyn_run_result_free(&c);
-  char cmd[300];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-  CHECK(system(cmd) == 0);
+  CHECK(check_remove_dir(dir) == 0);
   return check_summary();
 }

@@ -206,8 +206,6 @@ int main(void) {
   CHECK(wz < 1e-9);
   dyn_run_result_free(&res);
   pendulum(dir);
-  char cmd[4300];
-  snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-  CHECK(system(cmd) == 0);
+  CHECK(check_remove_dir(dir) == 0);
   return check_summary();
 }

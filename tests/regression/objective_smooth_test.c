@@ -132,8 +132,6 @@ int main(void) {
          "difference| %.2e deg; %d monotonicity breaks\n", d.tolerance, f[imin],
          (imin - 100) * 0.01, maxd2, breaks);
   dyn_optimizer_destroy(o);
-  char cmd[400];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmp);
-  CHECK(system(cmd) == 0);
+  CHECK(check_remove_dir(tmp) == 0);
   return check_summary();
 }

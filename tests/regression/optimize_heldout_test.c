@@ -64,8 +64,6 @@ int main(void) {
   printf("held-out kicks: %d of %d at RMS <= 0.5 deg\n", ok, n);
   CHECK(n == 10);
   CHECK(ok >= 9); /* issue 11: 19 of 20, i.e. at most one miss in ten */
-  char cmd[300];
-  snprintf(cmd, sizeof cmd, "rm -rf %s", tmp);
-  if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", tmp);
+  if (check_remove_dir(tmp) != 0) fprintf(stderr, "could not remove %s\n", tmp);
   return check_summary();
 }

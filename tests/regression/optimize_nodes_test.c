@@ -103,8 +103,6 @@ int main(void) {
   CHECK(r.evaluations <= d.max_evals + 3);
   dyn_optimize_result_free(&r);
   dyn_optimizer_destroy(o);
-  char cmd[400];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmp);
-  CHECK(system(cmd) == 0);
+  CHECK(check_remove_dir(tmp) == 0);
   return check_summary();
 }

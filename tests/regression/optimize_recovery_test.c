@@ -111,8 +111,6 @@ int main(void) {
   dyn_optimize_result_free(&r);
   dyn_optimizer_destroy(o);
 
-  char cmd[300];
-  snprintf(cmd, sizeof cmd, "rm -rf %s", tmp);
-  if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", tmp);
+  if (check_remove_dir(tmp) != 0) fprintf(stderr, "could not remove %s\n", tmp);
   return check_summary();
 }

@@ -77,8 +77,6 @@ int main(void) {
           "tests/regression/reference/std_inverse.tol", dir);
   compare("data/params_forward.txt", "tests/regression/reference/std_forward.mot",
           "tests/regression/reference/std_forward.tol", dir);
-  char cmd[300];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-  if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+  if (check_remove_dir(dir) != 0) fprintf(stderr, "could not remove %s\n", dir);
   return check_summary();
 }

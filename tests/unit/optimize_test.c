@@ -253,8 +253,6 @@ int main(void) {
   CHECK_STR_CONTAINS(err.message, "expected a \"time\" column");
   dyn_optimizer_destroy(NULL);
 
-  char cmd[PATH_MAX + 16];
-  snprintf(cmd, sizeof cmd, "rm -rf %s", tmp);
-  if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", tmp);
+  if (check_remove_dir(tmp) != 0) fprintf(stderr, "could not remove %s\n", tmp);
   return check_summary();
 }

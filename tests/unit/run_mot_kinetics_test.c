@@ -55,8 +55,6 @@ int main(void) {
   dyn_run_result_free(&a);
   dyn_run_result_free(&b);
   dyn_ktx_free(&k);
-  char cmd[200];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-  if (system(cmd) != 0) fprintf(stderr, "could not remove %s\n", dir);
+  if (check_remove_dir(dir) != 0) fprintf(stderr, "could not remove %s\n", dir);
   return check_summary();
 }
