@@ -113,3 +113,16 @@ foreach(src ${model_tests})
   add_test(NAME model/${name} COMMAND model_${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(model/${name} PROPERTIES LABELS fast)
 endforeach()
+
+# tests/cvode: the CVODE driver's own per-step arithmetic (src/sim/cvode/cvode_ops.c) against
+# SUNDIALS' routines it stands in for, bit for bit; built from the source with the static
+# SUNDIALS libraries, as libdynsim_cvode is (its functions are hidden there).
+if(TARGET dynsim_cvode)
+  add_executable(cvode_ops_test cvode/cvode_ops_test.c ${CMAKE_SOURCE_DIR}/src/sim/cvode/cvode_ops.c)
+  set_target_properties(cvode_ops_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  target_include_directories(cvode_ops_test PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
+  target_link_libraries(cvode_ops_test PRIVATE SUNDIALS::cvode_static SUNDIALS::nvecserial_static
+                        SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static m)
+  add_test(NAME cvode/cvode_ops_test COMMAND cvode_ops_test WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(cvode/cvode_ops_test PROPERTIES LABELS fast)
+endif()

@@ -114,6 +114,9 @@ void joint_reaction(const System &S, const SimTK::State &st,
                     const double *tension, dyn_reaction *out, double *muscle_part,
                     const dyn_segment_load *loads, int nload);
 
+// add gravity on every body at K (src/model/force.c: the system's gravity element's forces)
+void add_gravity(const System &S, const dyn_mkin &K, SimTK::Vector_<SimTK::SpatialVec> &bodyForces);
+
 // add an external segment load (segment frame) to the host body's spatial force
 void apply_segment_load(const System &S, const SimTK::State &st, const double *q,
                         const dyn_segment_load &L,

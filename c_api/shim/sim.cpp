@@ -205,7 +205,8 @@ const dyn_mkin *op_pose(void *ctx, double *q, char *why, size_t n) {
 }
 
 // udot = M^-1 (f_applied - c(q, u)) from Simbody's residual and M^-1 operators
-// (docs/model.md#integrators): mob as mobility forces, gravity and the loads as body forces
+// (docs/model.md#integrators): mob as mobility forces, gravity (src/model/force.c, as the
+// system's gravity element applies it) and the loads as body forces
 int op_accel(void *ctx, const double *q, const double *mob, const dyn_segment_load *loads,
              int nload, double *ydot) {
   Engine *s = (Engine *)ctx;
@@ -215,9 +216,9 @@ int op_accel(void *ctx, const double *q, const double *mob, const dyn_segment_lo
     const int nQ = st.getNQ(), nU = st.getNU();
     s->mob.resize(nU);
     for (int i = 0; i < nU; i++) s->mob[i] = mob[i];
-    const SpatialVec zero(Vec3(0), Vec3(0));
-    s->bodies = S.gravity ? S.gravity->getBodyForces(st)
-                          : Vector_<SpatialVec>(S.matter.getNumBodies(), zero);
+    s->bodies.resize(S.matter.getNumBodies());
+    s->bodies = SpatialVec(Vec3(0), Vec3(0));
+    if (S.gravity) dyn::add_gravity(S, S.kin(st, q), s->bodies);
     add_loads(s, st, q, loads, nload, s->bodies);
     s->udot.resize(nU);
     s->udot = 0;

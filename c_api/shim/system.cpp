@@ -319,6 +319,14 @@ void apply_path_force(const System &S, const State &st, const dyn_path &pe, cons
   for (int j = 0; j < S.mm->nq; j++) mobilityForces[S.q_uindex[j]] += tau[j];
 }
 
+void add_gravity(const System &S, const dyn_mkin &K, Vector_<SpatialVec> &bodyForces) {
+  double M[3], F[3];
+  for (int s = 0; s < S.mm->nseg; s++) {
+    if (S.mobod[s] == GroundIndex || !dyn_gravity_force(S.mm, &K, s, M, F)) continue;
+    bodyForces[S.mobod[s]] += SpatialVec(Vec3(M[0], M[1], M[2]), Vec3(F[0], F[1], F[2]));
+  }
+}
+
 void apply_segment_load(const System &S, const State &st, const double *q,
                         const dyn_segment_load &L, Vector_<SpatialVec> &bodyForces) {
   double M[3], F[3];

@@ -49,3 +49,16 @@ void dyn_path_pull(const dyn_path *pe, double F, const char *in, double out[3]) 
     for (int i = 0; i < 3; i++) out[i] += s * e[i];
   }
 }
+
+int dyn_gravity_force(const dyn_mmodel *mm, const dyn_mkin *K, int s, double moment[3],
+                      double f[3]) {
+  const dyn_mseg *g = &mm->seg[s];
+  if (g->kinematic || !(g->mass_kg > 0)) return 0;
+  double r[3]; /* body origin -> mass centre, in ground */
+  dyn_rot_apply(K->X_G[s].R, g->com, r);
+  for (int i = 0; i < 3; i++) f[i] = g->mass_kg * mm->gravity[i];
+  moment[0] = r[1] * f[2] - r[2] * f[1];
+  moment[1] = r[2] * f[0] - r[0] * f[2];
+  moment[2] = r[0] * f[1] - r[1] * f[0];
+  return 1;
+}

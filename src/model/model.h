@@ -367,6 +367,13 @@ int dyn_path_point_forces(const dyn_path *pe, const dyn_mkin *K, double F, dyn_p
  * the pull on each inside end of a piece that crosses the set's boundary. */
 void dyn_path_pull(const dyn_path *pe, double F, const char *in, double out[3]);
 
+/* Gravity on segment s's body at K as one spatial force (docs/model.md#integrators): the
+ * force m g (N, ground) at the mass centre and its moment about the body's origin (N m,
+ * ground), as Simbody's gravity element applies it. Returns 0 and writes nothing for a
+ * kinematic or massless segment (a kinematic segment's mass is lumped in its host). */
+int dyn_gravity_force(const dyn_mmodel *mm, const dyn_mkin *K, int s, double moment[3],
+                      double f[3]);
+
 #ifdef __cplusplus
 }
 #endif

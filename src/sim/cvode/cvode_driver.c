@@ -1,5 +1,6 @@
 /* cvode_driver.c -- see cvode_driver.h. */
 #include "cvode_driver.h"
+#include "cvode_ops.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -169,6 +170,8 @@ dyn_cv *dyn_cv_create(int n, double t0, const double *y0, double rtol, const dou
   if (!cv->y || !cv->atol) goto fail;
   memcpy(N_VGetArrayPointer(cv->y), y0, sizeof(double) * (size_t)n);
   memcpy(N_VGetArrayPointer(cv->atol), atol, sizeof(double) * (size_t)n);
+  dyn_cv_fast_vector(cv->y); /* before CVodeInit: CVODE's work vectors are clones of y */
+  dyn_cv_fast_vector(cv->atol);
   what = "CVodeCreate";
   cv->mem = CVodeCreate(CV_BDF, cv->ctx);
   if (!cv->mem) goto fail;
@@ -182,6 +185,7 @@ dyn_cv *dyn_cv_create(int n, double t0, const double *y0, double rtol, const dou
   cv->A = SUNDenseMatrix(n, n, cv->ctx);
   cv->LS = cv->A ? SUNLinSol_Dense(cv->y, cv->A, cv->ctx) : NULL;
   if (!cv->A || !cv->LS) goto fail;
+  dyn_cv_fast_dense(cv->A, cv->LS);
   what = "CVodeSetLinearSolver";
   if (CVodeSetLinearSolver(cv->mem, cv->LS, cv->A) != CV_SUCCESS) goto fail;
   /* steps per call, i.e. between two stops (a report or an excitation edge): the kick takes
