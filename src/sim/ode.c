@@ -481,12 +481,22 @@ dyn_status dyn_simode_step(dyn_simode *o, double dt_s) {
   const int rc = advance(o, t0, t0 + dt_s, buf, sizeof buf);
   if (rc != 0) return step_failed(o, t0, rc == 1, buf);
   c->clamp_t = INFINITY;
-  /* conditional path points that switched on or off during the step (counted) */
-  const dyn_mkin *K = o->ops->pose(o->ctx, o->q, buf, sizeof buf);
-  if (!K) return step_failed(o, t0, 0, buf);
+  /* conditional path points that switched on or off during the step (counted): a path
+   * without wrap objects has exactly its active points, a function of q alone; a wrapping
+   * path's tangent points need its geometry at the pose */
+  o->ops->get_qu(o->ctx, o->q, NULL);
+  const dyn_mkin *K = NULL;
   for (int im = 0; im < c->nmuscle; im++) {
-    dyn_path_eval(o->mm, K, im, o->q, o->path);
-    dyn_simcore_path_points(c, im, o->path->n);
+    const dyn_mmuscle *M = &o->mm->muscle[im];
+    int n = 0;
+    if (M->nwrap == 0) {
+      for (int i = 0; i < M->npoint; i++) n += dyn_point_active(&M->points[i], o->q);
+    } else {
+      if (!K && !(K = o->ops->pose(o->ctx, o->q, buf, sizeof buf))) return step_failed(o, t0, 0, buf);
+      dyn_path_eval(o->mm, K, im, o->q, o->path);
+      n = o->path->n;
+    }
+    dyn_simcore_path_points(c, im, n);
   }
   /* docs/formats.md#jnt-gencoords: leaving the range on a side without a restraint stops the run */
   if (!c->def.enforce_ranges) return DYN_OK;
