@@ -2,7 +2,9 @@
  * every replaced N_Vector operation on random vectors (lengths 1..40, the coefficients SUNDIALS
  * branches on: 1, -1, a == b, a == -b, zero; outputs aliased to an input), the dense matrix's
  * c A + I, copy and clone, and the LU factor and solve (random and nearly singular matrices,
- * pivots compared, a singular matrix refused the same way). Bit-identical is the claim the
+ * pivots compared, a singular matrix refused the same way), and the sparse matrix's zero, copy,
+ * c A + I and clone (whole storage compared; a missing diagonal and a too-small copy target
+ * go to SUNDIALS' own routines). Bit-identical is the claim the
  * module makes (its header): a kick's trajectory must not change by one ulp. */
 #include <math.h>
 #include <stdint.h>
@@ -12,6 +14,9 @@
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#ifdef DYN_CV_HAVE_KLU
+#include <sunmatrix/sunmatrix_sparse.h>
+#endif
 
 #include "check.h"
 #include "sim/cvode/cvode_ops.h"
@@ -208,12 +213,84 @@ static void check_solves(SUNContext ctx) {
   }
 }
 
+#ifdef DYN_CV_HAVE_KLU
+/* a random n x n CSC matrix with capacity cap >= its entries; every diagonal stored unless
+ * skip_diag names a column (then that one is missing) */
+static void sparse_fill(SUNMatrix A, sunindextype n, sunindextype skip_diag, uint64_t seed) {
+  rng = seed;
+  sunindextype nz = 0, cap = SM_NNZ_S(A);
+  for (sunindextype k = 0; k < cap; k++) { /* old contents over the whole storage */
+    SM_DATA_S(A)[k] = 7.0 + (double)k;
+    SM_INDEXVALS_S(A)[k] = k % n;
+  }
+  for (sunindextype j = 0; j < n; j++) {
+    SM_INDEXPTRS_S(A)[j] = nz;
+    for (sunindextype i = 0; i < n && nz < cap; i++) {
+      const int keep = (i == j && j != skip_diag) || (i != j && urand() > 0.4);
+      if (!keep) continue;
+      SM_INDEXVALS_S(A)[nz] = i;
+      SM_DATA_S(A)[nz++] = entry();
+    }
+  }
+  SM_INDEXPTRS_S(A)[n] = nz;
+}
+
+static int sparse_same(SUNMatrix A, SUNMatrix B) {
+  if (SM_NNZ_S(A) != SM_NNZ_S(B) || SM_NP_S(A) != SM_NP_S(B)) return 0;
+  const sunindextype nnz = SM_NNZ_S(A), np = SM_NP_S(A);
+  return same_bits(SM_DATA_S(A), SM_DATA_S(B), nnz) &&
+         memcmp(SM_INDEXVALS_S(A), SM_INDEXVALS_S(B), sizeof(sunindextype) * (size_t)nnz) == 0 &&
+         memcmp(SM_INDEXPTRS_S(A), SM_INDEXPTRS_S(B), sizeof(sunindextype) * (size_t)(np + 1)) == 0;
+}
+
+static void check_sparse(SUNContext ctx) {
+  for (int rep = 0; rep < 200; rep++) {
+    const sunindextype n = 1 + rep % 30, cap = n * n;
+    const sunindextype skip = rep % 9 == 4 ? rep % n : -1; /* a missing diagonal */
+    const uint64_t seed = 1000003ull * (uint64_t)(rep + 1);
+    SUNMatrix A = SUNSparseMatrix(n, n, cap, CSC_MAT, ctx), B = SUNSparseMatrix(n, n, cap, CSC_MAT, ctx);
+    dyn_cv_fast_sparse(B);
+    sparse_fill(A, n, skip, seed);
+    sparse_fill(B, n, skip, seed);
+    CHECK(sparse_same(A, B));
+    const double c = urand();
+    CHECK(SUNMatScaleAddI(c, A) == SUNMatScaleAddI(c, B));
+    CHECK(sparse_same(A, B));
+    /* copies into a clone (CVODE's saved Jacobian), into a bigger and a too-small matrix */
+    SUNMatrix Ac = SUNMatClone(A), Bc = SUNMatClone(B);
+    CHECK(Bc && Bc->ops->copy == B->ops->copy && Bc->ops->copy != A->ops->copy);
+    CHECK(SUNMatCopy(A, Ac) == 0 && SUNMatCopy(B, Bc) == 0 && sparse_same(Ac, Bc));
+    const sunindextype small = SM_INDEXPTRS_S(A)[n] > 1 ? SM_INDEXPTRS_S(A)[n] / 2 : 1;
+    SUNMatrix As = SUNSparseMatrix(n, n, small, CSC_MAT, ctx), Bs = SUNSparseMatrix(n, n, small, CSC_MAT, ctx);
+    dyn_cv_fast_sparse(Bs);
+    CHECK(SUNMatCopy(A, As) == SUNMatCopy(B, Bs) && sparse_same(As, Bs));
+    SUNMatrix Ab = SUNSparseMatrix(n, n, cap + 7, CSC_MAT, ctx), Bb = SUNSparseMatrix(n, n, cap + 7, CSC_MAT, ctx);
+    dyn_cv_fast_sparse(Bb);
+    sparse_fill(Ab, n, -1, seed + 1); /* old contents to be replaced */
+    sparse_fill(Bb, n, -1, seed + 1);
+    CHECK(SUNMatCopy(A, Ab) == 0 && SUNMatCopy(B, Bb) == 0 && sparse_same(Ab, Bb));
+    CHECK(SUNMatZero(A) == 0 && SUNMatZero(B) == 0 && sparse_same(A, B));
+    SUNMatDestroy(A);
+    SUNMatDestroy(B);
+    SUNMatDestroy(Ac);
+    SUNMatDestroy(Bc);
+    SUNMatDestroy(As);
+    SUNMatDestroy(Bs);
+    SUNMatDestroy(Ab);
+    SUNMatDestroy(Bb);
+  }
+}
+#endif
+
 int main(void) {
   SUNContext ctx;
   CHECK(SUNContext_Create(NULL, &ctx) == 0);
   check_vectors(ctx);
   check_dense(ctx);
   check_solves(ctx);
+#ifdef DYN_CV_HAVE_KLU
+  check_sparse(ctx);
+#endif
   SUNContext_Free(&ctx);
   return check_summary();
 }

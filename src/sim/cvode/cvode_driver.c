@@ -85,6 +85,7 @@ int dyn_cv_set_sparse(dyn_cv *cv, dyn_cv_jac jac, const int *colptr, const int *
   memcpy(cv->colptr, colptr, sizeof(int) * (size_t)(n + 1));
   memcpy(cv->rowind, rowind, sizeof(int) * (size_t)nnz);
   SUNMatrix A = SUNSparseMatrix(n, n, nnz, CSC_MAT, cv->ctx);
+  if (A) dyn_cv_fast_sparse(A);
   SUNLinearSolver LS = A ? SUNLinSol_KLU(cv->y, A, cv->ctx) : NULL;
   if (!A || !LS || CVodeSetLinearSolver(cv->mem, LS, A) != CV_SUCCESS) {
     if (LS) SUNLinSolFree(LS);

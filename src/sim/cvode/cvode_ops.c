@@ -13,6 +13,9 @@
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#ifdef DYN_CV_HAVE_KLU
+#include <sunmatrix/sunmatrix_sparse.h>
+#endif
 
 /* ---- N_Vector (serial): element-wise loops ---------------------------------------------- */
 
@@ -338,3 +341,80 @@ void dyn_cv_fast_dense(SUNMatrix A, SUNLinearSolver LS) {
   LS->ops->setup = ls_setup;
   LS->ops->solve = ls_solve;
 }
+
+#ifdef DYN_CV_HAVE_KLU
+/* ---- sparse matrix (the KLU path of big models) ----------------------------------------- */
+
+/* every value and index 0, the column pointers too */
+static int sparse_zero(SUNMatrix A) {
+  const sunindextype nnz = SM_NNZ_S(A), np = SM_NP_S(A);
+  realtype *v = SM_DATA_S(A);
+  sunindextype *iv = SM_INDEXVALS_S(A), *ip = SM_INDEXPTRS_S(A);
+  for (sunindextype k = 0; k < nnz; k++) {
+    v[k] = 0;
+    iv[k] = 0;
+  }
+  for (sunindextype k = 0; k <= np; k++) ip[k] = 0;
+  return SUNMAT_SUCCESS;
+}
+
+/* B = A: A's entries, then zeros over the rest of B's storage (B's state as zero-then-copy
+ * leaves it); a B too small for A goes to SUNDIALS' routine, which reallocates it */
+static int sparse_copy(SUNMatrix A, SUNMatrix B) {
+  const sunindextype np = SM_NP_S(A), nz = SM_INDEXPTRS_S(A)[np];
+  if (SM_ROWS_S(A) != SM_ROWS_S(B) || SM_COLUMNS_S(A) != SM_COLUMNS_S(B) ||
+      SM_SPARSETYPE_S(A) != SM_SPARSETYPE_S(B) || SM_NNZ_S(B) < nz) {
+    return SUNMatCopy_Sparse(A, B);
+  }
+  const realtype *av = SM_DATA_S(A);
+  const sunindextype *ai = SM_INDEXVALS_S(A), *ap = SM_INDEXPTRS_S(A);
+  realtype *bv = SM_DATA_S(B);
+  sunindextype *bi = SM_INDEXVALS_S(B), *bp = SM_INDEXPTRS_S(B);
+  for (sunindextype k = 0; k < nz; k++) {
+    bv[k] = av[k];
+    bi[k] = ai[k];
+  }
+  for (sunindextype k = nz, n = SM_NNZ_S(B); k < n; k++) {
+    bv[k] = 0;
+    bi[k] = 0;
+  }
+  for (sunindextype k = 0; k < np; k++) bp[k] = ap[k];
+  bp[np] = nz;
+  return SUNMAT_SUCCESS;
+}
+
+/* A = c A + I where every diagonal entry is stored (dynsim's pattern stores them all); a matrix
+ * missing one goes to SUNDIALS' routine, which inserts it */
+static int sparse_scale_add_identity(realtype c, SUNMatrix A) {
+  const sunindextype np = SM_NP_S(A);
+  const sunindextype *iv = SM_INDEXVALS_S(A), *ip = SM_INDEXPTRS_S(A);
+  if (SM_ROWS_S(A) != SM_COLUMNS_S(A)) return SUNMatScaleAddI_Sparse(c, A);
+  for (sunindextype j = 0; j < np; j++) {
+    sunindextype k = ip[j];
+    while (k < ip[j + 1] && iv[k] != j) k++;
+    if (k == ip[j + 1]) return SUNMatScaleAddI_Sparse(c, A);
+  }
+  realtype *v = SM_DATA_S(A);
+  for (sunindextype j = 0; j < np; j++) {
+    for (sunindextype k = ip[j]; k < ip[j + 1]; k++) {
+      v[k] *= c;
+      if (iv[k] == j) v[k] += 1.0;
+    }
+  }
+  return SUNMAT_SUCCESS;
+}
+
+static SUNMatrix sparse_clone(SUNMatrix A) {
+  SUNMatrix B = SUNSparseMatrix(SM_ROWS_S(A), SM_COLUMNS_S(A), SM_NNZ_S(A), SM_SPARSETYPE_S(A),
+                                A->sunctx);
+  if (B) dyn_cv_fast_sparse(B);
+  return B;
+}
+
+void dyn_cv_fast_sparse(SUNMatrix A) {
+  A->ops->clone = sparse_clone;
+  A->ops->zero = sparse_zero;
+  A->ops->copy = sparse_copy;
+  A->ops->scaleaddi = sparse_scale_add_identity;
+}
+#endif

@@ -1,5 +1,5 @@
 /* cvode_ops.h -- CVODE's per-step arithmetic (the serial N_Vector's element-wise operations,
- * the dense matrix's copy and c A + I, the dense LU solver's factor and solve) compiled with
+ * the dense and sparse matrices' copy, zero and c A + I, the dense LU solver's factor and solve) compiled with
  * the library, installed into SUNDIALS' own objects through their ops tables
  * (docs/model.md#cvode-arithmetic). Same results, bit for bit, as SUNDIALS' routines. */
 #ifndef DYN_CVODE_OPS_H
@@ -13,5 +13,10 @@
 void dyn_cv_fast_vector(N_Vector v);
 /* A a dense SUNMatrix, LS the dense solver (SUNLinSol_Dense) made on it */
 void dyn_cv_fast_dense(SUNMatrix A, SUNLinearSolver LS);
+
+#ifdef DYN_CV_HAVE_KLU
+/* A a CSC SUNSparseMatrix (the KLU path): zero, copy, c A + I, clone */
+void dyn_cv_fast_sparse(SUNMatrix A);
+#endif
 
 #endif
