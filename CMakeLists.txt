@@ -142,10 +142,23 @@ add_executable(dynsim_cli ${DYN_CLI_SOURCES})
 set_target_properties(dynsim_cli PROPERTIES OUTPUT_NAME dynsim
                       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
                       INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
-target_link_libraries(dynsim_cli PRIVATE dynsim PkgConfig::CAIRO Threads::Threads m)
-# giflib (Debian libgif-dev) encodes 'dynsim animate -o kick.gif' (src/cli/anim_gif.c)
+target_link_libraries(dynsim_cli PRIVATE dynsim Threads::Threads m ${CMAKE_DL_LIBS})
+# The drawing of 'dynsim animate' (cairo; giflib, Debian libgif-dev, for -o kick.gif) is a
+# module the CLI opens only for that command (src/cli/anim_load.c): linked into the program,
+# cairo, X11, fontconfig, freetype and giflib were loaded by every command, about a third of
+# a `dynsim run`'s start-up.
 find_library(GIF_LIB gif REQUIRED)
-target_link_libraries(dynsim_cli PRIVATE ${GIF_LIB})
+file(GLOB DYN_DRAW_SOURCES CONFIGURE_DEPENDS src/cli/draw/*.c)
+add_library(dynsim_draw MODULE ${DYN_DRAW_SOURCES})
+set_target_properties(dynsim_draw PROPERTIES C_VISIBILITY_PRESET hidden
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+target_include_directories(dynsim_draw PRIVATE src/cli src/cli/draw)
+target_link_libraries(dynsim_draw PRIVATE dynsim PkgConfig::CAIRO ${GIF_LIB} m)
+target_compile_definitions(dynsim_cli PRIVATE
+                           DYN_DRAW_MODULE="$<TARGET_FILE_NAME:dynsim_draw>"
+                           DYN_DRAW_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}"
+                           DYN_DRAW_BUILD_DIR="${CMAKE_BINARY_DIR}/lib")
+add_dependencies(dynsim_cli dynsim_draw)
 
 # ---- install: lib, headers (include/dynsim/), CLI, dynsimConfig.cmake, dynsim.pc ----------
 file(GLOB DYN_PUBLIC_HEADERS CONFIGURE_DEPENDS c_api/*.h)
@@ -158,6 +171,7 @@ if(TARGET dynsim_cvode)
 endif()
 install(TARGETS dynsim_pagmo LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS dynsim_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS dynsim_draw LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES ${DYN_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dynsim)
 set(DYN_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/dynsim)
 install(EXPORT dynsimTargets NAMESPACE dynsim:: DESTINATION ${DYN_CMAKE_DIR})

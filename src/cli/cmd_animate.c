@@ -1,6 +1,7 @@
 /* cmd_animate.c -- 'dynsim animate JNT MSL MOTION.mot -o kick.gif|kick.mp4': headless
- * rendering of a motion with cairo (anim_render.c), encoded as an animated GIF with giflib
- * (anim_gif.c) or as MP4 by piping raw frames to ffmpeg when it is on PATH. */
+ * rendering of a motion with cairo (src/cli/draw/anim_render.c, in the drawing module this
+ * command opens: anim_load.c), encoded as an animated GIF with giflib (draw/anim_gif.c) or as
+ * MP4 by piping raw frames to ffmpeg when it is on PATH. */
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>
@@ -124,18 +125,20 @@ static double *frame_times(const dyn_motion *mot, double fps, int *nframe, doubl
 }
 
 typedef struct encoder {
+  const anim_draw_api *api;
   anim_gif *gif;
   FILE *pipe;
   int pid;
 } encoder;
 
-static int open_encoder(encoder *e, const anim_opts *o, const char *ext, const char *tmp,
-                        double dt, dyn_error *err) {
+static int open_encoder(encoder *e, const anim_draw_api *api, const anim_opts *o,
+                        const char *ext, const char *tmp, double dt, dyn_error *err) {
   memset(e, 0, sizeof *e);
+  e->api = api;
   if (!strcmp(ext, "gif")) {
     int delay = (int)lround(dt * 100);
     if (delay < 2) delay = 2;
-    e->gif = anim_gif_open(tmp, o->w, o->h, delay, err);
+    e->gif = api->gif_open(tmp, o->w, o->h, delay, err);
     if (!e->gif) return EXIT_INPUT;
     return 0;
   }
@@ -163,11 +166,10 @@ static int open_encoder(encoder *e, const anim_opts *o, const char *ext, const c
   return 0;
 }
 
-static int encode_frame(encoder *e, cairo_surface_t *surf, int w, int h, dyn_error *err) {
-  cairo_surface_flush(surf);
-  const unsigned char *px = cairo_image_surface_get_data(surf);
-  int stride = cairo_image_surface_get_stride(surf);
-  if (e->gif) return anim_gif_add(e->gif, px, stride, err);
+static int encode_frame(encoder *e, anim_frame *f, int w, int h, dyn_error *err) {
+  int stride = 0;
+  const unsigned char *px = e->api->frame_pixels(f, &stride);
+  if (e->gif) return e->api->gif_add(e->gif, px, stride, err);
   for (int y = 0; y < h; y++) {
     if (fwrite(px + (size_t)y * stride, 4, (size_t)w, e->pipe) != (size_t)w) return -1;
   }
@@ -175,7 +177,7 @@ static int encode_frame(encoder *e, cairo_surface_t *surf, int w, int h, dyn_err
 }
 
 static int close_encoder(encoder *e, dyn_error *err) {
-  if (e->gif) return anim_gif_close(e->gif, err);
+  if (e->gif) return e->api->gif_close(e->gif, err);
   if (e->pipe) return cli_pclose_wait(e->pipe, e->pid) == 0 ? 0 : -1;
   return 0;
 }
@@ -185,24 +187,29 @@ static int render(const anim_opts *o, const dyn_model *m, const dyn_msl_file *ms
                   const dyn_jnt_file *jnt, const anim_track *tr, const anim_track *gh,
                   encoder *enc) {
   dyn_error err;
+  const anim_draw_api *api = enc->api;
   const anim_track *tracks[2] = {tr, gh};
-  anim_scene *sc = anim_scene_create(m, msl, o->w, o->h, tracks, gh ? 2 : 1, &err);
+  anim_scene *sc = api->scene_create(m, msl, o->w, o->h, tracks, gh ? 2 : 1, &err);
   if (!sc) {
     cli_print_error(&err);
     return EXIT_INPUT;
   }
-  anim_scene_set_wraps(sc, jnt);
-  cairo_surface_t *surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, o->w, o->h);
-  cairo_t *cr = cairo_create(surf);
+  api->scene_set_wraps(sc, jnt);
+  anim_frame *frame = api->frame_create(o->w, o->h);
+  if (!frame) {
+    api->scene_destroy(sc);
+    cli_errorf("animate: out of memory for a %dx%d frame", o->w, o->h);
+    return EXIT_INTERNAL;
+  }
   const char *caption = strrchr(o->mot, '/') ? strrchr(o->mot, '/') + 1 : o->mot;
   int rc = EXIT_OK, nframes_written = 0;
   for (int k = 0; k < tr->nframe && rc == EXIT_OK; k++) {
-    if (anim_scene_draw(sc, cr, tr, k, gh, caption, &err) != DYN_OK) {
+    if (api->scene_draw(sc, frame, tr, k, gh, caption, &err) != DYN_OK) {
       cli_print_error(&err);
       rc = EXIT_INPUT;
       break;
     }
-    if (encode_frame(enc, surf, o->w, o->h, &err) != 0) {
+    if (encode_frame(enc, frame, o->w, o->h, &err) != 0) {
       cli_errorf("animate: %s: cannot write frame %d", o->out, k);
       rc = EXIT_INTERNAL;
     }
@@ -211,7 +218,7 @@ static int render(const anim_opts *o, const dyn_model *m, const dyn_msl_file *ms
       char path[4096], tmp[4200];
       snprintf(path, sizeof path, "%s/frame_%04d.png", o->frames_dir, k);
       if (cli_tmp_output(path, tmp, sizeof tmp) != 0 ||
-          cairo_surface_write_to_png(surf, tmp) != CAIRO_STATUS_SUCCESS ||
+          api->frame_write_png(frame, tmp) != 0 ||
           cli_output_complete(tmp, "png") != 0 || cli_commit_output(tmp, path) != 0) {
         cli_discard_output(tmp);
         cli_errorf("animate: %s: cannot write", path);
@@ -227,9 +234,8 @@ static int render(const anim_opts *o, const dyn_model *m, const dyn_msl_file *ms
     snprintf(path, sizeof path, "%s/frame_%04d.png", o->frames_dir, k);
     unlink(path);
   }
-  cairo_destroy(cr);
-  cairo_surface_destroy(surf);
-  anim_scene_destroy(sc);
+  api->frame_destroy(frame);
+  api->scene_destroy(sc);
   return rc;
 }
 
@@ -316,7 +322,14 @@ int cmd_animate(int argc, char **argv) {
     rc = EXIT_INPUT;
     goto done;
   }
-  rc = open_encoder(&enc, &o, ext, tmp, dt, &err);
+  char why[512];
+  const anim_draw_api *api = anim_draw_load(why, sizeof why);
+  if (!api) {
+    cli_errorf("animate: cannot open the drawing module: %s", why);
+    rc = EXIT_INTERNAL;
+    goto done;
+  }
+  rc = open_encoder(&enc, api, &o, ext, tmp, dt, &err);
   if (rc != 0) {
     if (enc.gif == NULL && !strcmp(ext, "gif")) cli_print_error(&err);
     goto done;

@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "anim.h"
+#include "draw.h"
 
 struct anim_gif {
   GifFileType *gif;
