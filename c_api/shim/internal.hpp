@@ -107,10 +107,12 @@ void apply_path_force(const System &S, const SimTK::State &st, const dyn_path &p
 void joint_reaction(const System &S, const SimTK::State &st, int ij, const double *q,
                     const double *tension, dyn_reaction *out, double *muscle_part,
                     const dyn_segment_load *loads = nullptr, int nload = 0);
-// the same from rf, every mobilizer's reaction at st (calcMobilizerReactionForces): one
-// computation per realized state serves every joint (inverse.cpp)
+// the same from rf, every mobilizer's reaction at st (calcMobilizerReactionForces'
+// convention), and A (Nullable: st's realized ones), the body accelerations: one computation
+// per state serves every joint (inverse.cpp)
 void joint_reaction(const System &S, const SimTK::State &st,
-                    const SimTK::Vector_<SimTK::SpatialVec> &rf, int ij, const double *q,
+                    const SimTK::Vector_<SimTK::SpatialVec> &rf,
+                    const SimTK::Vector_<SimTK::SpatialVec> *A, int ij, const double *q,
                     const double *tension, dyn_reaction *out, double *muscle_part,
                     const dyn_segment_load *loads, int nload);
 

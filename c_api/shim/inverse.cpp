@@ -14,11 +14,9 @@ namespace {
 struct Inverse {
   const dyn_model *m;
   std::unique_ptr<dyn::System> S;
-  std::unique_ptr<Force::DiscreteForces> discrete;  // handle; the subsystem owns the element
   Vector mob, ud, res;
   Vector_<SpatialVec> bodies, ext;
-  Vector applied, dummy;         // scratch of reactions(), sized once (nu)
-  Vector_<SpatialVec> mus, rf;   // scratch of reactions(): applied body forces, reactions (nb)
+  Vector_<SpatialVec> A, FB, rf;  // scratch of reactions(), sized once (nb)
 };
 
 // muscle tensions F (Nullable, nmuscle) along their paths at q: point forces and moving-point
@@ -31,6 +29,27 @@ void add_muscles(const Inverse &I, const double *F, const double *q, Vector_<Spa
   }
 }
 
+// every mobilizer's reaction (I.rf, at its M frame, in ground: calcMobilizerReactionForces's
+// convention) for the frame's udot I.ud and applied body forces I.bodies at the state realized
+// through Velocity, without forward dynamics: Newton-Euler on each body from Simbody's
+// accelerations, mass properties and gyroscopic forces, summed from the tips to the base
+// (docs/model.md#reactions). Mobility forces, the torques and the couplers', need no term.
+void reactions_from_udot(Inverse &I) {
+  const dyn::System &S = *I.S;
+  const State &st = S.state;
+  S.matter.calcBodyAccelerationFromUDot(st, I.ud, I.A);
+  I.FB = SpatialVec(Vec3(0), Vec3(0));
+  for (int b = S.matter.getNumBodies() - 1; b > 0; b--) {  // a parent's index is below its child's
+    const MobilizedBody &mb = S.matter.getMobilizedBody(MobilizedBodyIndex(b));
+    const Transform &X_GB = mb.getBodyTransform(st);
+    I.FB[b] += mb.getBodySpatialInertiaInGround(st) * I.A[b] +
+               S.matter.getGyroscopicForce(st, MobilizedBodyIndex(b)) - I.bodies[b];
+    const MobilizedBody &p = mb.getParentMobilizedBody();
+    I.FB[p.getMobilizedBodyIndex()] += shiftForceBy(I.FB[b], p.getBodyTransform(st).p() - X_GB.p());
+    I.rf[b] = shiftForceBy(I.FB[b], X_GB.R() * mb.getOutboardFrame(st).p());
+  }
+}
+
 }  // namespace
 
 namespace dyn {
@@ -40,9 +59,9 @@ dyn_status inverse_open(const dyn_model *m, int gravity, int reactions, void **o
   *out = nullptr;
   DYN_SHIM_TRY
   // restraints are applied as mobility forces (inverse_frame's tau_r), never twice
-  auto I = std::make_unique<Inverse>(Inverse{m, build_system(m, gravity != 0, false), nullptr,
-                                             {}, {}, {}, {}, {}, {}, {}, {}, {}});
-  if (reactions) I->discrete = std::make_unique<Force::DiscreteForces>(I->S->forces, I->S->matter);
+  (void)reactions;  // they need nothing more of the system (reactions_from_udot)
+  auto I = std::make_unique<Inverse>(
+      Inverse{m, build_system(m, gravity != 0, false), {}, {}, {}, {}, {}, {}, {}, {}});
   finish_system(*I->S);
   const int nu = I->S->state.getNU(), nb = I->S->matter.getNumBodies();
   I->mob.resize(nu);
@@ -50,9 +69,10 @@ dyn_status inverse_open(const dyn_model *m, int gravity, int reactions, void **o
   I->res.resize(nu);
   I->bodies.resize(nb);
   I->ext.resize(nb);
-  I->applied.resize(nu);
-  I->dummy.resize(nu);
-  I->mus.resize(nb);
+  I->A.resize(nb);
+  I->FB.resize(nb);
+  I->rf.resize(nb);
+  I->rf = SpatialVec(Vec3(0), Vec3(0));
   *out = I.release();
   return DYN_OK;
   DYN_SHIM_CATCH(err)
@@ -94,26 +114,15 @@ dyn_status inverse_reactions(void *inv, const double *q, const double *F,
                              const dyn_segment_load *L, int nload, int joint,
                              const unsigned char *mask, dyn_reaction *out, dyn_error *err) {
   DYN_SHIM_TRY
+  // the frame's udot and applied body forces, as inverse_frame left them: one computation of
+  // the mobilizer reactions serves every joint
   Inverse &I = *static_cast<Inverse *>(inv);
-  // applied: the joint torques plus what the residual already accounted for (restraints,
-  // muscle corrections); body forces (gravity, muscles) stay applied by their elements
-  I.applied = I.res;
-  I.applied += I.mob;
-  I.discrete->setAllMobilityForces(I.S->state, I.applied);
-  I.mus = I.ext;  // external loads + muscle point forces
-  I.dummy = 0;
-  add_muscles(I, F, q, I.mus, I.dummy);
-  I.discrete->setAllBodyForces(I.S->state, I.mus);
-  I.S->sys.realize(I.S->state, Stage::Acceleration);
-  if (!mask) {
-    joint_reaction(*I.S, I.S->state, joint, q, F, out, nullptr, L, nload);
-    return DYN_OK;
-  }
-  // the applied forces do not depend on the joint asked for: one realized state and one
-  // computation of the mobilizer reactions serve them all
-  I.S->matter.calcMobilizerReactionForces(I.S->state, I.rf);
-  for (int ij = 0; ij < I.m->mm.njoint; ij++) {
-    if (mask[ij]) joint_reaction(*I.S, I.S->state, I.rf, ij, q, F, &out[ij], nullptr, L, nload);
+  reactions_from_udot(I);
+  for (int ij = mask ? 0 : joint; ij < (mask ? I.m->mm.njoint : joint + 1); ij++) {
+    if (!mask || mask[ij]) {
+      joint_reaction(*I.S, I.S->state, I.rf, &I.A, ij, q, F, mask ? &out[ij] : out, nullptr, L,
+                     nload);
+    }
   }
   return DYN_OK;
   DYN_SHIM_CATCH(err)
