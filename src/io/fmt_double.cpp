@@ -39,31 +39,53 @@ const uint64_t kPow10[20] = {1ULL, 10ULL, 100ULL, 1000ULL, 10000ULL, 100000ULL, 
                              100000000000000ULL, 1000000000000000ULL, 10000000000000000ULL,
                              100000000000000000ULL, 1000000000000000000ULL,
                              10000000000000000000ULL};
+const uint64_t kPow5[28] = {  // 5^t < 2^63 for t <= 27
+    1ULL, 5ULL, 25ULL, 125ULL, 625ULL, 3125ULL, 15625ULL, 78125ULL, 390625ULL, 1953125ULL,
+    9765625ULL, 48828125ULL, 244140625ULL, 1220703125ULL, 6103515625ULL, 30517578125ULL,
+    152587890625ULL, 762939453125ULL, 3814697265625ULL, 19073486328125ULL, 95367431640625ULL,
+    476837158203125ULL, 2384185791015625ULL, 11920928955078125ULL, 59604644775390625ULL,
+    298023223876953125ULL, 1490116119384765625ULL, 7450580596923828125ULL};
 
-// the decimal digits of n > 0 into d (no terminator); returns their count
+const char kPairs[] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
+// the 8 decimal digits of n < 10^8, leading zeros kept, into d[0..8): y = n 2^32 / 10^6 in 32.32
+// fixed point, from above by less than 2^12 units of its last bit (the constant is
+// ceil(2^48 / 10^6)), so the integer part is the first pair and each multiplication of the
+// fraction by 100 brings the next pair into it. Checked for every n < 10^8 by a scratch program
+// (benchmarks/README.md, s6-inverse); tests/io/fmt_double_test.c compares the whole formatter.
+inline void put2(unsigned r, char *d) {  // r < 100
+  d[0] = kPairs[2 * r];
+  d[1] = kPairs[2 * r + 1];
+}
+inline void put8(uint32_t n, char *d) {
+  uint64_t y = (((uint64_t)n * UINT64_C(281474977)) >> 16) + 1;
+  put2((unsigned)(y >> 32), d);
+  y = (y & 0xffffffffu) * 100;
+  put2((unsigned)(y >> 32), d + 2);
+  y = (y & 0xffffffffu) * 100;
+  put2((unsigned)(y >> 32), d + 4);
+  y = (y & 0xffffffffu) * 100;
+  put2((unsigned)(y >> 32), d + 6);
+}
+
+// the decimal digits of n > 0 into d[0..len); d has room for 20 bytes, which it gets (digits,
+// then zero bytes); returns len
 int put_digits(uint64_t n, char *d) {
   // digit count from the bit length: floor(bits * log10(2)) is the count or one less
   const int t = ((64 - __builtin_clzll(n)) * 1233) >> 12;
   const int len = t + (t < 20 && n >= kPow10[t]);
-  static const char pairs[] =
-      "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
-      "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
-      "8081828384858687888990919293949596979899";
-  char *p = d + len;
-  while (n >= 100) {
-    const unsigned r = (unsigned)(n % 100);
-    n /= 100;
-    p -= 2;
-    p[0] = pairs[2 * r];
-    p[1] = pairs[2 * r + 1];
-  }
-  if (n >= 10) {
-    p -= 2;
-    p[0] = pairs[2 * n];
-    p[1] = pairs[2 * n + 1];
+  char b[48] = {0};  // 8-digit groups right-aligned to b + 24
+  char *p = b + 24;
+  for (; n >= 100000000u; n /= 100000000u) put8((uint32_t)(n % 100000000u), p -= 8);
+  if (n < 100) {
+    put2((unsigned)n, p - 2);
   } else {
-    *--p = (char)('0' + n);
+    put8((uint32_t)n, p - 8);
   }
+  memcpy(d, b + 24 - len, 20);  // a fixed size: no call
   return len;
 }
 
@@ -119,9 +141,7 @@ int round17(double av, int point10, char *d, int *len, int *point) {
   memcpy(&bits, &av, sizeof bits);
   const uint64_t m = (bits & ((UINT64_C(1) << 52) - 1)) | (UINT64_C(1) << 52);  // normal only
   const int e = (int)(bits >> 52 & 0x7ff) - 1075;
-  uint64_t p5 = 1;  // 5^t < 2^63 for t <= 27
-  for (int i = 0; i < t; i++) p5 *= 5;
-  const unsigned __int128 P = (unsigned __int128)m * p5;
+  const unsigned __int128 P = (unsigned __int128)m * kPow5[t];
   const int k = e + t;  // av 10^t = P 2^k
   unsigned __int128 N;
   if (k >= 0) {
@@ -154,7 +174,7 @@ extern "C" size_t dyn_fmt_double(char *buf, size_t size, double v) {
     if (dyn_strtod(buf, nullptr) != v) dyn_fmt_number(buf, size, "%.17g", v);
     return size ? strlen(buf) : 0;
   }
-  char d[24], out[40];
+  char d[48], out[40];
   const bool neg = std::signbit(v);  // -0 prints as "-0", as printf does
   int len = 1, point = 1, prec = 15;
   if (v == 0) {
