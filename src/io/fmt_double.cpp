@@ -56,10 +56,7 @@ const char kPairs[] =
 // ceil(2^48 / 10^6)), so the integer part is the first pair and each multiplication of the
 // fraction by 100 brings the next pair into it. Checked for every n < 10^8 by a scratch program
 // (benchmarks/README.md, s6-inverse); tests/io/fmt_double_test.c compares the whole formatter.
-inline void put2(unsigned r, char *d) {  // r < 100
-  d[0] = kPairs[2 * r];
-  d[1] = kPairs[2 * r + 1];
-}
+inline void put2(unsigned r, char *d) { memcpy(d, kPairs + 2 * r, 2); }  // r < 100
 inline void put8(uint32_t n, char *d) {
   uint64_t y = (((uint64_t)n * UINT64_C(281474977)) >> 16) + 1;
   put2((unsigned)(y >> 32), d);
@@ -91,7 +88,8 @@ int put_digits(uint64_t n, char *d) {
 
 // Lay out digits d[0..len) (no trailing zeros; value 0.d * 10^point) as %.<prec>g does
 // (C11 7.21.6.1: exponent X = point - 1; style e if X < -4 or X >= prec, else f; trailing
-// zeros and a bare point removed).
+// zeros and a bare point removed). d and out hold 48 bytes: runs of digits are copied 20 bytes
+// at a time (a fixed size, no call) and the pointer moved by the run's length.
 int layout(char *out, bool neg, const char *d, int len, int point, int prec) {
   char *p = out;
   if (neg) *p++ = '-';
@@ -100,7 +98,7 @@ int layout(char *out, bool neg, const char *d, int len, int point, int prec) {
     *p++ = d[0];
     if (len > 1) {
       *p++ = '.';
-      memcpy(p, d + 1, (size_t)(len - 1));
+      memcpy(p, d + 1, 20);
       p += len - 1;
     }
     *p++ = 'e';
@@ -110,11 +108,13 @@ int layout(char *out, bool neg, const char *d, int len, int point, int prec) {
     *p++ = (char)('0' + ax / 10 % 10);
     *p++ = (char)('0' + ax % 10);
   } else if (X >= 0) {
-    const int ni = X + 1;  // digits before the point
-    for (int i = 0; i < ni; i++) *p++ = i < len ? d[i] : '0';
+    const int ni = X + 1;  // digits before the point (at most 17)
+    memcpy(p, d, 20);
+    for (int i = len; i < ni; i++) p[i] = '0';
+    p += ni;
     if (len > ni) {
       *p++ = '.';
-      memcpy(p, d + ni, (size_t)(len - ni));
+      memcpy(p, d + ni, 20);
       p += len - ni;
     }
   } else {
@@ -174,7 +174,7 @@ extern "C" size_t dyn_fmt_double(char *buf, size_t size, double v) {
     if (dyn_strtod(buf, nullptr) != v) dyn_fmt_number(buf, size, "%.17g", v);
     return size ? strlen(buf) : 0;
   }
-  char d[48], out[40];
+  char d[48] = {}, out[48];
   const bool neg = std::signbit(v);  // -0 prints as "-0", as printf does
   int len = 1, point = 1, prec = 15;
   if (v == 0) {
