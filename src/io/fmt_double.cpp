@@ -68,21 +68,20 @@ inline void put8(uint32_t n, char *d) {
   put2((unsigned)(y >> 32), d + 6);
 }
 
-// the decimal digits of n > 0 into d[0..len); d has room for 20 bytes, which it gets (digits,
-// then zero bytes); returns len
+// the decimal digits of n > 0 into d[0..len), written in 8-digit groups from the right, so up
+// to 7 bytes before d get the top group's leading zeros (the caller's d has 8 spare bytes
+// before it); returns len
 int put_digits(uint64_t n, char *d) {
   // digit count from the bit length: floor(bits * log10(2)) is the count or one less
   const int t = ((64 - __builtin_clzll(n)) * 1233) >> 12;
   const int len = t + (t < 20 && n >= kPow10[t]);
-  char b[48] = {0};  // 8-digit groups right-aligned to b + 24
-  char *p = b + 24;
+  char *p = d + len;
   for (; n >= 100000000u; n /= 100000000u) put8((uint32_t)(n % 100000000u), p -= 8);
   if (n < 100) {
-    put2((unsigned)n, p - 2);
+    put2((unsigned)n, p - 2);  // a 1-digit top group puts its leading zero at d[-1]
   } else {
     put8((uint32_t)n, p - 8);
   }
-  memcpy(d, b + 24 - len, 20);  // a fixed size: no call
   return len;
 }
 
@@ -174,7 +173,7 @@ extern "C" size_t dyn_fmt_double(char *buf, size_t size, double v) {
     if (dyn_strtod(buf, nullptr) != v) dyn_fmt_number(buf, size, "%.17g", v);
     return size ? strlen(buf) : 0;
   }
-  char d[48] = {}, out[48];
+  char dbuf[56] = {}, *const d = dbuf + 8, out[48];  // d: 8 spare bytes before, 48 from it
   const bool neg = std::signbit(v);  // -0 prints as "-0", as printf does
   int len = 1, point = 1, prec = 15;
   if (v == 0) {
