@@ -131,9 +131,10 @@ int layout(char *out, bool neg, const char *d, int len, int point, int prec) {
 // zeros; *len, *point as for layout) when av * 10^t fits the exact integer arithmetic below,
 // t = 17 - point10, where point10 is the decimal point of av's shortest string. With av = m 2^e
 // (m the 53-bit significand): av 10^t = m 5^t 2^(e+t), m 5^t < 2^53 5^27 < 2^116, and the
-// rounding is a right shift with the bits shifted out compared with one half. Returns 0 when
-// t is outside [0, 27] (the caller then asks strfromd).
-int round17(double av, int point10, char *d, int *len, int *point) {
+// rounding is a right shift with the bits shifted out compared with one half. d holds the 16
+// shortest digits s16 on entry: when N = 10 s16 + (0..9), only the 17th digit is new. Returns 0
+// when t is outside [0, 27] (the caller then asks strfromd).
+int round17(double av, uint64_t s16, int point10, char *d, int *len, int *point) {
   const int t = 17 - point10;
   if (t < 0 || t > 27) return 0;
   uint64_t bits;
@@ -155,7 +156,11 @@ int round17(double av, int point10, char *d, int *len, int *point) {
   }
   const uint64_t lo = UINT64_C(10000000000000000), hi = UINT64_C(100000000000000000);
   if (N < lo || N >= hi) return 0;  // not 17 digits: leave it to strfromd
-  put_digits((uint64_t)N, d);
+  if (N >= s16 * 10 && N - s16 * 10 < 10) {
+    d[16] = (char)('0' + (int)(N - s16 * 10));
+  } else {
+    put_digits((uint64_t)N, d);
+  }
   int l = 17;
   while (l > 1 && d[l - 1] == '0') l--;
   *len = l;
@@ -184,7 +189,7 @@ extern "C" size_t dyn_fmt_double(char *buf, size_t size, double v) {
     point = r.exponent + len;  // v = 0.d * 10^point
     if (len > 15) {
       prec = 17;
-      if (len == 16 && !round17(std::fabs(v), point, d, &len, &point)) {
+      if (len == 16 && !round17(std::fabs(v), r.significand, point, d, &len, &point)) {
         dyn_fmt_number(buf, size, "%.17g", v);
         return size ? strlen(buf) : 0;
       }
