@@ -29,11 +29,10 @@ void add_muscles(const Inverse &I, const double *F, const double *q, Vector_<Spa
   }
 }
 
-// every mobilizer's reaction (I.rf, at its M frame, in ground: calcMobilizerReactionForces's
-// convention) for the frame's udot I.ud and applied body forces I.bodies at the state realized
-// through Velocity, without forward dynamics: Newton-Euler on each body from Simbody's
-// accelerations, mass properties and gyroscopic forces, summed from the tips to the base
-// (docs/model.md#reactions). Mobility forces, the torques and the couplers', need no term.
+// every mobilizer's reaction (I.rf: at its M frame, in ground, as calcMobilizerReactionForces)
+// for the frame's udot I.ud and body forces I.bodies on the state realized through Velocity,
+// without forward dynamics: Newton-Euler on each body from Simbody's accelerations, inertias and
+// gyroscopic forces, summed from the tips to the base (docs/model.md#reactions)
 void reactions_from_udot(Inverse &I) {
   const dyn::System &S = *I.S;
   const State &st = S.state;
@@ -54,25 +53,17 @@ void reactions_from_udot(Inverse &I) {
 
 namespace dyn {
 
-dyn_status inverse_open(const dyn_model *m, int gravity, int reactions, void **out,
-                        dyn_error *err) {
+// reactions (the third argument) need nothing more of the system (reactions_from_udot)
+dyn_status inverse_open(const dyn_model *m, int gravity, int, void **out, dyn_error *err) {
   *out = nullptr;
   DYN_SHIM_TRY
   // restraints are applied as mobility forces (inverse_frame's tau_r), never twice
-  (void)reactions;  // they need nothing more of the system (reactions_from_udot)
   auto I = std::make_unique<Inverse>(
       Inverse{m, build_system(m, gravity != 0, false), {}, {}, {}, {}, {}, {}, {}, {}});
   finish_system(*I->S);
   const int nu = I->S->state.getNU(), nb = I->S->matter.getNumBodies();
-  I->mob.resize(nu);
-  I->ud.resize(nu);
-  I->res.resize(nu);
-  I->bodies.resize(nb);
-  I->ext.resize(nb);
-  I->A.resize(nb);
-  I->FB.resize(nb);
-  I->rf.resize(nb);
-  I->rf = SpatialVec(Vec3(0), Vec3(0));
+  for (Vector *v : {&I->mob, &I->ud, &I->res}) v->resize(nu);
+  for (Vector_<SpatialVec> *v : {&I->bodies, &I->ext, &I->A, &I->FB, &I->rf}) v->resize(nb);
   *out = I.release();
   return DYN_OK;
   DYN_SHIM_CATCH(err)
@@ -114,15 +105,12 @@ dyn_status inverse_reactions(void *inv, const double *q, const double *F,
                              const dyn_segment_load *L, int nload, int joint,
                              const unsigned char *mask, dyn_reaction *out, dyn_error *err) {
   DYN_SHIM_TRY
-  // the frame's udot and applied body forces, as inverse_frame left them: one computation of
-  // the mobilizer reactions serves every joint
   Inverse &I = *static_cast<Inverse *>(inv);
-  reactions_from_udot(I);
+  reactions_from_udot(I);  // from inverse_frame's udot and body forces; serves every joint
   for (int ij = mask ? 0 : joint; ij < (mask ? I.m->mm.njoint : joint + 1); ij++) {
-    if (!mask || mask[ij]) {
-      joint_reaction(*I.S, I.S->state, I.rf, &I.A, ij, q, F, mask ? &out[ij] : out, nullptr, L,
-                     nload);
-    }
+    if (mask && !mask[ij]) continue;
+    joint_reaction(*I.S, I.S->state, I.rf, &I.A, ij, q, F, mask ? out + ij : out, nullptr, L,
+                   nload);
   }
   return DYN_OK;
   DYN_SHIM_CATCH(err)

@@ -1,6 +1,6 @@
-// reaction.cpp -- joint reaction loads from the mobilizer reaction forces (Simbody's, or for
-// inverse dynamics inverse.cpp's; docs/model.md#reactions, #conventions-of-sdfast) and their
-// decomposition by Newton's law on the distal subtree of the joint:
+// reaction.cpp -- joint reaction loads from mobilizer reaction forces (docs/model.md#reactions,
+// docs/model.md#conventions-of-sdfast) and their decomposition by Newton's law on the distal
+// subtree of the joint:
 //   F_contact + sum_m M_m + sum_b m_b g = sum_b m_b a_b     (bodies b distal to the joint)
 // where M_m is the net force muscle m applies to the subtree through the path segments that
 // cross the joint. Hence F_contact = inertial + gravity + sum_m muscle_m with
@@ -60,10 +60,9 @@ void joint_reaction(const System &S, const State &st, const Vector_<SpatialVec> 
     if (!in[s] || b.kinematic || b.mass_kg == 0) continue;
     const MobilizedBody &mb = S.matter.getMobilizedBody(S.mobod[s]);
     G += b.mass_kg * g;
-    // findStationAccelerationInGround's formula, from the given body accelerations
-    const Vec3 r = mb.getBodyRotation(st) * Vec3(b.com[0], b.com[1], b.com[2]);
-    I += b.mass_kg * shiftAccelerationBy(A ? (*A)[S.mobod[s]] : mb.getBodyAcceleration(st),
-                                         mb.getBodyAngularVelocity(st), r)[1];
+    const Vec3 r = mb.getBodyRotation(st) * Vec3(b.com[0], b.com[1], b.com[2]);  // its COM
+    const SpatialVec &A_GB = A ? (*A)[S.mobod[s]] : mb.getBodyAcceleration(st);
+    I += b.mass_kg * shiftAccelerationBy(A_GB, mb.getBodyAngularVelocity(st), r)[1];
   }
   Vec3 Msum(0);  // muscles crossing the joint
   for (int im = 0; im < mm->nmuscle; im++) {
