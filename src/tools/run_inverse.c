@@ -58,8 +58,8 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   const int nj = dyn_model_njoint(m), ns = dyn_model_nsegment(m);
   const int want_reac = c->p->output_joint_reaction_forces || c->p->output_joint_reaction_torques;
   /* one pass over the frames: the torques, every segment's rotation (the child-frame reaction
-   * columns) and, with the torques applied as mobility forces, every joint's reaction
-   * (docs/model.md#reactions), all from one Simbody system and one realized state per frame */
+   * columns) and every joint's reaction with those torques applied (docs/model.md#reactions),
+   * all from one Simbody system and one state realized through velocities per frame */
   if (want_reac) {
     rot = malloc(sizeof(double) * 9 * ((size_t)n * ns + 1));
     reac = calloc((size_t)n * nj + 1, sizeof *reac);
