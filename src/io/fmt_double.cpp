@@ -52,10 +52,11 @@ const char kPairs[] =
     "8081828384858687888990919293949596979899";
 
 // the 8 decimal digits of n < 10^8, leading zeros kept, into d[0..8): y = n 2^32 / 10^6 in 32.32
-// fixed point, from above by less than 2^12 units of its last bit (the constant is
-// ceil(2^48 / 10^6)), so the integer part is the first pair and each multiplication of the
-// fraction by 100 brings the next pair into it. Checked for every n < 10^8 by a scratch program
-// (benchmarks/README.md, s6-inverse); tests/io/fmt_double_test.c compares the whole formatter.
+// fixed point, from above by at most 1 + 4.5e-6 n < 450 units of its last bit (the constant is
+// ceil(2^48 / 10^6)), below the 2^32 / 10^6 that would spoil the last pair, so the integer part
+// is the first pair and each multiplication of the fraction by 100 brings the next pair into it.
+// Checked for every n < 10^8 by a scratch program (benchmarks/README.md, s6-inverse);
+// tests/io/fmt_double_test.c compares the whole formatter with glibc.
 inline void put2(unsigned r, char *d) { memcpy(d, kPairs + 2 * r, 2); }  // r < 100
 inline void put8(uint32_t n, char *d) {
   uint64_t y = (((uint64_t)n * UINT64_C(281474977)) >> 16) + 1;
