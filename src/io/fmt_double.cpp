@@ -39,37 +39,57 @@ const uint64_t kPow10[20] = {1ULL, 10ULL, 100ULL, 1000ULL, 10000ULL, 100000ULL, 
                              100000000000000ULL, 1000000000000000ULL, 10000000000000000ULL,
                              100000000000000000ULL, 1000000000000000000ULL,
                              10000000000000000000ULL};
+const uint64_t kPow5[28] = {  // 5^t < 2^63 for t <= 27
+    1ULL, 5ULL, 25ULL, 125ULL, 625ULL, 3125ULL, 15625ULL, 78125ULL, 390625ULL, 1953125ULL,
+    9765625ULL, 48828125ULL, 244140625ULL, 1220703125ULL, 6103515625ULL, 30517578125ULL,
+    152587890625ULL, 762939453125ULL, 3814697265625ULL, 19073486328125ULL, 95367431640625ULL,
+    476837158203125ULL, 2384185791015625ULL, 11920928955078125ULL, 59604644775390625ULL,
+    298023223876953125ULL, 1490116119384765625ULL, 7450580596923828125ULL};
 
-// the decimal digits of n > 0 into d (no terminator); returns their count
+const char kPairs[] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
+// the 8 decimal digits of n < 10^8, leading zeros kept, into d[0..8): y = n 2^32 / 10^6 in 32.32
+// fixed point, from above by at most 1 + 4.5e-6 n < 450 units of its last bit (the constant is
+// ceil(2^48 / 10^6)), below the 2^32 / 10^6 that would spoil the last pair, so the integer part
+// is the first pair and each multiplication of the fraction by 100 brings the next pair into it.
+// Checked for every n < 10^8 by a scratch program (benchmarks/README.md, s6-inverse);
+// tests/io/fmt_double_test.c compares the whole formatter with glibc.
+inline void put2(unsigned r, char *d) { memcpy(d, kPairs + 2 * r, 2); }  // r < 100
+inline void put8(uint32_t n, char *d) {
+  uint64_t y = (((uint64_t)n * UINT64_C(281474977)) >> 16) + 1;
+  put2((unsigned)(y >> 32), d);
+  y = (y & 0xffffffffu) * 100;
+  put2((unsigned)(y >> 32), d + 2);
+  y = (y & 0xffffffffu) * 100;
+  put2((unsigned)(y >> 32), d + 4);
+  y = (y & 0xffffffffu) * 100;
+  put2((unsigned)(y >> 32), d + 6);
+}
+
+// the decimal digits of n > 0 into d[0..len), written in 8-digit groups from the right, so up
+// to 7 bytes before d get the top group's leading zeros (the caller's d has 8 spare bytes
+// before it); returns len
 int put_digits(uint64_t n, char *d) {
   // digit count from the bit length: floor(bits * log10(2)) is the count or one less
   const int t = ((64 - __builtin_clzll(n)) * 1233) >> 12;
   const int len = t + (t < 20 && n >= kPow10[t]);
-  static const char pairs[] =
-      "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
-      "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
-      "8081828384858687888990919293949596979899";
   char *p = d + len;
-  while (n >= 100) {
-    const unsigned r = (unsigned)(n % 100);
-    n /= 100;
-    p -= 2;
-    p[0] = pairs[2 * r];
-    p[1] = pairs[2 * r + 1];
-  }
-  if (n >= 10) {
-    p -= 2;
-    p[0] = pairs[2 * n];
-    p[1] = pairs[2 * n + 1];
+  for (; n >= 100000000u; n /= 100000000u) put8((uint32_t)(n % 100000000u), p -= 8);
+  if (n < 100) {
+    put2((unsigned)n, p - 2);  // a 1-digit top group puts its leading zero at d[-1]
   } else {
-    *--p = (char)('0' + n);
+    put8((uint32_t)n, p - 8);
   }
   return len;
 }
 
 // Lay out digits d[0..len) (no trailing zeros; value 0.d * 10^point) as %.<prec>g does
 // (C11 7.21.6.1: exponent X = point - 1; style e if X < -4 or X >= prec, else f; trailing
-// zeros and a bare point removed).
+// zeros and a bare point removed). d and out hold 48 bytes: runs of digits are copied 20 bytes
+// at a time (a fixed size, no call) and the pointer moved by the run's length.
 int layout(char *out, bool neg, const char *d, int len, int point, int prec) {
   char *p = out;
   if (neg) *p++ = '-';
@@ -78,7 +98,7 @@ int layout(char *out, bool neg, const char *d, int len, int point, int prec) {
     *p++ = d[0];
     if (len > 1) {
       *p++ = '.';
-      memcpy(p, d + 1, (size_t)(len - 1));
+      memcpy(p, d + 1, 20);
       p += len - 1;
     }
     *p++ = 'e';
@@ -88,11 +108,13 @@ int layout(char *out, bool neg, const char *d, int len, int point, int prec) {
     *p++ = (char)('0' + ax / 10 % 10);
     *p++ = (char)('0' + ax % 10);
   } else if (X >= 0) {
-    const int ni = X + 1;  // digits before the point
-    for (int i = 0; i < ni; i++) *p++ = i < len ? d[i] : '0';
+    const int ni = X + 1;  // digits before the point (at most 17)
+    memcpy(p, d, 20);
+    for (int i = len; i < ni; i++) p[i] = '0';
+    p += ni;
     if (len > ni) {
       *p++ = '.';
-      memcpy(p, d + ni, (size_t)(len - ni));
+      memcpy(p, d + ni, 20);
       p += len - ni;
     }
   } else {
@@ -110,18 +132,17 @@ int layout(char *out, bool neg, const char *d, int len, int point, int prec) {
 // zeros; *len, *point as for layout) when av * 10^t fits the exact integer arithmetic below,
 // t = 17 - point10, where point10 is the decimal point of av's shortest string. With av = m 2^e
 // (m the 53-bit significand): av 10^t = m 5^t 2^(e+t), m 5^t < 2^53 5^27 < 2^116, and the
-// rounding is a right shift with the bits shifted out compared with one half. Returns 0 when
-// t is outside [0, 27] (the caller then asks strfromd).
-int round17(double av, int point10, char *d, int *len, int *point) {
+// rounding is a right shift with the bits shifted out compared with one half. d holds the 16
+// shortest digits s16 on entry: when N = 10 s16 + (0..9), only the 17th digit is new. Returns 0
+// when t is outside [0, 27] (the caller then asks strfromd).
+int round17(double av, uint64_t s16, int point10, char *d, int *len, int *point) {
   const int t = 17 - point10;
   if (t < 0 || t > 27) return 0;
   uint64_t bits;
   memcpy(&bits, &av, sizeof bits);
   const uint64_t m = (bits & ((UINT64_C(1) << 52) - 1)) | (UINT64_C(1) << 52);  // normal only
   const int e = (int)(bits >> 52 & 0x7ff) - 1075;
-  uint64_t p5 = 1;  // 5^t < 2^63 for t <= 27
-  for (int i = 0; i < t; i++) p5 *= 5;
-  const unsigned __int128 P = (unsigned __int128)m * p5;
+  const unsigned __int128 P = (unsigned __int128)m * kPow5[t];
   const int k = e + t;  // av 10^t = P 2^k
   unsigned __int128 N;
   if (k >= 0) {
@@ -136,7 +157,11 @@ int round17(double av, int point10, char *d, int *len, int *point) {
   }
   const uint64_t lo = UINT64_C(10000000000000000), hi = UINT64_C(100000000000000000);
   if (N < lo || N >= hi) return 0;  // not 17 digits: leave it to strfromd
-  put_digits((uint64_t)N, d);
+  if (N >= s16 * 10 && N - s16 * 10 < 10) {
+    d[16] = (char)('0' + (int)(N - s16 * 10));
+  } else {
+    put_digits((uint64_t)N, d);
+  }
   int l = 17;
   while (l > 1 && d[l - 1] == '0') l--;
   *len = l;
@@ -154,7 +179,7 @@ extern "C" size_t dyn_fmt_double(char *buf, size_t size, double v) {
     if (dyn_strtod(buf, nullptr) != v) dyn_fmt_number(buf, size, "%.17g", v);
     return size ? strlen(buf) : 0;
   }
-  char d[24], out[40];
+  char dbuf[56] = {}, *const d = dbuf + 8, out[48];  // d: 8 spare bytes before, 48 from it
   const bool neg = std::signbit(v);  // -0 prints as "-0", as printf does
   int len = 1, point = 1, prec = 15;
   if (v == 0) {
@@ -165,7 +190,7 @@ extern "C" size_t dyn_fmt_double(char *buf, size_t size, double v) {
     point = r.exponent + len;  // v = 0.d * 10^point
     if (len > 15) {
       prec = 17;
-      if (len == 16 && !round17(std::fabs(v), point, d, &len, &point)) {
+      if (len == 16 && !round17(std::fabs(v), r.significand, point, d, &len, &point)) {
         dyn_fmt_number(buf, size, "%.17g", v);
         return size ? strlen(buf) : 0;
       }
