@@ -23,7 +23,7 @@ extern "C" dyn_status dyn_function_fit_gcv(dyn_function *f, double cutoff_hz, dy
   SplineFitter<Real> fitter = SplineFitter<Real>::fitForSmoothingParameter(5, x, y, p);
   const Spline_<Real> &sp = fitter.getSpline();
   double *coef = (double *)realloc(f->coef, sizeof(double) * 6 * (size_t)n);
-  if (!coef) return dyn::fail(err, DYN_ERR_NOMEM, "out of memory");
+  if (!coef) return dyn_error_set(err, DYN_ERR_NOMEM, nullptr, 0, "out of memory");
   f->coef = coef;
   for (int k = 0; k < n; k++) {
     // Taylor coefficients at an interior point xm of the piece (the 5th derivative jumps at

@@ -131,32 +131,27 @@ dyn_status inverse_reactions(void *inv, const double *q, const double *F,
                              const dyn_segment_load *L, int nload, int joint,
                              const unsigned char *mask, dyn_reaction *out, dyn_error *err);
 
-// exceptions -> dyn_error
-dyn_status fail(dyn_error *err, dyn_status code, const char *fmt, ...);
-
-// the one-line reason inside an engine exception's text (src/common/engine.c)
-inline const char *engine_reason(const char *what, char *buf, size_t n) {
-  return dyn_engine_reason(what, buf, n);
-}
-
 }  // namespace dyn
 
+// exceptions -> dyn_error (the one-line reason inside an engine exception's text:
+// src/common/engine.c)
 #define DYN_SHIM_TRY try {
 #define DYN_SHIM_CATCH(err)                                                                  \
   }                                                                                          \
   catch (const std::bad_alloc &) {                                                           \
-    return dyn::fail(err, DYN_ERR_NOMEM, "out of memory");                                   \
+    return dyn_error_set(err, DYN_ERR_NOMEM, nullptr, 0, "out of memory");                   \
   }                                                                                          \
   catch (const dyn::StateFailure &e) {                                                       \
-    return dyn::fail(err, DYN_ERR_STEP, "the simulation failed: %s", e.what());              \
+    return dyn_error_set(err, DYN_ERR_STEP, nullptr, 0, "the simulation failed: %s",         \
+                         e.what());                                                          \
   }                                                                                          \
   catch (const std::exception &e) {                                                          \
     char why_[512];                                                                          \
-    return dyn::fail(err, DYN_ERR_INTERNAL, "the multibody engine failed: %s",               \
-                     dyn::engine_reason(e.what(), why_, sizeof why_));                       \
+    return dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "the multibody engine failed: %s", \
+                         dyn_engine_reason(e.what(), why_, sizeof why_));                    \
   }                                                                                          \
   catch (...) {                                                                              \
-    return dyn::fail(err, DYN_ERR_INTERNAL, "unknown C++ exception");                        \
+    return dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "unknown C++ exception");        \
   }
 
 #endif

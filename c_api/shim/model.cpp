@@ -46,22 +46,16 @@ dyn_status station_velocity(void *pose, int s, const double ch[3], double v[3], 
   DYN_SHIM_CATCH(err)
 }
 
-// assemble once: Simbody-level problems at load
-dyn_status assemble(const dyn_model *m, dyn_error *err) {
+// assemble once: Simbody-level problems at load (the message: src/model/query.c)
+dyn_status assemble(const dyn_model *m) {
   try {
     auto S = dyn::build_system(m, true);
     dyn::finish_system(*S);
     return DYN_OK;
   } catch (const std::exception &) {
-    // the engine's own text (SimTK file names, origin-shifted numbers) means nothing to a user
-    // and never reaches a message; the readers and src/model check what they can name first
-    return dyn_error_set(err, DYN_ERR_MODEL, m->jnt.path, 0,
-                         "expected a model the dynamics engine can assemble, found one it "
-                         "refuses (no segment, joint or gencoord check of dynsim failed; please "
-                         "report the file)");
+    return DYN_ERR_MODEL;
   } catch (...) {
-    return dyn_error_set(err, DYN_ERR_INTERNAL, m->jnt.path, 0,
-                         "unknown exception while loading");
+    return DYN_ERR_INTERNAL;
   }
 }
 

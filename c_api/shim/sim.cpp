@@ -129,7 +129,7 @@ int guarded(char *why, size_t n, F f) {
     f();
     return 0;
   } catch (const std::exception &e) {
-    if (why) dyn::engine_reason(e.what(), why, n);
+    if (why) dyn_engine_reason(e.what(), why, n);
     if (dynamic_cast<const CallbackFailure *>(&e)) return -1;
     return dynamic_cast<const dyn::StateFailure *>(&e) ? 2 : 1;
   } catch (...) {
@@ -409,7 +409,7 @@ dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *e
   } catch (const std::exception &e) {
     char why[512];
     dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "cannot create the simulation: %s",
-                  dyn::engine_reason(e.what(), why, sizeof why));
+                  dyn_engine_reason(e.what(), why, sizeof why));
   } catch (...) {
     dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "unknown exception creating the simulation");
   }

@@ -3,7 +3,6 @@
 // restraints; state access; path and load forces onto bodies.
 #include <cstring>
 #include <cmath>
-#include <cstdarg>
 
 #include "internal.hpp"
 
@@ -325,14 +324,6 @@ void apply_segment_load(const System &S, const State &st, const double *q,
   const int host = dyn_segment_load_spatial(S.mm, &S.kin(st, q), &L, M, F);  // src/model/calc.c
   if (host < 0 || S.mobod[host] == GroundIndex) return;
   bodyForces[S.mobod[host]] += SpatialVec(Vec3(M[0], M[1], M[2]), Vec3(F[0], F[1], F[2]));
-}
-
-dyn_status fail(dyn_error *err, dyn_status code, const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  dyn_error_vset(err, code, nullptr, 0, fmt, ap);
-  va_end(ap);
-  return code;
 }
 
 }  // namespace dyn

@@ -53,13 +53,8 @@ extern "C" dyn_status dyn_model_view_motion(const dyn_model *m, int nframe, cons
                                             int nmuscle, double slowdown, int loops,
                                             dyn_error *err) {
   dyn_status st = dyn_scene_check_view(m, nframe, t_s, q, nq, muscle_value, nmuscle, slowdown,
-                                       loops, err);
+                                       loops, std::getenv("DISPLAY"), err);
   if (st != DYN_OK) return st;
-  const char *display = std::getenv("DISPLAY");
-  if (!display || !*display) {
-    return dyn::fail(err, DYN_ERR_UNSUPPORTED, "no display (DISPLAY is not set): the Simbody "
-                     "visualizer needs an X server");
-  }
   DYN_SHIM_TRY
   MultibodySystem sys;
   SimbodyMatterSubsystem matter(sys);

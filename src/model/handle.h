@@ -31,9 +31,10 @@ typedef struct dyn_model_engine {
                                  dyn_error *err);
   /* at load (dyn_model_load_with): fit the GCV function f to its samples at cutoff_hz
    * (docs/model.md#gcv-smoothing); assemble m's system once, so that problems only the
-   * engine sees are reported at load */
+   * engine sees are reported at load: DYN_OK, DYN_ERR_MODEL when it refuses m, DYN_ERR_INTERNAL
+   * for an unknown failure (dyn_model_load_with writes the message) */
   dyn_status (*fit_gcv)(dyn_function *f, double cutoff_hz, dyn_error *err);
-  dyn_status (*assemble)(const struct dyn_model *m, dyn_error *err);
+  dyn_status (*assemble)(const struct dyn_model *m);
   /* inverse dynamics (src/sim/inverse.c, c_api/shim/inverse.cpp): *inv a system of m with
    * gravity applied when `gravity`, restraints not applied (the caller passes them as tau_r),
    * ready for inverse_reactions when `reactions`; NULL after a failure. Freed by

@@ -49,9 +49,18 @@ dyn_model *dyn_model_load_with(const dyn_model_engine *engine, const char *jnt_p
     return NULL;
   }
   m->engine = engine;
-  if (read_and_resolve(m, jnt_path, msl_path, err) == DYN_OK &&
-      engine->assemble(m, err) == DYN_OK) {
-    return m;
+  if (read_and_resolve(m, jnt_path, msl_path, err) == DYN_OK) {
+    const dyn_status st = engine->assemble(m);
+    if (st == DYN_OK) return m;
+    if (st == DYN_ERR_MODEL) {
+      /* the engine's own text (SimTK file names, origin-shifted numbers) means nothing to a
+       * user and never reaches a message; the readers and resolve.c check what they can name */
+      dyn_error_set(err, st, m->jnt.path, 0, "expected a model the dynamics engine can assemble, "
+                    "found one it refuses (no segment, joint or gencoord check of dynsim failed; "
+                    "please report the file)");
+    } else {
+      dyn_error_set(err, st, m->jnt.path, 0, "unknown exception while loading");
+    }
   }
   dyn_model_destroy(m);
   return NULL;

@@ -200,12 +200,17 @@ dyn_status dyn_scene_frame(dyn_scene *sc, const double *q, const double *value) 
 
 dyn_status dyn_scene_check_view(const dyn_model *m, int nframe, const double *t_s,
                                 const double *q, int nq, const double *muscle_value,
-                                int nmuscle, double slowdown, int loops, dyn_error *err) {
+                                int nmuscle, double slowdown, int loops, const char *display,
+                                dyn_error *err) {
   if (!m || nframe < 1 || !t_s || !q || nq != dyn_model_nq(m) ||
       (muscle_value && nmuscle != dyn_model_nmuscle(m)) || !(slowdown > 0) || loops < 1) {
     return dyn_error_set(err, DYN_ERR_BAD_ARG, NULL, 0,
                          "dyn_model_view_motion: bad argument (nq %d, model %d)", nq,
                          m ? dyn_model_nq(m) : -1);
+  }
+  if (!display || !*display) {
+    return dyn_error_set(err, DYN_ERR_UNSUPPORTED, NULL, 0, "no display (DISPLAY is not set): "
+                         "the Simbody visualizer needs an X server");
   }
   return DYN_OK;
 }

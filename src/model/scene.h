@@ -52,10 +52,12 @@ dyn_status dyn_scene_add_wraps(dyn_scene *sc);
 dyn_status dyn_scene_frame(dyn_scene *sc, const double *q, const double *value);
 /* dyn_model_view_motion's arguments (dynsim_view.h): DYN_ERR_BAD_ARG in err (Nullable) unless
  * m, t_s and q are given, nframe >= 1, nq is the model's, nmuscle is too when muscle_value is
- * given, slowdown > 0 and loops >= 1 */
+ * given, slowdown > 0 and loops >= 1; then DYN_ERR_UNSUPPORTED unless display (the value of
+ * DISPLAY, Nullable) names an X server for the Simbody visualizer */
 dyn_status dyn_scene_check_view(const dyn_model *m, int nframe, const double *t_s,
                                 const double *q, int nq, const double *muscle_value,
-                                int nmuscle, double slowdown, int loops, dyn_error *err);
+                                int nmuscle, double slowdown, int loops, const char *display,
+                                dyn_error *err);
 /* blue (0) .. red (1), as the cairo animation (src/cli/anim_render.c) */
 void dyn_scene_value_colour(double v, double rgb[3]);
 

@@ -162,9 +162,14 @@ static void loading(const fixture *x) {
     CHECK(dyn_model_nsegment(m) == x->m.nseg);
     dyn_model_destroy(m);
   }
+  /* a refused assembly: our message, naming the joint file (the engine's text never shows) */
   fail_assemble = 1;
   m = dyn_model_load_with(&hand, "models/kick/kick.jnt", NULL, &e);
-  CHECK(m == NULL && e.code == DYN_ERR_MODEL && strstr(e.message, "hand: refused") != NULL);
+  CHECK(m == NULL && e.code == DYN_ERR_MODEL && strstr(e.file, "kick.jnt") != NULL);
+  CHECK(strstr(e.message, "expected a model the dynamics engine can assemble") != NULL);
+  fail_assemble = 2;
+  m = dyn_model_load_with(&hand, "models/kick/kick.jnt", NULL, &e);
+  CHECK(m == NULL && e.code == DYN_ERR_INTERNAL && strstr(e.message, "unknown exception") != NULL);
   fail_assemble = 0;
   nfit = 0;
   m = dyn_model_load_with(&hand, "tests/io/good/jnt_leg.jnt", NULL, &e);

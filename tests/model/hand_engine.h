@@ -87,9 +87,10 @@ static dyn_status hand_fit_gcv(dyn_function *f, double cutoff_hz, dyn_error *err
   return DYN_OK;
 }
 
-static dyn_status hand_assemble(const dyn_model *m, dyn_error *err) {
+static dyn_status hand_assemble(const dyn_model *m) {
+  (void)m;
   nassemble++;
-  if (fail_assemble) return dyn_error_set(err, DYN_ERR_MODEL, m->jnt.path, 0, "hand: refused");
+  if (fail_assemble) return fail_assemble == 1 ? DYN_ERR_MODEL : DYN_ERR_INTERNAL;
   return DYN_OK;
 }
 

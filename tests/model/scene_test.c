@@ -185,15 +185,23 @@ static void frame(void) {
   md.engine = &hand;
   const double t[2] = {0, 0.1};
   double q2[10] = {0};
-  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, value, nm, 1, 1, NULL), DYN_OK);
-  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, value, nm + 1, 1, 1, NULL),
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, value, nm, 1, 1, ":0", NULL), DYN_OK);
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, value, nm + 1, 1, 1, ":0", NULL),
                DYN_ERR_BAD_ARG);
-  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, NULL, nm + 1, 1, 1, NULL), DYN_OK);
-  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 4, NULL, 0, 1, 1, NULL), DYN_ERR_BAD_ARG);
-  CHECK_STATUS(dyn_scene_check_view(&md, 0, t, q2, 5, NULL, 0, 1, 1, NULL), DYN_ERR_BAD_ARG);
-  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, NULL, 0, NAN, 1, NULL), DYN_ERR_BAD_ARG);
-  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, NULL, 0, 1, 0, NULL), DYN_ERR_BAD_ARG);
-  CHECK_STATUS(dyn_scene_check_view(NULL, 2, t, q2, 5, NULL, 0, 1, 1, NULL), DYN_ERR_BAD_ARG);
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, NULL, nm + 1, 1, 1, ":0", NULL), DYN_OK);
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 4, NULL, 0, 1, 1, ":0", NULL), DYN_ERR_BAD_ARG);
+  CHECK_STATUS(dyn_scene_check_view(&md, 0, t, q2, 5, NULL, 0, 1, 1, ":0", NULL), DYN_ERR_BAD_ARG);
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, NULL, 0, NAN, 1, ":0", NULL),
+               DYN_ERR_BAD_ARG);
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, NULL, 0, 1, 0, ":0", NULL), DYN_ERR_BAD_ARG);
+  CHECK_STATUS(dyn_scene_check_view(NULL, 2, t, q2, 5, NULL, 0, 1, 1, ":0", NULL), DYN_ERR_BAD_ARG);
+  /* no X server named: unsupported, after the arguments */
+  dyn_error e;
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, NULL, 0, 1, 1, "", &e), DYN_ERR_UNSUPPORTED);
+  CHECK(strstr(e.message, "DISPLAY is not set") != NULL);
+  CHECK_STATUS(dyn_scene_check_view(&md, 2, t, q2, 5, NULL, 0, 1, 1, NULL, NULL),
+               DYN_ERR_UNSUPPORTED);
+  CHECK_STATUS(dyn_scene_check_view(&md, 0, t, q2, 5, NULL, 0, 1, 1, NULL, NULL), DYN_ERR_BAD_ARG);
   dyn_scene_free(&sc);
   dyn_scene_free(&ref);
   unload(&x);
