@@ -1,8 +1,8 @@
-// sim.cpp -- dyn_sim: one Simbody system per simulation with one force element for the muscles
-// (states a and lm as Simbody z variables) and the torque and load callbacks, and
-// Simbody's integrators RK-Merson and CPodes. The ODE, its Jacobian and the CVODE driving are
-// plain C (src/sim/ode.c) over the engine operations below (kOps); def checks, muscle
-// parameters, excitations, the inputs' discontinuities and warnings are src/sim/core.c.
+// sim.cpp -- the engine half of a dyn_sim: one Simbody system per simulation with one force
+// element for the muscles (states a and lm as Simbody z variables) and the torque and load
+// callbacks, and Simbody's integrators RK-Merson and CPodes. The ODE, its Jacobian and the
+// CVODE driving are plain C (src/sim/ode.c) over the engine operations below (kOps); creation,
+// the initial state and the calls are src/sim/api.c, the rest of the sim src/sim/core.c.
 #include <cmath>
 #include <cstring>
 
@@ -355,86 +355,44 @@ const dyn_sim_ops kOps = {op_set_y, op_get_y, op_put_y, op_get_qu, op_pose, op_k
                           op_minv, op_full_rhs, op_simbody_start, op_simbody_advance,
                           op_simbody_rhs, op_udot, op_muscle_states, op_reaction};
 
-// the model's muscle forces, the callbacks' element, the system, the ODE, the initial state
-dyn_status build(Engine *s) {
-  const dyn_sim_def &d = s->def;
-  const dyn_model *m = s->c.m;
-  s->S = dyn::build_system(m, true);
-  s->r.assign(m->mm.nq + 1, 0.0);
-  if (s->c.nmuscle > 0 || d.torque || (d.load && d.nload > 0)) {
-    Force::Custom(s->S->forces, new ModelForce(s));
+// The Simbody half of h (dyn_sim_engine_table, ode.h): the system with the force element of
+// the muscles and callbacks, and the ODE over it
+dyn_status engine_open(dyn_sim *h, dyn_error *err) {
+  try {
+    Engine *s = h->eng = new Engine(h);
+    const dyn_sim_def &d = s->def;
+    s->S = dyn::build_system(h->c.m, true);
+    s->r.assign(h->c.m->mm.nq + 1, 0.0);
+    if (s->c.nmuscle > 0 || d.torque || (d.load && d.nload > 0)) {
+      Force::Custom(s->S->forces, new ModelForce(s));
+    }
+    dyn::finish_system(*s->S);
+    const State &st = s->S->state;
+    std::vector<int> first(s->c.nmuscle);  // the y index of each muscle's a
+    const int zy = st.getZStart() + s->S->forces.getZStart(st);
+    for (int im = 0; im < s->c.nmuscle; im++) first[im] = zy + s->za(im);
+    const bool fast = s->S->matter.getNumConstraints() == 0;  // M^-1 alone ignores constraints
+    if (dyn_simode_init(&h->o, &h->c, &kOps, s, st.getNY(), st.getNQ(), st.getNU(),
+                        s->S->q_uindex.data(), first.data(), fast, &s->S->path) != DYN_OK) {
+      return dyn_error_set(err, DYN_ERR_NOMEM, nullptr, 0, "out of memory");
+    }
+    return DYN_OK;
+  } catch (const std::exception &e) {
+    char why[512];
+    return dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "cannot create the simulation: %s",
+                         dyn_engine_reason(e.what(), why, sizeof why));
+  } catch (...) {
+    return dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0,
+                         "unknown exception creating the simulation");
   }
-  dyn::finish_system(*s->S);
-  State &st = s->S->state;
-  std::vector<int> first(s->c.nmuscle);  // the y index of each muscle's a
-  const int zy = st.getZStart() + s->S->forces.getZStart(st);
-  for (int im = 0; im < s->c.nmuscle; im++) first[im] = zy + s->za(im);
-  const bool fast = s->S->matter.getNumConstraints() == 0;  // M^-1 alone ignores constraints
-  if (dyn_simode_init(&s->o, &s->c, &kOps, s, st.getNY(), st.getNQ(), st.getNU(),
-                      s->S->q_uindex.data(), first.data(), fast, &s->S->path) != DYN_OK) {
-    throw std::bad_alloc();
-  }
-  st.setTime(d.t0_s);
-  std::vector<double> q(m->mm.nq), u(m->mm.nq);
-  dyn_simcore_initial_state(&s->c, q.data(), u.data());
-  dyn::set_state_q(*s->S, q.data());
-  dyn::set_state_u(*s->S, u.data());
-  if (s->c.nmuscle > 0) {
-    Vector &z = s->S->forces.updZ(st);
-    for (int im = 0; im < s->c.nmuscle; im++) z[s->za(im)] = d.a0 ? d.a0[im] : 0.0;
-    dyn_status rc = dyn_sim_equilibrate_muscles(s->h);
-    if (rc != DYN_OK) return rc;
-  }
-  return dyn_simode_start(&s->o);
 }
+
+void engine_close(dyn_sim_engine *e) { delete e; }
+
+const dyn_sim_engine_table kEngine = {engine_open, engine_close};
 
 }  // namespace
 
-extern "C" {
-
-dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *err) {
-  dyn_error_clear(err);
-  const dyn_sim_def d = def ? *def : dyn_sim_def_default();
-  if (dyn_sim_check_def(m, &d, err) != DYN_OK) return nullptr;
-  dyn_sim *h = nullptr;
-  try {
-    h = new dyn_sim();
-    if (dyn_simcore_init(&h->c, m, &d, err) != DYN_OK) {
-      dyn_sim_destroy(h);
-      return nullptr;
-    }
-    h->eng = new Engine(h);
-    if (build(h->eng) == DYN_OK) return h;
-    dyn_error_copy(err, &h->c.err);
-  } catch (const std::exception &e) {
-    char why[512];
-    dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "cannot create the simulation: %s",
-                  dyn_engine_reason(e.what(), why, sizeof why));
-  } catch (...) {
-    dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "unknown exception creating the simulation");
-  }
-  dyn_sim_destroy(h);
-  return nullptr;
+extern "C" dyn_sim *dyn_sim_create(const dyn_model *m, const dyn_sim_def *def, dyn_error *err) {
+  return dyn_sim_create_with(&kEngine, m, def, err);
 }
-
-void dyn_sim_destroy(dyn_sim *h) {
-  if (!h) return;
-  delete h->eng;
-  dyn_simode_free(&h->o);
-  dyn_simcore_free(&h->c);
-  delete h;
-}
-
-dyn_status dyn_sim_set_q(dyn_sim *h, const double *q, int nq) {
-  if (!h || !q || nq != h->c.m->mm.nq) return DYN_ERR_BAD_ARG;
-  dyn::set_state_q(*h->eng->S, q);
-  return dyn_simode_start(&h->o);
-}
-
-dyn_status dyn_sim_set_u(dyn_sim *h, const double *u, int nq) {
-  if (!h || !u || nq != h->c.m->mm.nq) return DYN_ERR_BAD_ARG;
-  dyn::set_state_u(*h->eng->S, u);
-  return dyn_simode_start(&h->o);
-}
-
-}  // extern "C"

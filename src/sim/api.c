@@ -1,12 +1,61 @@
-/* api.c -- the dyn_sim functions of dynsim_model.h that need no Simbody force element: errors,
- * warnings, counters, stepping, state access, udot, the muscle states, joint reactions and
- * muscle equilibrium over the engine operations (ode.h). Creation, destruction and setting q
- * and u are c_api/shim/sim.cpp. */
+/* api.c -- the dyn_sim functions of dynsim_model.h over the engine table and operations
+ * (ode.h): creation with the initial state, destruction, errors, warnings, counters, stepping,
+ * state access, udot, the muscle states, joint reactions and muscle equilibrium. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "sim/ode.h"
+
+/* y (the engine state's, in o->y) with the model coordinates (off 0) or speeds (off nQ) x
+ * written, back into the engine with the coupled mobilities copied */
+static dyn_status put_model(dyn_sim *s, const double *x, int off) {
+  dyn_simode *o = &s->o;
+  for (int i = 0; i < o->nq; i++) o->y[off + o->q_uindex[i]] = x[i];
+  if (o->ops->set_y(o->ctx, o->y, o->q, o->u) == 0) return DYN_OK;
+  return dyn_simcore_fail(&s->c, DYN_ERR_INTERNAL, "the multibody engine failed at the state");
+}
+
+/* the def's initial state at t0: q, u, the activations; the muscles equilibrated */
+static dyn_status initial_state(dyn_sim *s) {
+  dyn_simode *o = &s->o;
+  const dyn_sim_def *d = &s->c.def;
+  double t;
+  o->ops->get_y(o->ctx, &t, o->y);
+  dyn_simcore_initial_state(&s->c, o->q, o->u);
+  for (int i = 0; i < o->nq; i++) o->y[o->nQ + o->q_uindex[i]] = o->u[i];
+  for (int im = 0; im < s->c.nmuscle; im++) o->y[o->first[im]] = d->a0 ? d->a0[im] : 0.0;
+  o->ops->put_y(o->ctx, d->t0_s, o->y);
+  const dyn_status st = put_model(s, o->q, 0);
+  return st == DYN_OK ? dyn_sim_equilibrate_muscles(s) : st;
+}
+
+dyn_sim *dyn_sim_create_with(const dyn_sim_engine_table *e, const dyn_model *m,
+                             const dyn_sim_def *def, dyn_error *err) {
+  dyn_error_clear(err);
+  const dyn_sim_def d = def ? *def : dyn_sim_def_default();
+  if (dyn_sim_check_def(m, &d, err) != DYN_OK) return NULL;
+  dyn_sim *h = calloc(1, sizeof *h);
+  if (!h) {
+    dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+    return NULL;
+  }
+  h->engine = e;
+  if (dyn_simcore_init(&h->c, m, &d, err) == DYN_OK && e->open(h, err) == DYN_OK) {
+    if (initial_state(h) == DYN_OK && dyn_simode_start(&h->o) == DYN_OK) return h;
+    dyn_error_copy(err, &h->c.err);
+  }
+  dyn_sim_destroy(h);
+  return NULL;
+}
+
+void dyn_sim_destroy(dyn_sim *s) {
+  if (!s) return;
+  if (s->eng) s->engine->close(s->eng);
+  dyn_simode_free(&s->o);
+  dyn_simcore_free(&s->c);
+  free(s);
+}
 
 const dyn_error *dyn_sim_error(const dyn_sim *s) { return s ? &s->c.err : NULL; }
 
@@ -44,6 +93,19 @@ dyn_status dyn_sim_get_u(const dyn_sim *s, double *u, int nq) {
   s->o.ops->get_qu(s->o.ctx, NULL, u);
   return DYN_OK;
 }
+
+/* the model coordinates (off 0) or speeds (off nQ) from x (nq), the integrator restarted */
+static dyn_status set_qu(dyn_sim *s, const double *x, int nq, int u) {
+  if (!s || !x || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
+  double t;
+  s->o.ops->get_y(s->o.ctx, &t, s->o.y);
+  dyn_status st = put_model(s, x, u ? s->o.nQ : 0);
+  return st == DYN_OK ? dyn_simode_start(&s->o) : st;
+}
+
+dyn_status dyn_sim_set_q(dyn_sim *s, const double *q, int nq) { return set_qu(s, q, nq, 0); }
+
+dyn_status dyn_sim_set_u(dyn_sim *s, const double *u, int nq) { return set_qu(s, u, nq, 1); }
 
 /* muscle states z (a: off 0, lm: off 1) of every muscle from v (n), the integrator restarted */
 static dyn_status set_z(dyn_sim *s, const double *v, int n, int off) {

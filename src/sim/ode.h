@@ -126,14 +126,29 @@ dyn_status dyn_simode_step(dyn_simode *o, double dt_s);
  * integrator */
 dyn_status dyn_simode_cvode_stats(const dyn_simode *o, dyn_cvode_stats *out);
 
-/* The sim handle (dynsim.h): its C half and the engine's (c_api/shim/sim.cpp, which creates
- * and destroys it and answers the calls that need the engine's force elements; src/sim/api.c
- * the others). */
+/* The engine half of a sim (c_api/shim/sim.cpp over Simbody; tests: hand-made ones): open
+ * builds h's engine (h->eng) from its core h->c and the ODE over it (dyn_simode_init on h->o),
+ * its failure in err; close frees the engine. */
+struct dyn_sim_engine;
+typedef struct dyn_sim_engine_table {
+  dyn_status (*open)(struct dyn_sim *h, dyn_error *err);
+  void (*close)(struct dyn_sim_engine *eng);
+} dyn_sim_engine_table;
+
+/* The sim handle (dynsim.h): its C half and the engine's. src/sim/api.c creates it
+ * (dyn_sim_create_with) and answers the calls through the engine operations. */
 struct dyn_sim {
   dyn_simcore c;
   dyn_simode o;
+  const dyn_sim_engine_table *engine;
   struct dyn_sim_engine *eng;
 };
+
+/* dyn_sim_create over the engine e: the def checked, the core, the engine opened, the def's
+ * initial state (dyn_simcore_initial_state, activations a0 or 0) at t0, the muscles
+ * equilibrated, the integrator started. NULL with err (Nullable) set on failure. */
+dyn_sim *dyn_sim_create_with(const dyn_sim_engine_table *e, const dyn_model *m,
+                             const dyn_sim_def *def, dyn_error *err);
 
 #ifdef __cplusplus
 }
