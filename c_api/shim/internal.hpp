@@ -41,9 +41,9 @@ struct System {
   std::vector<SimTK::MobilizedBodyIndex> mobod;  // per segment: host body's mobilized body
   std::vector<SimTK::MobilizedBodyIndex> joint_mobod;  // per model joint (kinematic: invalid)
   std::vector<int> q_uindex;  // per model coordinate: its index in the State's u (and q)
-  // coupled mobilities (docs/model.md#coupled-coordinates): per joint x 6 the State index of
-  // its copy k (-1 none), and every copy as (State index, model coordinate it copies)
-  std::vector<int> shadow_uindex;
+  std::vector<int> joint_u0;  // per model joint: its mobilizer's first index in u (-1 none)
+  // coupled mobilities (docs/model.md#coupled-coordinates): every copy as (State index, model
+  // coordinate it copies)
   std::vector<std::pair<int, int>> shadow_slots;
   SimTK::State state;
   const dyn_model *m;

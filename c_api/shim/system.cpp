@@ -75,12 +75,11 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
   // H (or HDot) columns at the state's q (and u): this joint's entries straight from the state
   const double *columns(const State &s, bool dot) const {
     const Vector &Q = s.getQ(), &U = s.getU();
-    const int nq = mb_.J->nq;
+    const int u0 = S_->joint_u0[ij_];
     double q[12], u[12];
     for (int i = 0; i < mb_.n; i++) {
-      const int k = i < nq ? S_->q_uindex[mb_.iq[i]] : S_->shadow_uindex[6 * ij_ + i - nq];
-      q[i] = Q[k];
-      if (dot) u[i] = U[k];
+      q[i] = Q[u0 + i];
+      if (dot) u[i] = U[u0 + i];
     }
     return dyn_mobilizer_columns(&mb_, q, dot ? u : nullptr);
   }
@@ -211,23 +210,17 @@ std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity, bool
 void finish_system(System &S) {
   S.state = S.sys.realizeTopology();
   const dyn_mmodel *mm = S.mm;
-  S.q_uindex.assign(mm->nq, -1);
+  S.joint_u0.assign(mm->njoint, -1);
   for (int ij = 0; ij < mm->njoint; ij++) {
-    const dyn_mjoint &J = mm->joint[ij];
-    if (!S.joint_mobod[ij].isValid() || J.nq == 0) continue;
-    const int u0 = S.matter.getMobilizedBody(S.joint_mobod[ij]).getFirstUIndex(S.state);
-    for (int i = 0; i < J.nq; i++) S.q_uindex[J.q[i]] = u0 + i;
+    const MobilizedBodyIndex b = S.joint_mobod[ij];
+    if (b.isValid()) S.joint_u0[ij] = S.matter.getMobilizedBody(b).getFirstUIndex(S.state);
   }
-  S.shadow_uindex.assign(6 * (size_t)mm->njoint, -1);
+  std::vector<int> copies(2 * (size_t)mm->nshadow + 1);
+  S.q_uindex.assign(mm->nq, -1);
+  dyn_mmodel_state_index(mm, S.joint_u0.data(), S.q_uindex.data(), copies.data());
   S.shadow_slots.clear();
-  for (int ij = 0; mm->nshadow > 0 && ij < mm->njoint; ij++) {
-    const dyn_mjoint &J = mm->joint[ij];
-    if (J.nshadow == 0) continue;
-    const int u0 = S.matter.getMobilizedBody(S.joint_mobod[ij]).getFirstUIndex(S.state);
-    for (int k = 0; k < J.nshadow; k++) {
-      S.shadow_uindex[6 * ij + k] = u0 + J.nq + k;
-      S.shadow_slots.push_back({u0 + J.nq + k, J.shadow[k]});
-    }
+  for (int k = 0; k < mm->nshadow; k++) {
+    S.shadow_slots.push_back({copies[2 * k], copies[2 * k + 1]});
   }
   for (int i = 0; i < mm->nq; i++) S.qs[i] = mm->q[i].default_value;
   set_state_q(S, S.qs.data());

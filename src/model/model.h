@@ -235,6 +235,11 @@ dyn_status dyn_mmodel_check_ranges(const dyn_mmodel *m, const double *q, double 
 /* "name = value (rate value), ..." in user units into buf (n bytes) */
 void dyn_mmodel_describe_state(const dyn_mmodel *m, const double *q, const double *u, char *buf,
                                size_t n);
+/* The engine's state layout (docs/model.md#coupled-coordinates): u0 (njoint) the first state
+ * index of each joint's mobilizer (< 0: none, e.g. kinematic), whose mobilities are its own
+ * coordinates, then its coupled copies. Into q_uindex (nq) each coordinate's state index; into
+ * copies (2 x m->nshadow) each copy's state index and the coordinate it copies, joint order. */
+void dyn_mmodel_state_index(const dyn_mmodel *m, const int *u0, int *q_uindex, int *copies);
 
 /* ---- one kinematics evaluation per q ----------------------------------------------------- */
 

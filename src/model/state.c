@@ -1,6 +1,7 @@
 /* state.c -- model-level rules about a state: the muscle parameters of a resolved muscle, the
  * range check of docs/formats.md#jnt-gencoords (leaving a range on a side without a restraint stops
- * a run), and the one-line description of a state used in step-failure messages. */
+ * a run), the one-line description of a state used in step-failure messages, and where each
+ * coordinate and coupled copy sits in the engine's state. */
 #include <math.h>
 #include <stdio.h>
 
@@ -56,5 +57,18 @@ void dyn_mmodel_describe_state(const dyn_mmodel *m, const double *q, const doubl
     const double c = m->q[i].user_per_si;
     k += (size_t)snprintf(buf + k, n - k, "%s%s = %.6g (rate %.6g)", i ? ", " : "", m->q[i].name,
                           q[i] * c, u[i] * c);
+  }
+}
+
+void dyn_mmodel_state_index(const dyn_mmodel *m, const int *u0, int *q_uindex, int *copies) {
+  int n = 0;
+  for (int ij = 0; ij < m->njoint; ij++) {
+    const dyn_mjoint *J = &m->joint[ij];
+    if (u0[ij] < 0) continue;
+    for (int i = 0; i < J->nq; i++) q_uindex[J->q[i]] = u0[ij] + i;
+    for (int k = 0; k < J->nshadow; k++, n++) {
+      copies[2 * n] = u0[ij] + J->nq + k;
+      copies[2 * n + 1] = J->shadow[k];
+    }
   }
 }

@@ -1,7 +1,9 @@
 /* state_test.c -- src/model/state.c without Simbody on tests/model/fixtures/planar2 (ranges
  * [-180, 180] deg, no restraints): the range rule of docs/formats.md#jnt-gencoords (inside passes;
  * past either end stops with the side named; a non-finite value stops), the state description in
- * user units, and the muscle parameters taken from the resolved muscle (values of planar2.msl). */
+ * user units, the muscle parameters taken from the resolved muscle (values of planar2.msl), and
+ * the engine's state layout (j1 owns q1, j2 q2, j3 has no coordinate of its own and a copy of
+ * q2, j4 none: each at its mobilizer's first index). */
 #include <math.h>
 #include <string.h>
 
@@ -37,6 +39,15 @@ int main(void) {
   CHECK(!strcmp(buf, "q1 = 10 (rate 1), q2 = 0 (rate -2)"));
   dyn_mmodel_describe_state(&m, q, u, buf, 8);  /* truncated, still terminated */
   CHECK(strlen(buf) == 7);
+  int u0[8], qu[2] = {-1, -1}, copies[2] = {-1, -1}, j3 = -1;
+  CHECK(m.njoint <= 8 && m.nshadow == 1);
+  for (int ij = 0; ij < m.njoint && ij < 8; ij++) {
+    u0[ij] = m.joint[ij].nq + m.joint[ij].nshadow > 0 ? 100 + 10 * ij : -1;
+    if (m.joint[ij].nshadow == 1) j3 = ij;
+  }
+  dyn_mmodel_state_index(&m, u0, qu, copies);
+  CHECK(qu[0] == u0[m.q[0].joint] && qu[1] == u0[m.q[1].joint] && qu[0] != qu[1]);
+  CHECK(j3 >= 0 && copies[0] == 100 + 10 * j3 && copies[1] == 1);
   const dyn_muscle_params p = dyn_mmuscle_params(&m.muscle[0], DYN_MUSCLE_SIMM4);
   CHECK(p.F0_N == 100 && p.L0_m == 0.1 && p.Ls_m == 0.1 && p.alpha0_rad == 0);
   CHECK(p.tendon == m.muscle[0].tendon && p.active == m.muscle[0].active &&
