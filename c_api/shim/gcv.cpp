@@ -22,24 +22,13 @@ extern "C" dyn_status dyn_function_fit_gcv(dyn_function *f, double cutoff_hz, dy
   const double p = dyn_gcv_smoothing_parameter(cutoff_hz, f->x[1] - f->x[0]);
   SplineFitter<Real> fitter = SplineFitter<Real>::fitForSmoothingParameter(5, x, y, p);
   const Spline_<Real> &sp = fitter.getSpline();
-  double *coef = (double *)realloc(f->coef, sizeof(double) * 6 * (size_t)n);
-  if (!coef) return dyn_error_set(err, DYN_ERR_NOMEM, nullptr, 0, "out of memory");
-  f->coef = coef;
+  // value and derivatives at an interior point of each piece: the 5th derivative jumps at knots
+  std::vector<double> d(6 * (size_t)n);
   for (int k = 0; k < n; k++) {
-    // Taylor coefficients at an interior point xm of the piece (the 5th derivative jumps at
-    // the knots), re-expanded about x[k]
-    const double xm = dyn_gcv_expansion_point(f, k);
-    double c[6], fact = 1;
-    Vector arg(1, xm);
-    c[0] = sp.calcValue(arg);
-    for (int j = 1; j <= 5; j++) {
-      fact *= j;
-      c[j] = sp.calcDerivative(Array_<int>((unsigned)j, 0), arg) / fact;
-    }
-    dyn_gcv_shift(c, xm - f->x[k], coef + 6 * k);
+    Vector arg(1, dyn_gcv_expansion_point(f, k));
+    d[6 * k] = sp.calcValue(arg);
+    for (int j = 1; j <= 5; j++) d[6 * k + j] = sp.calcDerivative(Array_<int>((unsigned)j, 0), arg);
   }
-  f->kind = DYN_FUNC_GCV;
-  f->cutoff_hz = cutoff_hz;
-  return DYN_OK;
+  return dyn_gcv_store(f, cutoff_hz, d.data(), err);
   DYN_SHIM_CATCH(err)
 }

@@ -1,6 +1,7 @@
 /* gcv.c -- sample checks, the smoothing parameter and the per-knot re-expansion of a GCV spline
- * fit (gcv.h, docs/model.md#gcv-smoothing); no Simbody. */
+ * fit into dyn_function's form (gcv.h, docs/model.md#gcv-smoothing); no Simbody. */
 #include <math.h>
+#include <stdlib.h>
 
 #include "common/dyn_internal.h"
 #include "dynsim_model.h"
@@ -48,4 +49,22 @@ void dyn_gcv_shift(const double c[6], double h, double out[6]) {
     }
     out[i] = s;
   }
+}
+
+dyn_status dyn_gcv_store(dyn_function *f, double cutoff_hz, const double *d, dyn_error *err) {
+  double *coef = realloc(f->coef, sizeof(double) * 6 * (size_t)f->n);
+  if (!coef) return dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
+  f->coef = coef;
+  for (int k = 0; k < f->n; k++) {
+    double c[6], fact = 1;
+    c[0] = d[6 * k];
+    for (int j = 1; j <= 5; j++) {
+      fact *= j;
+      c[j] = d[6 * k + j] / fact;
+    }
+    dyn_gcv_shift(c, dyn_gcv_expansion_point(f, k) - f->x[k], coef + 6 * k);
+  }
+  f->kind = DYN_FUNC_GCV;
+  f->cutoff_hz = cutoff_hz;
+  return DYN_OK;
 }

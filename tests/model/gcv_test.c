@@ -3,8 +3,11 @@
  *     random points (Horner in both forms);
  *  2. dyn_gcv_expansion_point: interval midpoints, the last knot's the last interval's;
  *  3. the smoothing parameter by hand, p = (sqrt 2 - 1) / (T (2 pi fc)^6), 0 without cutoff;
- *  4. the sample checks: too few, non-finite, not increasing. */
+ *  4. the sample checks: too few, non-finite, not increasing;
+ *  5. dyn_gcv_store: a quintic's value and derivatives at each expansion point (by hand) give a
+ *     dyn_function that evaluates to the quintic everywhere (dyn_function_eval). */
 #include <math.h>
+#include <stdlib.h>
 
 #include "check.h"
 #include "dynsim_model.h"
@@ -58,5 +61,29 @@ int main(void) {
   CHECK_STATUS(dyn_gcv_check(&f, NULL), DYN_ERR_DATA); /* err Nullable */
   CHECK_STATUS(dyn_gcv_check(&f, &err), DYN_ERR_DATA);
   CHECK_STR_CONTAINS(err.message, "not strictly increasing at sample 4");
+
+  /* P(x) = sum c_j x^j; its derivative i at x is sum_j c_j j! / (j - i)! x^(j - i) */
+  x[4] = 1.0;
+  double dv[7 * 6];
+  for (int k = 0; k < 7; k++) {
+    const double xe = dyn_gcv_expansion_point(&f, k);
+    for (int i = 0; i < 6; i++) {
+      double s = 0;
+      for (int j = i; j < 6; j++) {
+        double fall = 1;
+        for (int r = 0; r < i; r++) fall *= j - r;
+        s += c[j] * fall * pow(xe, j - i);
+      }
+      dv[6 * k + i] = s;
+    }
+  }
+  CHECK_STATUS(dyn_gcv_store(&f, 6.0, dv, &err), DYN_OK);
+  CHECK(f.kind == DYN_FUNC_GCV && f.cutoff_hz == 6.0 && f.coef != NULL);
+  for (int k = 0; k <= 20; k++) {
+    const double xe = 0.1 * k;
+    /* |P| < 30 on [0, 2]; the re-expansions' round-off is about 1e-14: 1e-12 */
+    CHECK_NEAR(dyn_function_eval(&f, xe, NULL, NULL), horner(c, xe), 1e-12, 0);
+  }
+  free(f.coef);
   return check_summary();
 }
