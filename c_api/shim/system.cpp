@@ -22,7 +22,8 @@ SpatialVec spatial(const double *c) {
 
 // The SIMM joint as MobilizedBody::Custom over dyn_mobilizer (src/model/mobilizer.c: the
 // chain's X_FM, H and HDot, kept while the joint's q and u stay the same). Mobility i is
-// coordinate mb_.iq[i]: the own ones first, then the coupled copies.
+// coordinate mb_.iq[i]: the own ones first, then the coupled copies. qdot = u, no angles:
+// Simbody's default N = identity and NDot = 0 hold.
 class SimmMobilizer : public MobilizedBody::Custom::Implementation {
  public:
   SimmMobilizer(SimbodyMatterSubsystem &matter, const System *S, int ij)
@@ -51,18 +52,6 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
   void multiplyByHDotTranspose(const State &s, const SpatialVec &F, int nu,
                                Real *f) const override {
     project(columns(s, true), F, nu, f);
-  }
-  // N = N^-1 = identity (qdot = u), NDot = 0
-  void multiplyByN(const State &, bool, int nIn, const Real *in, int, Real *out) const override {
-    for (int i = 0; i < nIn; i++) out[i] = in[i];
-  }
-  void multiplyByNInv(const State &, bool, int nIn, const Real *in, int,
-                      Real *out) const override {
-    for (int i = 0; i < nIn; i++) out[i] = in[i];
-  }
-  void multiplyByNDot(const State &, bool, int, const Real *, int nOut,
-                      Real *out) const override {
-    for (int i = 0; i < nOut; i++) out[i] = 0;
   }
 
  private:
