@@ -4,7 +4,6 @@
 // CVODE driving are plain C (src/sim/ode.c) over the engine operations below (kOps); creation,
 // the initial state and the calls are src/sim/api.c, the rest of the sim src/sim/core.c.
 #include <cmath>
-#include <cstring>
 
 #include "internal.hpp"
 
@@ -25,10 +24,8 @@ struct CallbackFailure : std::runtime_error {
 // The Simbody half of a dyn_sim (src/sim/ode.h holds the handle and its C half): the system,
 // the muscles' z and cache indices, Simbody's integrators, the operations' scratch.
 struct dyn_sim_engine {
-  explicit dyn_sim_engine(dyn_sim *handle) : h(handle), c(h->c), o(h->o), def(h->c.def) {}
-  dyn_sim *h;
+  explicit dyn_sim_engine(dyn_sim *h) : c(h->c), def(h->c.def) {}
   dyn_simcore &c;  // def, muscles, inputs, warnings, error (src/sim/core.c)
-  dyn_simode &o;   // the ODE and CVODE (src/sim/ode.c)
   dyn_sim_def &def;
   std::unique_ptr<dyn::System> S;
   ZIndex z0;                 // the muscles' (a, lm) pairs in the force subsystem's z, from here

@@ -1,9 +1,6 @@
 // system.cpp -- build a Simbody system from the resolved model (src/model): bodies,
 // mobilizers (Weld, Pin, the SIMM custom mobilizer over the C joint kinematics), gravity,
 // restraints; state access; path and load forces onto bodies.
-#include <cstring>
-#include <cmath>
-
 #include "internal.hpp"
 
 extern "C" {
