@@ -135,19 +135,15 @@ MobilizedBody mobilizer(System &S, int ij) {
 // joint's mobilizer is held equal to it, q_copy - q_owner = 0, by a coordinate coupler, so the
 // constraint force carries the copy's load to the owner exactly (virtual work).
 void couple_mobilities(System &S) {
-  const dyn_mmodel *mm = S.mm;
-  for (int ij = 0; mm->nshadow > 0 && ij < mm->njoint; ij++) {
-    const dyn_mjoint &J = mm->joint[ij];
-    for (int k = 0; k < J.nshadow; k++) {
-      const int iq = J.shadow[k], io = mm->q[iq].joint;
-      const int own = dyn_mjoint_slot(&mm->joint[io], iq);
-      Vector c(3, 0.0);
-      c[0] = 1;
-      c[1] = -1;
-      Array_<MobilizedBodyIndex> bodies{S.joint_mobod[ij], S.joint_mobod[io]};
-      Array_<MobilizerQIndex> qs{MobilizerQIndex(J.nq + k), MobilizerQIndex(own)};
-      Constraint::CoordinateCoupler(S.matter, new Function::Linear(c), bodies, qs);
-    }
+  for (int k = 0; k < S.mm->nshadow; k++) {
+    int ij, slot, io, own;
+    dyn_mmodel_copy(S.mm, k, &ij, &slot, &io, &own);
+    Vector c(3, 0.0);
+    c[0] = 1;
+    c[1] = -1;
+    Array_<MobilizedBodyIndex> bodies{S.joint_mobod[ij], S.joint_mobod[io]};
+    Array_<MobilizerQIndex> qs{MobilizerQIndex(slot), MobilizerQIndex(own)};
+    Constraint::CoordinateCoupler(S.matter, new Function::Linear(c), bodies, qs);
   }
 }
 

@@ -240,6 +240,10 @@ void dyn_mmodel_describe_state(const dyn_mmodel *m, const double *q, const doubl
  * coordinates, then its coupled copies. Into q_uindex (nq) each coordinate's state index; into
  * copies (2 x m->nshadow) each copy's state index and the coordinate it copies, joint order. */
 void dyn_mmodel_state_index(const dyn_mmodel *m, const int *u0, int *q_uindex, int *copies);
+/* Coupled copy k of m (0 <= k < m->nshadow, joint order), held equal to its coordinate by a
+ * constraint: the joint carrying it and its mobility there (after the joint's own), the joint
+ * owning the coordinate and the coordinate's mobility there */
+void dyn_mmodel_copy(const dyn_mmodel *m, int k, int *joint, int *slot, int *owner, int *own);
 
 /* ---- one kinematics evaluation per q ----------------------------------------------------- */
 

@@ -6,6 +6,7 @@
 #include <stdio.h>
 
 #include "common/dyn_internal.h"
+#include "model/handle.h"  /* dyn_mjoint_slot */
 #include "model/model.h"
 
 dyn_muscle_params dyn_mmuscle_params(const dyn_mmuscle *M, dyn_muscle_law law) {
@@ -71,4 +72,14 @@ void dyn_mmodel_state_index(const dyn_mmodel *m, const int *u0, int *q_uindex, i
       copies[2 * n + 1] = J->shadow[k];
     }
   }
+}
+
+void dyn_mmodel_copy(const dyn_mmodel *m, int k, int *joint, int *slot, int *owner, int *own) {
+  int ij = 0;
+  while (k >= m->joint[ij].nshadow) k -= m->joint[ij++].nshadow;
+  const int iq = m->joint[ij].shadow[k];
+  *joint = ij;
+  *slot = m->joint[ij].nq + k;
+  *owner = m->q[iq].joint;
+  *own = dyn_mjoint_slot(&m->joint[*owner], iq);
 }

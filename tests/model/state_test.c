@@ -48,6 +48,10 @@ int main(void) {
   dyn_mmodel_state_index(&m, u0, qu, copies);
   CHECK(qu[0] == u0[m.q[0].joint] && qu[1] == u0[m.q[1].joint] && qu[0] != qu[1]);
   CHECK(j3 >= 0 && copies[0] == 100 + 10 * j3 && copies[1] == 1);
+  /* j3's copy is its mobility 0 (it has none of its own), q2's owner j2's mobility 0 */
+  int cj = -1, cs = -1, co = -1, cown = -1;
+  dyn_mmodel_copy(&m, 0, &cj, &cs, &co, &cown);
+  CHECK(cj == j3 && cs == 0 && co == m.q[1].joint && co != j3 && cown == 0);
   const dyn_muscle_params p = dyn_mmuscle_params(&m.muscle[0], DYN_MUSCLE_SIMM4);
   CHECK(p.F0_N == 100 && p.L0_m == 0.1 && p.Ls_m == 0.1 && p.alpha0_rad == 0);
   CHECK(p.tendon == m.muscle[0].tendon && p.active == m.muscle[0].active &&
