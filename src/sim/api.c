@@ -94,7 +94,7 @@ dyn_status dyn_sim_get_u(const dyn_sim *s, double *u, int nq) {
   return DYN_OK;
 }
 
-/* the model coordinates (off 0) or speeds (off nQ) from x (nq), the integrator restarted */
+/* the model coordinates (u 0) or speeds (u 1) from x (nq), the integrator restarted */
 static dyn_status set_qu(dyn_sim *s, const double *x, int nq, int u) {
   if (!s || !x || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
   double t;
