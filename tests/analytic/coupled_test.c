@@ -25,7 +25,11 @@
  *     E = sum_b 1/2 m_b |p_b'|^2 + 1/2 Izz_b phi_b'^2 - m_b g . p_b, with CVODE and with
  *     RK-Merson: drift below 1e-5 of the kinetic-energy scale at accuracy 1e-8 (integration
  *     error only; with a wrong patella inertia the run follows other equations and E drifts by
- *     ~1e-3 of that scale). */
+ *     ~1e-3 of that scale);
+ *  4. dyn_sim_set_q and dyn_sim_set_u on a sim created at the default state carry the patella's
+ *     copy of the knee angle along: the accelerations Simbody then gives make the hand torques
+ *     of the passive leg zero, 1e-9 of m g l (about 1e-15 N m found; with the copy left at the
+ *     default state, 6e-3 N m). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -230,6 +234,29 @@ static void passive(const dyn_model *m, dyn_integrator integ) {
   CHECK(worst < 1e-5 * kemax);
 }
 
+static void set_state(const dyn_model *m) {
+  const double q1[2] = {25 / DEG, -55 / DEG}, u1[2] = {1.5, -2.0};
+  dyn_sim_def d = dyn_sim_def_default();
+  d.muscles = 0;
+  d.enforce_ranges = 0;
+  dyn_error err;
+  dyn_sim *s = dyn_sim_create(m, &d, &err);
+  CHECK(s != NULL);
+  if (!s) return;
+  double q[2], a[2], tau[2];
+  CHECK_STATUS(dyn_sim_set_q(s, q1, 2), DYN_OK);
+  CHECK_STATUS(dyn_sim_set_u(s, u1, 2), DYN_OK);
+  CHECK_STATUS(dyn_sim_get_q(s, q, 2), DYN_OK);
+  CHECK(q[0] == q1[0] && q[1] == q1[1]);
+  CHECK_STATUS(dyn_sim_get_udot(s, a, 2), DYN_OK);
+  hand h;
+  kinematics(q1, u1, a, 0, 0, &h);
+  hand_tau(&h, tau);
+  const double mgl = (M[0] + M[1] + M[2]) * 9.80665 * 0.4;
+  CHECK(fabs(tau[0]) < 1e-9 * mgl && fabs(tau[1]) < 1e-9 * mgl);
+  dyn_sim_destroy(s);
+}
+
 int main(void) {
   dyn_error err;
   dyn_model *m = dyn_model_load(FIX, NULL, &err);
@@ -245,6 +272,7 @@ int main(void) {
   inverse(m);
   passive(m, DYN_INTEGRATOR_CVODE);
   passive(m, DYN_INTEGRATOR_RK_MERSON);
+  set_state(m);
   dyn_model_destroy(m);
   return check_summary();
 }
