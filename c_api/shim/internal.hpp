@@ -41,9 +41,9 @@ struct System {
   std::vector<SimTK::MobilizedBodyIndex> mobod;  // per segment: host body's mobilized body
   std::vector<SimTK::MobilizedBodyIndex> joint_mobod;  // per model joint (kinematic: invalid)
   std::vector<int> q_uindex;  // per model coordinate: its index in the State's u (and q)
-  // coupled mobilities (docs/model.md#coupled-coordinates): per joint x 6 the State index of
-  // its copy k (-1 none), and every copy as (State index, model coordinate it copies)
-  std::vector<int> shadow_uindex;
+  std::vector<int> joint_u0;  // per model joint: its mobilizer's first index in u (-1 none)
+  // coupled mobilities (docs/model.md#coupled-coordinates): every copy as (State index, model
+  // coordinate it copies)
   std::vector<std::pair<int, int>> shadow_slots;
   SimTK::State state;
   const dyn_model *m;
@@ -136,32 +136,27 @@ dyn_status inverse_reactions(void *inv, const double *q, const double *F,
                              const dyn_segment_load *L, int nload, int joint,
                              const unsigned char *mask, dyn_reaction *out, dyn_error *err);
 
-// exceptions -> dyn_error
-dyn_status fail(dyn_error *err, dyn_status code, const char *fmt, ...);
-
-// the one-line reason inside an engine exception's text (src/common/engine.c)
-inline const char *engine_reason(const char *what, char *buf, size_t n) {
-  return dyn_engine_reason(what, buf, n);
-}
-
 }  // namespace dyn
 
+// exceptions -> dyn_error (the one-line reason inside an engine exception's text:
+// src/common/engine.c)
 #define DYN_SHIM_TRY try {
 #define DYN_SHIM_CATCH(err)                                                                  \
   }                                                                                          \
   catch (const std::bad_alloc &) {                                                           \
-    return dyn::fail(err, DYN_ERR_NOMEM, "out of memory");                                   \
+    return dyn_error_set(err, DYN_ERR_NOMEM, nullptr, 0, "out of memory");                   \
   }                                                                                          \
   catch (const dyn::StateFailure &e) {                                                       \
-    return dyn::fail(err, DYN_ERR_STEP, "the simulation failed: %s", e.what());              \
+    return dyn_error_set(err, DYN_ERR_STEP, nullptr, 0, "the simulation failed: %s",         \
+                         e.what());                                                          \
   }                                                                                          \
   catch (const std::exception &e) {                                                          \
     char why_[512];                                                                          \
-    return dyn::fail(err, DYN_ERR_INTERNAL, "the multibody engine failed: %s",               \
-                     dyn::engine_reason(e.what(), why_, sizeof why_));                       \
+    return dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "the multibody engine failed: %s", \
+                         dyn_engine_reason(e.what(), why_, sizeof why_));                    \
   }                                                                                          \
   catch (...) {                                                                              \
-    return dyn::fail(err, DYN_ERR_INTERNAL, "unknown C++ exception");                        \
+    return dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "unknown C++ exception");        \
   }
 
 #endif

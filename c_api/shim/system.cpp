@@ -1,10 +1,6 @@
 // system.cpp -- build a Simbody system from the resolved model (src/model): bodies,
 // mobilizers (Weld, Pin, the SIMM custom mobilizer over the C joint kinematics), gravity,
 // restraints; state access; path and load forces onto bodies.
-#include <cstring>
-#include <cmath>
-#include <cstdarg>
-
 #include "internal.hpp"
 
 extern "C" {
@@ -23,7 +19,8 @@ SpatialVec spatial(const double *c) {
 
 // The SIMM joint as MobilizedBody::Custom over dyn_mobilizer (src/model/mobilizer.c: the
 // chain's X_FM, H and HDot, kept while the joint's q and u stay the same). Mobility i is
-// coordinate mb_.iq[i]: the own ones first, then the coupled copies.
+// coordinate mb_.iq[i]: the own ones first, then the coupled copies. qdot = u, no angles:
+// Simbody's default N = identity and NDot = 0 hold.
 class SimmMobilizer : public MobilizedBody::Custom::Implementation {
  public:
   SimmMobilizer(SimbodyMatterSubsystem &matter, const System *S, int ij)
@@ -53,18 +50,6 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
                                Real *f) const override {
     project(columns(s, true), F, nu, f);
   }
-  // N = N^-1 = identity (qdot = u), NDot = 0
-  void multiplyByN(const State &, bool, int nIn, const Real *in, int, Real *out) const override {
-    for (int i = 0; i < nIn; i++) out[i] = in[i];
-  }
-  void multiplyByNInv(const State &, bool, int nIn, const Real *in, int,
-                      Real *out) const override {
-    for (int i = 0; i < nIn; i++) out[i] = in[i];
-  }
-  void multiplyByNDot(const State &, bool, int, const Real *, int nOut,
-                      Real *out) const override {
-    for (int i = 0; i < nOut; i++) out[i] = 0;
-  }
 
  private:
   void init() {
@@ -76,12 +61,11 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
   // H (or HDot) columns at the state's q (and u): this joint's entries straight from the state
   const double *columns(const State &s, bool dot) const {
     const Vector &Q = s.getQ(), &U = s.getU();
-    const int nq = mb_.J->nq;
+    const int u0 = S_->joint_u0[ij_];
     double q[12], u[12];
     for (int i = 0; i < mb_.n; i++) {
-      const int k = i < nq ? S_->q_uindex[mb_.iq[i]] : S_->shadow_uindex[6 * ij_ + i - nq];
-      q[i] = Q[k];
-      if (dot) u[i] = U[k];
+      q[i] = Q[u0 + i];
+      if (dot) u[i] = U[u0 + i];
     }
     return dyn_mobilizer_columns(&mb_, q, dot ? u : nullptr);
   }
@@ -151,19 +135,15 @@ MobilizedBody mobilizer(System &S, int ij) {
 // joint's mobilizer is held equal to it, q_copy - q_owner = 0, by a coordinate coupler, so the
 // constraint force carries the copy's load to the owner exactly (virtual work).
 void couple_mobilities(System &S) {
-  const dyn_mmodel *mm = S.mm;
-  for (int ij = 0; mm->nshadow > 0 && ij < mm->njoint; ij++) {
-    const dyn_mjoint &J = mm->joint[ij];
-    for (int k = 0; k < J.nshadow; k++) {
-      const int iq = J.shadow[k], io = mm->q[iq].joint;
-      const int own = dyn_mjoint_slot(&mm->joint[io], iq);
-      Vector c(3, 0.0);
-      c[0] = 1;
-      c[1] = -1;
-      Array_<MobilizedBodyIndex> bodies{S.joint_mobod[ij], S.joint_mobod[io]};
-      Array_<MobilizerQIndex> qs{MobilizerQIndex(J.nq + k), MobilizerQIndex(own)};
-      Constraint::CoordinateCoupler(S.matter, new Function::Linear(c), bodies, qs);
-    }
+  for (int k = 0; k < S.mm->nshadow; k++) {
+    int ij, slot, io, own;
+    dyn_mmodel_copy(S.mm, k, &ij, &slot, &io, &own);
+    Vector c(3, 0.0);
+    c[0] = 1;
+    c[1] = -1;
+    Array_<MobilizedBodyIndex> bodies{S.joint_mobod[ij], S.joint_mobod[io]};
+    Array_<MobilizerQIndex> qs{MobilizerQIndex(slot), MobilizerQIndex(own)};
+    Constraint::CoordinateCoupler(S.matter, new Function::Linear(c), bodies, qs);
   }
 }
 
@@ -212,23 +192,17 @@ std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity, bool
 void finish_system(System &S) {
   S.state = S.sys.realizeTopology();
   const dyn_mmodel *mm = S.mm;
-  S.q_uindex.assign(mm->nq, -1);
+  S.joint_u0.assign(mm->njoint, -1);
   for (int ij = 0; ij < mm->njoint; ij++) {
-    const dyn_mjoint &J = mm->joint[ij];
-    if (!S.joint_mobod[ij].isValid() || J.nq == 0) continue;
-    const int u0 = S.matter.getMobilizedBody(S.joint_mobod[ij]).getFirstUIndex(S.state);
-    for (int i = 0; i < J.nq; i++) S.q_uindex[J.q[i]] = u0 + i;
+    const MobilizedBodyIndex b = S.joint_mobod[ij];
+    if (b.isValid()) S.joint_u0[ij] = S.matter.getMobilizedBody(b).getFirstUIndex(S.state);
   }
-  S.shadow_uindex.assign(6 * (size_t)mm->njoint, -1);
+  std::vector<int> copies(2 * (size_t)mm->nshadow + 1);
+  S.q_uindex.assign(mm->nq, -1);
+  dyn_mmodel_state_index(mm, S.joint_u0.data(), S.q_uindex.data(), copies.data());
   S.shadow_slots.clear();
-  for (int ij = 0; mm->nshadow > 0 && ij < mm->njoint; ij++) {
-    const dyn_mjoint &J = mm->joint[ij];
-    if (J.nshadow == 0) continue;
-    const int u0 = S.matter.getMobilizedBody(S.joint_mobod[ij]).getFirstUIndex(S.state);
-    for (int k = 0; k < J.nshadow; k++) {
-      S.shadow_uindex[6 * ij + k] = u0 + J.nq + k;
-      S.shadow_slots.push_back({u0 + J.nq + k, J.shadow[k]});
-    }
+  for (int k = 0; k < mm->nshadow; k++) {
+    S.shadow_slots.push_back({copies[2 * k], copies[2 * k + 1]});
   }
   for (int i = 0; i < mm->nq; i++) S.qs[i] = mm->q[i].default_value;
   set_state_q(S, S.qs.data());
@@ -333,14 +307,6 @@ void apply_segment_load(const System &S, const State &st, const double *q,
   const int host = dyn_segment_load_spatial(S.mm, &S.kin(st, q), &L, M, F);  // src/model/calc.c
   if (host < 0 || S.mobod[host] == GroundIndex) return;
   bodyForces[S.mobod[host]] += SpatialVec(Vec3(M[0], M[1], M[2]), Vec3(F[0], F[1], F[2]));
-}
-
-dyn_status fail(dyn_error *err, dyn_status code, const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  dyn_error_vset(err, code, nullptr, 0, fmt, ap);
-  va_end(ap);
-  return code;
 }
 
 }  // namespace dyn
