@@ -157,7 +157,8 @@ target_link_libraries(dynsim_draw PRIVATE dynsim PkgConfig::CAIRO ${GIF_LIB} m)
 target_compile_definitions(dynsim_cli PRIVATE
                            DYN_DRAW_MODULE="$<TARGET_FILE_NAME:dynsim_draw>"
                            DYN_DRAW_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}"
-                           DYN_DRAW_BUILD_DIR="${CMAKE_BINARY_DIR}/lib")
+                           DYN_DRAW_BUILD_DIR="${CMAKE_BINARY_DIR}/lib"
+                           DYN_DRAW_LIBDIR="${CMAKE_INSTALL_LIBDIR}")
 add_dependencies(dynsim_cli dynsim_draw)
 
 # ---- install: lib, headers (include/dynsim/), CLI, dynsimConfig.cmake, dynsim.pc ----------
