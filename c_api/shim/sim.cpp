@@ -13,14 +13,6 @@ extern "C" {
 
 using namespace SimTK;
 
-namespace {
-
-struct CallbackFailure : std::runtime_error {
-  CallbackFailure() : std::runtime_error("user callback returned non-zero") {}
-};
-
-}  // namespace
-
 // The Simbody half of a dyn_sim (src/sim/ode.h holds the handle and its C half): the system,
 // the muscles' z and cache indices, Simbody's integrators, the operations' scratch.
 struct dyn_sim_engine {
@@ -31,7 +23,6 @@ struct dyn_sim_engine {
   ZIndex z0;                 // the muscles' (a, lm) pairs in the force subsystem's z, from here
   CacheEntryIndex cacheix;   // the muscles' dyn_muscle_eval (nmuscle)
   std::unique_ptr<Integrator> integ;
-  std::unique_ptr<TimeStepper> ts;
   long rhs_extra = 0;  // Simbody integrators: realizations of the integrators replaced so far
   SimTK::Vector mob, res, udot, g, x;    // scratch (nu): the engine operations' in- and outputs
   SimTK::Vector_<SimTK::SpatialVec> bodies;  // scratch (nbody): applied body forces
@@ -42,17 +33,15 @@ using Engine = dyn_sim_engine;
 
 namespace {
 
+struct CallbackFailure : std::runtime_error {
+  CallbackFailure() : std::runtime_error("user callback returned non-zero") {}
+};
+
 using Evals = Value<std::vector<dyn_muscle_eval>>;
 
 // muscle im's outputs at the last evaluation of the force element at st (its cache entry)
 const dyn_muscle_eval &cached_eval(const Engine &E, const State &st, int im) {
   return Evals::downcast(E.S->forces.getCacheEntry(st, E.cacheix)).get()[im];
-}
-
-// the segment loads of the load callback (in s->c.loads) onto the bodies' spatial forces
-void add_loads(const Engine *s, const State &st, const double *q, const dyn_segment_load *loads,
-               int nload, Vector_<SpatialVec> &bodies) {
-  for (int l = 0; l < nload; l++) dyn::apply_segment_load(*s->S, st, q, loads[l], bodies);
 }
 
 // The muscles and the torque and load callbacks as one Simbody force element (Simbody's
@@ -65,12 +54,8 @@ class ModelForce : public Force::Custom::Implementation {
   void realizeTopology(State &st) const override {
     const int n = s_->c.nmuscle;
     if (n == 0) return;
-    Vector z0(2 * n);
-    for (int im = 0; im < n; im++) {
-      z0[2 * im] = 0;
-      z0[2 * im + 1] = s_->c.params[im].L0_m;
-    }
-    s_->z0 = s_->S->forces.allocateZ(st, z0);
+    // every a and lm is set at creation (src/sim/api.c: the def's a0, the muscle equilibrium)
+    s_->z0 = s_->S->forces.allocateZ(st, Vector(2 * n, 0.0));
     s_->cacheix = s_->S->forces.allocateCacheEntry(
         st, Stage::Dynamics, new Evals(std::vector<dyn_muscle_eval>((size_t)n)));
   }
@@ -97,7 +82,9 @@ class ModelForce : public Force::Custom::Implementation {
     }
     if (s_->def.load && s_->def.nload > 0) {
       if (dyn_simcore_loads(&s_->c, st.getTime()) != DYN_OK) throw CallbackFailure();
-      add_loads(s_, st, q, s_->c.loads, s_->def.nload, bodyForces);
+      for (int l = 0; l < s_->def.nload; l++) {
+        dyn::apply_segment_load(S, st, q, s_->c.loads[l], bodyForces);
+      }
     }
   }
   void realizeAcceleration(const State &st) const override {
@@ -216,7 +203,7 @@ int op_accel(void *ctx, const double *q, const double *mob, const dyn_segment_lo
     s->bodies.resize(S.matter.getNumBodies());
     s->bodies = SpatialVec(Vec3(0), Vec3(0));
     if (S.gravity) dyn::add_gravity(S, S.kin(st, q), s->bodies);
-    add_loads(s, st, q, loads, nload, s->bodies);
+    for (int l = 0; l < nload; l++) dyn::apply_segment_load(S, st, q, loads[l], s->bodies);
     s->udot.resize(nU);
     s->udot = 0;
     S.matter.calcResidualForceIgnoringConstraints(st, s->mob, s->bodies, s->udot, s->res);
@@ -266,7 +253,6 @@ int op_simbody_start(void *ctx, char *why, size_t n) {
     // here as itself, not wrapped in Simbody's integrator-initialisation message
     S.sys.realize(S.state, Stage::Acceleration);
     if (s->integ) s->rhs_extra += s->integ->getNumRealizations();  // counts survive restarts
-    s->ts.reset();
     s->integ.reset();
     if (s->def.integrator == DYN_INTEGRATOR_RK_MERSON) {
       s->integ = std::make_unique<RungeKuttaMersonIntegrator>(S.sys);
@@ -276,8 +262,7 @@ int op_simbody_start(void *ctx, char *why, size_t n) {
     s->integ->setAccuracy(s->def.accuracy);
     s->integ->setInternalStepLimit(kSimbodyStepLimit);
     if (s->def.max_step_s > 0) s->integ->setMaximumStepSize(s->def.max_step_s);
-    s->ts = std::make_unique<TimeStepper>(S.sys, *s->integ);
-    s->ts->initialize(S.state);
+    s->integ->initialize(S.state);
   });
 }
 
@@ -358,12 +343,9 @@ const dyn_sim_ops kOps = {op_set_y, op_get_y, op_put_y, op_get_qu, op_pose, op_k
 dyn_status engine_open(dyn_sim *h, dyn_error *err) {
   try {
     Engine *s = h->eng = new Engine(h);
-    const dyn_sim_def &d = s->def;
     s->S = dyn::build_system(h->c.m, true);
     s->r.assign(h->c.m->mm.nq + 1, 0.0);
-    if (s->c.nmuscle > 0 || d.torque || (d.load && d.nload > 0)) {
-      Force::Custom(s->S->forces, new ModelForce(s));
-    }
+    Force::Custom(s->S->forces, new ModelForce(s));  // with none of its inputs it adds nothing
     dyn::finish_system(*s->S);
     const State &st = s->S->state;
     std::vector<int> first(s->c.nmuscle);  // the y index of each muscle's a
