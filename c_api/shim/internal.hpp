@@ -73,7 +73,7 @@ struct System {
 std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity,
                                      bool with_restraints = true,
                                      MobilizerFactory custom = nullptr);
-void finish_system(System &S);  // realizeTopology + default state
+void finish_system(System &S);  // realizeTopology, the model order of the State (q: callers)
 
 // model coordinates (and speeds) into and out of S.state or another State of S
 void set_state_q(System &S, const double *q);

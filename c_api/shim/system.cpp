@@ -204,8 +204,6 @@ void finish_system(System &S) {
   for (int k = 0; k < mm->nshadow; k++) {
     S.shadow_slots.push_back({copies[2 * k], copies[2 * k + 1]});
   }
-  for (int i = 0; i < mm->nq; i++) S.qs[i] = mm->q[i].default_value;
-  set_state_q(S, S.qs.data());
 }
 
 namespace {
