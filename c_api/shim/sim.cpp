@@ -39,11 +39,6 @@ struct CallbackFailure : std::runtime_error {
 
 using Evals = Value<std::vector<dyn_muscle_eval>>;
 
-// muscle im's outputs at the last evaluation of the force element at st (its cache entry)
-const dyn_muscle_eval &cached_eval(const Engine &E, const State &st, int im) {
-  return Evals::downcast(E.S->forces.getCacheEntry(st, E.cacheix)).get()[im];
-}
-
 // The muscles and the torque and load callbacks as one Simbody force element (Simbody's
 // integrators, and every realization of the Acceleration stage: queries, reactions). Each
 // tension acts as point forces on the host bodies, so Simbody's mobilizer reactions are the
@@ -90,8 +85,11 @@ class ModelForce : public Force::Custom::Implementation {
   void realizeAcceleration(const State &st) const override {
     if (s_->c.nmuscle == 0) return;
     Vector &zdot = s_->S->forces.updZDot(st);
+    // the muscles' outputs at calcForce's evaluation (the cache entry)
+    const std::vector<dyn_muscle_eval> &ev = Evals::downcast(
+        s_->S->forces.getCacheEntry(st, s_->cacheix)).get();
     for (int im = 0; im < s_->c.nmuscle; im++) {
-      const dyn_muscle_eval &c = cached_eval(*s_, st, im);
+      const dyn_muscle_eval &c = ev[im];
       zdot[s_->za(im)] = c.adot;
       zdot[s_->za(im) + 1] = c.lmdot;
     }
@@ -309,20 +307,6 @@ dyn_status op_udot(void *ctx, double *udot, dyn_error *err) {
   DYN_SHIM_CATCH(err)
 }
 
-dyn_status op_muscle_states(void *ctx, dyn_muscle_state *ms, dyn_error *err) {
-  DYN_SHIM_TRY
-  const Engine &E = *(Engine *)ctx;
-  const dyn::System &S = *E.S;
-  S.sys.realize(S.state, Stage::Acceleration);
-  const Vector &z = S.forces.getZ(S.state);
-  for (int im = 0; im < S.mm->nmuscle; im++) {
-    const dyn_muscle_eval &c = cached_eval(E, S.state, im);
-    ms[im] = {c.e, z[E.za(im)], z[E.za(im) + 1], c.lmdot, c.lmt, c.F};
-  }
-  return DYN_OK;
-  DYN_SHIM_CATCH(err)
-}
-
 dyn_status op_reaction(void *ctx, int ij, const double *q, const double *F,
                        const dyn_segment_load *L, int nload, dyn_reaction *out,
                        double *muscle_part, dyn_error *err) {
@@ -336,7 +320,7 @@ dyn_status op_reaction(void *ctx, int ij, const double *q, const double *F,
 
 const dyn_sim_ops kOps = {op_set_y, op_get_y, op_put_y, op_get_qu, op_pose, op_kin, op_accel,
                           op_minv, op_full_rhs, op_simbody_start, op_simbody_advance,
-                          op_simbody_rhs, op_udot, op_muscle_states, op_reaction};
+                          op_simbody_rhs, op_udot, op_reaction};
 
 // The Simbody half of h (dyn_sim_engine_table, ode.h): the system with the force element of
 // the muscles and callbacks, and the ODE over it

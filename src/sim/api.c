@@ -133,6 +133,32 @@ static const dyn_mkin *pose(dyn_sim *s) {
   return K;
 }
 
+/* every muscle's state at the engine state: its a and lm, the muscle model at its path, as the
+ * engine's force element evaluates it (dyn_sim_muscle_eval) */
+static dyn_status muscle_states(dyn_sim *s, dyn_muscle_state *ms) {
+  dyn_simode *o = &s->o;
+  const dyn_mkin *K = pose(s);
+  if (!K) return s->c.err.code;
+  double t;
+  o->ops->get_y(o->ctx, &t, o->y);
+  o->ops->get_qu(o->ctx, NULL, o->u);
+  for (int im = 0; im < s->c.nmuscle; im++) {
+    const double a = o->y[o->first[im]], lm = o->y[o->first[im] + 1];
+    dyn_muscle_eval ev;
+    const dyn_status st =
+        dyn_sim_muscle_eval(&s->c, K, o->path, o->r, im, t, o->q, o->u, a, lm, &ev);
+    if (st == DYN_ERR_CALLBACK) {
+      return dyn_simcore_fail(&s->c, st, "the excitation callback returned non-zero");
+    }
+    if (st != DYN_OK) {
+      return dyn_simcore_fail(&s->c, st, "the simulation failed: muscle %s: %s",
+                              o->mm->muscle[im].name, "non-finite force or state derivative");
+    }
+    ms[im] = (dyn_muscle_state){ev.e, a, lm, ev.lmdot, ev.lmt, ev.F};
+  }
+  return DYN_OK;
+}
+
 dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s) {
   if (!s) return DYN_ERR_BAD_ARG;
   if (s->c.nmuscle == 0) return DYN_OK;
@@ -177,7 +203,7 @@ dyn_status dyn_sim_get_muscle_states(dyn_sim *s, dyn_muscle_state *ms, int n) {
     memset(ms, 0, sizeof *ms * (size_t)n);
     return DYN_OK;
   }
-  return s->o.ops->muscle_states(s->o.ctx, ms, &s->c.err);
+  return muscle_states(s, ms);
 }
 
 dyn_status dyn_sim_calc_reaction(dyn_sim *s, int ij, dyn_reaction *out, double *muscle_part,
@@ -197,7 +223,7 @@ dyn_status dyn_sim_calc_reaction(dyn_sim *s, int ij, dyn_reaction *out, double *
   }
   const double t = s->o.ops->get_qu(s->o.ctx, q, NULL);
   dyn_status st = DYN_OK;
-  if (s->c.nmuscle > 0 && (st = s->o.ops->muscle_states(s->o.ctx, ms, &s->c.err)) == DYN_OK) {
+  if (s->c.nmuscle > 0 && (st = muscle_states(s, ms)) == DYN_OK) {
     for (size_t im = 0; im < nm; im++) F[im] = ms[im].F;
   }
   const int nload = s->c.def.load ? s->c.def.nload : 0;

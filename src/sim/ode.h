@@ -53,11 +53,10 @@ typedef struct dyn_sim_ops {
   /* their right-hand sides so far (realizations), over every restart */
   long (*simbody_rhs)(void *ctx);
   /* On the engine state realized through Acceleration (src/sim/api.c): the coordinates'
-   * accelerations (nq); every muscle's state (nmuscle, only when the sim has muscles); the
-   * reaction of joint ij at q with tensions F (Nullable, nmuscle) and loads L (nload,
-   * Nullable), muscle_part Nullable (nmuscle x 3). Failures are reported in err. */
+   * accelerations (nq); the reaction of joint ij at q with tensions F (Nullable, nmuscle) and
+   * loads L (nload, Nullable), muscle_part Nullable (nmuscle x 3). Failures are reported in
+   * err. (The muscle states are C: the muscle model at the pose's paths, src/sim/api.c.) */
   dyn_status (*udot)(void *ctx, double *udot, dyn_error *err);
-  dyn_status (*muscle_states)(void *ctx, dyn_muscle_state *ms, dyn_error *err);
   dyn_status (*reaction)(void *ctx, int ij, const double *q, const double *F,
                          const dyn_segment_load *L, int nload, dyn_reaction *out,
                          double *muscle_part, dyn_error *err);
