@@ -85,20 +85,19 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
   mutable dyn_mobilizer mb_;
 };
 
-// restraint torques as a force element
+// restraint torques (src/model/resolve.c) as a force element, in the System's scratch
 class RestraintForce : public Force::Custom::Implementation {
  public:
-  explicit RestraintForce(const System *S) : S_(S), tau_(S->mm->nq + 1) {}
+  explicit RestraintForce(const System *S) : S_(S) {}
   void calcForce(const State &s, Vector_<SpatialVec> &, Vector_<Vec3> &,
                  Vector &mobilityForces) const override {
-    dyn_mmodel_restraints(S_->mm, state_q(*S_, s), tau_.data());
-    for (int i = 0; i < S_->mm->nq; i++) mobilityForces[S_->q_uindex[i]] += tau_[i];
+    dyn_mmodel_restraints(S_->mm, state_q(*S_, s), S_->tau.data());
+    for (int i = 0; i < S_->mm->nq; i++) mobilityForces[S_->q_uindex[i]] += S_->tau[i];
   }
   Real calcPotentialEnergy(const State &) const override { return 0; }
 
  private:
   const System *S_;
-  mutable std::vector<double> tau_;
 };
 
 Body::Rigid rigid_body(const dyn_mseg &g) {
