@@ -40,7 +40,7 @@ struct CallbackFailure : std::runtime_error {
 using Evals = Value<std::vector<dyn_muscle_eval>>;
 
 // The muscles and the torque and load callbacks as one Simbody force element (Simbody's
-// integrators, and every realization of the Acceleration stage: queries, reactions). Each
+// integrators, and every realization of the Acceleration stage: udot, reactions). Each
 // tension acts as point forces on the host bodies, so Simbody's mobilizer reactions are the
 // bone-on-bone loads (reaction.cpp); then the torques and the loads, in the CVODE rhs's order.
 class ModelForce : public Force::Custom::Implementation {
