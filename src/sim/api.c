@@ -42,7 +42,13 @@ dyn_sim *dyn_sim_create_with(const dyn_sim_engine_table *e, const dyn_model *m,
   }
   h->engine = e;
   if (dyn_simcore_init(&h->c, m, &d, err) == DYN_OK && e->open(h, err) == DYN_OK) {
-    if (initial_state(h) == DYN_OK && dyn_simode_start(&h->o) == DYN_OK) return h;
+    h->ms = malloc(((size_t)h->c.nmuscle + 1) * sizeof *h->ms);
+    h->ms_y = malloc(((size_t)h->o.n + 1) * sizeof *h->ms_y);
+    if (!h->ms || !h->ms_y) {
+      dyn_simcore_fail(&h->c, DYN_ERR_NOMEM, "out of memory");
+    } else if (initial_state(h) == DYN_OK && dyn_simode_start(&h->o) == DYN_OK) {
+      return h;
+    }
     dyn_error_copy(err, &h->c.err);
   }
   dyn_sim_destroy(h);
@@ -54,6 +60,7 @@ void dyn_sim_destroy(dyn_sim *s) {
   if (s->eng) s->engine->close(s->eng);
   dyn_simode_free(&s->o);
   dyn_simcore_free(&s->c);
+  free(s->ms), free(s->ms_y);
   free(s);
 }
 
@@ -79,7 +86,9 @@ long dyn_sim_rhs_count(const dyn_sim *s) {
 }
 
 dyn_status dyn_sim_step(dyn_sim *s, double dt_s) {
-  return s ? dyn_simode_step(&s->o, dt_s) : DYN_ERR_BAD_ARG;
+  if (!s) return DYN_ERR_BAD_ARG;
+  s->ms_ok = 0;
+  return dyn_simode_step(&s->o, dt_s);
 }
 
 dyn_status dyn_sim_get_q(const dyn_sim *s, double *q, int nq) {
@@ -99,6 +108,7 @@ static dyn_status set_qu(dyn_sim *s, const double *x, int nq, int u) {
   if (!s || !x || nq != s->c.m->mm.nq) return DYN_ERR_BAD_ARG;
   double t;
   s->o.ops->get_y(s->o.ctx, &t, s->o.y);
+  s->ms_ok = 0;
   dyn_status st = put_model(s, x, u ? s->o.nQ : 0);
   return st == DYN_OK ? dyn_simode_start(&s->o) : st;
 }
@@ -115,6 +125,7 @@ static dyn_status set_z(dyn_sim *s, const double *v, int n, int off) {
   o->ops->get_y(o->ctx, &t, o->y);
   for (int im = 0; im < n; im++) o->y[o->first[im] + off] = v[im];
   o->ops->put_y(o->ctx, t, o->y);
+  s->ms_ok = 0;
   return dyn_simode_start(o);
 }
 
@@ -134,13 +145,19 @@ static const dyn_mkin *pose(dyn_sim *s) {
 }
 
 /* every muscle's state at the engine state: its a and lm, the muscle model at its path, as the
- * engine's force element evaluates it (dyn_sim_muscle_eval) */
+ * engine's force element evaluates it (dyn_sim_muscle_eval); the copy in s->ms while it holds */
 static dyn_status muscle_states(dyn_sim *s, dyn_muscle_state *ms) {
   dyn_simode *o = &s->o;
-  const dyn_mkin *K = pose(s);
-  if (!K) return s->c.err.code;
+  const size_t nm = (size_t)s->c.nmuscle, ny = (size_t)o->n;
   double t;
   o->ops->get_y(o->ctx, &t, o->y);
+  if (s->ms_ok && t == s->ms_t && memcmp(o->y, s->ms_y, ny * sizeof *o->y) == 0) {
+    memcpy(ms, s->ms, nm * sizeof *ms);
+    return DYN_OK;
+  }
+  s->ms_ok = 0;
+  const dyn_mkin *K = pose(s);
+  if (!K) return s->c.err.code;
   o->ops->get_qu(o->ctx, NULL, o->u);
   for (int im = 0; im < s->c.nmuscle; im++) {
     const double a = o->y[o->first[im]], lm = o->y[o->first[im] + 1];
@@ -156,6 +173,10 @@ static dyn_status muscle_states(dyn_sim *s, dyn_muscle_state *ms) {
     }
     ms[im] = (dyn_muscle_state){ev.e, a, lm, ev.lmdot, ev.lmt, ev.F};
   }
+  memcpy(s->ms, ms, nm * sizeof *ms);
+  memcpy(s->ms_y, o->y, ny * sizeof *o->y);
+  s->ms_t = t;
+  s->ms_ok = 1;
   return DYN_OK;
 }
 
@@ -175,6 +196,7 @@ dyn_status dyn_sim_equilibrate_muscles(dyn_sim *s) {
     if (st == DYN_OK) o->y[o->first[im] + 1] = lm;
   }
   o->ops->put_y(o->ctx, t, o->y);  /* the muscles before a failing one stay equilibrated */
+  s->ms_ok = 0;                    /* and their muscle model may have changed (the law) */
   if (st != DYN_OK) return st;
   return o->cv || o->started ? dyn_simode_start(o) : DYN_OK;
 }

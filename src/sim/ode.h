@@ -141,6 +141,12 @@ struct dyn_sim {
   dyn_simode o;
   const dyn_sim_engine_table *engine;
   struct dyn_sim_engine *eng;
+  /* the muscle states (c.nmuscle) last computed, at the engine's time ms_t and y ms_y (o.n);
+   * ms_ok while they hold: a reaction per joint asks for them again at the same state, and
+   * each restart or new state clears it (src/sim/api.c) */
+  dyn_muscle_state *ms;
+  double *ms_y, ms_t;
+  int ms_ok;
 };
 
 /* dyn_sim_create over the engine e: the def checked, the core, the engine opened, the def's

@@ -3,10 +3,10 @@
  * and answers marked values, its pose the kick model's C kinematics at its q. Checked: the
  * argument checks; udot is the engine's; the muscle states are the state's a and lm with the
  * muscle model's outputs at the pose's path (against the path length, moment arms by central
- * differences and the muscle model called by hand); muscles off gives zero states without
- * asking the engine; a reaction gets the state's q, the muscle tensions of the states (zero
- * with muscles off) and the load callback's loads at the state's time; a failing load or
- * excitation callback or engine is reported. */
+ * differences and the muscle model called by hand), kept while the state is the same;
+ * muscles off gives zero states without asking the engine; a reaction gets the state's q, the
+ * muscle tensions of the states (zero with muscles off) and the load callback's loads at the
+ * state's time; a failing load or excitation callback or engine is reported. */
 #include <string.h>
 
 #include "check.h"
@@ -94,8 +94,9 @@ static int loads(double t, int nload, dyn_segment_load *L, void *ud) {
  * accessors use, y's muscle states a = 0.3 + 0.05 im and lm 2 % below the static equilibrium at
  * the engine's q (a taut tendon: every tension > 0) */
 static int make(dyn_sim *h, const struct dyn_model *md, int muscles) {
-  static double q[NQ + 1], u[NQ + 1], r[NQ + 1];
+  static double q[NQ + 1], u[NQ + 1], r[NQ + 1], ms_y[2 * NQ + 2 * NMAX];
   static int first[NMAX];
+  static dyn_muscle_state ms[NMAX];
   dyn_sim_def d = dyn_sim_def_default();
   d.muscles = muscles;
   d.excitation = excite;
@@ -108,6 +109,8 @@ static int make(dyn_sim *h, const struct dyn_model *md, int muscles) {
   o->ops = &kOps;
   o->mm = &X->m;
   o->nq = NQ;
+  o->n = 2 * NQ + 2 * h->c.nmuscle;
+  h->ms = ms, h->ms_y = ms_y;
   o->y = Y, o->q = q, o->u = u, o->r = r, o->first = first, o->path = &X->pe;
   for (int im = 0; im < h->c.nmuscle; im++) {
     first[im] = 2 * NQ + 2 * im;
@@ -164,6 +167,17 @@ int main(void) {
   CHECK_STATUS(dyn_sim_get_muscle_states(&h, ms, nmus), DYN_OK);
   CHECK(E.nstates == 1);
   check_states(&h, ms);
+  /* asked again at the same state: the copy, the engine's pose not asked again; a new fibre
+   * length: computed again */
+  dyn_muscle_state ms2[NMAX];
+  CHECK_STATUS(dyn_sim_get_muscle_states(&h, ms2, nmus), DYN_OK);
+  CHECK(E.nstates == 1 && memcmp(ms2, ms, sizeof *ms * (size_t)nmus) == 0);
+  const double lm0 = Y[2 * NQ + 1];
+  Y[2 * NQ + 1] = 0.99 * lm0;
+  CHECK_STATUS(dyn_sim_get_muscle_states(&h, ms2, nmus), DYN_OK);
+  CHECK(E.nstates == 2 && ms2[0].lm == 0.99 * lm0 && ms2[0].F != ms[0].F);
+  check_states(&h, ms2);
+  Y[2 * NQ + 1] = lm0;
   CHECK_STATUS(dyn_sim_get_muscle_states(&h, ms, nmus - 1), DYN_ERR_BAD_ARG);
 
   /* the reaction: q of the state, tensions of the states, loads at the state's time */
