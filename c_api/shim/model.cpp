@@ -1,7 +1,7 @@
 // model.cpp -- the model handle's engine (dyn_model_engine, src/model/handle.h) over Simbody:
 // a system posed at one state, its kinetic energy and station velocities, the GCV fit and the
-// trial assembly at load, inverse dynamics (inverse.cpp); and dyn_model_load over it. Loading, the queries and the calc
-// functions themselves are C (src/model/query.c, calc_api.c).
+// trial assembly at load, inverse dynamics (inverse.cpp); and dyn_model_load over it. Loading,
+// the queries and the calc functions themselves are C (src/model/query.c, calc_api.c).
 #include "internal.hpp"
 
 using namespace SimTK;

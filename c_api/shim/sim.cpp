@@ -16,9 +16,8 @@ using namespace SimTK;
 // The Simbody half of a dyn_sim (src/sim/ode.h holds the handle and its C half): the system,
 // the muscles' z and cache indices, Simbody's integrators, the operations' scratch.
 struct dyn_sim_engine {
-  explicit dyn_sim_engine(dyn_sim *h) : c(h->c), def(h->c.def) {}
+  explicit dyn_sim_engine(dyn_sim *h) : c(h->c) {}
   dyn_simcore &c;  // def, muscles, inputs, warnings, error (src/sim/core.c)
-  dyn_sim_def &def;
   std::unique_ptr<dyn::System> S;
   ZIndex z0;                 // the muscles' (a, lm) pairs in the force subsystem's z, from here
   CacheEntryIndex cacheix;   // the muscles' dyn_muscle_eval (nmuscle)
@@ -71,13 +70,13 @@ class ModelForce : public Force::Custom::Implementation {
       }
       dyn::apply_path_force(S, st, S.path, q, c.F, bodyForces, mobilityForces);
     }
-    if (s_->def.torque) {
+    if (s_->c.def.torque) {
       if (dyn_simcore_torques(&s_->c, st.getTime(), q, u, S.tau.data())) throw CallbackFailure();
       for (int i = 0; i < S.mm->nq; i++) mobilityForces[S.q_uindex[i]] += S.tau[i];
     }
-    if (s_->def.load && s_->def.nload > 0) {
+    if (s_->c.def.load && s_->c.def.nload > 0) {
       if (dyn_simcore_loads(&s_->c, st.getTime()) != DYN_OK) throw CallbackFailure();
-      for (int l = 0; l < s_->def.nload; l++) {
+      for (int l = 0; l < s_->c.def.nload; l++) {
         dyn::apply_segment_load(S, st, q, s_->c.loads[l], bodyForces);
       }
     }
@@ -252,14 +251,14 @@ int op_simbody_start(void *ctx, char *why, size_t n) {
     S.sys.realize(S.state, Stage::Acceleration);
     if (s->integ) s->rhs_extra += s->integ->getNumRealizations();  // counts survive restarts
     s->integ.reset();
-    if (s->def.integrator == DYN_INTEGRATOR_RK_MERSON) {
+    if (s->c.def.integrator == DYN_INTEGRATOR_RK_MERSON) {
       s->integ = std::make_unique<RungeKuttaMersonIntegrator>(S.sys);
     } else {
       s->integ = std::make_unique<CPodesIntegrator>(S.sys, CPodes::BDF, CPodes::Newton);
     }
-    s->integ->setAccuracy(s->def.accuracy);
+    s->integ->setAccuracy(s->c.def.accuracy);
     s->integ->setInternalStepLimit(kSimbodyStepLimit);
-    if (s->def.max_step_s > 0) s->integ->setMaximumStepSize(s->def.max_step_s);
+    if (s->c.def.max_step_s > 0) s->integ->setMaximumStepSize(s->c.def.max_step_s);
     s->integ->initialize(S.state);
   });
 }
