@@ -86,8 +86,6 @@ void couple_state(const System &S, SimTK::State &st);
 // generalized forces per mobility f (State u order) -> per coordinate: each coupled
 // mobility's entry added to its coordinate's and zeroed (virtual work of q_copy = q)
 void fold_coupled(const System &S, SimTK::Vector &f);
-// the coordinate couplers of the model's coupled mobilities (build_system calls it)
-void couple_mobilities(System &S);
 const double *state_q(const System &S, const SimTK::State &st);  // into S.qs
 const double *state_u(const System &S, const SimTK::State &st);  // into S.us
 

@@ -128,8 +128,6 @@ MobilizedBody mobilizer(System &S, int ij) {
   return MobilizedBody::Custom(parent, new SimmMobilizer(S.matter, &S, ij), body);
 }
 
-}  // namespace
-
 // Coupled mobilities (docs/model.md#coupled-coordinates): each copy of a coordinate in another
 // joint's mobilizer is held equal to it, q_copy - q_owner = 0, by a coordinate coupler, so the
 // constraint force carries the copy's load to the owner exactly (virtual work).
@@ -145,6 +143,8 @@ void couple_mobilities(System &S) {
     Constraint::CoordinateCoupler(S.matter, new Function::Linear(c), bodies, qs);
   }
 }
+
+}  // namespace
 
 System::System(const dyn_model *model) : matter(sys), forces(sys), m(model), mm(&model->mm) {
   if (dyn_mkin_init(&kc, mm) != DYN_OK || dyn_path_init(&path, mm) != DYN_OK) {
