@@ -324,30 +324,23 @@ const dyn_sim_ops kOps = {op_set_y, op_get_y, op_put_y, op_get_qu, op_pose, op_k
 // The Simbody half of h (dyn_sim_engine_table, ode.h): the system with the force element of
 // the muscles and callbacks, and the ODE over it
 dyn_status engine_open(dyn_sim *h, dyn_error *err) {
-  try {
-    Engine *s = h->eng = new Engine(h);
-    s->S = dyn::build_system(h->c.m, true);
-    s->r.assign(h->c.m->mm.nq + 1, 0.0);
-    Force::Custom(s->S->forces, new ModelForce(s));  // with none of its inputs it adds nothing
-    dyn::finish_system(*s->S);
-    const State &st = s->S->state;
-    std::vector<int> first(s->c.nmuscle);  // the y index of each muscle's a
-    const int zy = st.getZStart() + s->S->forces.getZStart(st);
-    for (int im = 0; im < s->c.nmuscle; im++) first[im] = zy + s->za(im);
-    const bool fast = s->S->matter.getNumConstraints() == 0;  // M^-1 alone ignores constraints
-    if (dyn_simode_init(&h->o, &h->c, &kOps, s, st.getNY(), st.getNQ(), st.getNU(),
-                        s->S->q_uindex.data(), first.data(), fast, &s->S->path) != DYN_OK) {
-      return dyn_error_set(err, DYN_ERR_NOMEM, nullptr, 0, "out of memory");
-    }
-    return DYN_OK;
-  } catch (const std::exception &e) {
-    char why[512];
-    return dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "cannot create the simulation: %s",
-                         dyn_engine_reason(e.what(), why, sizeof why));
-  } catch (...) {
-    return dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0,
-                         "unknown exception creating the simulation");
+  DYN_SHIM_TRY
+  Engine *s = h->eng = new Engine(h);
+  s->S = dyn::build_system(h->c.m, true);
+  s->r.assign(h->c.m->mm.nq + 1, 0.0);
+  Force::Custom(s->S->forces, new ModelForce(s));  // with none of its inputs it adds nothing
+  dyn::finish_system(*s->S);
+  const State &st = s->S->state;
+  std::vector<int> first(s->c.nmuscle);  // the y index of each muscle's a
+  const int zy = st.getZStart() + s->S->forces.getZStart(st);
+  for (int im = 0; im < s->c.nmuscle; im++) first[im] = zy + s->za(im);
+  const bool fast = s->S->matter.getNumConstraints() == 0;  // M^-1 alone ignores constraints
+  if (dyn_simode_init(&h->o, &h->c, &kOps, s, st.getNY(), st.getNQ(), st.getNU(),
+                      s->S->q_uindex.data(), first.data(), fast, &s->S->path) != DYN_OK) {
+    return dyn_error_set(err, DYN_ERR_NOMEM, nullptr, 0, "out of memory");
   }
+  return DYN_OK;
+  DYN_SHIM_CATCH(err)
 }
 
 void engine_close(dyn_sim_engine *e) { delete e; }
