@@ -199,7 +199,6 @@ void finish_system(System &S) {
   std::vector<int> copies(2 * (size_t)mm->nshadow + 1);
   S.q_uindex.assign(mm->nq, -1);
   dyn_mmodel_state_index(mm, S.joint_u0.data(), S.q_uindex.data(), copies.data());
-  S.shadow_slots.clear();
   for (int k = 0; k < mm->nshadow; k++) {
     S.shadow_slots.push_back({copies[2 * k], copies[2 * k + 1]});
   }
