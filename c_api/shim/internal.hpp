@@ -73,7 +73,7 @@ struct System {
 std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity,
                                      bool with_restraints = true,
                                      MobilizerFactory custom = nullptr);
-void finish_system(System &S);  // realizeTopology + default state
+void finish_system(System &S);  // realizeTopology, the model order of the State (q: callers)
 
 // model coordinates (and speeds) into and out of S.state or another State of S
 void set_state_q(System &S, const double *q);
@@ -86,8 +86,6 @@ void couple_state(const System &S, SimTK::State &st);
 // generalized forces per mobility f (State u order) -> per coordinate: each coupled
 // mobility's entry added to its coordinate's and zeroed (virtual work of q_copy = q)
 void fold_coupled(const System &S, SimTK::Vector &f);
-// the coordinate couplers of the model's coupled mobilities (build_system calls it)
-void couple_mobilities(System &S);
 const double *state_q(const System &S, const SimTK::State &st);  // into S.qs
 const double *state_u(const System &S, const SimTK::State &st);  // into S.us
 

@@ -13,25 +13,15 @@ extern "C" {
 
 using namespace SimTK;
 
-namespace {
-
-struct CallbackFailure : std::runtime_error {
-  CallbackFailure() : std::runtime_error("user callback returned non-zero") {}
-};
-
-}  // namespace
-
 // The Simbody half of a dyn_sim (src/sim/ode.h holds the handle and its C half): the system,
 // the muscles' z and cache indices, Simbody's integrators, the operations' scratch.
 struct dyn_sim_engine {
-  explicit dyn_sim_engine(dyn_sim *h) : c(h->c), def(h->c.def) {}
+  explicit dyn_sim_engine(dyn_sim *h) : c(h->c) {}
   dyn_simcore &c;  // def, muscles, inputs, warnings, error (src/sim/core.c)
-  dyn_sim_def &def;
   std::unique_ptr<dyn::System> S;
   ZIndex z0;                 // the muscles' (a, lm) pairs in the force subsystem's z, from here
   CacheEntryIndex cacheix;   // the muscles' dyn_muscle_eval (nmuscle)
   std::unique_ptr<Integrator> integ;
-  std::unique_ptr<TimeStepper> ts;
   long rhs_extra = 0;  // Simbody integrators: realizations of the integrators replaced so far
   SimTK::Vector mob, res, udot, g, x;    // scratch (nu): the engine operations' in- and outputs
   SimTK::Vector_<SimTK::SpatialVec> bodies;  // scratch (nbody): applied body forces
@@ -42,21 +32,14 @@ using Engine = dyn_sim_engine;
 
 namespace {
 
+struct CallbackFailure : std::runtime_error {
+  CallbackFailure() : std::runtime_error("user callback returned non-zero") {}
+};
+
 using Evals = Value<std::vector<dyn_muscle_eval>>;
 
-// muscle im's outputs at the last evaluation of the force element at st (its cache entry)
-const dyn_muscle_eval &cached_eval(const Engine &E, const State &st, int im) {
-  return Evals::downcast(E.S->forces.getCacheEntry(st, E.cacheix)).get()[im];
-}
-
-// the segment loads of the load callback (in s->c.loads) onto the bodies' spatial forces
-void add_loads(const Engine *s, const State &st, const double *q, const dyn_segment_load *loads,
-               int nload, Vector_<SpatialVec> &bodies) {
-  for (int l = 0; l < nload; l++) dyn::apply_segment_load(*s->S, st, q, loads[l], bodies);
-}
-
 // The muscles and the torque and load callbacks as one Simbody force element (Simbody's
-// integrators, and every realization of the Acceleration stage: queries, reactions). Each
+// integrators, and every realization of the Acceleration stage: udot, reactions). Each
 // tension acts as point forces on the host bodies, so Simbody's mobilizer reactions are the
 // bone-on-bone loads (reaction.cpp); then the torques and the loads, in the CVODE rhs's order.
 class ModelForce : public Force::Custom::Implementation {
@@ -65,12 +48,8 @@ class ModelForce : public Force::Custom::Implementation {
   void realizeTopology(State &st) const override {
     const int n = s_->c.nmuscle;
     if (n == 0) return;
-    Vector z0(2 * n);
-    for (int im = 0; im < n; im++) {
-      z0[2 * im] = 0;
-      z0[2 * im + 1] = s_->c.params[im].L0_m;
-    }
-    s_->z0 = s_->S->forces.allocateZ(st, z0);
+    // every a and lm is set at creation (src/sim/api.c: the def's a0, the muscle equilibrium)
+    s_->z0 = s_->S->forces.allocateZ(st, Vector(2 * n, 0.0));
     s_->cacheix = s_->S->forces.allocateCacheEntry(
         st, Stage::Dynamics, new Evals(std::vector<dyn_muscle_eval>((size_t)n)));
   }
@@ -91,20 +70,25 @@ class ModelForce : public Force::Custom::Implementation {
       }
       dyn::apply_path_force(S, st, S.path, q, c.F, bodyForces, mobilityForces);
     }
-    if (s_->def.torque) {
+    if (s_->c.def.torque) {
       if (dyn_simcore_torques(&s_->c, st.getTime(), q, u, S.tau.data())) throw CallbackFailure();
       for (int i = 0; i < S.mm->nq; i++) mobilityForces[S.q_uindex[i]] += S.tau[i];
     }
-    if (s_->def.load && s_->def.nload > 0) {
+    if (s_->c.def.load && s_->c.def.nload > 0) {
       if (dyn_simcore_loads(&s_->c, st.getTime()) != DYN_OK) throw CallbackFailure();
-      add_loads(s_, st, q, s_->c.loads, s_->def.nload, bodyForces);
+      for (int l = 0; l < s_->c.def.nload; l++) {
+        dyn::apply_segment_load(S, st, q, s_->c.loads[l], bodyForces);
+      }
     }
   }
   void realizeAcceleration(const State &st) const override {
     if (s_->c.nmuscle == 0) return;
     Vector &zdot = s_->S->forces.updZDot(st);
+    // the muscles' outputs at calcForce's evaluation (the cache entry)
+    const std::vector<dyn_muscle_eval> &ev = Evals::downcast(
+        s_->S->forces.getCacheEntry(st, s_->cacheix)).get();
     for (int im = 0; im < s_->c.nmuscle; im++) {
-      const dyn_muscle_eval &c = cached_eval(*s_, st, im);
+      const dyn_muscle_eval &c = ev[im];
       zdot[s_->za(im)] = c.adot;
       zdot[s_->za(im) + 1] = c.lmdot;
     }
@@ -216,7 +200,7 @@ int op_accel(void *ctx, const double *q, const double *mob, const dyn_segment_lo
     s->bodies.resize(S.matter.getNumBodies());
     s->bodies = SpatialVec(Vec3(0), Vec3(0));
     if (S.gravity) dyn::add_gravity(S, S.kin(st, q), s->bodies);
-    add_loads(s, st, q, loads, nload, s->bodies);
+    for (int l = 0; l < nload; l++) dyn::apply_segment_load(S, st, q, loads[l], s->bodies);
     s->udot.resize(nU);
     s->udot = 0;
     S.matter.calcResidualForceIgnoringConstraints(st, s->mob, s->bodies, s->udot, s->res);
@@ -266,18 +250,16 @@ int op_simbody_start(void *ctx, char *why, size_t n) {
     // here as itself, not wrapped in Simbody's integrator-initialisation message
     S.sys.realize(S.state, Stage::Acceleration);
     if (s->integ) s->rhs_extra += s->integ->getNumRealizations();  // counts survive restarts
-    s->ts.reset();
     s->integ.reset();
-    if (s->def.integrator == DYN_INTEGRATOR_RK_MERSON) {
+    if (s->c.def.integrator == DYN_INTEGRATOR_RK_MERSON) {
       s->integ = std::make_unique<RungeKuttaMersonIntegrator>(S.sys);
     } else {
       s->integ = std::make_unique<CPodesIntegrator>(S.sys, CPodes::BDF, CPodes::Newton);
     }
-    s->integ->setAccuracy(s->def.accuracy);
+    s->integ->setAccuracy(s->c.def.accuracy);
     s->integ->setInternalStepLimit(kSimbodyStepLimit);
-    if (s->def.max_step_s > 0) s->integ->setMaximumStepSize(s->def.max_step_s);
-    s->ts = std::make_unique<TimeStepper>(S.sys, *s->integ);
-    s->ts->initialize(S.state);
+    if (s->c.def.max_step_s > 0) s->integ->setMaximumStepSize(s->c.def.max_step_s);
+    s->integ->initialize(S.state);
   });
 }
 
@@ -324,20 +306,6 @@ dyn_status op_udot(void *ctx, double *udot, dyn_error *err) {
   DYN_SHIM_CATCH(err)
 }
 
-dyn_status op_muscle_states(void *ctx, dyn_muscle_state *ms, dyn_error *err) {
-  DYN_SHIM_TRY
-  const Engine &E = *(Engine *)ctx;
-  const dyn::System &S = *E.S;
-  S.sys.realize(S.state, Stage::Acceleration);
-  const Vector &z = S.forces.getZ(S.state);
-  for (int im = 0; im < S.mm->nmuscle; im++) {
-    const dyn_muscle_eval &c = cached_eval(E, S.state, im);
-    ms[im] = {c.e, z[E.za(im)], z[E.za(im) + 1], c.lmdot, c.lmt, c.F};
-  }
-  return DYN_OK;
-  DYN_SHIM_CATCH(err)
-}
-
 dyn_status op_reaction(void *ctx, int ij, const double *q, const double *F,
                        const dyn_segment_load *L, int nload, dyn_reaction *out,
                        double *muscle_part, dyn_error *err) {
@@ -351,38 +319,28 @@ dyn_status op_reaction(void *ctx, int ij, const double *q, const double *F,
 
 const dyn_sim_ops kOps = {op_set_y, op_get_y, op_put_y, op_get_qu, op_pose, op_kin, op_accel,
                           op_minv, op_full_rhs, op_simbody_start, op_simbody_advance,
-                          op_simbody_rhs, op_udot, op_muscle_states, op_reaction};
+                          op_simbody_rhs, op_udot, op_reaction};
 
 // The Simbody half of h (dyn_sim_engine_table, ode.h): the system with the force element of
 // the muscles and callbacks, and the ODE over it
 dyn_status engine_open(dyn_sim *h, dyn_error *err) {
-  try {
-    Engine *s = h->eng = new Engine(h);
-    const dyn_sim_def &d = s->def;
-    s->S = dyn::build_system(h->c.m, true);
-    s->r.assign(h->c.m->mm.nq + 1, 0.0);
-    if (s->c.nmuscle > 0 || d.torque || (d.load && d.nload > 0)) {
-      Force::Custom(s->S->forces, new ModelForce(s));
-    }
-    dyn::finish_system(*s->S);
-    const State &st = s->S->state;
-    std::vector<int> first(s->c.nmuscle);  // the y index of each muscle's a
-    const int zy = st.getZStart() + s->S->forces.getZStart(st);
-    for (int im = 0; im < s->c.nmuscle; im++) first[im] = zy + s->za(im);
-    const bool fast = s->S->matter.getNumConstraints() == 0;  // M^-1 alone ignores constraints
-    if (dyn_simode_init(&h->o, &h->c, &kOps, s, st.getNY(), st.getNQ(), st.getNU(),
-                        s->S->q_uindex.data(), first.data(), fast, &s->S->path) != DYN_OK) {
-      return dyn_error_set(err, DYN_ERR_NOMEM, nullptr, 0, "out of memory");
-    }
-    return DYN_OK;
-  } catch (const std::exception &e) {
-    char why[512];
-    return dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0, "cannot create the simulation: %s",
-                         dyn_engine_reason(e.what(), why, sizeof why));
-  } catch (...) {
-    return dyn_error_set(err, DYN_ERR_INTERNAL, nullptr, 0,
-                         "unknown exception creating the simulation");
+  DYN_SHIM_TRY
+  Engine *s = h->eng = new Engine(h);
+  s->S = dyn::build_system(h->c.m, true);
+  s->r.assign(h->c.m->mm.nq + 1, 0.0);
+  Force::Custom(s->S->forces, new ModelForce(s));  // with none of its inputs it adds nothing
+  dyn::finish_system(*s->S);
+  const State &st = s->S->state;
+  std::vector<int> first(s->c.nmuscle);  // the y index of each muscle's a
+  const int zy = st.getZStart() + s->S->forces.getZStart(st);
+  for (int im = 0; im < s->c.nmuscle; im++) first[im] = zy + s->za(im);
+  const bool fast = s->S->matter.getNumConstraints() == 0;  // M^-1 alone ignores constraints
+  if (dyn_simode_init(&h->o, &h->c, &kOps, s, st.getNY(), st.getNQ(), st.getNU(),
+                      s->S->q_uindex.data(), first.data(), fast, &s->S->path) != DYN_OK) {
+    return dyn_error_set(err, DYN_ERR_NOMEM, nullptr, 0, "out of memory");
   }
+  return DYN_OK;
+  DYN_SHIM_CATCH(err)
 }
 
 void engine_close(dyn_sim_engine *e) { delete e; }

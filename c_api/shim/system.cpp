@@ -85,20 +85,19 @@ class SimmMobilizer : public MobilizedBody::Custom::Implementation {
   mutable dyn_mobilizer mb_;
 };
 
-// restraint torques as a force element
+// restraint torques (src/model/resolve.c) as a force element, in the System's scratch
 class RestraintForce : public Force::Custom::Implementation {
  public:
-  explicit RestraintForce(const System *S) : S_(S), tau_(S->mm->nq + 1) {}
+  explicit RestraintForce(const System *S) : S_(S) {}
   void calcForce(const State &s, Vector_<SpatialVec> &, Vector_<Vec3> &,
                  Vector &mobilityForces) const override {
-    dyn_mmodel_restraints(S_->mm, state_q(*S_, s), tau_.data());
-    for (int i = 0; i < S_->mm->nq; i++) mobilityForces[S_->q_uindex[i]] += tau_[i];
+    dyn_mmodel_restraints(S_->mm, state_q(*S_, s), S_->tau.data());
+    for (int i = 0; i < S_->mm->nq; i++) mobilityForces[S_->q_uindex[i]] += S_->tau[i];
   }
   Real calcPotentialEnergy(const State &) const override { return 0; }
 
  private:
   const System *S_;
-  mutable std::vector<double> tau_;
 };
 
 Body::Rigid rigid_body(const dyn_mseg &g) {
@@ -129,8 +128,6 @@ MobilizedBody mobilizer(System &S, int ij) {
   return MobilizedBody::Custom(parent, new SimmMobilizer(S.matter, &S, ij), body);
 }
 
-}  // namespace
-
 // Coupled mobilities (docs/model.md#coupled-coordinates): each copy of a coordinate in another
 // joint's mobilizer is held equal to it, q_copy - q_owner = 0, by a coordinate coupler, so the
 // constraint force carries the copy's load to the owner exactly (virtual work).
@@ -146,6 +143,8 @@ void couple_mobilities(System &S) {
     Constraint::CoordinateCoupler(S.matter, new Function::Linear(c), bodies, qs);
   }
 }
+
+}  // namespace
 
 System::System(const dyn_model *model) : matter(sys), forces(sys), m(model), mm(&model->mm) {
   if (dyn_mkin_init(&kc, mm) != DYN_OK || dyn_path_init(&path, mm) != DYN_OK) {
@@ -200,12 +199,9 @@ void finish_system(System &S) {
   std::vector<int> copies(2 * (size_t)mm->nshadow + 1);
   S.q_uindex.assign(mm->nq, -1);
   dyn_mmodel_state_index(mm, S.joint_u0.data(), S.q_uindex.data(), copies.data());
-  S.shadow_slots.clear();
   for (int k = 0; k < mm->nshadow; k++) {
     S.shadow_slots.push_back({copies[2 * k], copies[2 * k + 1]});
   }
-  for (int i = 0; i < mm->nq; i++) S.qs[i] = mm->q[i].default_value;
-  set_state_q(S, S.qs.data());
 }
 
 namespace {
