@@ -236,13 +236,8 @@ int op_full_rhs(void *ctx, double t, const double *y, double *ydot) {
   });
 }
 
-// internal steps of RK-Merson or CPodes between two stops (a report or an excitation edge): at
-// 1e-6 and 10-ms reports the kick takes about 10, body40 with RK-Merson about 15 (741 right-hand
-// sides in 0.1 s)
-constexpr int kSimbodyStepLimit = 20000;
-
-// (re)start RK-Merson or CPodes from S->state
-int op_simbody_start(void *ctx, char *why, size_t n) {
+// (re)start RK-Merson or CPodes from S->state, at most max_steps internal steps per advance
+int op_simbody_start(void *ctx, int max_steps, char *why, size_t n) {
   Engine *s = (Engine *)ctx;
   return guarded(why, n, [&] {
     dyn::System &S = *s->S;
@@ -257,37 +252,28 @@ int op_simbody_start(void *ctx, char *why, size_t n) {
       s->integ = std::make_unique<CPodesIntegrator>(S.sys, CPodes::BDF, CPodes::Newton);
     }
     s->integ->setAccuracy(s->c.def.accuracy);
-    s->integ->setInternalStepLimit(kSimbodyStepLimit);
+    s->integ->setInternalStepLimit(max_steps);
     if (s->c.def.max_step_s > 0) s->integ->setMaximumStepSize(s->c.def.max_step_s);
     s->integ->initialize(S.state);
   });
 }
 
-// Simbody integrators: advance to te exactly, never past `limit` (>= te)
-void simbody_advance(Engine *s, double te, double limit) {
-  dyn::System &S = *s->S;
-  for (int guard = 0; guard < 100000000; guard++) {
-    if (s->integ->getTime() >= te) break;
-    Integrator::SuccessfulStepStatus st = s->integ->stepTo(te, limit);
-    if (st == Integrator::EndOfSimulation) throw std::runtime_error("integrator ended early");
-    if (st == Integrator::ReachedStepLimit) {
-      // as CVODE's own step limit does (cvode_driver.c): an extreme state (a fuzzed 1e12 deg/s
-      // against a stiff restraint) or an accuracy too tight for it must fail, not run for ever
-      char why[160];
-      snprintf(why, sizeof why, "%d internal steps without reaching t = %.9g s (extreme state, "
-               "or accuracy too tight)", kSimbodyStepLimit, te);
-      throw std::runtime_error(why);
-    }
-    if (st == Integrator::ReachedReportTime || st == Integrator::ReachedScheduledEvent) break;
-  }
-  S.state = s->integ->getState();
-  if (std::fabs(S.state.getTime() - te) > 1e-12 * (1 + std::fabs(te))) {
-    throw std::runtime_error("integrator stopped early");
-  }
-}
-
+// Simbody integrators: toward te, never past `limit` (>= te); the state where they stopped
+// into S->state; 3 at the internal step limit, 4 at the end of the simulation (ode.h)
 int op_simbody_advance(void *ctx, double te, double limit, char *why, size_t n) {
-  return guarded(why, n, [&] { simbody_advance((Engine *)ctx, te, limit); });
+  Engine *s = (Engine *)ctx;
+  int stop = 0;
+  const int rc = guarded(why, n, [&] {
+    Integrator::SuccessfulStepStatus st = Integrator::InvalidSuccessfulStepStatus;
+    while (s->integ->getTime() < te && st != Integrator::ReachedReportTime &&
+           st != Integrator::ReachedScheduledEvent) {
+      st = s->integ->stepTo(te, limit);
+      if (st == Integrator::ReachedStepLimit || st == Integrator::EndOfSimulation) break;
+    }
+    stop = st == Integrator::ReachedStepLimit ? 3 : st == Integrator::EndOfSimulation ? 4 : 0;
+    s->S->state = s->integ->getState();
+  });
+  return rc != 0 ? rc : stop;
 }
 
 // realizations ~ rhs evaluations, summed over the integrators replaced at restarts

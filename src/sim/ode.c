@@ -23,6 +23,12 @@ enum { kJacobianAge = 51 };
 
 /* CVODE root restarts within one step before the step fails (an excitation jumping without end) */
 enum { kMaxRootsPerStep = 1000000 };
+/* internal steps of RK-Merson or CPodes between two stops (a report or an excitation edge): at
+ * 1e-6 and 10-ms reports the kick takes about 10, body40 with RK-Merson about 15 (741
+ * right-hand sides in 0.1 s). As CVODE's own limit (cvode_driver.c): an extreme state (a
+ * fuzzed 1e12 deg/s against a stiff restraint) or an accuracy too tight for it must fail, not
+ * run for ever. */
+enum { kSimbodyStepLimit = 20000 };
 
 dyn_status dyn_simode_init(dyn_simode *o, dyn_simcore *c, const dyn_sim_ops *ops, void *ctx,
                            int n, int nQ, int nU, const int *q_uindex, const int *first,
@@ -369,7 +375,7 @@ dyn_status dyn_simode_start(dyn_simode *o) {
   dyn_simcore_anchor(o->c, t, o->y, o->first);
   if (o->c->def.integrator != DYN_INTEGRATOR_CVODE) {
     char why[512];
-    const int rc = o->ops->simbody_start(o->ctx, why, sizeof why);
+    const int rc = o->ops->simbody_start(o->ctx, kSimbodyStepLimit, why, sizeof why);
     if (rc == 2) return dyn_simcore_fail(o->c, DYN_ERR_STEP, "the simulation failed: %s", why);
     if (rc != 0) {
       return dyn_simcore_fail(o->c, DYN_ERR_INTERNAL, "the multibody engine failed: %s", why);
@@ -414,6 +420,29 @@ static int cvode_root_restart(dyn_simode *o, long *nroot, char *buf, size_t n) {
   return 0;
 }
 
+/* RK-Merson or CPodes to te exactly (never past limit): 0, or 2 with the reason in buf */
+static int simbody_advance(dyn_simode *o, double te, double limit, char *buf, size_t n) {
+  const int rc = o->ops->simbody_advance(o->ctx, te, limit, buf, n);
+  if (rc == 3) {
+    snprintf(buf, n, "%d internal steps without reaching t = %.9g s (extreme state, or accuracy "
+             "too tight)", kSimbodyStepLimit, te);
+    return 2;
+  }
+  if (rc != 0 && rc != 4) return 2;
+  double ts;
+  o->ops->get_y(o->ctx, &ts, o->y);
+  if (rc == 4 || fabs(ts - te) > 1e-12 * (1 + fabs(te))) {
+    snprintf(buf, n, "%s at t = %.9g s before t = %.9g s", rc == 4 ? "the integrator ended the "
+             "simulation" : "the integrator stopped", ts, te);
+    return 2;
+  }
+  if (o->c->nexact > 0) {
+    exact_activations(o, ts, o->y);
+    o->ops->put_y(o->ctx, ts, o->y);
+  }
+  return 0;
+}
+
 /* Integrate from t to tout, one segment per known discontinuity inside (dyn_simcore_segment):
  * the integrator stops exactly at each and restarts from the same state, so no step spans a
  * jump; CVODE also stops at the roots of gencoord excitations' jumps. 0; 1 with CVODE's failure
@@ -435,13 +464,8 @@ static int advance(dyn_simode *o, double t, double tout, char *buf, size_t n) {
           continue;
         }
       }
-    } else if (o->ops->simbody_advance(o->ctx, te, limit, buf, n) != 0) {
+    } else if (simbody_advance(o, te, limit, buf, n) != 0) {
       return 2;
-    } else if (c->nexact > 0) {
-      double ts;
-      o->ops->get_y(o->ctx, &ts, o->y);
-      exact_activations(o, ts, o->y);
-      o->ops->put_y(o->ctx, ts, o->y);
     }
     if (restart) {
       c->clamp_t = INFINITY;

@@ -46,9 +46,11 @@ typedef struct dyn_sim_ops {
   /* the whole ydot (n) at (t, y) through the engine's force elements (a system with
    * constraints, which M^-1 alone ignores); < 0 when a user callback failed */
   int (*full_rhs)(void *ctx, double t, const double *y, double *ydot);
-  /* the engine's own integrators (RK-Merson, CPodes): (re)start from the engine state, and
-   * advance it to te exactly, never past limit */
-  int (*simbody_start)(void *ctx, char *why, size_t n);
+  /* the engine's own integrators (RK-Merson, CPodes): (re)start from the engine state with
+   * at most max_steps internal steps per advance; advance it toward te, never past limit, the
+   * engine state then where it stopped: 0, 3 at the step limit, 4 when the integrator ended
+   * the simulation early, else as above */
+  int (*simbody_start)(void *ctx, int max_steps, char *why, size_t n);
   int (*simbody_advance)(void *ctx, double te, double limit, char *why, size_t n);
   /* their right-hand sides so far (realizations), over every restart */
   long (*simbody_rhs)(void *ctx);

@@ -59,7 +59,7 @@ printf 'joint_file %s\nkinetics_file big.ktx\noutput_motion_file o.mot\n' "$jnt"
 expect 2 "big.ktx:10: frame 6, value 2 (element \"hip_flexion_gcv_10\"): expected a magnitude" run "$tmp/lab/inv.txt"
 # an absurd start (knee at -9e11 deg/s, found by fuzz_run) against the knee's stiff restraint:
 # every integrator gives up with exit 3 and writes nothing, instead of running for ever (CVODE at
-# its step limit; RK-Merson and CPodes at theirs, sim.cpp kSimbodyStepLimit). Within 30 s each:
+# its step limit; RK-Merson and CPodes at theirs, src/sim/ode.c kSimbodyStepLimit). Within 30 s each:
 # the limits take 0.5 s (CVODE), 0.04 s and 0.6 s here.
 for integ in cvode rk_merson cpodes; do
   params "$P" "integrator $integ" "output_motion_file fast.mot" "knee_flexion 82 -90e10"

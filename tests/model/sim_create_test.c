@@ -62,8 +62,8 @@ static const dyn_mkin *op_pose(void *ctx, double *q, char *why, size_t n) {
   dyn_mkin_eval(&E.x->K, &E.x->m, q, NULL);
   return &E.x->K;
 }
-static int op_simbody_start(void *ctx, char *why, size_t n) {
-  (void)ctx, (void)why, (void)n;
+static int op_simbody_start(void *ctx, int max_steps, char *why, size_t n) {
+  (void)ctx, (void)max_steps, (void)why, (void)n;
   E.nstart++;
   return 0;
 }

@@ -91,15 +91,15 @@ static int op_full_rhs(void *ctx, double t, const double *y, double *ydot) {
   CHECK(!"full_rhs called");
   return 1;
 }
-static int op_simbody_start(void *ctx, char *why, size_t n) {
-  (void)ctx;
+static int op_simbody_start(void *ctx, int max_steps, char *why, size_t n) {
+  (void)ctx, (void)max_steps;
   CHECK(!"simbody_start called");
   snprintf(why, n, "not this engine");
   return 1;
 }
 static int op_simbody_advance(void *ctx, double te, double limit, char *why, size_t n) {
   (void)te, (void)limit;
-  return op_simbody_start(ctx, why, n);
+  return op_simbody_start(ctx, 0, why, n);
 }
 
 static long op_simbody_rhs(void *ctx) {
