@@ -102,19 +102,21 @@ void apply_path_force(const System &S, const SimTK::State &st, const dyn_path &p
                       SimTK::Vector_<SimTK::SpatialVec> &bodyForces,
                       SimTK::Vector &mobilityForces);
 
-// joint reaction of model joint ij at the Acceleration-realized state st (reaction.cpp);
-// tension (nmuscle, N) Nullable = no muscle forces; muscle_part Nullable (nmuscle x 3)
+// joint reaction of model joint ij at the Acceleration-realized state st (reaction.cpp, its
+// decomposition src/model/reaction.c); tension (nmuscle, N) Nullable = no muscle forces;
+// muscle_part Nullable (nmuscle x 3)
 void joint_reaction(const System &S, const SimTK::State &st, int ij, const double *q,
                     const double *tension, dyn_reaction *out, double *muscle_part,
                     const dyn_segment_load *loads = nullptr, int nload = 0);
-// the same from rf, every mobilizer's reaction at st (calcMobilizerReactionForces'
-// convention), and A (Nullable: st's realized ones), the body accelerations: one computation
-// per state serves every joint (inverse.cpp)
-void joint_reaction(const System &S, const SimTK::State &st,
-                    const SimTK::Vector_<SimTK::SpatialVec> &rf,
-                    const SimTK::Vector_<SimTK::SpatialVec> *A, int ij, const double *q,
-                    const double *tension, dyn_reaction *out, double *muscle_part,
-                    const dyn_segment_load *loads, int nload);
+// what dyn_joint_reaction_split takes from Simbody: rj (njoint x 6) every model joint's
+// reaction from rf (per mobilized body, calcMobilizerReactionForces' convention; zero for a
+// joint without one); a_com (nseg x 3) the mass-centre accelerations of the massive segments
+// that are bodies, from the body accelerations A at st (realized through Velocity), the
+// centres placed by K
+void joint_reactions_of(const System &S, const SimTK::Vector_<SimTK::SpatialVec> &rf, double *rj);
+void com_accelerations(const System &S, const SimTK::State &st,
+                       const SimTK::Vector_<SimTK::SpatialVec> &A, const dyn_mkin &K,
+                       double *a_com);
 
 // add gravity on every body at K (src/model/force.c: the system's gravity element's forces)
 void add_gravity(const System &S, const dyn_mkin &K, SimTK::Vector_<SimTK::SpatialVec> &bodyForces);
@@ -132,9 +134,7 @@ void inverse_close(void *inv);
 dyn_status inverse_frame(void *inv, const double *q, const double *u, const double *a,
                          const double *tau_r, const double *F, const dyn_segment_load *L,
                          int nload, double *tau, const dyn_mkin **K, dyn_error *err);
-dyn_status inverse_reactions(void *inv, const double *q, const double *F,
-                             const dyn_segment_load *L, int nload, int joint,
-                             const unsigned char *mask, dyn_reaction *out, dyn_error *err);
+dyn_status inverse_reactions(void *inv, double *rf, double *a_com, dyn_error *err);
 
 }  // namespace dyn
 

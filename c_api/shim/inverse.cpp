@@ -17,6 +17,7 @@ struct Inverse {
   Vector mob, ud, res;
   Vector_<SpatialVec> bodies, ext;
   Vector_<SpatialVec> A, FB, rf;  // scratch of reactions(), sized once (nb)
+  const dyn_mkin *K = nullptr;    // the kinematics inverse_frame evaluated last
 };
 
 // muscle tensions F (Nullable, nmuscle) along their paths at q: point forces and moving-point
@@ -59,7 +60,7 @@ dyn_status inverse_open(const dyn_model *m, int gravity, int, void **out, dyn_er
   DYN_SHIM_TRY
   // restraints are applied as mobility forces (inverse_frame's tau_r), never twice
   auto I = std::make_unique<Inverse>(
-      Inverse{m, build_system(m, gravity != 0, false), {}, {}, {}, {}, {}, {}, {}, {}});
+      Inverse{m, build_system(m, gravity != 0, false), {}, {}, {}, {}, {}, {}, {}, {}, nullptr});
   finish_system(*I->S);
   const int nu = I->S->state.getNU(), nb = I->S->matter.getNumBodies();
   for (Vector *v : {&I->mob, &I->ud, &I->res}) v->resize(nu);
@@ -96,22 +97,18 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
   // a coupled mobility's residual is carried by its coordinate (docs/model.md#coupled-coordinates)
   fold_coupled(S, I.res);
   for (int i = 0; i < nq; i++) tau[i] = I.res[S.q_uindex[i]];
-  if (K) *K = &S.kin(S.state, q);  // the engine poses dyn_model_calc_segment_poses gives
+  I.K = &S.kin(S.state, q);  // the engine poses dyn_model_calc_segment_poses gives
+  if (K) *K = I.K;
   return DYN_OK;
   DYN_SHIM_CATCH(err)
 }
 
-dyn_status inverse_reactions(void *inv, const double *q, const double *F,
-                             const dyn_segment_load *L, int nload, int joint,
-                             const unsigned char *mask, dyn_reaction *out, dyn_error *err) {
+dyn_status inverse_reactions(void *inv, double *rf, double *a_com, dyn_error *err) {
   DYN_SHIM_TRY
   Inverse &I = *static_cast<Inverse *>(inv);
-  reactions_from_udot(I);  // from inverse_frame's udot and body forces; serves every joint
-  for (int ij = mask ? 0 : joint; ij < (mask ? I.m->mm.njoint : joint + 1); ij++) {
-    if (mask && !mask[ij]) continue;
-    joint_reaction(*I.S, I.S->state, I.rf, &I.A, ij, q, F, mask ? out + ij : out, nullptr, L,
-                   nload);
-  }
+  reactions_from_udot(I);  // from inverse_frame's udot and body forces
+  joint_reactions_of(*I.S, I.rf, rf);
+  com_accelerations(*I.S, I.S->state, I.A, *I.K, a_com);
   return DYN_OK;
   DYN_SHIM_CATCH(err)
 }

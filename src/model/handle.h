@@ -49,11 +49,12 @@ typedef struct dyn_model_engine {
   dyn_status (*inverse_frame)(void *inv, const double *q, const double *u, const double *a,
                               const double *tau_r, const double *F, const dyn_segment_load *L,
                               int nload, double *tau, const dyn_mkin **K, dyn_error *err);
-  /* after inverse_frame at the same frame, with its tau applied: mask NULL, the reaction of
-   * joint `joint` into *out; else that of every joint j with mask[j] set into out[j] (njoint) */
-  dyn_status (*inverse_reactions)(void *inv, const double *q, const double *F,
-                                  const dyn_segment_load *L, int nload, int joint,
-                                  const unsigned char *mask, dyn_reaction *out, dyn_error *err);
+  /* after inverse_frame at the same frame, with its tau applied, what the joint reactions
+   * (dyn_joint_reaction_split, reaction.c) take from the engine: rf (njoint x 6) every
+   * joint's reaction on its child at its M frame, moment then force, in ground (zero for a
+   * joint without a mobilizer), and a_com (nseg x 3) the mass-centre accelerations of the
+   * massive segments that are bodies (other entries untouched), both in ground */
+  dyn_status (*inverse_reactions)(void *inv, double *rf, double *a_com, dyn_error *err);
 } dyn_model_engine;
 
 struct dyn_model {

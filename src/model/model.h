@@ -383,6 +383,22 @@ void dyn_path_pull(const dyn_path *pe, double F, const char *in, double out[3]);
 int dyn_gravity_force(const dyn_mmodel *mm, const dyn_mkin *K, int s, double moment[3],
                       double f[3]);
 
+/* ---- joint reactions (reaction.c, docs/model.md#reactions) ------------------------------- */
+
+/* Joint ij's reaction and its decomposition (gravity, inertial, muscle and external parts),
+ * all in the parent segment's frame, from what the engine computed at one state: rf (6, Nullable:
+ * a joint without a mobilizer, zero) the reaction on the child at the joint's M frame, moment
+ * then force, in ground; a_com (nseg x 3) each segment's mass-centre acceleration in ground
+ * (read for the massive non-kinematic segments only); K the kinematics at q. tension
+ * (nmuscle, N; Nullable: none): the path of each nonzero tension is evaluated at K into path
+ * (scratch from dyn_path_init, untouched without tensions) and pulls on the distal set; only
+ * K's poses are read otherwise. loads (nload, Nullable) the external loads. muscle_part
+ * Nullable (nmuscle x 3): each muscle's part. */
+void dyn_joint_reaction_split(const dyn_mmodel *mm, const dyn_mkin *K, const double *q, int ij,
+                              const double *rf, const double *a_com, const double *tension,
+                              const dyn_segment_load *loads, int nload, dyn_path *path,
+                              dyn_reaction *out, double *muscle_part);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,7 +1,8 @@
 /* inverse_test.c -- the frame loop of dyn_model_calc_inverse_dynamics and
  * dyn_inverse_dynamics_rot (src/sim/inverse.c) over a hand-made engine (no Simbody) that
- * answers tau = a - tau_r - sum F - nload (a stand-in the test can predict) and marks each
- * reaction with its frame's q[0] and its joint. Checked: each frame gets its own q, u, a,
+ * answers tau = a - tau_r - sum F - nload (a stand-in the test can predict) and gives each
+ * joint's reaction as a force from its frame's q[0] and its joint, which the decomposition
+ * (src/model/reaction.c) turns into the parent's frame. Checked: each frame gets its own q, u, a,
  * restraint torques, muscle tensions and loads; the rotations are the C kinematics at q; the
  * reactions go to the masked joints only, or to reaction_joint; bad frames, engine failures and
  * a missing engine are reported, with the system closed every time. */
@@ -19,6 +20,7 @@ typedef struct hand_inv {
   const dyn_mmodel *mm;
   dyn_mkin K;
   int reactions;
+  double q0; /* the last frame's q[0] */
 } hand_inv;
 
 static int alive, nframes, fail_at = -1; /* systems open; frames computed; failing frame */
@@ -48,6 +50,7 @@ static dyn_status h_frame(void *inv, const double *q, const double *u, const dou
                           int nload, double *tau, const dyn_mkin **K, dyn_error *err) {
   hand_inv *I = inv;
   (void)u;
+  I->q0 = q[0];
   if (nframes++ == fail_at) return dyn_error_set(err, DYN_ERR_INTERNAL, NULL, 0, "hand: failed");
   double sF = 0;
   for (int im = 0; F && im < I->mm->nmuscle; im++) sF += F[im];
@@ -59,16 +62,19 @@ static dyn_status h_frame(void *inv, const double *q, const double *u, const dou
   return DYN_OK;
 }
 
-static dyn_status h_reactions(void *inv, const double *q, const double *F,
-                              const dyn_segment_load *L, int nload, int joint,
-                              const unsigned char *mask, dyn_reaction *out, dyn_error *err) {
+static dyn_status h_reactions(void *inv, double *rf, double *a_com, dyn_error *err) {
   hand_inv *I = inv;
-  (void)F, (void)L, (void)nload, (void)err;
+  (void)a_com, (void)err;
   CHECK(I->reactions);
-  for (int j = 0; j < I->mm->njoint; j++) {
-    if (mask ? mask[j] : j == joint) (mask ? &out[j] : out)->contact_force_N[0] = q[0] + 100 * j;
-  }
+  for (int j = 0; j < I->mm->njoint; j++) rf[6 * j + 3] = I->q0 + 100 * j; /* force, x */
   return DYN_OK;
+}
+
+/* the contact force reaction() gives for joint j at the frame whose q[0] is q0: the hand
+ * engine's (q0 + 100 j, 0, 0) in ground, in the parent's frame at q (K) */
+static void expected_contact(const fixture *x, int j, double q0, double out[3]) {
+  const double *R = x->K.X_G[x->m.joint[j].parent].R;
+  for (int i = 0; i < 3; i++) out[i] = R[i] * (q0 + 100 * j);
 }
 
 static const dyn_model_engine inv_hand = {.inverse_open = h_open,
@@ -126,14 +132,21 @@ int main(void) {
   d0.reaction_joint = 1;
   d0.reactions = one;
   CHECK(dyn_model_calc_inverse_dynamics(&md, &d0, NF, q, u, a, nq, tau, NULL) == DYN_OK);
-  for (int f = 0; f < NF; f++) CHECK_NEAR(one[f].contact_force_N[0], q[f * nq] + 100, 0, 0);
+  double c[3];
+  for (int f = 0; f < NF; f++) {
+    dyn_mkin_eval(&x.K, &x.m, q + f * nq, NULL);
+    expected_contact(&x, 1, q[f * nq], c);
+    for (int i = 0; i < 3; i++) CHECK_NEAR(one[f].contact_force_N[i], c[i], 0, 0);
+  }
   unsigned char mask[16] = {0};
   mask[0] = 1;
   memset(one, 0, sizeof one);
   CHECK(dyn_inverse_dynamics_rot(&md, &d0, NF, q, u, a, nq, tau, NULL, all, mask, NULL) ==
         DYN_OK);
   for (int f = 0; f < NF; f++) {
-    CHECK_NEAR(all[f * nj].contact_force_N[0], q[f * nq], 0, 0);
+    dyn_mkin_eval(&x.K, &x.m, q + f * nq, NULL);
+    expected_contact(&x, 0, q[f * nq], c);
+    for (int i = 0; i < 3; i++) CHECK_NEAR(all[f * nj].contact_force_N[i], c[i], 0, 0);
     for (int j = 1; j < nj; j++) CHECK(all[f * nj + j].contact_force_N[0] == 0);
     CHECK(one[f].contact_force_N[0] == 0); /* the mask takes the place of reaction_joint */
   }

@@ -1,0 +1,60 @@
+/* reaction.c -- a joint's reaction load in its parent segment's frame and its decomposition by
+ * Newton's law on the joint's distal subtree (docs/model.md#reactions):
+ *   F_contact + sum_m M_m + sum_b m_b g + F_ext = sum_b m_b a_b   (bodies b distal to the joint)
+ * where M_m is the net force muscle m applies to the subtree through the path pieces that
+ * cross the joint and F_ext the external loads on distal segments. Hence F_contact = inertial
+ * + gravity + external + sum_m muscle_m with inertial = sum m_b a_b, gravity = -sum m_b g,
+ * external = -F_ext, muscle_m = -M_m; the resultant joint force (muscles lumped as joint
+ * torques, as an inverse-dynamics-only tool reports it) is F_contact + sum_m M_m. The engine
+ * gives the joint's reaction and the mass-centre accelerations (c_api/shim/reaction.cpp). */
+#include "model/model.h"
+
+/* out = R^T v: a ground vector in the frame whose orientation in ground is R (sign -1: the
+ * negated result, -(R^T v); Simbody's R^T (-v) evaluates the same, signed zeros included) */
+static void rot_inverse(const double R[9], const double v[3], double sign, double out[3]) {
+  for (int i = 0; i < 3; i++) out[i] = sign * (R[i] * v[0] + R[3 + i] * v[1] + R[6 + i] * v[2]);
+}
+
+void dyn_joint_reaction_split(const dyn_mmodel *mm, const dyn_mkin *K, const double *q, int ij,
+                              const double *rf, const double *a_com, const double *tension,
+                              const dyn_segment_load *loads, int nload, dyn_path *path,
+                              dyn_reaction *out, double *muscle_part) {
+  const double *R_GP = K->X_G[mm->joint[ij].parent].R;
+  const char *in = mm->distal + (size_t)ij * mm->nseg;
+  double G[3] = {0, 0, 0}, I[3] = {0, 0, 0}, Msum[3] = {0, 0, 0}, Fext[3] = {0, 0, 0};
+  /* gravity and motion of the distal bodies (kinematic segments are lumped in their hosts) */
+  for (int s = 0; s < mm->nseg; s++) {
+    const dyn_mseg *b = &mm->seg[s];
+    if (!in[s] || b->kinematic || b->mass_kg == 0) continue;
+    for (int i = 0; i < 3; i++) {
+      G[i] += b->mass_kg * mm->gravity[i];
+      I[i] += b->mass_kg * a_com[3 * s + i];
+    }
+  }
+  for (int im = 0; im < mm->nmuscle; im++) { /* muscles crossing the joint */
+    double Mm[3] = {0, 0, 0};
+    const double F = tension ? tension[im] : 0.0;
+    if (F != 0) {
+      dyn_path_eval(mm, K, im, q, path);
+      dyn_path_pull(path, F, in, Mm);
+    }
+    for (int i = 0; i < 3; i++) Msum[i] += Mm[i];
+    if (muscle_part) rot_inverse(R_GP, Mm, -1, muscle_part + 3 * im);
+  }
+  for (int l = 0; loads && l < nload; l++) { /* external loads on distal segments */
+    const dyn_segment_load *L = &loads[l];
+    if (L->segment < 0 || L->segment >= mm->nseg || !in[L->segment]) continue;
+    double f[3];
+    dyn_rot_apply(K->X_G[L->segment].R, L->force_N, f);
+    for (int i = 0; i < 3; i++) Fext[i] += f[i];
+  }
+  const double zero[3] = {0, 0, 0}, *M_G = rf ? rf : zero, *F_G = rf ? rf + 3 : zero;
+  double v[3];
+  rot_inverse(R_GP, F_G, 1, out->contact_force_N);
+  rot_inverse(R_GP, M_G, 1, out->contact_moment_Nm);
+  for (int i = 0; i < 3; i++) v[i] = F_G[i] + Msum[i];
+  rot_inverse(R_GP, v, 1, out->resultant_force_N);
+  rot_inverse(R_GP, G, -1, out->gravity_part_N);
+  rot_inverse(R_GP, I, 1, out->inertial_part_N);
+  rot_inverse(R_GP, Fext, -1, out->external_part_N);
+}
