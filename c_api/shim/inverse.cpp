@@ -12,12 +12,18 @@ using namespace SimTK;
 namespace {
 
 struct Inverse {
-  const dyn_model *m;
+  const dyn_model *m = nullptr;
   std::unique_ptr<dyn::System> S;
   Vector mob, ud, res;
   Vector_<SpatialVec> bodies, ext;
   Vector_<SpatialVec> A, FB, rf;  // scratch of reactions(), sized once (nb)
-  const dyn_mkin *K = nullptr;    // the kinematics inverse_frame evaluated last
+  std::vector<Transform> X_GB;    // per mobilized body: its pose at the frame's state
+  std::vector<int> parent;        // per mobilized body: its parent's index
+  std::vector<Vec3> p_BM;         // per mobilized body: its M frame's origin in the body
+  std::vector<dyn_xform> X_body;  // per segment that is a body: its pose (Simbody's)
+  dyn_mkin Kp{};                  // the poses alone at the frame's q (dyn_mkin_eval_poses)
+  const dyn_mkin *K = nullptr;    // the kinematics inverse_frame gave last
+  ~Inverse() { dyn_mkin_free(&Kp); }
 };
 
 // muscle tensions F (Nullable, nmuscle) along their paths at q: point forces and moving-point
@@ -39,15 +45,31 @@ void reactions_from_udot(Inverse &I) {
   const State &st = S.state;
   S.matter.calcBodyAccelerationFromUDot(st, I.ud, I.A);
   I.FB = SpatialVec(Vec3(0), Vec3(0));
-  for (int b = S.matter.getNumBodies() - 1; b > 0; b--) {  // a parent's index is below its child's
-    const MobilizedBody &mb = S.matter.getMobilizedBody(MobilizedBodyIndex(b));
-    const Transform &X_GB = mb.getBodyTransform(st);
-    I.FB[b] += mb.getBodySpatialInertiaInGround(st) * I.A[b] +
-               S.matter.getGyroscopicForce(st, MobilizedBodyIndex(b)) - I.bodies[b];
-    const MobilizedBody &p = mb.getParentMobilizedBody();
-    I.FB[p.getMobilizedBodyIndex()] += shiftForceBy(I.FB[b], p.getBodyTransform(st).p() - X_GB.p());
-    I.rf[b] = shiftForceBy(I.FB[b], X_GB.R() * mb.getOutboardFrame(st).p());
+  for (int b = (int)I.parent.size() - 1; b > 0; b--) {  // a parent's index is below its child's
+    const MobilizedBodyIndex mb(b);
+    I.FB[b] += S.matter.getMobilizedBody(mb).getBodySpatialInertiaInGround(st) * I.A[b] +
+               S.matter.getGyroscopicForce(st, mb) - I.bodies[b];
+    I.FB[I.parent[b]] += shiftForceBy(I.FB[b], I.X_GB[I.parent[b]].p() - I.X_GB[b].p());
+    I.rf[b] = shiftForceBy(I.FB[b], I.X_GB[b].R() * I.p_BM[b]);
   }
+}
+
+// the poses at q: each body's from Simbody once, the kinematic segments' from the C chains
+const dyn_mkin &poses(Inverse &I, const double *q) {
+  const dyn::System &S = *I.S;
+  for (int b = 0; b < (int)I.X_GB.size(); b++) {
+    I.X_GB[b] = S.matter.getMobilizedBody(MobilizedBodyIndex(b)).getBodyTransform(S.state);
+  }
+  for (int s = 0; s < S.mm->nseg; s++) {
+    if (S.mm->seg[s].kinematic) continue;
+    const Transform &X = I.X_GB[S.mobod[s]];
+    for (int r = 0; r < 3; r++) {
+      for (int c = 0; c < 3; c++) I.X_body[s].R[3 * r + c] = X.R()[r][c];
+      I.X_body[s].p[r] = X.p()[r];
+    }
+  }
+  dyn_mkin_eval_poses(&I.Kp, S.mm, q, I.X_body.data());
+  return I.Kp;
 }
 
 }  // namespace
@@ -59,12 +81,25 @@ dyn_status inverse_open(const dyn_model *m, int gravity, int, void **out, dyn_er
   *out = nullptr;
   DYN_SHIM_TRY
   // restraints are applied as mobility forces (inverse_frame's tau_r), never twice
-  auto I = std::make_unique<Inverse>(
-      Inverse{m, build_system(m, gravity != 0, false), {}, {}, {}, {}, {}, {}, {}, {}, nullptr});
+  auto I = std::make_unique<Inverse>();
+  I->m = m;
+  I->S = build_system(m, gravity != 0, false);
   finish_system(*I->S);
   const int nu = I->S->state.getNU(), nb = I->S->matter.getNumBodies();
   for (Vector *v : {&I->mob, &I->ud, &I->res}) v->resize(nu);
   for (Vector_<SpatialVec> *v : {&I->bodies, &I->ext, &I->A, &I->FB, &I->rf}) v->resize(nb);
+  I->X_GB.resize(nb);
+  I->X_body.resize(m->mm.nseg);
+  if (dyn_mkin_init(&I->Kp, &m->mm) != DYN_OK) throw std::bad_alloc();
+  // the tree and each body's M frame, once (fixed from Stage::Instance on)
+  I->S->sys.realize(I->S->state, Stage::Instance);
+  I->parent.assign(nb, -1);
+  I->p_BM.assign(nb, Vec3(0));
+  for (int b = 1; b < nb; b++) {
+    const MobilizedBody &mb = I->S->matter.getMobilizedBody(MobilizedBodyIndex(b));
+    I->parent[b] = mb.getParentMobilizedBody().getMobilizedBodyIndex();
+    I->p_BM[b] = mb.getOutboardFrame(I->S->state).p();
+  }
   *out = I.release();
   return DYN_OK;
   DYN_SHIM_CATCH(err)
@@ -97,7 +132,9 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
   // a coupled mobility's residual is carried by its coordinate (docs/model.md#coupled-coordinates)
   fold_coupled(S, I.res);
   for (int i = 0; i < nq; i++) tau[i] = I.res[S.q_uindex[i]];
-  I.K = &S.kin(S.state, q);  // the engine poses dyn_model_calc_segment_poses gives
+  // the engine poses dyn_model_calc_segment_poses gives; the muscles' paths evaluated the full
+  // kinematics already, else the poses alone serve the rotations and reactions
+  I.K = F ? &S.kin(S.state, q) : &poses(I, q);
   if (K) *K = I.K;
   return DYN_OK;
   DYN_SHIM_CATCH(err)

@@ -116,9 +116,11 @@ int dyn_mkin_holds(const dyn_mkin *K, const dyn_mmodel *m, const double *q) {
   return K->valid && (m->nq == 0 || memcmp(K->q, q, (size_t)m->nq * sizeof *q) == 0);
 }
 
-void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_xform *X_body) {
+/* every segment's pose (X_G, X_GH, X_HS) at q; with twists, also each kinematic segment's
+ * twists in its host from the same walk of its chain */
+static void poses(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_xform *X_body,
+                  int twists) {
   const int nq = m->nq;
-  if (dyn_mkin_holds(K, m, q)) return;
   if (nq > 0) memcpy(K->q, q, (size_t)nq * sizeof *q);
   for (int s = 0; s < m->nseg; s++) {
     dyn_xform_identity(&K->X_HS[s]);
@@ -133,7 +135,7 @@ void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_
     const dyn_mjoint *J = &m->joint[ij];
     dyn_xform X_FM;
     if (X_body && J->kind != DYN_JOINT_KINEMATIC) continue;
-    if (J->kind == DYN_JOINT_KINEMATIC) {
+    if (J->kind == DYN_JOINT_KINEMATIC && twists) {
       /* its pose and its H columns for the coordinates it depends on, from one walk */
       int js[6], n = 0;
       double cols[6 * 6];
@@ -148,9 +150,26 @@ void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_
     } else {
       dyn_chain_transform(&J->chain, q, &X_FM);
       dyn_xform_compose(&K->X_G[J->parent], &X_FM, &K->X_G[J->child]);
-      K->X_GH[J->child] = K->X_G[J->child];
+      if (J->kind == DYN_JOINT_KINEMATIC) {
+        K->X_GH[J->child] = K->X_GH[J->parent];
+        K->X_HS[J->child] = X_FM;
+      } else {
+        K->X_GH[J->child] = K->X_G[J->child];
+      }
     }
   }
+}
+
+void dyn_mkin_eval_poses(dyn_mkin *K, const dyn_mmodel *m, const double *q,
+                         const dyn_xform *X_body) {
+  K->valid = 0;
+  poses(K, m, q, X_body, 0);
+}
+
+void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_xform *X_body) {
+  const int nq = m->nq;
+  if (dyn_mkin_holds(K, m, q)) return;
+  poses(K, m, q, X_body, 1);
   for (int ij = 0; ij < m->njoint; ij++) owned_twists(K, m, ij, q);
   for (int ij = 0; m->nshadow > 0 && ij < m->njoint; ij++) {  /* coupled mobilities */
     const dyn_mjoint *J = &m->joint[ij];

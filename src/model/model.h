@@ -274,6 +274,11 @@ int dyn_mkin_holds(const dyn_mkin *K, const dyn_mmodel *m, const double *q);
  * poses in ground of the segments that are bodies (kinematic entries ignored), as an engine
  * computed them; NULL composes the joint chains from the ground out. */
 void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_xform *X_body);
+/* only the poses of dyn_mkin_eval (X_G, X_GH, X_HS, the same values), without the twists,
+ * for callers that need no moment arms or point motions (inverse dynamics' rotations and
+ * reactions); K is left not valid, so a later dyn_mkin_eval at any q evaluates in full */
+void dyn_mkin_eval_poses(dyn_mkin *K, const dyn_mmodel *m, const double *q,
+                         const dyn_xform *X_body);
 
 /* ---- muscle path geometry (docs/formats.md#msl-path-points) ---------------------------------- */
 
