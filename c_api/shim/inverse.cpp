@@ -54,12 +54,15 @@ void reactions_from_udot(Inverse &I) {
   }
 }
 
-// the poses at q: each body's from Simbody once, the kinematic segments' from the C chains
-const dyn_mkin &poses(Inverse &I, const double *q) {
+// every body's pose at the frame's state (I.X_GB), read from Simbody once; the kinematics at q
+// (S.kin's in full when the muscles' paths need it, else the poses alone: the bodies' and the
+// kinematic segments' from the C chains)
+const dyn_mkin &poses(Inverse &I, const double *q, bool full) {
   const dyn::System &S = *I.S;
   for (int b = 0; b < (int)I.X_GB.size(); b++) {
     I.X_GB[b] = S.matter.getMobilizedBody(MobilizedBodyIndex(b)).getBodyTransform(S.state);
   }
+  if (full) return S.kin(S.state, q);
   for (int s = 0; s < S.mm->nseg; s++) {
     if (S.mm->seg[s].kinematic) continue;
     const Transform &X = I.X_GB[S.mobod[s]];
@@ -117,9 +120,12 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
   set_state_q(S, q);
   set_state_u(S, u);
   S.sys.realize(S.state, Stage::Velocity);
+  // the engine poses dyn_model_calc_segment_poses gives: they serve gravity, the rotations and
+  // the reactions
+  I.K = &poses(I, q, F != nullptr);
   I.mob = 0;
   I.bodies = SpatialVec(Vec3(0), Vec3(0));
-  if (S.gravity) I.bodies += S.gravity->getBodyForces(S.state);
+  if (S.gravity) add_gravity(S, *I.K, I.bodies);
   for (int i = 0; tau_r && i < nq; i++) I.mob[S.q_uindex[i]] += tau_r[i];
   add_muscles(I, F, q, I.bodies, I.mob);
   I.ext = SpatialVec(Vec3(0), Vec3(0));
@@ -132,9 +138,6 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
   // a coupled mobility's residual is carried by its coordinate (docs/model.md#coupled-coordinates)
   fold_coupled(S, I.res);
   for (int i = 0; i < nq; i++) tau[i] = I.res[S.q_uindex[i]];
-  // the engine poses dyn_model_calc_segment_poses gives; the muscles' paths evaluated the full
-  // kinematics already, else the poses alone serve the rotations and reactions
-  I.K = F ? &S.kin(S.state, q) : &poses(I, q);
   if (K) *K = I.K;
   return DYN_OK;
   DYN_SHIM_CATCH(err)
