@@ -258,26 +258,30 @@ int dyn_extra_fill_rot(double *row, const dyn_model *m, const dyn_params *p, con
                        const double *u, const dyn_reaction *r, const double *rot_given,
                        dyn_error *err) {
   const int nq = dyn_model_nq(m), ns = dyn_model_nsegment(m);
-  double *rot = calloc(9 * (size_t)ns + 1, sizeof *rot), *pos = calloc(6 * (size_t)ns + 7, sizeof *pos);
-  double *vel = pos + 3 * (size_t)ns + 3;
+  const int reac = p->output_joint_reaction_forces || p->output_joint_reaction_torques;
+  const int centres = p->output_mass_center_positions || p->output_mass_center_velocities;
+  /* scratch only for what is not given: the rotations (with the poses' origins), the centres */
+  const int poses = reac && !rot_given;
+  double *rot = poses ? calloc(9 * (size_t)ns + 1, sizeof *rot) : NULL;
+  double *pos = poses || centres ? calloc(6 * (size_t)ns + 7, sizeof *pos) : NULL;
+  double *vel = pos ? pos + 3 * (size_t)ns + 3 : NULL;
   int k = 0;
-  if (!rot || !pos) {
+  if ((poses && !rot) || ((poses || centres) && !pos)) {
     dyn_error_set(err, DYN_ERR_NOMEM, NULL, 0, "out of memory");
     k = -1;
     goto done;
   }
-  if (p->output_joint_reaction_forces || p->output_joint_reaction_torques) {
-    if (rot_given) {
-      memcpy(rot, rot_given, 9 * sizeof(double) * (size_t)ns);
-    } else if (dyn_model_calc_segment_poses(m, q, nq, pos, rot, ns, err) != DYN_OK) {
+  if (reac) {
+    if (poses && dyn_model_calc_segment_poses(m, q, nq, pos, rot, ns, err) != DYN_OK) {
       k = -1;
       goto done;
     }
+    const double *R = rot_given ? rot_given : rot;
     for (int ij = 0; r && ij < dyn_model_njoint(m); ij++) {
       dyn_joint_info ji;
       if (!has_coordinates(m, ij) || dyn_model_get_joint_info(m, ij, &ji) != DYN_OK) continue;
       /* parent frame -> child frame: R_GC^T R_GP v */
-      const double *RP = rot + 9 * ji.parent, *RC = rot + 9 * ji.child;
+      const double *RP = R + 9 * ji.parent, *RC = R + 9 * ji.child;
       double v[2][3], g[3];
       for (int w = 0; w < 2; w++) {
         const double *src = w ? r[ij].contact_moment_Nm : r[ij].contact_force_N;
@@ -295,7 +299,7 @@ int dyn_extra_fill_rot(double *row, const dyn_model *m, const dyn_params *p, con
       }
     }
   }
-  if (p->output_mass_center_positions || p->output_mass_center_velocities) {
+  if (centres) {
     if (dyn_model_calc_mass_centers(m, q, u, nq, pos, vel, ns, err) != DYN_OK) {
       k = -1;
       goto done;
