@@ -17,7 +17,9 @@ struct Inverse {
   Vector mob, ud, res;
   Vector_<SpatialVec> bodies, ext;
   Vector_<SpatialVec> A, FB, rf;  // scratch of reactions(), sized once (nb)
+  std::vector<const MobilizedBody *> mobod;  // per mobilized body: Simbody's handle
   std::vector<Transform> X_GB;    // per mobilized body: its pose at the frame's state
+  std::vector<Vec3> w;            // per mobilized body: its angular velocity there
   std::vector<int> parent;        // per mobilized body: its parent's index
   std::vector<Vec3> p_BM;         // per mobilized body: its M frame's origin in the body
   std::vector<dyn_xform> X_body;  // per segment that is a body: its pose (Simbody's)
@@ -46,9 +48,10 @@ void reactions_from_udot(Inverse &I) {
   S.matter.calcBodyAccelerationFromUDot(st, I.ud, I.A);
   I.FB = SpatialVec(Vec3(0), Vec3(0));
   for (int b = (int)I.parent.size() - 1; b > 0; b--) {  // a parent's index is below its child's
-    const MobilizedBodyIndex mb(b);
-    I.FB[b] += S.matter.getMobilizedBody(mb).getBodySpatialInertiaInGround(st) * I.A[b] +
-               S.matter.getGyroscopicForce(st, mb) - I.bodies[b];
+    const MobilizedBody &mb = *I.mobod[b];
+    I.FB[b] += mb.getBodySpatialInertiaInGround(st) * I.A[b] +
+               S.matter.getGyroscopicForce(st, MobilizedBodyIndex(b)) - I.bodies[b];
+    I.w[b] = mb.getBodyAngularVelocity(st);
     I.FB[I.parent[b]] += shiftForceBy(I.FB[b], I.X_GB[I.parent[b]].p() - I.X_GB[b].p());
     I.rf[b] = shiftForceBy(I.FB[b], I.X_GB[b].R() * I.p_BM[b]);
   }
@@ -60,7 +63,7 @@ void reactions_from_udot(Inverse &I) {
 const dyn_mkin &poses(Inverse &I, const double *q, bool full) {
   const dyn::System &S = *I.S;
   for (int b = 0; b < (int)I.X_GB.size(); b++) {
-    I.X_GB[b] = S.matter.getMobilizedBody(MobilizedBodyIndex(b)).getBodyTransform(S.state);
+    I.X_GB[b] = I.mobod[b]->getBodyTransform(S.state);
   }
   if (full) return S.kin(S.state, q);
   for (int s = 0; s < S.mm->nseg; s++) {
@@ -92,14 +95,17 @@ dyn_status inverse_open(const dyn_model *m, int gravity, int, void **out, dyn_er
   for (Vector *v : {&I->mob, &I->ud, &I->res}) v->resize(nu);
   for (Vector_<SpatialVec> *v : {&I->bodies, &I->ext, &I->A, &I->FB, &I->rf}) v->resize(nb);
   I->X_GB.resize(nb);
+  I->w.assign(nb, Vec3(0));
   I->X_body.resize(m->mm.nseg);
   if (dyn_mkin_init(&I->Kp, &m->mm) != DYN_OK) throw std::bad_alloc();
   // the tree and each body's M frame, once (fixed from Stage::Instance on)
   I->S->sys.realize(I->S->state, Stage::Instance);
   I->parent.assign(nb, -1);
   I->p_BM.assign(nb, Vec3(0));
+  I->mobod.assign(nb, &I->S->matter.getGround());
   for (int b = 1; b < nb; b++) {
     const MobilizedBody &mb = I->S->matter.getMobilizedBody(MobilizedBodyIndex(b));
+    I->mobod[b] = &mb;
     I->parent[b] = mb.getParentMobilizedBody().getMobilizedBodyIndex();
     I->p_BM[b] = mb.getOutboardFrame(I->S->state).p();
   }
@@ -148,7 +154,7 @@ dyn_status inverse_reactions(void *inv, double *rf, double *a_com, dyn_error *er
   Inverse &I = *static_cast<Inverse *>(inv);
   reactions_from_udot(I);  // from inverse_frame's udot and body forces
   joint_reactions_of(*I.S, I.rf, rf);
-  com_accelerations(*I.S, I.S->state, I.A, *I.K, a_com);
+  com_accelerations(*I.S, I.A, I.w, *I.K, a_com);
   return DYN_OK;
   DYN_SHIM_CATCH(err)
 }

@@ -18,15 +18,14 @@ void joint_reactions_of(const System &S, const Vector_<SpatialVec> &rf, double *
   }
 }
 
-void com_accelerations(const System &S, const State &st, const Vector_<SpatialVec> &A,
+void com_accelerations(const System &S, const Vector_<SpatialVec> &A, const std::vector<Vec3> &w,
                        const dyn_mkin &K, double *a_com) {
   for (int s = 0; s < S.mm->nseg; s++) {
     const dyn_mseg &b = S.mm->seg[s];
     if (b.kinematic || b.mass_kg == 0) continue;  // not read (src/model/reaction.c)
     double r[3];  // body origin -> mass centre, in ground
     dyn_rot_apply(K.X_G[s].R, b.com, r);
-    const Vec3 w = S.matter.getMobilizedBody(S.mobod[s]).getBodyAngularVelocity(st);
-    const Vec3 a = shiftAccelerationBy(A[S.mobod[s]], w, Vec3(r[0], r[1], r[2]))[1];
+    const Vec3 a = shiftAccelerationBy(A[S.mobod[s]], w[S.mobod[s]], Vec3(r[0], r[1], r[2]))[1];
     for (int i = 0; i < 3; i++) a_com[3 * s + i] = a[i];
   }
 }
@@ -36,14 +35,17 @@ void joint_reaction(const System &S, const State &st, int ij, const double *q,
                     const dyn_segment_load *loads, int nload) {
   const int nb = S.matter.getNumBodies();
   Vector_<SpatialVec> rf, A(nb);
+  std::vector<Vec3> w(nb);
   S.matter.calcMobilizerReactionForces(st, rf);
   for (int b = 0; b < nb; b++) {
-    A[b] = S.matter.getMobilizedBody(MobilizedBodyIndex(b)).getBodyAcceleration(st);
+    const MobilizedBody &mb = S.matter.getMobilizedBody(MobilizedBodyIndex(b));
+    A[b] = mb.getBodyAcceleration(st);
+    w[b] = mb.getBodyAngularVelocity(st);
   }
   std::vector<double> rj(6 * (size_t)S.mm->njoint), a_com(3 * (size_t)S.mm->nseg);
   const dyn_mkin &K = S.kin(st, q);
   joint_reactions_of(S, rf, rj.data());
-  com_accelerations(S, st, A, K, a_com.data());
+  com_accelerations(S, A, w, K, a_com.data());
   dyn_joint_reaction_split(S.mm, &K, q, ij, rj.data() + 6 * ij, a_com.data(), tension, loads,
                            nload, &S.path, out, muscle_part);
 }
