@@ -109,11 +109,11 @@ void joint_reaction(const System &S, const SimTK::State &st, int ij, const doubl
                     const double *tension, dyn_reaction *out, double *muscle_part,
                     const dyn_segment_load *loads = nullptr, int nload = 0);
 // what dyn_joint_reaction_split takes from Simbody: rj (njoint x 6) every model joint's
-// reaction from rf (per mobilized body, calcMobilizerReactionForces' convention; zero for a
-// joint without one); a_com (nseg x 3) the mass-centre accelerations of the massive segments
+// reaction from rf (nb x 6, per mobilized body, calcMobilizerReactionForces' convention; zero
+// for a joint without one); a_com (nseg x 3) the mass-centre accelerations of the massive segments
 // that are bodies, from the body accelerations A and angular velocities w (per body), the
 // centres placed by K
-void joint_reactions_of(const System &S, const SimTK::Vector_<SimTK::SpatialVec> &rf, double *rj);
+void joint_reactions_of(const System &S, const double *rf, double *rj);
 void com_accelerations(const System &S, const SimTK::Vector_<SimTK::SpatialVec> &A,
                        const std::vector<SimTK::Vec3> &w, const dyn_mkin &K, double *a_com);
 

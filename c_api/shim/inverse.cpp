@@ -16,12 +16,15 @@ struct Inverse {
   std::unique_ptr<dyn::System> S;
   Vector mob, ud, res;
   Vector_<SpatialVec> bodies, ext;
-  Vector_<SpatialVec> A, FB, rf;  // scratch of reactions(), sized once (nb)
+  Vector_<SpatialVec> A;          // per mobilized body: its acceleration at the frame's udot
   std::vector<const MobilizedBody *> mobod;  // per mobilized body: Simbody's handle
   std::vector<Transform> X_GB;    // per mobilized body: its pose at the frame's state
   std::vector<Vec3> w;            // per mobilized body: its angular velocity there
   std::vector<int> parent;        // per mobilized body: its parent's index
   std::vector<Vec3> p_BM;         // per mobilized body: its M frame's origin in the body
+  // per mobilized body, for dyn_reactions_free_body (src/model/reaction.c): its M a +
+  // gyroscopic - applied force, origin, M frame's offset, subtree sum, reaction
+  std::vector<double> own, o, mo, sum, rf;
   std::vector<dyn_xform> X_body;  // per segment that is a body: its pose (Simbody's)
   dyn_mkin Kp{};                  // the poses alone at the frame's q (dyn_mkin_eval_poses)
   const dyn_mkin *K = nullptr;    // the kinematics inverse_frame gave last
@@ -38,22 +41,26 @@ void add_muscles(const Inverse &I, const double *F, const double *q, Vector_<Spa
   }
 }
 
-// every mobilizer's reaction (I.rf: at its M frame, in ground, as calcMobilizerReactionForces)
-// for the frame's udot I.ud and body forces I.bodies on the state realized through Velocity,
-// without forward dynamics: Newton-Euler on each body from Simbody's accelerations, inertias and
-// gyroscopic forces, summed from the tips to the base (docs/model.md#reactions)
-void reactions_from_udot(Inverse &I) {
+// Simbody's per-body quantities for every mobilizer's reaction at the frame's udot I.ud and body
+// forces I.bodies on the state realized through Velocity, without forward dynamics: Newton-Euler
+// on each body from Simbody's accelerations, inertias and gyroscopic forces, summed from the
+// tips to the base in C (dyn_reactions_free_body, docs/model.md#reactions)
+void body_terms(Inverse &I) {
   const dyn::System &S = *I.S;
   const State &st = S.state;
   S.matter.calcBodyAccelerationFromUDot(st, I.ud, I.A);
-  I.FB = SpatialVec(Vec3(0), Vec3(0));
-  for (int b = (int)I.parent.size() - 1; b > 0; b--) {  // a parent's index is below its child's
+  for (int b = 1; b < (int)I.mobod.size(); b++) {
     const MobilizedBody &mb = *I.mobod[b];
-    I.FB[b] += mb.getBodySpatialInertiaInGround(st) * I.A[b] +
-               S.matter.getGyroscopicForce(st, MobilizedBodyIndex(b)) - I.bodies[b];
+    const SpatialVec F = mb.getBodySpatialInertiaInGround(st) * I.A[b] +
+                         S.matter.getGyroscopicForce(st, MobilizedBodyIndex(b)) - I.bodies[b];
+    const Vec3 m = I.X_GB[b].R() * I.p_BM[b];
+    for (int i = 0; i < 3; i++) {
+      I.own[6 * b + i] = F[0][i];
+      I.own[6 * b + 3 + i] = F[1][i];
+      I.o[3 * b + i] = I.X_GB[b].p()[i];
+      I.mo[3 * b + i] = m[i];
+    }
     I.w[b] = mb.getBodyAngularVelocity(st);
-    I.FB[I.parent[b]] += shiftForceBy(I.FB[b], I.X_GB[I.parent[b]].p() - I.X_GB[b].p());
-    I.rf[b] = shiftForceBy(I.FB[b], I.X_GB[b].R() * I.p_BM[b]);
   }
 }
 
@@ -82,7 +89,7 @@ const dyn_mkin &poses(Inverse &I, const double *q, bool full) {
 
 namespace dyn {
 
-// reactions (the third argument) need nothing more of the system (reactions_from_udot)
+// reactions (the third argument) need nothing more of the system (body_terms)
 dyn_status inverse_open(const dyn_model *m, int gravity, int, void **out, dyn_error *err) {
   *out = nullptr;
   DYN_SHIM_TRY
@@ -93,7 +100,9 @@ dyn_status inverse_open(const dyn_model *m, int gravity, int, void **out, dyn_er
   finish_system(*I->S);
   const int nu = I->S->state.getNU(), nb = I->S->matter.getNumBodies();
   for (Vector *v : {&I->mob, &I->ud, &I->res}) v->resize(nu);
-  for (Vector_<SpatialVec> *v : {&I->bodies, &I->ext, &I->A, &I->FB, &I->rf}) v->resize(nb);
+  for (Vector_<SpatialVec> *v : {&I->bodies, &I->ext, &I->A}) v->resize(nb);
+  for (std::vector<double> *v : {&I->own, &I->sum, &I->rf}) v->assign(6 * (size_t)nb, 0.0);
+  for (std::vector<double> *v : {&I->o, &I->mo}) v->assign(3 * (size_t)nb, 0.0);
   I->X_GB.resize(nb);
   I->w.assign(nb, Vec3(0));
   I->X_body.resize(m->mm.nseg);
@@ -152,8 +161,10 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
 dyn_status inverse_reactions(void *inv, double *rf, double *a_com, dyn_error *err) {
   DYN_SHIM_TRY
   Inverse &I = *static_cast<Inverse *>(inv);
-  reactions_from_udot(I);  // from inverse_frame's udot and body forces
-  joint_reactions_of(*I.S, I.rf, rf);
+  body_terms(I);  // from inverse_frame's udot and body forces
+  dyn_reactions_free_body((int)I.mobod.size(), I.parent.data(), I.o.data(), I.mo.data(),
+                          I.own.data(), I.sum.data(), I.rf.data());
+  joint_reactions_of(*I.S, I.rf.data(), rf);
   com_accelerations(*I.S, I.A, I.w, *I.K, a_com);
   return DYN_OK;
   DYN_SHIM_CATCH(err)

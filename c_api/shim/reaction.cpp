@@ -7,14 +7,10 @@ using namespace SimTK;
 
 namespace dyn {
 
-void joint_reactions_of(const System &S, const Vector_<SpatialVec> &rf, double *rj) {
+void joint_reactions_of(const System &S, const double *rf, double *rj) {
   for (int ij = 0; ij < S.mm->njoint; ij++) {
     const MobilizedBodyIndex b = S.joint_mobod[ij];
-    const SpatialVec F = b.isValid() ? rf[b] : SpatialVec(Vec3(0), Vec3(0));
-    for (int i = 0; i < 3; i++) {
-      rj[6 * ij + i] = F[0][i];
-      rj[6 * ij + 3 + i] = F[1][i];
-    }
+    for (int i = 0; i < 6; i++) rj[6 * ij + i] = b.isValid() ? rf[6 * b + i] : 0.0;
   }
 }
 
@@ -42,9 +38,13 @@ void joint_reaction(const System &S, const State &st, int ij, const double *q,
     A[b] = mb.getBodyAcceleration(st);
     w[b] = mb.getBodyAngularVelocity(st);
   }
-  std::vector<double> rj(6 * (size_t)S.mm->njoint), a_com(3 * (size_t)S.mm->nseg);
+  std::vector<double> rfb(6 * (size_t)nb), rj(6 * (size_t)S.mm->njoint);
+  std::vector<double> a_com(3 * (size_t)S.mm->nseg);
+  for (int b = 0; b < nb; b++) {
+    for (int i = 0; i < 6; i++) rfb[6 * b + i] = rf[b][i / 3][i % 3];
+  }
   const dyn_mkin &K = S.kin(st, q);
-  joint_reactions_of(S, rf, rj.data());
+  joint_reactions_of(S, rfb.data(), rj.data());
   com_accelerations(S, A, w, K, a_com.data());
   dyn_joint_reaction_split(S.mm, &K, q, ij, rj.data() + 6 * ij, a_com.data(), tension, loads,
                            nload, &S.path, out, muscle_part);

@@ -403,6 +403,15 @@ void dyn_joint_reaction_split(const dyn_mmodel *mm, const dyn_mkin *K, const dou
                               const double *rf, const double *a_com, const double *tension,
                               const dyn_segment_load *loads, int nload, dyn_path *path,
                               dyn_reaction *out, double *muscle_part);
+/* Every mobilized body's reaction by the free-body method (docs/model.md#reactions), nb bodies
+ * of an engine's tree, body 0 the ground and parent[b] < b: own (nb x 6, moment then force, in
+ * ground at the body's origin) each body's M a + gyroscopic force - applied forces at the
+ * prescribed accelerations, o (nb x 3) the body origins and mo (nb x 3) each body's M frame
+ * origin from its own origin, in ground. sum (nb x 6, scratch) the subtree sums at the body
+ * origins; rf (nb x 6; entry 0 untouched) each body's reaction from its parent, at its M frame,
+ * in ground (calcMobilizerReactionForces' convention). */
+void dyn_reactions_free_body(int nb, const int *parent, const double *o, const double *mo,
+                             const double *own, double *sum, double *rf);
 
 #ifdef __cplusplus
 }

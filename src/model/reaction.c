@@ -58,3 +58,27 @@ void dyn_joint_reaction_split(const dyn_mmodel *mm, const dyn_mkin *K, const dou
   rot_inverse(R_GP, I, 1, out->inertial_part_N);
   rot_inverse(R_GP, Fext, -1, out->external_part_N);
 }
+
+/* out = F shifted from its point by r: the same force, its moment less r x f */
+static void shift_force(const double *F, const double r[3], double *out) {
+  const double *f = F + 3;
+  out[0] = F[0] - (r[1] * f[2] - r[2] * f[1]);
+  out[1] = F[1] - (r[2] * f[0] - r[0] * f[2]);
+  out[2] = F[2] - (r[0] * f[1] - r[1] * f[0]);
+  for (int i = 3; i < 6; i++) out[i] = F[i];
+}
+
+void dyn_reactions_free_body(int nb, const int *parent, const double *o, const double *mo,
+                             const double *own, double *sum, double *rf) {
+  for (int k = 0; k < 6 * nb; k++) sum[k] = 0;
+  for (int b = nb - 1; b > 0; b--) { /* a parent's index is below its child's */
+    const int p = parent[b];
+    double *S = sum + 6 * b, shifted[6];
+    for (int i = 0; i < 6; i++) S[i] += own[6 * b + i];
+    double r[3]; /* the body's origin -> its parent's */
+    for (int i = 0; i < 3; i++) r[i] = o[3 * p + i] - o[3 * b + i];
+    shift_force(S, r, shifted);
+    for (int i = 0; i < 6; i++) sum[6 * p + i] += shifted[i];
+    shift_force(S, mo + 3 * b, rf + 6 * b);
+  }
+}
