@@ -12,7 +12,6 @@ using namespace SimTK;
 namespace {
 
 struct Inverse {
-  const dyn_model *m = nullptr;
   std::unique_ptr<dyn::System> S;
   Vector mob, ud, res;
   Vector_<SpatialVec> bodies, ext;
@@ -30,16 +29,6 @@ struct Inverse {
   const dyn_mkin *K = nullptr;    // the kinematics inverse_frame gave last
   ~Inverse() { dyn_mkin_free(&Kp); }
 };
-
-// muscle tensions F (Nullable, nmuscle) along their paths at q: point forces and moving-point
-// corrections
-void add_muscles(const Inverse &I, const double *F, const double *q, Vector_<SpatialVec> &bodies,
-                 Vector &mob) {
-  for (int im = 0; F && im < I.m->mm.nmuscle; im++) {
-    if (F[im] != 0) dyn::apply_path_force(*I.S, I.S->state, I.S->eval_path(I.S->state, im, q), q,
-                                          F[im], bodies, mob);
-  }
-}
 
 // Simbody's per-body quantities for every mobilizer's reaction at the frame's udot I.ud and body
 // forces I.bodies on the state realized through Velocity, without forward dynamics: Newton-Euler
@@ -95,7 +84,6 @@ dyn_status inverse_open(const dyn_model *m, int gravity, int, void **out, dyn_er
   DYN_SHIM_TRY
   // restraints are applied as mobility forces (inverse_frame's tau_r), never twice
   auto I = std::make_unique<Inverse>();
-  I->m = m;
   I->S = build_system(m, gravity != 0, false);
   finish_system(*I->S);
   const int nu = I->S->state.getNU(), nb = I->S->matter.getNumBodies();
@@ -131,7 +119,7 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
   DYN_SHIM_TRY
   Inverse &I = *static_cast<Inverse *>(inv);
   System &S = *I.S;
-  const int nq = I.m->mm.nq;
+  const int nq = S.mm->nq;
   set_state_q(S, q);
   set_state_u(S, u);
   S.sys.realize(S.state, Stage::Velocity);
@@ -142,7 +130,10 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
   I.bodies = SpatialVec(Vec3(0), Vec3(0));
   if (S.gravity) add_gravity(S, *I.K, I.bodies);
   for (int i = 0; tau_r && i < nq; i++) I.mob[S.q_uindex[i]] += tau_r[i];
-  add_muscles(I, F, q, I.bodies, I.mob);
+  for (int im = 0; F && im < S.mm->nmuscle; im++) {  // tensions along their paths at q
+    if (F[im] != 0) apply_path_force(S, S.state, S.eval_path(S.state, im, q), q, F[im], I.bodies,
+                                     I.mob);
+  }
   I.ext = SpatialVec(Vec3(0), Vec3(0));
   for (int l = 0; L && l < nload; l++) apply_segment_load(S, S.state, q, L[l], I.ext);
   I.bodies += I.ext;
