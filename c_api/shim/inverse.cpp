@@ -24,8 +24,8 @@ struct Inverse {
   // per mobilized body, for dyn_reactions_free_body (src/model/reaction.c): its M a +
   // gyroscopic - applied force, origin, M frame's offset, subtree sum, reaction
   std::vector<double> own, o, mo, sum, rf;
-  std::vector<dyn_xform> X_body;  // per segment that is a body: its pose (Simbody's)
   dyn_mkin Kp{};                  // the poses alone at the frame's q (dyn_mkin_eval_poses)
+  bool reactions = false;         // inverse_reactions follows the frames
   const dyn_mkin *K = nullptr;    // the kinematics inverse_frame gave last
   ~Inverse() { dyn_mkin_free(&Kp); }
 };
@@ -53,10 +53,11 @@ void body_terms(Inverse &I) {
   }
 }
 
-// every body's pose at the frame's state (I.X_GB), read from Simbody once; the kinematics at q
-// (S.kin's in full when the muscles' paths need it, else the poses alone: the bodies' and the
-// kinematic segments' from the C chains)
-const dyn_mkin &poses(Inverse &I, const double *q, bool full) {
+// every body's pose at the frame's state (I.X_GB), read from Simbody once; the kinematics at q:
+// S.kin's in full when the muscles' paths need it, else the bodies' poses (Simbody's) and, with
+// chains, the kinematic segments' from the C chains; without chains only the bodies' entries of
+// X_G are set, which is all that gravity reads
+const dyn_mkin &poses(Inverse &I, const double *q, bool full, bool chains) {
   const dyn::System &S = *I.S;
   for (int b = 0; b < (int)I.X_GB.size(); b++) {
     I.X_GB[b] = I.mobod[b]->getBodyTransform(S.state);
@@ -66,11 +67,11 @@ const dyn_mkin &poses(Inverse &I, const double *q, bool full) {
     if (S.mm->seg[s].kinematic) continue;
     const Transform &X = I.X_GB[S.mobod[s]];
     for (int r = 0; r < 3; r++) {
-      for (int c = 0; c < 3; c++) I.X_body[s].R[3 * r + c] = X.R()[r][c];
-      I.X_body[s].p[r] = X.p()[r];
+      for (int c = 0; c < 3; c++) I.Kp.X_G[s].R[3 * r + c] = X.R()[r][c];
+      I.Kp.X_G[s].p[r] = X.p()[r];
     }
   }
-  dyn_mkin_eval_poses(&I.Kp, S.mm, q, I.X_body.data());
+  if (chains) dyn_mkin_eval_poses(&I.Kp, S.mm, q, I.Kp.X_G);
   return I.Kp;
 }
 
@@ -78,8 +79,8 @@ const dyn_mkin &poses(Inverse &I, const double *q, bool full) {
 
 namespace dyn {
 
-// reactions (the third argument) need nothing more of the system (body_terms)
-dyn_status inverse_open(const dyn_model *m, int gravity, int, void **out, dyn_error *err) {
+dyn_status inverse_open(const dyn_model *m, int gravity, int reactions, void **out,
+                        dyn_error *err) {
   *out = nullptr;
   DYN_SHIM_TRY
   // restraints are applied as mobility forces (inverse_frame's tau_r), never twice
@@ -93,7 +94,7 @@ dyn_status inverse_open(const dyn_model *m, int gravity, int, void **out, dyn_er
   for (std::vector<double> *v : {&I->o, &I->mo}) v->assign(3 * (size_t)nb, 0.0);
   I->X_GB.resize(nb);
   I->w.assign(nb, Vec3(0));
-  I->X_body.resize(m->mm.nseg);
+  I->reactions = reactions != 0;
   if (dyn_mkin_init(&I->Kp, &m->mm) != DYN_OK) throw std::bad_alloc();
   // the tree and each body's M frame, once (fixed from Stage::Instance on)
   I->S->sys.realize(I->S->state, Stage::Instance);
@@ -125,7 +126,7 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
   S.sys.realize(S.state, Stage::Velocity);
   // the engine poses dyn_model_calc_segment_poses gives: they serve gravity, the rotations and
   // the reactions
-  I.K = &poses(I, q, F != nullptr);
+  I.K = &poses(I, q, F != nullptr, K || I.reactions);
   I.mob = 0;
   I.bodies = SpatialVec(Vec3(0), Vec3(0));
   if (S.gravity) add_gravity(S, *I.K, I.bodies);

@@ -276,7 +276,8 @@ int dyn_mkin_holds(const dyn_mkin *K, const dyn_mmodel *m, const double *q);
 void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_xform *X_body);
 /* only the poses of dyn_mkin_eval (X_G, X_GH, X_HS, the same values), without the twists,
  * for callers that need no moment arms or point motions (inverse dynamics' rotations and
- * reactions); K is left not valid, so a later dyn_mkin_eval at any q evaluates in full */
+ * reactions); K is left not valid, so a later dyn_mkin_eval at any q evaluates in full.
+ * X_body may be K->X_G itself (the bodies' poses written there first). */
 void dyn_mkin_eval_poses(dyn_mkin *K, const dyn_mmodel *m, const double *q,
                          const dyn_xform *X_body);
 
