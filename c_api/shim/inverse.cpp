@@ -3,8 +3,6 @@
 // tensions, external loads) by Simbody's residual at one frame, and the reaction of joints with
 // those torques applied (docs/model.md#conventions-of-sdfast). The loop over frames, the checks
 // and the outputs are C (src/sim/inverse.c, docs/model.md#where-the-calc-code-lives).
-#include <cstring>
-
 #include "internal.hpp"
 
 using namespace SimTK;
