@@ -3,8 +3,6 @@
 // tensions, external loads) by Simbody's residual at one frame, and the reaction of joints with
 // those torques applied (docs/model.md#conventions-of-sdfast). The loop over frames, the checks
 // and the outputs are C (src/sim/inverse.c, docs/model.md#where-the-calc-code-lives).
-#include <cstring>
-
 #include "internal.hpp"
 
 using namespace SimTK;
@@ -12,58 +10,101 @@ using namespace SimTK;
 namespace {
 
 struct Inverse {
-  const dyn_model *m;
   std::unique_ptr<dyn::System> S;
   Vector mob, ud, res;
   Vector_<SpatialVec> bodies, ext;
-  Vector_<SpatialVec> A, FB, rf;  // scratch of reactions(), sized once (nb)
+  Vector_<SpatialVec> A;          // per mobilized body: its acceleration at the frame's udot
+  std::vector<const MobilizedBody *> mobod;  // per mobilized body: Simbody's handle
+  std::vector<Transform> X_GB;    // per mobilized body: its pose at the frame's state
+  std::vector<Vec3> w;            // per mobilized body: its angular velocity there
+  std::vector<int> parent;        // per mobilized body: its parent's index
+  std::vector<Vec3> p_BM;         // per mobilized body: its M frame's origin in the body
+  // per mobilized body, for dyn_reactions_free_body (src/model/reaction.c): its M a +
+  // gyroscopic - applied force, origin, M frame's offset, subtree sum, reaction
+  std::vector<double> own, o, mo, sum, rf;
+  dyn_mkin Kp{};                  // the poses alone at the frame's q (dyn_mkin_eval_poses)
+  bool reactions = false;         // inverse_reactions follows the frames
+  const dyn_mkin *K = nullptr;    // the kinematics inverse_frame gave last
+  ~Inverse() { dyn_mkin_free(&Kp); }
 };
 
-// muscle tensions F (Nullable, nmuscle) along their paths at q: point forces and moving-point
-// corrections
-void add_muscles(const Inverse &I, const double *F, const double *q, Vector_<SpatialVec> &bodies,
-                 Vector &mob) {
-  for (int im = 0; F && im < I.m->mm.nmuscle; im++) {
-    if (F[im] != 0) dyn::apply_path_force(*I.S, I.S->state, I.S->eval_path(I.S->state, im, q), q,
-                                          F[im], bodies, mob);
-  }
-}
-
-// every mobilizer's reaction (I.rf: at its M frame, in ground, as calcMobilizerReactionForces)
-// for the frame's udot I.ud and body forces I.bodies on the state realized through Velocity,
-// without forward dynamics: Newton-Euler on each body from Simbody's accelerations, inertias and
-// gyroscopic forces, summed from the tips to the base (docs/model.md#reactions)
-void reactions_from_udot(Inverse &I) {
+// Simbody's per-body quantities for every mobilizer's reaction at the frame's udot I.ud and body
+// forces I.bodies on the state realized through Velocity, without forward dynamics: Newton-Euler
+// on each body from Simbody's accelerations, inertias and gyroscopic forces, summed from the
+// tips to the base in C (dyn_reactions_free_body, docs/model.md#reactions)
+void body_terms(Inverse &I) {
   const dyn::System &S = *I.S;
   const State &st = S.state;
   S.matter.calcBodyAccelerationFromUDot(st, I.ud, I.A);
-  I.FB = SpatialVec(Vec3(0), Vec3(0));
-  for (int b = S.matter.getNumBodies() - 1; b > 0; b--) {  // a parent's index is below its child's
-    const MobilizedBody &mb = S.matter.getMobilizedBody(MobilizedBodyIndex(b));
-    const Transform &X_GB = mb.getBodyTransform(st);
-    I.FB[b] += mb.getBodySpatialInertiaInGround(st) * I.A[b] +
-               S.matter.getGyroscopicForce(st, MobilizedBodyIndex(b)) - I.bodies[b];
-    const MobilizedBody &p = mb.getParentMobilizedBody();
-    I.FB[p.getMobilizedBodyIndex()] += shiftForceBy(I.FB[b], p.getBodyTransform(st).p() - X_GB.p());
-    I.rf[b] = shiftForceBy(I.FB[b], X_GB.R() * mb.getOutboardFrame(st).p());
+  for (int b = 1; b < (int)I.mobod.size(); b++) {
+    const MobilizedBody &mb = *I.mobod[b];
+    const SpatialVec F = mb.getBodySpatialInertiaInGround(st) * I.A[b] +
+                         S.matter.getGyroscopicForce(st, MobilizedBodyIndex(b)) - I.bodies[b];
+    const Vec3 m = I.X_GB[b].R() * I.p_BM[b];
+    for (int i = 0; i < 3; i++) {
+      I.own[6 * b + i] = F[0][i];
+      I.own[6 * b + 3 + i] = F[1][i];
+      I.o[3 * b + i] = I.X_GB[b].p()[i];
+      I.mo[3 * b + i] = m[i];
+    }
+    I.w[b] = mb.getBodyAngularVelocity(st);
   }
+}
+
+// every body's pose at the frame's state (I.X_GB), read from Simbody once; the kinematics at q:
+// S.kin's in full when the muscles' paths need it, else the bodies' poses (Simbody's) and, with
+// chains, the kinematic segments' from the C chains; without chains only the bodies' entries of
+// X_G are set, which is all that gravity reads
+const dyn_mkin &poses(Inverse &I, const double *q, bool full, bool chains) {
+  const dyn::System &S = *I.S;
+  for (int b = 0; b < (int)I.X_GB.size(); b++) {
+    I.X_GB[b] = I.mobod[b]->getBodyTransform(S.state);
+  }
+  if (full) return S.kin(S.state, q);
+  for (int s = 0; s < S.mm->nseg; s++) {
+    if (S.mm->seg[s].kinematic) continue;
+    const Transform &X = I.X_GB[S.mobod[s]];
+    for (int r = 0; r < 3; r++) {
+      for (int c = 0; c < 3; c++) I.Kp.X_G[s].R[3 * r + c] = X.R()[r][c];
+      I.Kp.X_G[s].p[r] = X.p()[r];
+    }
+  }
+  if (chains) dyn_mkin_eval_poses(&I.Kp, S.mm, q, I.Kp.X_G);
+  return I.Kp;
 }
 
 }  // namespace
 
 namespace dyn {
 
-// reactions (the third argument) need nothing more of the system (reactions_from_udot)
-dyn_status inverse_open(const dyn_model *m, int gravity, int, void **out, dyn_error *err) {
+dyn_status inverse_open(const dyn_model *m, int gravity, int reactions, void **out,
+                        dyn_error *err) {
   *out = nullptr;
   DYN_SHIM_TRY
   // restraints are applied as mobility forces (inverse_frame's tau_r), never twice
-  auto I = std::make_unique<Inverse>(
-      Inverse{m, build_system(m, gravity != 0, false), {}, {}, {}, {}, {}, {}, {}, {}});
+  auto I = std::make_unique<Inverse>();
+  I->S = build_system(m, gravity != 0, false);
   finish_system(*I->S);
   const int nu = I->S->state.getNU(), nb = I->S->matter.getNumBodies();
   for (Vector *v : {&I->mob, &I->ud, &I->res}) v->resize(nu);
-  for (Vector_<SpatialVec> *v : {&I->bodies, &I->ext, &I->A, &I->FB, &I->rf}) v->resize(nb);
+  for (Vector_<SpatialVec> *v : {&I->bodies, &I->ext, &I->A}) v->resize(nb);
+  for (std::vector<double> *v : {&I->own, &I->sum, &I->rf}) v->assign(6 * (size_t)nb, 0.0);
+  for (std::vector<double> *v : {&I->o, &I->mo}) v->assign(3 * (size_t)nb, 0.0);
+  I->X_GB.resize(nb);
+  I->w.assign(nb, Vec3(0));
+  I->reactions = reactions != 0;
+  if (dyn_mkin_init(&I->Kp, &m->mm) != DYN_OK) throw std::bad_alloc();
+  // the tree and each body's M frame, once (fixed from Stage::Instance on)
+  I->S->sys.realize(I->S->state, Stage::Instance);
+  I->parent.assign(nb, -1);
+  I->p_BM.assign(nb, Vec3(0));
+  I->mobod.assign(nb, &I->S->matter.getGround());
+  for (int b = 1; b < nb; b++) {
+    const MobilizedBody &mb = I->S->matter.getMobilizedBody(MobilizedBodyIndex(b));
+    I->mobod[b] = &mb;
+    I->parent[b] = mb.getParentMobilizedBody().getMobilizedBodyIndex();
+    I->p_BM[b] = mb.getOutboardFrame(I->S->state).p();
+  }
   *out = I.release();
   return DYN_OK;
   DYN_SHIM_CATCH(err)
@@ -77,15 +118,21 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
   DYN_SHIM_TRY
   Inverse &I = *static_cast<Inverse *>(inv);
   System &S = *I.S;
-  const int nq = I.m->mm.nq;
+  const int nq = S.mm->nq;
   set_state_q(S, q);
   set_state_u(S, u);
   S.sys.realize(S.state, Stage::Velocity);
+  // the engine poses dyn_model_calc_segment_poses gives: they serve gravity, the rotations and
+  // the reactions
+  I.K = &poses(I, q, F != nullptr, K || I.reactions);
   I.mob = 0;
   I.bodies = SpatialVec(Vec3(0), Vec3(0));
-  if (S.gravity) I.bodies += S.gravity->getBodyForces(S.state);
+  if (S.gravity) add_gravity(S, *I.K, I.bodies);
   for (int i = 0; tau_r && i < nq; i++) I.mob[S.q_uindex[i]] += tau_r[i];
-  add_muscles(I, F, q, I.bodies, I.mob);
+  for (int im = 0; F && im < S.mm->nmuscle; im++) {  // tensions along their paths at q
+    if (F[im] != 0) apply_path_force(S, S.state, S.eval_path(S.state, im, q), q, F[im], I.bodies,
+                                     I.mob);
+  }
   I.ext = SpatialVec(Vec3(0), Vec3(0));
   for (int l = 0; L && l < nload; l++) apply_segment_load(S, S.state, q, L[l], I.ext);
   I.bodies += I.ext;
@@ -96,22 +143,19 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
   // a coupled mobility's residual is carried by its coordinate (docs/model.md#coupled-coordinates)
   fold_coupled(S, I.res);
   for (int i = 0; i < nq; i++) tau[i] = I.res[S.q_uindex[i]];
-  if (K) *K = &S.kin(S.state, q);  // the engine poses dyn_model_calc_segment_poses gives
+  if (K) *K = I.K;
   return DYN_OK;
   DYN_SHIM_CATCH(err)
 }
 
-dyn_status inverse_reactions(void *inv, const double *q, const double *F,
-                             const dyn_segment_load *L, int nload, int joint,
-                             const unsigned char *mask, dyn_reaction *out, dyn_error *err) {
+dyn_status inverse_reactions(void *inv, double *rf, double *a_com, dyn_error *err) {
   DYN_SHIM_TRY
   Inverse &I = *static_cast<Inverse *>(inv);
-  reactions_from_udot(I);  // from inverse_frame's udot and body forces; serves every joint
-  for (int ij = mask ? 0 : joint; ij < (mask ? I.m->mm.njoint : joint + 1); ij++) {
-    if (mask && !mask[ij]) continue;
-    joint_reaction(*I.S, I.S->state, I.rf, &I.A, ij, q, F, mask ? out + ij : out, nullptr, L,
-                   nload);
-  }
+  body_terms(I);  // from inverse_frame's udot and body forces
+  dyn_reactions_free_body((int)I.mobod.size(), I.parent.data(), I.o.data(), I.mo.data(),
+                          I.own.data(), I.sum.data(), I.rf.data());
+  joint_reactions_of(*I.S, I.rf.data(), rf);
+  com_accelerations(*I.S, I.A, I.w, *I.K, a_com);
   return DYN_OK;
   DYN_SHIM_CATCH(err)
 }

@@ -274,6 +274,12 @@ int dyn_mkin_holds(const dyn_mkin *K, const dyn_mmodel *m, const double *q);
  * poses in ground of the segments that are bodies (kinematic entries ignored), as an engine
  * computed them; NULL composes the joint chains from the ground out. */
 void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_xform *X_body);
+/* only the poses of dyn_mkin_eval (X_G, X_GH, X_HS, the same values), without the twists,
+ * for callers that need no moment arms or point motions (inverse dynamics' rotations and
+ * reactions); K is left not valid, so a later dyn_mkin_eval at any q evaluates in full.
+ * X_body may be K->X_G itself (the bodies' poses written there first). */
+void dyn_mkin_eval_poses(dyn_mkin *K, const dyn_mmodel *m, const double *q,
+                         const dyn_xform *X_body);
 
 /* ---- muscle path geometry (docs/formats.md#msl-path-points) ---------------------------------- */
 
@@ -382,6 +388,31 @@ void dyn_path_pull(const dyn_path *pe, double F, const char *in, double out[3]);
  * kinematic or massless segment (a kinematic segment's mass is lumped in its host). */
 int dyn_gravity_force(const dyn_mmodel *mm, const dyn_mkin *K, int s, double moment[3],
                       double f[3]);
+
+/* ---- joint reactions (reaction.c, docs/model.md#reactions) ------------------------------- */
+
+/* Joint ij's reaction and its decomposition (gravity, inertial, muscle and external parts),
+ * all in the parent segment's frame, from what the engine computed at one state: rf (6, Nullable:
+ * a joint without a mobilizer, zero) the reaction on the child at the joint's M frame, moment
+ * then force, in ground; a_com (nseg x 3) each segment's mass-centre acceleration in ground
+ * (read for the massive non-kinematic segments only); K the kinematics at q. tension
+ * (nmuscle, N; Nullable: none): the path of each nonzero tension is evaluated at K into path
+ * (scratch from dyn_path_init, untouched without tensions) and pulls on the distal set; only
+ * K's poses are read otherwise. loads (nload, Nullable) the external loads. muscle_part
+ * Nullable (nmuscle x 3): each muscle's part. */
+void dyn_joint_reaction_split(const dyn_mmodel *mm, const dyn_mkin *K, const double *q, int ij,
+                              const double *rf, const double *a_com, const double *tension,
+                              const dyn_segment_load *loads, int nload, dyn_path *path,
+                              dyn_reaction *out, double *muscle_part);
+/* Every mobilized body's reaction by the free-body method (docs/model.md#reactions), nb bodies
+ * of an engine's tree, body 0 the ground and parent[b] < b: own (nb x 6, moment then force, in
+ * ground at the body's origin) each body's M a + gyroscopic force - applied forces at the
+ * prescribed accelerations, o (nb x 3) the body origins and mo (nb x 3) each body's M frame
+ * origin from its own origin, in ground. sum (nb x 6, scratch) the subtree sums at the body
+ * origins; rf (nb x 6; entry 0 untouched) each body's reaction from its parent, at its M frame,
+ * in ground (calcMobilizerReactionForces' convention). */
+void dyn_reactions_free_body(int nb, const int *parent, const double *o, const double *mo,
+                             const double *own, double *sum, double *rf);
 
 #ifdef __cplusplus
 }
