@@ -167,7 +167,6 @@ void dyn_mkin_eval_poses(dyn_mkin *K, const dyn_mmodel *m, const double *q,
 }
 
 void dyn_mkin_eval(dyn_mkin *K, const dyn_mmodel *m, const double *q, const dyn_xform *X_body) {
-  const int nq = m->nq;
   if (dyn_mkin_holds(K, m, q)) return;
   poses(K, m, q, X_body, 1);
   for (int ij = 0; ij < m->njoint; ij++) owned_twists(K, m, ij, q);
