@@ -25,7 +25,12 @@ foreach(v CMAKE_C_FLAGS_RELEASE CMAKE_C_FLAGS_RELWITHDEBINFO CMAKE_C_FLAGS_MINSI
           CMAKE_CXX_FLAGS_RELEASE CMAKE_CXX_FLAGS_RELWITHDEBINFO CMAKE_CXX_FLAGS_MINSIZEREL)
   string(REPLACE "-DNDEBUG" "" ${v} "${${v}}")
 endforeach()
-string(REPLACE "-O3" "-O2" CMAKE_C_FLAGS_RELEASE "${CMAKE_C_FLAGS_RELEASE}")
+# C at -O3 (the right-hand side's paths, kinematics and muscle model, CVODE's per-step
+# arithmetic): the 1-s kick takes 3.7 % fewer instructions than at -O2 with the same bits (no
+# -ffast-math, and baseline x86-64 has no FMA to contract into; the lab and body40 outputs are
+# cmp-identical). C++ (the shim over Simbody, built -O2 by Debian) stays at -O2.
+string(REPLACE "-O2" "-O3" CMAKE_C_FLAGS_RELEASE "${CMAKE_C_FLAGS_RELEASE}")
+string(REPLACE "-O2" "-O3" CMAKE_C_FLAGS_RELWITHDEBINFO "${CMAKE_C_FLAGS_RELWITHDEBINFO}")
 string(REPLACE "-O3" "-O2" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter $<$<COMPILE_LANGUAGE:CXX>:-Wno-array-bounds>)
