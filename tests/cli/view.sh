@@ -38,12 +38,24 @@ ls /usr/lib/*/simbody/libexec/simbody-visualizer >/dev/null 2>&1 || command -v s
 # under Xvfb: play the kick 8x slower (8 s), screenshot the root window after 2 s and 4 s
 # (the visualizer starts in a second process, with software OpenGL)
 export cli jnt msl mot tmp
-timeout 120 xvfb-run -a -s "-screen 0 1024x768x24" bash -c '
-  "$cli" view "$jnt" "$msl" "$mot" --slowdown 8 >"$tmp/view.out" 2>&1 & p=$!
-  import -window root "$tmp/blank.png" 2>/dev/null
-  sleep 2; import -window root "$tmp/shot1.png"
-  sleep 2; import -window root "$tmp/shot2.png"
-  wait $p; echo $? >"$tmp/view.rc"' >/dev/null 2>&1
+under_xvfb() {
+  rm -f "$tmp/view.rc" "$tmp"/*.png
+  timeout 120 xvfb-run -a -s "-screen 0 1024x768x24" bash -c '
+    "$cli" view "$jnt" "$msl" "$mot" --slowdown 8 >"$tmp/view.out" 2>&1 & p=$!
+    import -window root "$tmp/blank.png" 2>/dev/null
+    sleep 2; import -window root "$tmp/shot1.png"
+    sleep 2; import -window root "$tmp/shot2.png"
+    wait $p; echo $? >"$tmp/view.rc"' >/dev/null 2>&1
+}
+under_xvfb
+# once seen on a loaded machine (the sanitizer stage, two tests at a time): the visualizer's
+# freeglut could not open the display xvfb-run had just started. That is the X server's start,
+# not dynsim: run it once more, and say so; any other failure counts at once.
+if [ "$(cat "$tmp/view.rc" 2>/dev/null)" != 0 ] && grep -q "failed to open display" "$tmp/view.out"; then
+  echo "view.sh: the visualizer could not open Xvfb's display ($(head -1 "$tmp/view.out")); once more"
+  sleep 2
+  under_xvfb
+fi
 [ -f "$tmp/view.rc" ] || fail "view under Xvfb did not finish within 120 s"
 [ "$(cat "$tmp/view.rc" 2>/dev/null)" = 0 ] || fail "view under Xvfb: exit $(cat "$tmp/view.rc" 2>/dev/null): $(cat "$tmp/view.out")"
 
