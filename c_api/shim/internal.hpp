@@ -90,6 +90,7 @@ const double *state_q(const System &S, const SimTK::State &st);  // into S.qs
 const double *state_u(const System &S, const SimTK::State &st);  // into S.us
 
 SimTK::Transform to_transform(const dyn_xform &X);
+void to_xform(const SimTK::Transform &X, dyn_xform &out);  // and back
 // Pose of a segment in ground at q
 SimTK::Transform segment_pose(const System &S, const SimTK::State &st, int seg, const double *q);
 

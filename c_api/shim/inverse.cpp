@@ -62,12 +62,7 @@ const dyn_mkin &poses(Inverse &I, const double *q, bool full, bool chains) {
   }
   if (full) return S.kin(S.state, q);
   for (int s = 0; s < S.mm->nseg; s++) {
-    if (S.mm->seg[s].kinematic) continue;
-    const Transform &X = I.X_GB[S.mobod[s]];
-    for (int r = 0; r < 3; r++) {
-      for (int c = 0; c < 3; c++) I.Kp.X_G[s].R[3 * r + c] = X.R()[r][c];
-      I.Kp.X_G[s].p[r] = X.p()[r];
-    }
+    if (!S.mm->seg[s].kinematic) dyn::to_xform(I.X_GB[S.mobod[s]], I.Kp.X_G[s]);
   }
   if (chains) dyn_mkin_eval_poses(&I.Kp, S.mm, q, I.Kp.X_G);
   return I.Kp;

@@ -251,16 +251,19 @@ Transform to_transform(const dyn_xform &X) {
   return Transform(Rotation(R, true), Vec3(X.p[0], X.p[1], X.p[2]));
 }
 
+void to_xform(const Transform &X, dyn_xform &out) {
+  for (int r = 0; r < 3; r++) {
+    for (int c = 0; c < 3; c++) out.R[3 * r + c] = X.R()[r][c];
+    out.p[r] = X.p()[r];
+  }
+}
+
 const dyn_mkin &System::kin(const State &st, const double *q) const {
   if (dyn_mkin_holds(&kc, mm, q)) return kc;
   body_poses.resize(mm->nseg);
   for (int s = 0; s < mm->nseg; s++) {
     if (mm->seg[s].kinematic) continue;
-    const Transform X = matter.getMobilizedBody(mobod[s]).getBodyTransform(st);
-    for (int r = 0; r < 3; r++) {
-      for (int c = 0; c < 3; c++) body_poses[s].R[3 * r + c] = X.R()[r][c];
-      body_poses[s].p[r] = X.p()[r];
-    }
+    to_xform(matter.getMobilizedBody(mobod[s]).getBodyTransform(st), body_poses[s]);
   }
   dyn_mkin_eval(&kc, mm, q, body_poses.data());
   return kc;
