@@ -22,6 +22,9 @@ struct dyn_sim_engine {
   ZIndex z0;                 // the muscles' (a, lm) pairs in the force subsystem's z, from here
   CacheEntryIndex cacheix;   // the muscles' dyn_muscle_eval (nmuscle)
   std::unique_ptr<Integrator> integ;
+  // no constraints and qdot = u for every mobilizer: op_set_y realizes only the matter's
+  // position and velocity kinematics, which is all the fast rhs's operators read
+  bool kinematics_only = false;
   long rhs_extra = 0;  // Simbody integrators: realizations of the integrators replaced so far
   SimTK::Vector mob, res, udot, g, x;    // scratch (nu): the engine operations' in- and outputs
   SimTK::Vector_<SimTK::SpatialVec> bodies;  // scratch (nbody): applied body forces
@@ -130,17 +133,27 @@ void put_changed(const Vector &v, const double *y, Upd upd) {
 }
 
 // Write y's q, u and z into the State only where they changed (a change of u alone, the
-// Jacobian's u columns, keeps the Position stage realized); then realize through Velocity.
+// Jacobian's u columns, keeps the position kinematics realized); then realize through
+// Velocity, or (kinematics_only) only the matter's position and velocity kinematics: the
+// body poses and velocities, H and the velocity-dependent terms that the residual, M^-1 and
+// the paths read, without the stage machinery of every subsystem (docs/model.md#integrators).
 int op_set_y(void *ctx, const double *y, double *q, double *u) {
-  dyn::System &S = *((Engine *)ctx)->S;
+  Engine *s = (Engine *)ctx;
+  dyn::System &S = *s->S;
   return guarded(nullptr, 0, [&] {
     State &st = S.state;
     const int nQ = st.getNQ(), nU = st.getNU();
     put_changed(st.getQ(), y, [&]() -> Vector & { return st.updQ(); });
     put_changed(st.getU(), y + nQ, [&]() -> Vector & { return st.updU(); });
     put_changed(st.getZ(), y + nQ + nU, [&]() -> Vector & { return st.updZ(); });
-    dyn::couple_state(S, st);  // coupled mobilities on the constraint manifold (no-op without)
-    S.sys.realize(st, Stage::Velocity);
+    if (s->kinematics_only) {
+      if (st.getSystemStage() < Stage::Instance) S.sys.realize(st, Stage::Instance);
+      S.matter.realizePositionKinematics(st);
+      S.matter.realizeVelocityKinematics(st);
+    } else {
+      dyn::couple_state(S, st);  // coupled mobilities on the constraint manifold
+      S.sys.realize(st, Stage::Velocity);
+    }
     dyn::get_state_q(S, q);
     dyn::get_state_u(S, u);
   });
@@ -206,7 +219,8 @@ int op_accel(void *ctx, const double *q, const double *mob, const dyn_segment_lo
     S.matter.calcResidualForceIgnoringConstraints(st, s->mob, s->bodies, s->udot, s->res);
     s->res *= -1;  // f_applied - c(q, u)
     S.matter.multiplyByMInv(st, s->res, s->udot);
-    const Vector &qdot = st.getQDot();
+    // qdot = u (kinematics_only), else the Velocity stage's qdot
+    const Vector &qdot = s->kinematics_only ? st.getU() : st.getQDot();
     for (int i = 0; i < nQ; i++) ydot[i] = qdot[i];
     for (int i = 0; i < nU; i++) ydot[nQ + i] = s->udot[i];
   });
@@ -321,6 +335,8 @@ dyn_status engine_open(dyn_sim *h, dyn_error *err) {
   const int zy = st.getZStart() + s->S->forces.getZStart(st);
   for (int im = 0; im < s->c.nmuscle; im++) first[im] = zy + s->za(im);
   const bool fast = s->S->matter.getNumConstraints() == 0;  // M^-1 alone ignores constraints
+  // every mobilizer of a sim's system (Weld, Pin, the SIMM custom mobilizer) has qdot = u
+  s->kinematics_only = fast && st.getNQ() == st.getNU();
   if (dyn_simode_init(&h->o, &h->c, &kOps, s, st.getNY(), st.getNQ(), st.getNU(),
                       s->S->q_uindex.data(), first.data(), fast, &s->S->path) != DYN_OK) {
     return dyn_error_set(err, DYN_ERR_NOMEM, nullptr, 0, "out of memory");
