@@ -29,7 +29,7 @@ struct Inverse {
 };
 
 // Simbody's per-body quantities for every mobilizer's reaction at the frame's udot I.ud and body
-// forces I.bodies on the state realized through Velocity, without forward dynamics: Newton-Euler
+// forces I.bodies on the state's realized velocity kinematics, without forward dynamics: Newton-Euler
 // on each body from Simbody's accelerations, inertias and gyroscopic forces, summed from the
 // tips to the base in C (dyn_reactions_free_body, docs/model.md#reactions)
 void body_terms(Inverse &I) {
@@ -116,7 +116,11 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
   const int nq = S.mm->nq;
   set_state_q(S, q);
   set_state_u(S, u);
-  S.sys.realize(S.state, Stage::Velocity);
+  // the matter's position and velocity kinematics alone: poses, velocities, H, the spatial
+  // inertias and the velocity-dependent terms, all the residual and the reactions read, without
+  // every subsystem's stage bookkeeping (docs/model.md#integrators)
+  S.matter.realizePositionKinematics(S.state);
+  S.matter.realizeVelocityKinematics(S.state);
   // the engine poses dyn_model_calc_segment_poses gives: they serve gravity, the rotations and
   // the reactions
   I.K = &poses(I, q, F != nullptr, K || I.reactions);
