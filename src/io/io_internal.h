@@ -230,9 +230,12 @@ void dyn_fmt_number(char *buf, size_t size, const char *fmt, double v);
 #define DYN_FMT_FIXED_SIZE 720
 void dyn_fmt_fixed(char *buf, size_t size, double v);
 /* Give a writer's temporary output file (af->direct == 0, just opened) a stdio buffer of
- * min(want, 1 MiB) bytes so that a file of up to that size goes out in one write() instead of
- * one per 4 KiB. Returns the buffer, to be freed after the file is committed or aborted (NULL:
- * stdio's own buffer is kept; stdout and devices always keep theirs). mot_write.c. */
+ * min(want, 16 KiB) bytes: a write() per 16 KiB instead of one per 4 KiB. Not more: a buffer
+ * the size of the file (it was up to 1 MiB) is fresh heap memory on every run, and faulting its
+ * pages in cost more than the write() calls it saved (the inverse run's 75 KB of output: 0.20 ms
+ * more inside the run, benchmarks/README.md "Session 7"). Returns the buffer, to be freed after
+ * the file is committed or aborted (NULL: stdio's own buffer is kept; stdout and devices always
+ * keep theirs). mot_write.c. */
 char *dyn_io_file_buffer(dyn_atomic_file *af, size_t want);
 
 #ifdef __cplusplus

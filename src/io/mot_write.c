@@ -59,7 +59,7 @@ int dyn_motion_find_column(const dyn_motion *mot, const char *name) {
 
 char *dyn_io_file_buffer(dyn_atomic_file *af, size_t want) {
   if (af->direct != 0 || want <= BUFSIZ) return NULL;
-  const size_t size = want < ((size_t)1 << 20) ? want : ((size_t)1 << 20);
+  const size_t size = want < ((size_t)1 << 14) ? want : ((size_t)1 << 14);
   char *buf = malloc(size);
   if (buf && setvbuf(af->fp, buf, _IOFBF, size) != 0) {
     free(buf);
@@ -111,7 +111,7 @@ dyn_status dyn_motion_write(const char *path, const dyn_motion *mot, double step
   dyn_status st = dyn_atomic_open(&af, path, err);
   if (st != DYN_OK) return st;
   FILE *fp = af.fp;
-  /* the whole text in one write when it fits 1 MiB: header, names, values of <= 25 characters */
+  /* writes of up to 16 KiB (dyn_io_file_buffer): header, names, values of <= 25 characters */
   char *iobuf = dyn_io_file_buffer(&af, 4096 + (size_t)mot->ncol * 64 +
                                             (size_t)mot->nrow * (size_t)mot->ncol * 26);
   char a[64], b[64];
