@@ -198,7 +198,8 @@ DYN_API dyn_inverse_def dyn_inverse_def_default(void);
 struct dyn_reaction; /* below */
 /* METHOD. tau (nframe x nq) = M(q) udot + C(q,u) - applied generalized forces: the joint
  * torques (N m, N) that reproduce the motion q, u, udot (each nframe x nq, SI). Nullable: def
- * (defaults). Thread-safe (builds its own System). */
+ * (defaults). Thread-safe: the call borrows the System the model kept from its assembly at
+ * load when no other call has it, else builds its own. */
 DYN_API dyn_status dyn_model_calc_inverse_dynamics(const dyn_model *m, const dyn_inverse_def *def,
                                                    int nframe, const double *q, const double *u,
                                                    const double *udot, int nq, double *tau,

@@ -125,10 +125,13 @@ void apply_segment_load(const System &S, const SimTK::State &st, const double *q
                         SimTK::Vector_<SimTK::SpatialVec> &bodyForces);
 
 // the inverse-dynamics operations of the model engine (inverse.cpp; dyn_model_engine,
-// src/model/handle.h)
+// src/model/handle.h); inverse_make builds what inverse_open lends (throws std::exception),
+// the system the model keeps from its assembly at load
+void *inverse_make(const dyn_model *m);
 dyn_status inverse_open(const dyn_model *m, int gravity, int reactions, void **inv,
                         dyn_error *err);
 void inverse_close(void *inv);
+void inverse_free(void *inv);
 dyn_status inverse_frame(void *inv, const double *q, const double *u, const double *a,
                          const double *tau_r, const double *F, const dyn_segment_load *L,
                          int nload, double *tau, const dyn_mkin **K, dyn_error *err);

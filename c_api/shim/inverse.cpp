@@ -10,6 +10,7 @@ using namespace SimTK;
 namespace {
 
 struct Inverse {
+  const dyn_model *m = nullptr;   // the model whose kept system this may be (inverse_close)
   std::unique_ptr<dyn::System> S;
   Vector mob, ud, res;
   Vector_<SpatialVec> bodies, ext;
@@ -23,6 +24,7 @@ struct Inverse {
   // gyroscopic - applied force, origin, M frame's offset, subtree sum, reaction
   std::vector<double> own, o, mo, sum, rf;
   dyn_mkin Kp{};                  // the poses alone at the frame's q (dyn_mkin_eval_poses)
+  bool gravity = false;           // gravity applied (the system always has the element)
   bool reactions = false;         // inverse_reactions follows the frames
   const dyn_mkin *K = nullptr;    // the kinematics inverse_frame gave last
   ~Inverse() { dyn_mkin_free(&Kp); }
@@ -72,13 +74,13 @@ const dyn_mkin &poses(Inverse &I, const double *q, bool full, bool chains) {
 
 namespace dyn {
 
-dyn_status inverse_open(const dyn_model *m, int gravity, int reactions, void **out,
-                        dyn_error *err) {
-  *out = nullptr;
-  DYN_SHIM_TRY
-  // restraints are applied as mobility forces (inverse_frame's tau_r), never twice
+// the system and per-body arrays of m's inverse calls; throws std::exception on failure.
+// Gravity's element is always there (inverse_open's flag says whether it is applied);
+// restraints are applied as mobility forces (inverse_frame's tau_r), never twice.
+void *inverse_make(const dyn_model *m) {
   auto I = std::make_unique<Inverse>();
-  I->S = build_system(m, gravity != 0, false);
+  I->m = m;
+  I->S = build_system(m, true, false);
   finish_system(*I->S);
   const int nu = I->S->state.getNU(), nb = I->S->matter.getNumBodies();
   for (Vector *v : {&I->mob, &I->ud, &I->res}) v->resize(nu);
@@ -87,7 +89,6 @@ dyn_status inverse_open(const dyn_model *m, int gravity, int reactions, void **o
   for (std::vector<double> *v : {&I->o, &I->mo}) v->assign(3 * (size_t)nb, 0.0);
   I->X_GB.resize(nb);
   I->w.assign(nb, Vec3(0));
-  I->reactions = reactions != 0;
   if (dyn_mkin_init(&I->Kp, &m->mm) != DYN_OK) throw std::bad_alloc();
   // the tree and each body's M frame, once (fixed from Stage::Instance on)
   I->S->sys.realize(I->S->state, Stage::Instance);
@@ -100,12 +101,30 @@ dyn_status inverse_open(const dyn_model *m, int gravity, int reactions, void **o
     I->parent[b] = mb.getParentMobilizedBody().getMobilizedBodyIndex();
     I->p_BM[b] = mb.getOutboardFrame(I->S->state).p();
   }
-  *out = I.release();
+  return I.release();
+}
+
+// the model's kept system when no other call has it (dyn_model_borrow_inverse: the one
+// assembled at load), else a new one
+dyn_status inverse_open(const dyn_model *m, int gravity, int reactions, void **out,
+                        dyn_error *err) {
+  *out = nullptr;
+  DYN_SHIM_TRY
+  Inverse *I = static_cast<Inverse *>(dyn_model_borrow_inverse(m));
+  if (!I) I = static_cast<Inverse *>(inverse_make(m));
+  I->gravity = gravity != 0;
+  I->reactions = reactions != 0;
+  *out = I;
   return DYN_OK;
   DYN_SHIM_CATCH(err)
 }
 
-void inverse_close(void *inv) { delete static_cast<Inverse *>(inv); }
+void inverse_close(void *inv) {
+  Inverse *I = static_cast<Inverse *>(inv);
+  if (I && !dyn_model_return_inverse(I->m, I)) delete I;
+}
+
+void inverse_free(void *inv) { delete static_cast<Inverse *>(inv); }
 
 dyn_status inverse_frame(void *inv, const double *q, const double *u, const double *a,
                          const double *tau_r, const double *F, const dyn_segment_load *L,
@@ -126,7 +145,7 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
   I.K = &poses(I, q, F != nullptr, K || I.reactions);
   I.mob = 0;
   I.bodies = SpatialVec(Vec3(0), Vec3(0));
-  if (S.gravity) add_gravity(S, *I.K, I.bodies);
+  if (I.gravity) add_gravity(S, *I.K, I.bodies);
   for (int i = 0; tau_r && i < nq; i++) I.mob[S.q_uindex[i]] += tau_r[i];
   for (int im = 0; F && im < S.mm->nmuscle; im++) {  // tensions along their paths at q
     if (F[im] != 0) apply_path_force(S, S.state, S.eval_path(S.state, im, q), q, F[im], I.bodies,

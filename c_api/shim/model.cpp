@@ -46,11 +46,18 @@ dyn_status station_velocity(void *pose, int s, const double ch[3], double v[3], 
   DYN_SHIM_CATCH(err)
 }
 
-// assemble once: Simbody-level problems at load (the message: src/model/query.c)
-dyn_status assemble(const dyn_model *m) {
+// assemble once: Simbody-level problems at load (the message: src/model/query.c); the system
+// is the one the model's inverse calls then borrow (inverse.cpp), so a run's inverse dynamics
+// does not build it again
+dyn_status assemble(const dyn_model *m, void **spare) {
+  if (spare) *spare = nullptr;
   try {
-    auto S = dyn::build_system(m, true);
-    dyn::finish_system(*S);
+    void *I = dyn::inverse_make(m);
+    if (spare) {
+      *spare = I;
+    } else {
+      dyn::inverse_free(I);
+    }
     return DYN_OK;
   } catch (const std::exception &) {
     return DYN_ERR_MODEL;
@@ -67,6 +74,7 @@ const dyn_model_engine engine = {pose,
                                  assemble,
                                  dyn::inverse_open,
                                  dyn::inverse_close,
+                                 dyn::inverse_free,
                                  dyn::inverse_frame,
                                  dyn::inverse_reactions};
 

@@ -32,16 +32,20 @@ typedef struct dyn_model_engine {
   /* at load (dyn_model_load_with): fit the GCV function f to its samples at cutoff_hz
    * (docs/model.md#gcv-smoothing); assemble m's system once, so that problems only the
    * engine sees are reported at load: DYN_OK, DYN_ERR_MODEL when it refuses m, DYN_ERR_INTERNAL
-   * for an unknown failure (dyn_model_load_with writes the message) */
+   * for an unknown failure (dyn_model_load_with writes the message). *spare (Nullable: the
+   * engine keeps nothing) gets what inverse_open would give for m, the assembled system kept
+   * for the model's inverse calls (dyn_model_borrow_inverse), freed by inverse_free. */
   dyn_status (*fit_gcv)(dyn_function *f, double cutoff_hz, dyn_error *err);
-  dyn_status (*assemble)(const struct dyn_model *m);
+  dyn_status (*assemble)(const struct dyn_model *m, void **spare);
   /* inverse dynamics (src/sim/inverse.c, c_api/shim/inverse.cpp): *inv a system of m with
    * gravity applied when `gravity`, restraints not applied (the caller passes them as tau_r),
-   * ready for inverse_reactions when `reactions`; NULL after a failure. Freed by
-   * inverse_close. */
+   * ready for inverse_reactions when `reactions`; NULL after a failure. Ended by
+   * inverse_close: the model's kept system (assemble's spare) goes back to the model, any
+   * other is freed (inverse_free). */
   dyn_status (*inverse_open)(const struct dyn_model *m, int gravity, int reactions, void **inv,
                              dyn_error *err);
   void (*inverse_close)(void *inv);
+  void (*inverse_free)(void *inv);
   /* one frame at q, u, accelerations a (nq): tau (nq) the mobility forces that give a with the
    * applied forces, which are gravity, tau_r (Nullable, nq: the restraint torques), the muscle
    * tensions F (Nullable, nmuscle) along their paths and the loads L (nload, Nullable);
@@ -63,7 +67,19 @@ struct dyn_model {
   int has_msl;    /* msl holds a read muscle file */
   dyn_mmodel mm;  /* resolved from jnt and msl (resolve.c) */
   const dyn_model_engine *engine;  /* the calc functions' engine (NULL: they fail) */
+  /* the engine's inverse-dynamics system kept from the assembly at load (assemble's spare,
+   * NULL: none), lent to one inverse call at a time: spare_busy, only through the atomics of
+   * dyn_model_borrow_inverse / dyn_model_return_inverse, so calls from several threads on
+   * one model stay safe (the others build their own) */
+  void *spare;
+  int spare_busy;
 };
+
+/* m's kept inverse system if no other call has it (then it is this caller's until
+ * dyn_model_return_inverse), else NULL (the caller builds its own) */
+void *dyn_model_borrow_inverse(const struct dyn_model *m);
+/* give back inv if it is m's kept system (returns 1), else 0 (the caller frees it) */
+int dyn_model_return_inverse(const struct dyn_model *m, void *inv);
 
 /* dyn_model_load (dynsim.h) over the engine e: read the joint file and (msl_path Nullable) the
  * muscle file, fit their GCV functions through e->fit_gcv, resolve (resolve.c), then

@@ -50,7 +50,7 @@ dyn_model *dyn_model_load_with(const dyn_model_engine *engine, const char *jnt_p
   }
   m->engine = engine;
   if (read_and_resolve(m, jnt_path, msl_path, err) == DYN_OK) {
-    const dyn_status st = engine->assemble(m);
+    const dyn_status st = engine->assemble(m, &m->spare);
     if (st == DYN_OK) return m;
     if (st == DYN_ERR_MODEL) {
       /* the engine's own text (SimTK file names, origin-shifted numbers) means nothing to a
@@ -68,10 +68,23 @@ dyn_model *dyn_model_load_with(const dyn_model_engine *engine, const char *jnt_p
 
 void dyn_model_destroy(dyn_model *m) {
   if (!m) return;
+  if (m->spare && m->engine && m->engine->inverse_free) m->engine->inverse_free(m->spare);
   dyn_mmodel_free(&m->mm);
   dyn_jnt_free(&m->jnt);
   dyn_msl_free(&m->msl);
   free(m);
+}
+
+void *dyn_model_borrow_inverse(const dyn_model *m) {
+  if (!m || !m->spare) return NULL;
+  int *busy = (int *)&m->spare_busy;  /* logically mutable: the lending flag alone */
+  return __atomic_exchange_n(busy, 1, __ATOMIC_ACQUIRE) == 0 ? m->spare : NULL;
+}
+
+int dyn_model_return_inverse(const dyn_model *m, void *inv) {
+  if (!m || !inv || inv != m->spare) return 0;
+  __atomic_store_n((int *)&m->spare_busy, 0, __ATOMIC_RELEASE);
+  return 1;
 }
 
 int dyn_model_nq(const dyn_model *m) { return m ? m->mm.nq : 0; }

@@ -116,7 +116,7 @@ dyn_status dyn_scene_add_path(dyn_scene *sc, int np, const double *value) {
 static dyn_status curve(dyn_scene *sc, const dyn_mwrap *w, const double o[3], const double a[3],
                         const double b[3], double span) {
   const double *R = &sc->rot[9 * w->segment], *org = &sc->pos[3 * w->segment];
-  double prev[3];
+  double prev[3] = {0, 0, 0};  /* set at k = 0 (gcc -O3 cannot see it) */
   for (int k = 0; k <= 48; k++) {
     const double t = span * k / 48.0;
     double pw[3], ps[3], g[3];

@@ -59,7 +59,8 @@ dyn_status dyn_run_inverse(dyn_run_ctx *c, dyn_run_result *res, dyn_error *err) 
   const int want_reac = c->p->output_joint_reaction_forces || c->p->output_joint_reaction_torques;
   /* one pass over the frames: the torques, every segment's rotation (the child-frame reaction
    * columns) and every joint's reaction with those torques applied (docs/model.md#reactions),
-   * all from one Simbody system and one state realized through velocities per frame */
+   * all from one Simbody system (the one the model kept from its assembly at load) and one
+   * state with its velocity kinematics realized per frame */
   if (want_reac) {
     rot = malloc(sizeof(double) * 9 * ((size_t)n * ns + 1));
     reac = calloc((size_t)n * nj + 1, sizeof *reac);

@@ -87,8 +87,9 @@ static dyn_status hand_fit_gcv(dyn_function *f, double cutoff_hz, dyn_error *err
   return DYN_OK;
 }
 
-static dyn_status hand_assemble(const dyn_model *m) {
+static dyn_status hand_assemble(const dyn_model *m, void **spare) {
   (void)m;
+  (void)spare; /* keeps nothing */
   nassemble++;
   if (fail_assemble) return fail_assemble == 1 ? DYN_ERR_MODEL : DYN_ERR_INTERNAL;
   return DYN_OK;
