@@ -27,8 +27,10 @@ struct StateFailure : std::runtime_error {
 };
 
 // Test hook (tests/unit/function_based_oracle.hpp): makes the mobilizer of joint J, which has
-// no coupled mobilities, in place of Simbody's Pin and the SIMM custom mobilizer
+// no coupled mobilities, in place of Simbody's Pin and the SIMM custom mobilizer; X_PF the
+// joint's parent frame in parent's body (identity unless the parent is welded to ground)
 using MobilizerFactory = SimTK::MobilizedBody (*)(SimTK::MobilizedBody &parent,
+                                                  const SimTK::Transform &X_PF,
                                                   const SimTK::Body &body, const dyn_mmodel *mm,
                                                   const dyn_mjoint &J);
 
@@ -39,6 +41,12 @@ struct System {
   SimTK::GeneralForceSubsystem forces;
   std::unique_ptr<SimTK::Force::Gravity> gravity;  // handle (the subsystem owns the element)
   std::vector<SimTK::MobilizedBodyIndex> mobod;  // per segment: host body's mobilized body
+  // segments welded to ground, part of Simbody's Ground (docs/model.md#ground-welds): flags
+  // and fixed poses in ground (nseg; dyn_mmodel_ground_welds); nwelded 0: none merged
+  std::vector<char> welded;
+  std::vector<dyn_xform> X_weld;
+  int nwelded = 0;
+  mutable std::vector<double> weld_own;  // scratch (nseg x 6): their applied forces
   std::vector<SimTK::MobilizedBodyIndex> joint_mobod;  // per model joint (kinematic: invalid)
   std::vector<int> q_uindex;  // per model coordinate: its index in the State's u (and q)
   std::vector<int> joint_u0;  // per model joint: its mobilizer's first index in u (-1 none)
@@ -69,10 +77,11 @@ struct System {
 
 // Build the system: bodies, mobilizers, gravity, restraints (a force element; inverse
 // dynamics passes with_restraints = false and applies them itself as mobility forces).
-// Muscles are added by the caller (sims). Throws std::exception on failure.
+// Muscles are added by the caller (sims). merge_welds false (tests): a Weld body for every
+// segment welded to ground too. Throws std::exception on failure.
 std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity,
                                      bool with_restraints = true,
-                                     MobilizerFactory custom = nullptr);
+                                     MobilizerFactory custom = nullptr, bool merge_welds = true);
 void finish_system(System &S);  // realizeTopology, the model order of the State (q: callers)
 
 // model coordinates (and speeds) into and out of S.state or another State of S

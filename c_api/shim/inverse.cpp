@@ -64,7 +64,11 @@ const dyn_mkin &poses(Inverse &I, const double *q, bool full, bool chains) {
   }
   if (full) return S.kin(S.state, q);
   for (int s = 0; s < S.mm->nseg; s++) {
-    if (!S.mm->seg[s].kinematic) dyn::to_xform(I.X_GB[S.mobod[s]], I.Kp.X_G[s]);
+    if (S.welded[s]) {
+      I.Kp.X_G[s] = S.X_weld[s];  // part of Ground (docs/model.md#ground-welds)
+    } else if (!S.mm->seg[s].kinematic) {
+      dyn::to_xform(I.X_GB[S.mobod[s]], I.Kp.X_G[s]);
+    }
   }
   if (chains) dyn_mkin_eval_poses(&I.Kp, S.mm, q, I.Kp.X_G);
   return I.Kp;
@@ -157,6 +161,12 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
   I.ud = 0;
   for (int i = 0; i < nq; i++) I.ud[S.q_uindex[i]] = a[i];
   for (const auto &c : S.shadow_slots) I.ud[c.first] = a[c.second];
+  // the applied forces on the segments welded to ground, for their reactions
+  if (I.reactions && S.nwelded > 0 &&
+      dyn_ground_weld_loads(S.mm, S.welded.data(), I.K, q, I.gravity, F, L, nload, &S.path,
+                            S.weld_own.data()) != DYN_OK) {
+    throw std::bad_alloc();
+  }
   S.matter.calcResidualForceIgnoringConstraints(S.state, I.mob, I.bodies, I.ud, I.res);
   // a coupled mobility's residual is carried by its coordinate (docs/model.md#coupled-coordinates)
   fold_coupled(S, I.res);
@@ -173,6 +183,9 @@ dyn_status inverse_reactions(void *inv, double *rf, double *a_com, dyn_error *er
   dyn_reactions_free_body((int)I.mobod.size(), I.parent.data(), I.o.data(), I.mo.data(),
                           I.own.data(), I.sum.data(), I.rf.data());
   joint_reactions_of(*I.S, I.rf.data(), rf);
+  if (I.S->nwelded > 0) {  // docs/model.md#ground-welds
+    dyn_reactions_ground_welds(I.S->mm, I.S->welded.data(), I.K, I.S->weld_own.data(), rf);
+  }
   com_accelerations(*I.S, I.A, I.w, *I.K, a_com);
   return DYN_OK;
   DYN_SHIM_CATCH(err)

@@ -45,6 +45,13 @@ void joint_reaction(const System &S, const State &st, int ij, const double *q,
   }
   const dyn_mkin &K = S.kin(st, q);
   joint_reactions_of(S, rfb.data(), rj.data());
+  if (S.nwelded > 0 && S.welded[S.mm->joint[ij].child]) {  // docs/model.md#ground-welds
+    if (dyn_ground_weld_loads(S.mm, S.welded.data(), &K, q, S.gravity != nullptr, tension,
+                              loads, nload, &S.path, S.weld_own.data()) != DYN_OK) {
+      throw std::bad_alloc();
+    }
+    dyn_reactions_ground_welds(S.mm, S.welded.data(), &K, S.weld_own.data(), rj.data());
+  }
   com_accelerations(S, A, w, K, a_com.data());
   dyn_joint_reaction_split(S.mm, &K, q, ij, rj.data() + 6 * ij, a_com.data(), tension, loads,
                            nload, &S.path, out, muscle_part);

@@ -109,23 +109,29 @@ Body::Rigid rigid_body(const dyn_mseg &g) {
   return Body::Rigid(MassProperties(g.mass_kg, c, g.mass_kg > 0 ? Inertia(I) : Inertia(0)));
 }
 
+// The mobilizer of joint ij; a parent welded to ground is Ground here, its fixed pose the
+// joint's parent frame (docs/model.md#ground-welds)
 MobilizedBody mobilizer(System &S, int ij) {
   const dyn_mjoint &J = S.mm->joint[ij];
   MobilizedBody &parent = S.matter.updMobilizedBody(S.mobod[J.parent]);
   Body::Rigid body = rigid_body(S.mm->seg[J.child]);
+  const bool on_weld = S.nwelded > 0 && S.welded[J.parent];
+  const Transform X_PF = on_weld ? to_transform(S.X_weld[J.parent]) : Transform();
   if (J.kind == DYN_JOINT_WELD) {
     dyn_xform X;
     dyn_chain_transform(&J.chain, nullptr, &X);
-    return MobilizedBody::Weld(parent, to_transform(X), body, Transform());
+    return MobilizedBody::Weld(parent, to_transform(X), body, Transform());  // not merged
   }
   if (J.kind == DYN_JOINT_PIN && !S.custom) {
     const Vec3 axis(J.pin_axis[0], J.pin_axis[1], J.pin_axis[2]);
     const Vec3 off(J.pin_offset[0], J.pin_offset[1], J.pin_offset[2]);
     Rotation R0(UnitVec3(axis), ZAxis);  // maps M's z onto the pin axis
-    return MobilizedBody::Pin(parent, Transform(R0, off), body, Transform(R0, Vec3(0)));
+    const Transform X_F(R0, off);
+    return MobilizedBody::Pin(parent, on_weld ? X_PF * X_F : X_F, body, Transform(R0, Vec3(0)));
   }
-  if (S.custom && J.nshadow == 0) return S.custom(parent, body, S.mm, J);
-  return MobilizedBody::Custom(parent, new SimmMobilizer(S.matter, &S, ij), body);
+  if (S.custom && J.nshadow == 0) return S.custom(parent, X_PF, body, S.mm, J);
+  return MobilizedBody::Custom(parent, new SimmMobilizer(S.matter, &S, ij), X_PF, body,
+                               Transform());
 }
 
 // Coupled mobilities (docs/model.md#coupled-coordinates): each copy of a coordinate in another
@@ -162,15 +168,23 @@ System::~System() {
 }
 
 std::unique_ptr<System> build_system(const dyn_model *m, bool with_gravity, bool with_restraints,
-                                     MobilizerFactory custom) {
+                                     MobilizerFactory custom, bool merge_welds) {
   auto S = std::make_unique<System>(m);
   S->custom = custom;
   const dyn_mmodel *mm = &m->mm;
   S->mobod.assign(mm->nseg, MobilizedBodyIndex());
   S->joint_mobod.assign(mm->njoint, MobilizedBodyIndex());
   S->mobod[mm->ground] = GroundIndex;
+  S->welded.assign(mm->nseg, 0);
+  S->X_weld.resize(mm->nseg);
+  if (merge_welds) S->nwelded = dyn_mmodel_ground_welds(mm, S->welded.data(), S->X_weld.data());
+  S->weld_own.assign(6 * (size_t)mm->nseg, 0.0);
   for (int ij = 0; ij < mm->njoint; ij++) {
     const dyn_mjoint &J = mm->joint[ij];
+    if (S->welded[J.child]) {  // part of Ground (docs/model.md#ground-welds)
+      S->mobod[J.child] = GroundIndex;
+      continue;
+    }
     if (J.kind == DYN_JOINT_KINEMATIC) {
       S->mobod[J.child] = S->mobod[mm->seg[J.child].host];
       continue;
@@ -263,7 +277,11 @@ const dyn_mkin &System::kin(const State &st, const double *q) const {
   body_poses.resize(mm->nseg);
   for (int s = 0; s < mm->nseg; s++) {
     if (mm->seg[s].kinematic) continue;
-    to_xform(matter.getMobilizedBody(mobod[s]).getBodyTransform(st), body_poses[s]);
+    if (welded[s]) {
+      body_poses[s] = X_weld[s];
+    } else {
+      to_xform(matter.getMobilizedBody(mobod[s]).getBodyTransform(st), body_poses[s]);
+    }
   }
   dyn_mkin_eval(&kc, mm, q, body_poses.data());
   return kc;

@@ -414,6 +414,29 @@ void dyn_joint_reaction_split(const dyn_mmodel *mm, const dyn_mkin *K, const dou
 void dyn_reactions_free_body(int nb, const int *parent, const double *o, const double *mo,
                              const double *own, double *sum, double *rf);
 
+/* ---- ground welds (reaction.c, docs/model.md#ground-welds) -------------------------------- */
+
+/* The segments welded to the ground segment, directly or through a chain of welds, which an
+ * engine may make part of its ground: welded (nseg) 1 for each, X (nseg) its fixed pose in
+ * ground there (other entries untouched). Returns how many. */
+int dyn_mmodel_ground_welds(const dyn_mmodel *mm, char *welded, dyn_xform *X);
+/* The applied forces on each welded segment s at K (own, nseg x 6, moment about s's origin
+ * then force, in ground; other entries untouched): gravity when `gravity`, the point forces of
+ * the nonzero tensions (nmuscle, Nullable; paths evaluated into path, scratch from
+ * dyn_path_init) and the loads (nload, Nullable) on s or the kinematic segments it hosts.
+ * DYN_ERR_NOMEM if the point forces' scratch cannot be had. */
+dyn_status dyn_ground_weld_loads(const dyn_mmodel *mm, const char *welded, const dyn_mkin *K,
+                                 const double *q, int gravity, const double *tension,
+                                 const dyn_segment_load *loads, int nload, dyn_path *path,
+                                 double *own);
+/* The reaction of each joint whose child is welded (rf, njoint x 6, at the child's origin,
+ * moment then force, in ground; rf holds every other joint's on entry, as an engine gave
+ * them): the welded segments do not move, so it is what the joints from welded segments
+ * distal to it to bodies transmit (their rf) less the applied forces own on those welded
+ * segments, all moved to the child's origin (docs/model.md#ground-welds). */
+void dyn_reactions_ground_welds(const dyn_mmodel *mm, const char *welded, const dyn_mkin *K,
+                                const double *own, double *rf);
+
 #ifdef __cplusplus
 }
 #endif

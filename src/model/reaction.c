@@ -7,6 +7,9 @@
  * external = -F_ext, muscle_m = -M_m; the resultant joint force (muscles lumped as joint
  * torques, as an inverse-dynamics-only tool reports it) is F_contact + sum_m M_m. The engine
  * gives the joint's reaction and the mass-centre accelerations (c_api/shim/reaction.cpp). */
+#include <stdlib.h>
+
+#include "model/handle.h" /* dyn_segment_load_spatial */
 #include "model/model.h"
 
 /* out = R^T v: a ground vector in the frame whose orientation in ground is R (sign -1: the
@@ -80,5 +83,95 @@ void dyn_reactions_free_body(int nb, const int *parent, const double *o, const d
     shift_force(S, r, shifted);
     for (int i = 0; i < 6; i++) sum[6 * p + i] += shifted[i];
     shift_force(S, mo + 3 * b, rf + 6 * b);
+  }
+}
+
+/* ---- ground welds (docs/model.md#ground-welds) ---------------------------------------------- */
+
+int dyn_mmodel_ground_welds(const dyn_mmodel *mm, char *welded, dyn_xform *X) {
+  int n = 0;
+  for (int s = 0; s < mm->nseg; s++) welded[s] = 0;
+  for (int ij = 0; ij < mm->njoint; ij++) { /* build order: a parent before its children */
+    const dyn_mjoint *J = &mm->joint[ij];
+    if (J->kind != DYN_JOINT_WELD || (J->parent != mm->ground && !welded[J->parent])) continue;
+    dyn_xform X_PC;
+    dyn_chain_transform(&J->chain, NULL, &X_PC);
+    if (J->parent == mm->ground) {
+      X[J->child] = X_PC;
+    } else {
+      dyn_xform_compose(&X[J->parent], &X_PC, &X[J->child]);
+    }
+    welded[J->child] = 1;
+    n++;
+  }
+  return n;
+}
+
+/* own[6 s ..] += the spatial force (M about s's origin, f) */
+static void add_at(double *own, int s, const double M[3], const double f[3]) {
+  for (int i = 0; i < 3; i++) {
+    own[6 * s + i] += M[i];
+    own[6 * s + 3 + i] += f[i];
+  }
+}
+
+dyn_status dyn_ground_weld_loads(const dyn_mmodel *mm, const char *welded, const dyn_mkin *K,
+                                 const double *q, int gravity, const double *tension,
+                                 const dyn_segment_load *loads, int nload, dyn_path *path,
+                                 double *own) {
+  double M[3], f[3];
+  for (int s = 0; s < mm->nseg; s++) {
+    if (!welded[s]) continue;
+    for (int i = 0; i < 6; i++) own[6 * s + i] = 0;
+    if (gravity && dyn_gravity_force(mm, K, s, M, f)) add_at(own, s, M, f);
+  }
+  dyn_point_force *pf = NULL;
+  int cap = 0;
+  for (int im = 0; tension && im < mm->nmuscle; im++) {
+    if (tension[im] == 0) continue;
+    dyn_path_eval(mm, K, im, q, path);
+    if (2 * path->n > cap) {
+      free(pf);
+      cap = 2 * path->n;
+      if (!(pf = malloc(sizeof *pf * (size_t)cap))) return DYN_ERR_NOMEM;
+    }
+    const int n = dyn_path_point_forces(path, K, tension[im], pf);
+    for (int k = 0; k < n; k++) {
+      if (welded[pf[k].host]) add_at(own, pf[k].host, pf[k].moment, pf[k].f);
+    }
+  }
+  free(pf);
+  for (int l = 0; loads && l < nload; l++) {
+    const int host = dyn_segment_load_spatial(mm, K, &loads[l], M, f);
+    if (host >= 0 && welded[host]) add_at(own, host, M, f);
+  }
+  return DYN_OK;
+}
+
+void dyn_reactions_ground_welds(const dyn_mmodel *mm, const char *welded, const dyn_mkin *K,
+                                const double *own, double *rf) {
+  for (int ij = 0; ij < mm->njoint; ij++) {
+    const int c = mm->joint[ij].child;
+    if (!welded[c]) continue;
+    const char *in = mm->distal + (size_t)ij * mm->nseg;
+    const double *oc = K->X_G[c].p;
+    double *R = rf + 6 * ij, shifted[6], r[3];
+    for (int i = 0; i < 6; i++) R[i] = 0;
+    for (int s = 0; s < mm->nseg; s++) { /* the welded segments' own terms: - applied */
+      if (!in[s] || !welded[s]) continue;
+      double neg[6];
+      for (int i = 0; i < 6; i++) neg[i] = -own[6 * s + i];
+      for (int i = 0; i < 3; i++) r[i] = oc[i] - K->X_G[s].p[i];
+      shift_force(neg, r, shifted);
+      for (int i = 0; i < 6; i++) R[i] += shifted[i];
+    }
+    for (int jj = 0; jj < mm->njoint; jj++) { /* bodies hanging from welded segments */
+      const dyn_mjoint *J = &mm->joint[jj];
+      const int h = mm->seg[J->parent].host;
+      if (J->kind == DYN_JOINT_KINEMATIC || welded[J->child] || !welded[h] || !in[h]) continue;
+      for (int i = 0; i < 3; i++) r[i] = oc[i] - K->X_G[J->child].p[i];
+      shift_force(rf + 6 * jj, r, shifted);
+      for (int i = 0; i < 6; i++) R[i] += shifted[i];
+    }
   }
 }

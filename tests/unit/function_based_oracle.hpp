@@ -44,7 +44,7 @@ class DofFunction : public SimTK::Function {
   mutable std::vector<double> qf_;
 };
 
-inline MobilizedBody function_based(MobilizedBody &parent, const Body &body,
+inline MobilizedBody function_based(MobilizedBody &parent, const Transform &X_PF, const Body &body,
                                     const dyn_mmodel *mm,
                              const dyn_mjoint &J) {
   const dyn_chain &c = J.chain;
@@ -62,7 +62,7 @@ inline MobilizedBody function_based(MobilizedBody &parent, const Body &body,
     axes[3 + k] = Vec3(k == 0, k == 1, k == 2);
     for (int i = 0; i < J.nq; i++) idx[k].push_back(i), idx[3 + k].push_back(i);
   }
-  return MobilizedBody::FunctionBased(parent, Transform(), body, Transform(), J.nq, fs, idx,
+  return MobilizedBody::FunctionBased(parent, X_PF, body, Transform(), J.nq, fs, idx,
                                       axes);
 }
 
