@@ -118,7 +118,8 @@ void joint_reaction(const System &S, const SimTK::State &st, int ij, const doubl
                     const dyn_segment_load *loads = nullptr, int nload = 0);
 // what dyn_joint_reaction_split takes from Simbody: rj (njoint x 6) every model joint's
 // reaction from rf (nb x 6, per mobilized body, calcMobilizerReactionForces' convention; zero
-// for a joint without one); a_com (nseg x 3) the mass-centre accelerations of the massive segments
+// for a joint without one, which the caller fills for the ground welds:
+// docs/model.md#ground-welds); a_com (nseg x 3) the mass-centre accelerations of the massive segments
 // that are bodies, from the body accelerations A and angular velocities w (per body), the
 // centres placed by K
 void joint_reactions_of(const System &S, const double *rf, double *rj);

@@ -56,7 +56,8 @@ typedef struct dyn_model_engine {
   /* after inverse_frame at the same frame, with its tau applied, what the joint reactions
    * (dyn_joint_reaction_split, reaction.c) take from the engine: rf (njoint x 6) every
    * joint's reaction on its child at its M frame, moment then force, in ground (zero for a
-   * joint without a mobilizer), and a_com (nseg x 3) the mass-centre accelerations of the
+   * joint without a mobilizer; for one whose child is part of the engine's ground, the C sum
+   * of docs/model.md#ground-welds), and a_com (nseg x 3) the mass-centre accelerations of the
    * massive segments that are bodies (other entries untouched), both in ground */
   dyn_status (*inverse_reactions)(void *inv, double *rf, double *a_com, dyn_error *err);
 } dyn_model_engine;

@@ -19,7 +19,10 @@
  *    mask) identical to the one-joint route of dyn_model_calc_inverse_dynamics.
  * Models: the kick (planar, a kinematic patella), body40 (3-D, 40 coordinates, 88 muscles), the
  * coupled spine and the patella knee (coordinates coupled across joints by constraints,
- * docs/model.md#coupled-coordinates). */
+ * docs/model.md#coupled-coordinates). The kick's ground weld has no Simbody body
+ * (docs/model.md#ground-welds): both routes give its reaction by the same C sum, so its
+ * agreement here shows only that they feed that sum the same inputs; its independent check is
+ * tests/unit/ground_weld_test.cpp (against the model built with a Simbody weld body). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

@@ -36,6 +36,7 @@ static Transform pose(dyn::System &S, int seg, const double *q) {
   S.sys.realize(S.state, Stage::Position);
   // Simbody's body pose (the mobilizers under test); a kinematic segment adds its joint (C)
   Transform X = S.matter.getMobilizedBody(S.mobod[seg]).getBodyTransform(S.state);
+  if (S.welded[seg]) X = dyn::to_transform(S.X_weld[seg]);  // part of Ground (docs/model.md#ground-welds)
   if (S.mm->seg[seg].kinematic) X = X * dyn::to_transform(S.kin(S.state, q).X_HS[seg]);
   return X;
 }
