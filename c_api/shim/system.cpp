@@ -120,7 +120,8 @@ MobilizedBody mobilizer(System &S, int ij) {
   if (J.kind == DYN_JOINT_WELD) {
     dyn_xform X;
     dyn_chain_transform(&J.chain, nullptr, &X);
-    return MobilizedBody::Weld(parent, to_transform(X), body, Transform());  // not merged
+    // a weld deeper in the tree (or merge_welds off): its parent is a body
+    return MobilizedBody::Weld(parent, to_transform(X), body, Transform());
   }
   if (J.kind == DYN_JOINT_PIN && !S.custom) {
     const Vec3 axis(J.pin_axis[0], J.pin_axis[1], J.pin_axis[2]);
