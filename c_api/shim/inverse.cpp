@@ -37,7 +37,11 @@ struct Inverse {
 void body_terms(Inverse &I) {
   const dyn::System &S = *I.S;
   const State &st = S.state;
-  S.matter.calcBodyAccelerationFromUDot(st, I.ud, I.A);
+  if (I.ud.size() > 0) {
+    S.matter.calcBodyAccelerationFromUDot(st, I.ud, I.A);
+  } else {
+    I.A = SpatialVec(Vec3(0), Vec3(0));  // no mobilities: Simbody's operators index u[0]
+  }
   for (int b = 1; b < (int)I.mobod.size(); b++) {
     const MobilizedBody &mb = *I.mobod[b];
     const SpatialVec F = mb.getBodySpatialInertiaInGround(st) * I.A[b] +
@@ -167,7 +171,11 @@ dyn_status inverse_frame(void *inv, const double *q, const double *u, const doub
                             S.weld_own.data()) != DYN_OK) {
     throw std::bad_alloc();
   }
-  S.matter.calcResidualForceIgnoringConstraints(S.state, I.mob, I.bodies, I.ud, I.res);
+  // no mobilities (every segment welded to ground): no torques, and Simbody's residual would
+  // index u[0]; the reactions still follow (docs/model.md#ground-welds)
+  if (I.ud.size() > 0) {
+    S.matter.calcResidualForceIgnoringConstraints(S.state, I.mob, I.bodies, I.ud, I.res);
+  }
   // a coupled mobility's residual is carried by its coordinate (docs/model.md#coupled-coordinates)
   fold_coupled(S, I.res);
   for (int i = 0; i < nq; i++) tau[i] = I.res[S.q_uindex[i]];

@@ -21,6 +21,7 @@
 // 1e-10 W x 1 m; a dropped term (say the pelvis's weight, 116 N) shows up at 1e2 N.
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -263,7 +264,55 @@ void check_welds() {
 
 }  // namespace
 
+// A model with no coordinate at all: the pelvis welded to ground off the identity (moved to
+// (0.1, 0.9, 0) m and turned 30 deg about z). Inverse dynamics has no torque to give, but the
+// weld's reaction is the pelvis's weight alone, by hand: on the pelvis at its origin, in ground
+// axes, force -m g = (0, m g0, 0) and moment -(c x m g) with c the mass centre's offset from the
+// origin in ground axes, R_z(30 deg) (-0.0707, 0, 0): moment z = c_x m g0. Within 1e-12 W.
+void check_weld_only() {
+  const char *text =
+      "name weld_only\ngravity -Y\n"
+      "beginsegment ground\nmass 0.0\nmasscenter 0 0 0\ninertia 0 0 0 0 0 0 0 0 0\nendsegment\n"
+      "beginsegment pelvis\nmass 11.777\nmasscenter -0.0707 0.0 0.0\n"
+      "inertia 0.1028 0 0 0 0.0871 0 0 0 0.0579\nendsegment\n"
+      "beginjoint ground_pelvis\nsegments ground pelvis\norder t r3 r1 r2\n"
+      "axis1 1 0 0\naxis2 0 1 0\naxis3 0 0 1\ntx constant 0.1\nty constant 0.9\n"
+      "tz constant 0.0\nr1 constant 0.0\nr2 constant 0.0\nr3 constant 30.0\nendjoint\n";
+  char path[] = "/tmp/ground_weld_only_XXXXXX";
+  const int fd = mkstemp(path);
+  CHECK(fd >= 0);
+  if (fd < 0) return;
+  CHECK(write(fd, text, strlen(text)) == (ssize_t)strlen(text));
+  close(fd);
+  dyn_error err;
+  dyn_model *m = dyn_model_load(path, nullptr, &err);
+  remove(path);
+  CHECK(m != nullptr && dyn_model_nq(m) == 0);
+  if (!m) return;
+  dyn_inverse_def d = dyn_inverse_def_default();
+  dyn_reaction r;
+  d.reaction_joint = 0;
+  d.reactions = &r;
+  double none = 0;
+  const dyn_status st = dyn_model_calc_inverse_dynamics(m, &d, 1, &none, &none, &none, 0, &none,
+                                                        &err);
+  CHECK(st == DYN_OK);
+  if (st != DYN_OK) fprintf(stderr, "%s\n", err.message);
+  const double g0 = 9.80665, mass = 11.777, W = mass * g0;
+  const double cx = -0.0707 * std::cos(M_PI / 6), cy = -0.0707 * std::sin(M_PI / 6);
+  const double F[3] = {0, W, 0}, M[3] = {0, 0, cx * W};  // -(c x (0, -W, 0))
+  (void)cy;  // c_y does not enter: the weight is along y
+  for (int i = 0; st == DYN_OK && i < 3; i++) {
+    CHECK_NEAR(r.contact_force_N[i], F[i], 1e-12 * W, 0);
+    CHECK_NEAR(r.gravity_part_N[i], F[i], 1e-12 * W, 0);
+    CHECK_NEAR(r.inertial_part_N[i], 0, 1e-12 * W, 0);
+    CHECK_NEAR(r.contact_moment_Nm[i], M[i], 1e-12 * W, 0);
+  }
+  dyn_model_destroy(m);
+}
+
 int main() {
+  check_weld_only();
   check_welds();
   return check_summary();
 }
