@@ -299,9 +299,9 @@ void check_weld_only() {
   CHECK(st == DYN_OK);
   if (st != DYN_OK) fprintf(stderr, "%s\n", err.message);
   const double g0 = 9.80665, mass = 11.777, W = mass * g0;
-  const double cx = -0.0707 * std::cos(M_PI / 6), cy = -0.0707 * std::sin(M_PI / 6);
+  // c_x of the mass centre's offset in ground axes; c_y does not enter (the weight is along y)
+  const double cx = -0.0707 * std::cos(M_PI / 6);
   const double F[3] = {0, W, 0}, M[3] = {0, 0, cx * W};  // -(c x (0, -W, 0))
-  (void)cy;  // c_y does not enter: the weight is along y
   for (int i = 0; st == DYN_OK && i < 3; i++) {
     CHECK_NEAR(r.contact_force_N[i], F[i], 1e-12 * W, 0);
     CHECK_NEAR(r.gravity_part_N[i], F[i], 1e-12 * W, 0);
